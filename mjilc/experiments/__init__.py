@@ -1,0 +1,1 @@
+"""Experiments built on the library: the cross-check, the paper protocol, and studies beyond it."""

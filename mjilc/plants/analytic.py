@@ -1,0 +1,107 @@
+"""The exact solution of the paper's joint (eq. 28-29) under a piecewise-constant torque.
+
+Between events the motion is a closed form. With s = sign of the motion (+1 or -1) and a torque u held
+constant, eq. 28 reads J v' = (u - s f_c) - f_v v, a linear first-order ODE. With a = t/tau, tau = J/f_v
+(a = 0 for f_v = 0) and the net acceleration b = (u - s f_c)/J:
+
+    v(t) = v0 e^{-a} + b t g(a),            g(a) = (1 - e^{-a})/a
+    x(t) = x0 + v0 t g(a) + b t^2 h(a),     h(a) = (a - 1 + e^{-a})/a^2
+
+the same expressions as v_inf + (v0 - v_inf) e^{-t/tau} etc., written so that they stay accurate for any
+f_v >= 0 (no cancellation when tau >> t; g(0) = 1, h(0) = 1/2 give the f_v = 0 parabola).
+
+Events, taken exactly (no step-size error):
+  * the velocity reaches zero, at t* = tau log1p(-v0/v_inf) (or -v0/a for f_v = 0), when the net torque
+    opposes the motion; the joint then sticks (eq. 29) if |u| <= f_c, or reverses (s -> -s) if |u| > f_c;
+  * at rest the joint breaks away only when |u| > f_c, in the direction of u; it stays at rest otherwise.
+Each interval has at most two events (stop, then reverse), so `step` costs O(1).
+"""
+
+from __future__ import annotations
+
+import math
+
+from ..errors import ConfigError
+from ..params import JointParams
+
+
+_SERIES = tuple((1.0 / math.factorial(k + 1), 1.0 / math.factorial(k + 2)) for k in range(9, -1, -1))
+
+
+def _g_h(a: float) -> tuple[float, float]:
+    """g(a) = (1 - e^{-a})/a and h(a) = (a - 1 + e^{-a})/a^2 for a >= 0, accurate to ~1e-15 relative.
+
+    Below a = 0.1 both use their Taylor series (sum of (-a)^k/(k+1)! and (-a)^k/(k+2)!, to a^9: the
+    truncation is < 0.1^10/10! ~ 3e-17); above it the direct forms lose at most ~1e-14 to cancellation.
+    """
+    if a < 0.1:
+        g = h = 0.0
+        for cg, ch in _SERIES:  # Horner from the highest term
+            g = cg - a * g
+            h = ch - a * h
+        return g, h
+    em = math.expm1(-a)
+    return -em / a, (a + em) / (a * a)
+
+
+class AnalyticJoint:
+    """Exact plant of eq. 28-29: `step(torque, duration)` holds the torque and integrates in closed form."""
+
+    def __init__(self, params: JointParams = JointParams()) -> None:
+        if not isinstance(params, JointParams):
+            raise ConfigError(f"params must be a JointParams, got {type(params).__name__}")
+        self.params = params
+        self._x = 0.0
+        self._v = 0.0
+
+    def reset(self, position: float = 0.0, velocity: float = 0.0) -> None:
+        """Place the joint at `position` [rad] with `velocity` [rad/s]."""
+        if not (math.isfinite(position) and math.isfinite(velocity)):
+            raise ConfigError(f"reset needs a finite state, got position={position!r}, velocity={velocity!r}")
+        self._x = float(position)
+        self._v = float(velocity)
+
+    @property
+    def position(self) -> float:
+        """Joint angle x [rad]."""
+        return self._x
+
+    @property
+    def velocity(self) -> float:
+        """Joint velocity x' [rad/s]."""
+        return self._v
+
+    def step(self, torque: float, duration: float) -> tuple[float, float]:
+        """Hold `torque` [N m] for `duration` [s]; return the new (position, velocity)."""
+        if not math.isfinite(torque):
+            raise ConfigError(f"torque must be finite, got {torque!r} N m")
+        if not (duration > 0 and math.isfinite(duration)):
+            raise ConfigError(f"duration must be finite and > 0, got {duration!r} s")
+        p = self.params
+        J, fc, fv = p.J, p.fc, p.fv
+        x, v, rest = self._x, self._v, float(duration)
+        u = float(torque)
+        while True:
+            if v == 0.0:
+                if abs(u) <= fc:  # eq. 29: stuck for the rest of the interval
+                    break
+                s = 1.0 if u > 0 else -1.0  # breakaway in the direction of u
+            else:
+                s = 1.0 if v > 0 else -1.0
+            net = u - s * fc
+            # v reaches zero only if the net torque opposes the motion: J v' = net - f_v v with s*net < 0.
+            if v != 0.0 and s * net < 0.0:
+                t_stop = -v * J / net if fv == 0.0 else (J / fv) * math.log1p(-v * fv / net)
+            else:
+                t_stop = math.inf
+            t = min(t_stop, rest)
+            b = net / J
+            g, hh = _g_h(t * fv / J)
+            x = x + v * t * g + b * t * t * hh
+            if t_stop >= rest:
+                v = v * (1.0 - t * fv / J * g) + b * t * g  # e^{-a} = 1 - a g(a)
+                break
+            v = 0.0  # the stop event: exactly at rest, then stick or reverse
+            rest -= t_stop
+        self._x, self._v = x, v
+        return x, v

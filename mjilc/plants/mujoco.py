@@ -1,0 +1,260 @@
+"""The joint simulated by MuJoCo: `assets/robot_joint.xml` with J, f_c, f_v written into the model.
+
+f_c is the joint's `frictionloss` (a soft constraint; see the asset for the solver settings that make it
+behave as ideal Coulomb stick-slip), f_v its `damping`, J the body inertia about the hinge axis. The torque
+is held over a sample by `mujoco.mj_step(m, d, nstep)`, which runs the nstep substeps in C.
+"""
+
+from __future__ import annotations
+
+import math
+from dataclasses import asdict, dataclass, field
+from importlib import resources
+from pathlib import Path
+
+import mujoco
+import numpy as np
+
+from ..errors import ConfigError, finite, require
+from ..params import JointParams
+
+DEFAULT_TIMESTEP = 1e-4  # [s]; T/100 at the paper's T = 10 ms (see assets/robot_joint.xml)
+INTEGRATORS = {
+    "euler": mujoco.mjtIntegrator.mjINT_EULER,
+    "implicitfast": mujoco.mjtIntegrator.mjINT_IMPLICITFAST,
+    "implicit": mujoco.mjtIntegrator.mjINT_IMPLICIT,
+    "rk4": mujoco.mjtIntegrator.mjINT_RK4,
+}
+
+
+def asset_path() -> Path:
+    """The bundled MJCF: inside the installed wheel (mjilc/assets/), else at the source tree's top level."""
+    packaged = resources.files("mjilc") / "assets" / "robot_joint.xml"
+    if packaged.is_file():
+        return Path(str(packaged))
+    source = Path(__file__).resolve().parents[2] / "assets" / "robot_joint.xml"
+    if source.is_file():
+        return source
+    raise FileNotFoundError("robot_joint.xml is neither in the mjilc package nor in ../assets; reinstall mjilc")
+
+
+@dataclass(frozen=True)
+class MujocoSettings:
+    """MuJoCo options that decide how closely it follows eq. 28-29.
+
+    solref_friction: (time constant [s], damping ratio) of the friction constraint; None means
+    (2 x timestep, 1), the stiffest that MuJoCo's refsafe allows. solimp_friction: the impedance
+    (d0, dwidth, width, midpoint, power); d close to 1 suppresses the creep of soft frictionloss.
+    noslip_iterations: extra post-solve iterations that remove residual slip (0 = off).
+    """
+
+    timestep: float = DEFAULT_TIMESTEP
+    integrator: str = "implicitfast"
+    solref_friction: tuple[float, float] | None = None
+    solimp_friction: tuple[float, float, float, float, float] = (0.9999, 0.9999, 0.001, 0.5, 2.0)
+    noslip_iterations: int = 0
+
+    def __post_init__(self) -> None:
+        ts = finite("timestep", self.timestep, "s")
+        require(ts > 0, f"timestep must be > 0, got {self.timestep!r} s; e.g. 1e-4")
+        object.__setattr__(self, "timestep", ts)
+        require(
+            self.integrator in INTEGRATORS,
+            f"integrator must be one of {sorted(INTEGRATORS)}, got {self.integrator!r}",
+        )
+        if self.solref_friction is not None:
+            ref = tuple(finite("solref_friction", v) for v in self.solref_friction)
+            require(len(ref) == 2 and ref[0] > 0, f"solref_friction must be (timeconst > 0, dampratio), got {ref}")
+            object.__setattr__(self, "solref_friction", ref)
+        imp = tuple(finite("solimp_friction", v) for v in self.solimp_friction)
+        require(
+            len(imp) == 5 and 0 < imp[0] < 1 and 0 < imp[1] < 1 and imp[2] > 0,
+            f"solimp_friction must be (d0, dwidth, width, midpoint, power) with 0 < d < 1, width > 0; got {imp}",
+        )
+        object.__setattr__(self, "solimp_friction", imp)
+        require(
+            isinstance(self.noslip_iterations, int) and not isinstance(self.noslip_iterations, bool)
+            and self.noslip_iterations >= 0,
+            f"noslip_iterations must be an integer >= 0, got {self.noslip_iterations!r}",
+        )
+
+    def resolved_solref(self) -> tuple[float, float]:
+        return self.solref_friction if self.solref_friction is not None else (2.0 * self.timestep, 1.0)
+
+    def as_dict(self) -> dict:
+        out = asdict(self)
+        out["solref_friction"] = list(self.resolved_solref())
+        out["solimp_friction"] = list(self.solimp_friction)
+        return out
+
+
+def build_model(
+    params: JointParams, settings: MujocoSettings, mjcf: str | Path | None = None
+) -> tuple[mujoco.MjModel, int, int, int]:
+    """Compile the MJCF with `params` and `settings` written in; return (model, qpos adr, dof adr, actuator).
+
+    Raises `ConfigError` for a file that does not load, lacks a single hinge joint driven by a motor, or
+    whose inertia about the axis does not come out as J (e.g. extra bodies below the joint).
+    """
+    path = Path(mjcf) if mjcf is not None else asset_path()
+    try:
+        spec = mujoco.MjSpec.from_file(str(path))
+    except Exception as exc:  # mujoco raises ValueError with a multi-line message
+        first = str(exc).strip().splitlines()[0] if str(exc).strip() else type(exc).__name__
+        raise ConfigError(f"MJCF {str(path)!r} does not load: {first}") from None
+    hinges = [j for j in spec.joints if j.type == mujoco.mjtJoint.mjJNT_HINGE]
+    require(
+        len(hinges) == 1 and len(spec.joints) == 1,
+        f"MJCF {str(path)!r} must have exactly one joint, a hinge; it has {len(spec.joints)} joint(s), "
+        f"{len(hinges)} hinge(s)",
+    )
+    joint = hinges[0]
+    motors = [a for a in spec.actuators if a.target == joint.name]
+    require(
+        len(motors) >= 1 and bool(joint.name),
+        f"MJCF {str(path)!r} needs a motor actuator on its named hinge joint; add "
+        f"<motor joint=\"{joint.name or 'NAME'}\" gear=\"1\"/>",
+    )
+    body = joint.parent
+    joint.frictionloss = params.fc
+    damping = np.zeros(np.shape(joint.damping)) if np.ndim(joint.damping) else 0.0
+    if np.ndim(damping):
+        damping[0] = params.fv  # MuJoCo 4: [linear, quadratic, cubic]; only the linear term
+    else:
+        damping = params.fv
+    joint.damping = damping
+    joint.armature = 0.0
+    joint.solref_friction = list(settings.resolved_solref())
+    joint.solimp_friction = list(settings.solimp_friction)
+    body.explicitinertial = True
+    body.ipos = list(joint.pos)
+    body.iquat = [1.0, 0.0, 0.0, 0.0]
+    body.inertia = [params.J, params.J, params.J]
+    body.fullinertia = [math.nan] * 6
+    if body.mass <= 0:
+        body.mass = 1.0
+    spec.option.timestep = settings.timestep
+    spec.option.integrator = INTEGRATORS[settings.integrator]
+    spec.option.noslip_iterations = settings.noslip_iterations
+    try:
+        model = spec.compile()
+    except Exception as exc:
+        raise ConfigError(f"MJCF {str(path)!r} does not compile: {str(exc).strip().splitlines()[0]}") from None
+    require(model.nv == 1, f"MJCF {str(path)!r} must have one degree of freedom, it has {model.nv}")
+    act = mujoco.mj_name2id(model, mujoco.mjtObj.mjOBJ_ACTUATOR, motors[0].name) if motors[0].name else 0
+    require(
+        model.actuator_trntype[act] == mujoco.mjtTrn.mjTRN_JOINT
+        and model.actuator_biastype[act] == mujoco.mjtBias.mjBIAS_NONE
+        and model.actuator_gainprm[act, 0] == 1.0,
+        f"MJCF {str(path)!r}: actuator {motors[0].name!r} must be a motor (gain 1, no bias) on the hinge",
+    )
+    model.actuator_ctrllimited[act] = 0
+    model.actuator_forcelimited[act] = 0
+    inertia = joint_inertia(model)
+    require(
+        abs(inertia - params.J) <= 1e-12 * params.J,
+        f"MJCF {str(path)!r}: inertia about the hinge is {inertia!r} kg m^2 after writing J = {params.J!r}; "
+        "the joint's body must carry all the inertia (no child bodies)",
+    )
+    return model, int(model.jnt_qposadr[0]), int(model.jnt_dofadr[0]), int(act)
+
+
+def joint_inertia(model: mujoco.MjModel) -> float:
+    """The 1x1 joint-space inertia M [kg m^2] of a one-dof model at qpos0 (MuJoCo 4: mj_fullM(m, d, M))."""
+    data = mujoco.MjData(model)
+    mujoco.mj_forward(model, data)
+    mass = np.zeros((model.nv, model.nv))
+    mujoco.mj_fullM(model, data, mass)
+    return float(mass[0, 0])
+
+
+class MujocoJoint:
+    """The joint in MuJoCo, with the plant protocol of `AnalyticJoint`.
+
+    `step(torque, duration)` sets the motor's control to `torque` and calls `mujoco.mj_step` for
+    duration / timestep substeps (it must be a whole number). `friction_torque` is the friction MuJoCo
+    applied in the last substep (`qfrc_constraint` of the dof; it opposes the motion).
+    """
+
+    def __init__(
+        self,
+        params: JointParams = JointParams(),
+        timestep: float = DEFAULT_TIMESTEP,
+        *,
+        settings: MujocoSettings | None = None,
+        mjcf: str | Path | None = None,
+    ) -> None:
+        if not isinstance(params, JointParams):
+            raise ConfigError(f"params must be a JointParams, got {type(params).__name__}")
+        if settings is None:
+            settings = MujocoSettings(timestep=timestep)
+        elif timestep != DEFAULT_TIMESTEP and timestep != settings.timestep:
+            raise ConfigError(f"timestep={timestep!r} s disagrees with settings.timestep={settings.timestep!r} s")
+        self.params = params
+        self.settings = settings
+        self.mjcf = mjcf
+        self.model, self._qadr, self._dadr, self._act = build_model(params, settings, mjcf)
+        self.data = mujoco.MjData(self.model)
+        self._nstep_cache: tuple[float, int] = (math.nan, 0)
+
+    @property
+    def timestep(self) -> float:
+        return self.settings.timestep
+
+    def reset(self, position: float = 0.0, velocity: float = 0.0) -> None:
+        if not (math.isfinite(position) and math.isfinite(velocity)):
+            raise ConfigError(f"reset needs a finite state, got position={position!r}, velocity={velocity!r}")
+        mujoco.mj_resetData(self.model, self.data)
+        self.data.qpos[self._qadr] = position
+        self.data.qvel[self._dadr] = velocity
+        mujoco.mj_forward(self.model, self.data)
+
+    @property
+    def position(self) -> float:
+        return float(self.data.qpos[self._qadr])
+
+    @property
+    def velocity(self) -> float:
+        return float(self.data.qvel[self._dadr])
+
+    @property
+    def friction_torque(self) -> float:
+        """Friction torque [N m] of the last substep (`qfrc_constraint`); the dof's only constraint."""
+        return float(self.data.qfrc_constraint[self._dadr])
+
+    def substeps(self, duration: float) -> int:
+        """duration / timestep as a whole number, or `ConfigError` if it is not one."""
+        cached_duration, cached_n = self._nstep_cache
+        if duration == cached_duration:
+            return cached_n
+        if not (duration > 0 and math.isfinite(duration)):
+            raise ConfigError(f"duration must be finite and > 0, got {duration!r} s")
+        n = round(duration / self.settings.timestep)
+        if n < 1 or abs(n * self.settings.timestep - duration) > 1e-9 * duration:
+            raise ConfigError(
+                f"duration {duration!r} s is not a whole number of MuJoCo timesteps ({self.settings.timestep!r} s); "
+                f"choose a timestep that divides it, e.g. {duration / max(1, round(duration / self.settings.timestep)):.6g} s"
+            )
+        self._nstep_cache = (duration, n)
+        return n
+
+    def step(self, torque: float, duration: float) -> tuple[float, float]:
+        """Hold `torque` [N m] for `duration` [s] (a whole number of timesteps); return (position, velocity)."""
+        n = self.substeps(duration)
+        if not math.isfinite(torque):
+            raise ConfigError(f"torque must be finite, got {torque!r} N m")
+        d = self.data
+        d.ctrl[self._act] = torque
+        mujoco.mj_step(self.model, d, n)
+        return float(d.qpos[self._qadr]), float(d.qvel[self._dadr])
+
+    def describe(self) -> dict:
+        return {
+            "plant": "mujoco",
+            "mujoco_version": mujoco.__version__,
+            "mjcf": str(self.mjcf) if self.mjcf is not None else "bundled:robot_joint.xml",
+            **self.settings.as_dict(),
+        }
+
+
+__all__ = ["MujocoJoint", "MujocoSettings", "asset_path", "build_model", "joint_inertia", "DEFAULT_TIMESTEP"]

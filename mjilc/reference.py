@@ -1,0 +1,161 @@
+"""Reference trajectories on the sample grid t[n] = n T, n = 0 ... N-1.
+
+A `Reference` carries the positions r [rad] and the reference velocity r' [rad/s] (the input of the
+learned friction feed-forward, paper Section 5-6). The default is the paper's back-and-forth motion
+(NOTES §1): r(t) = (A/2)(1 - cos(2 pi t / P)), A = 1 rad, P = 2 s, over 4 s (N = 400 at T = 10 ms).
+"""
+
+from __future__ import annotations
+
+import math
+from dataclasses import dataclass, field
+
+import numpy as np
+
+from .errors import ConfigError, finite, require
+
+
+def _readonly(a: np.ndarray) -> np.ndarray:
+    a = np.array(a, dtype=float)
+    a.setflags(write=False)
+    return a
+
+
+def samples_in(duration: float, T: float, what: str = "duration") -> int:
+    """duration / T as a whole number >= 2, or `ConfigError`."""
+    n = round(duration / T)
+    require(
+        n >= 2 and abs(n * T - duration) <= 1e-9 * max(duration, T),
+        f"{what} = {duration!r} s is not a whole number (>= 2) of samples T = {T!r} s; choose a multiple of T",
+    )
+    return n
+
+
+@dataclass(frozen=True)
+class Reference:
+    """A reference sampled at t[n] = n T. `r` [rad] and `velocity` [rad/s] have shape (N,)."""
+
+    T: float
+    r: np.ndarray
+    velocity: np.ndarray
+    name: str = "samples"
+    params: dict = field(default_factory=dict)
+
+    def __post_init__(self) -> None:
+        T = finite("reference T", self.T, "s")
+        require(T > 0, f"reference T must be > 0, got {T!r} s")
+        object.__setattr__(self, "T", T)
+        for key in ("r", "velocity"):
+            a = np.asarray(getattr(self, key), dtype=float)
+            require(a.ndim == 1 and a.size >= 2, f"reference {key} must be a 1-D array of >= 2 samples, got shape {a.shape}")
+            require(bool(np.all(np.isfinite(a))), f"reference {key} has non-finite values (first at index {int(np.argmin(np.isfinite(a)))})")
+            object.__setattr__(self, key, _readonly(a))
+        require(self.r.shape == self.velocity.shape, f"reference r {self.r.shape} and velocity {self.velocity.shape} differ in shape")
+
+    @property
+    def N(self) -> int:
+        return int(self.r.size)
+
+    @property
+    def t(self) -> np.ndarray:
+        return np.arange(self.N) * self.T
+
+    def describe(self) -> dict:
+        return {"name": self.name, "T": self.T, "N": self.N, **self.params}
+
+
+def paper(T: float = 0.01, *, amplitude: float = 1.0, period: float = 2.0, duration: float = 4.0) -> Reference:
+    """The paper's back-and-forth motion: r = (A/2)(1 - cos 2 pi t/P), r' = (A pi/P) sin 2 pi t/P."""
+    T = finite("T", T, "s")
+    require(T > 0, f"T must be > 0, got {T!r} s")
+    A = finite("amplitude", amplitude, "rad")
+    P = finite("period", period, "s")
+    require(P > 0, f"period must be > 0, got {P!r} s")
+    n = samples_in(finite("duration", duration, "s"), T)
+    t = np.arange(n) * T
+    w = 2 * math.pi / P
+    return Reference(
+        T, 0.5 * A * (1 - np.cos(w * t)), 0.5 * A * w * np.sin(w * t), "paper",
+        {"amplitude": A, "period": P, "duration": n * T},
+    )
+
+
+def _quintic(s: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+    """Minimum-jerk blend on s in [0, 1]: p = 10 s^3 - 15 s^4 + 6 s^5 and dp/ds."""
+    return s**3 * (10 - 15 * s + 6 * s * s), 30 * s * s * (1 - s) ** 2
+
+
+def point_to_point(
+    T: float = 0.01, *, distance: float = 1.0, move_time: float = 1.0, dwell: float = 0.5, start: float = 0.0
+) -> Reference:
+    """Out and back with dwells: rest `dwell`, quintic move of `distance` in `move_time`, rest, move back, rest.
+
+    Starts and ends at `start` [rad] with zero velocity and acceleration; total 3 dwell + 2 move_time.
+    """
+    T = finite("T", T, "s")
+    require(T > 0, f"T must be > 0, got {T!r} s")
+    D = finite("distance", distance, "rad")
+    tm = finite("move_time", move_time, "s")
+    tw = finite("dwell", dwell, "s")
+    x0 = finite("start", start, "rad")
+    require(tm > 0, f"move_time must be > 0, got {tm!r} s")
+    require(tw >= 0, f"dwell must be >= 0, got {tw!r} s")
+    n = samples_in(3 * tw + 2 * tm, T, "3 dwell + 2 move_time")
+    t = np.arange(n) * T
+    r = np.full(n, x0)
+    v = np.zeros(n)
+    for t0, sign, base in ((tw, 1.0, x0), (2 * tw + tm, -1.0, x0 + D)):
+        inside = (t >= t0) & (t < t0 + tm)
+        p, dp = _quintic((t[inside] - t0) / tm)
+        r[inside] = base + sign * D * p
+        v[inside] = sign * D * dp / tm
+        r[t >= t0 + tm] = base + sign * D
+    return Reference(T, r, v, "point_to_point", {"distance": D, "move_time": tm, "dwell": tw, "start": x0})
+
+
+def from_samples(r: np.ndarray, T: float, *, velocity: np.ndarray | None = None, name: str = "samples") -> Reference:
+    """Any sampled trajectory; without `velocity`, r' is np.gradient(r, T) (second-order central difference)."""
+    T = finite("T", T, "s")
+    require(T > 0, f"T must be > 0, got {T!r} s")
+    r = np.asarray(r, dtype=float)
+    require(r.ndim == 1 and r.size >= 2, f"reference samples must be a 1-D array of >= 2 values, got shape {r.shape}")
+    require(bool(np.all(np.isfinite(r))), "reference samples must be finite")
+    v = np.gradient(r, T) if velocity is None else np.asarray(velocity, dtype=float)
+    return Reference(T, r, v, name)
+
+
+def load_csv(path: str, T: float | None = None) -> Reference:
+    """A reference from a CSV file with a header: columns `t` and `r` (and optionally `velocity`).
+
+    t must start at 0 and be uniformly spaced; its spacing is the sample time (it must equal `T` if given).
+    """
+    import csv
+
+    try:
+        with open(path, newline="") as fh:
+            rows = list(csv.reader(fh))
+    except OSError as exc:
+        raise ConfigError(f"reference file {path!r} cannot be read: {exc.strerror}; check the path") from None
+    require(len(rows) >= 3, f"reference file {path!r} needs a header and >= 2 rows, has {len(rows)} line(s)")
+    header = [h.strip() for h in rows[0]]
+    require("t" in header and "r" in header, f"reference file {path!r} needs columns 't' and 'r', has {header}")
+    cols: dict[str, list[float]] = {h: [] for h in header}
+    for i, row in enumerate(rows[1:], start=2):
+        require(len(row) == len(header), f"reference file {path!r} line {i}: {len(row)} fields, expected {len(header)}")
+        for h, cell in zip(header, row):
+            try:
+                cols[h].append(float(cell))
+            except ValueError:
+                raise ConfigError(f"reference file {path!r} line {i}: {h} = {cell!r} is not a number") from None
+    t = np.array(cols["t"])
+    require(bool(np.all(np.isfinite(t))) and bool(np.all(np.isfinite(cols["r"]))),
+            f"reference file {path!r} has non-finite values")
+    dt = np.diff(t)
+    require(abs(t[0]) <= 1e-12 and bool(np.all(dt > 0)), f"reference file {path!r}: t must start at 0 and increase")
+    spacing = float(np.mean(dt))
+    require(bool(np.all(np.abs(dt - spacing) <= 1e-6 * spacing)), f"reference file {path!r}: t must be uniformly spaced")
+    if T is not None:
+        require(abs(spacing - T) <= 1e-6 * T, f"reference file {path!r}: sample spacing {spacing!r} s differs from T = {T!r} s")
+        spacing = T
+    vel = np.array(cols["velocity"]) if "velocity" in cols else None
+    return from_samples(np.array(cols["r"]), spacing, velocity=vel, name=f"csv:{path}")
