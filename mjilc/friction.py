@@ -196,8 +196,11 @@ def _array(name: str, value: ArrayLike, shape: tuple[int, ...], what: str) -> np
     return a
 
 
-def _weight(name: str, W: ArrayLike, size: int) -> np.ndarray:
-    """Weight as a (size, size) PSD matrix from a scalar (times I), a length-size diagonal, or a matrix."""
+def _weight(name: str, W: ArrayLike, size: int, *, diagonal: bool = False) -> np.ndarray:
+    """Weight as a (size, size) PSD matrix from a scalar (times I), a length-size diagonal, or a matrix.
+
+    With `diagonal=True` a scalar or vector weight is returned as its (size,) diagonal instead, so that V of
+    a long trial (N samples) never becomes an N x N matrix."""
     w = np.asarray(W, dtype=float)
     require(w.shape in ((), (size,), (size, size)),
             f"{name} must be a scalar, shape ({size},) or ({size}, {size}), got {w.shape}")
@@ -205,7 +208,8 @@ def _weight(name: str, W: ArrayLike, size: int) -> np.ndarray:
     if w.ndim < 2:
         if not np.all(w >= 0):
             raise ConfigError(f"{name} must be >= 0 (a weight), got min {w.min()!r}")
-        return np.diag(np.broadcast_to(w, (size,)))
+        d = np.broadcast_to(w, (size,))
+        return np.array(d) if diagonal else np.diag(d)
     scale = max(float(np.abs(w).max()), np.finfo(float).tiny)
     require(np.allclose(w, w.T, rtol=0, atol=1e-12 * scale), f"{name} must be symmetric; use (W + W.T)/2")
     require(size == 0 or eigvalsh(w)[0] >= -1e-12 * scale, f"{name} must be positive semi-definite")
@@ -230,7 +234,8 @@ def _normal_terms(Phi: ArrayLike, Y: ArrayLike, theta_prev: ArrayLike, V: ArrayL
     Phi = _array("Phi", Phi, (N, n), "N samples x n regressors")
     Y = _array("Y", Y, (N,), "one friction torque per row of Phi")
     theta_prev = _array("theta_prev", theta_prev, (n,), "one value per column of Phi")
-    PtV = Phi.T @ _weight("V", V, N)
+    Vw = _weight("V", V, N, diagonal=True)
+    PtV = Phi.T * Vw if Vw.ndim == 1 else Phi.T @ Vw
     return Phi, Y, theta_prev, PtV, PtV @ Phi, _weight("W1", W1, n), _weight("W2", W2, n)
 
 

@@ -1,0 +1,150 @@
+"""The iteration driver: closed forms on the linear loop, twin experiments, and the paper's claims."""
+
+import numpy as np
+import pytest
+
+from mjilc import AnalyticJoint, ConfigError, JointParams, MujocoJoint
+from mjilc import friction as fr
+from mjilc import reference as refs
+from mjilc.learn import Approach, learn
+from mjilc.loop import run_episode
+
+REF = refs.paper()
+P0 = JointParams(fc=0.0)
+
+
+# --- closed forms on the friction-free loop ------------------------------------------------------------------
+
+def test_norm_optimal_exact_inverse_in_one_iteration():
+    res = learn(Approach("norm-optimal", r2=0.0), plant=AnalyticJoint(P0), reference=REF, iterations=2,
+                noise_variance=0.0)
+    e0, e1 = (np.linalg.norm(ep.e) for ep in res.episodes)
+    assert e1 <= 1e-9 * e0  # G is the exact lifted loop, so one step inverts it (e0[0] = 0 is reachable)
+
+
+def test_norm_optimal_with_r2_decreases_monotonically():
+    res = learn(Approach("norm-optimal", r2=0.5), plant=AnalyticJoint(P0), reference=REF, iterations=8,
+                noise_variance=0.0)
+    norms = [np.linalg.norm(ep.e) for ep in res.episodes]
+    assert all(b < a for a, b in zip(norms, norms[1:]))
+
+
+# --- twin experiments: recover the plant's friction from its own data ---------------------------------------
+
+def test_coulomb_estimate_noise_free():
+    res = learn(Approach("parametric"), plant=AnalyticJoint(), reference=REF, iterations=2, noise_variance=0.0)
+    assert res.estimates[0][0] == pytest.approx(0.2, rel=0.02)
+
+
+def test_coulomb_estimate_with_noise_over_seeds():
+    est = [learn(Approach("parametric"), plant=AnalyticJoint(), reference=REF, iterations=1, seed=s).estimates[0][0]
+           for s in range(6)]
+    assert np.mean(est) == pytest.approx(0.2, rel=0.15)
+
+
+def test_bspline_recovers_friction_curve_away_from_zero():
+    basis = fr.BSplineBasis(fr.symmetric_breakpoints(2.0))
+    res = learn(Approach("parametric", basis=basis, estimations=2), plant=AnalyticJoint(), reference=REF,
+                iterations=3, noise_variance=0.0)
+    model = res.friction_model
+    v = np.r_[np.linspace(-1.5, -0.3, 30), np.linspace(0.3, 1.5, 30)]
+    true = 0.2 * np.sign(v) + 0.01 * v
+    # the operational "measurement" u_fb + u_fric also carries the loop's residual tracking torque (~J x'' error
+    # and PD response), and a cubic spline rings next to the step: 0.03 N m = 15 % of f_c (measured ~0.01)
+    assert np.max(np.abs(model.torque(v) - true)) <= 0.03
+
+
+def test_w2_slows_theta_as_eq_26():
+    lam = 800.0
+    res = learn(Approach("parametric", estimations=3, W2=lam), plant=AnalyticJoint(), reference=REF, iterations=3)
+    theta = 0.0
+    for k in range(3):
+        ep = res.episodes[k]
+        phi = np.sign(fr.estimate_velocity(ep.y, 0.01))
+        E = ep.u_fb + ep.u_fric - phi * theta
+        theta = theta + phi @ E / (lam + phi @ phi)  # eq. 26 (Phi'Phi = N_s when no velocity is exactly zero)
+        assert res.estimates[k][0] == pytest.approx(theta, rel=1e-12)
+
+
+# --- the paper's claims, analytic plant, 3 seeds, 30 iterations ---------------------------------------------
+
+@pytest.fixture(scope="module")
+def paper_runs():
+    approaches = {"I": Approach("conventional"), "II-1": Approach("parametric", estimations=1),
+                  "II-2": Approach("parametric", estimations=2), "III-1": Approach("combined", estimations=1)}
+    return {name: np.mean([learn(a, plant=AnalyticJoint(), reference=REF, iterations=30, seed=s).error_norms
+                           for s in range(3)], axis=0) for name, a in approaches.items()}
+
+
+def test_claims(paper_runs):
+    r = paper_runs
+    assert r["II-1"][1] <= 0.6 * r["II-1"][0]  # II cuts the error by >= 40 % in its first iteration
+    assert r["I"][:11].min() <= 0.6 * r["I"][0]  # I by >= 40 % within 10 iterations
+    assert r["III-1"][-10:].mean() < r["I"][-10:].mean()  # III ends below I
+    assert r["II-2"][-10:].mean() <= 1.05 * r["II-1"][-10:].mean()  # two estimations no worse than one
+    # II is flat after its estimation: no trend beyond the noise (+-8 % between iterations, measured)
+    assert abs(r["II-1"][-10:].mean() - r["II-1"][1:11].mean()) <= 0.05 * r["II-1"][1:].mean()
+
+
+def test_parametric_is_exactly_flat_without_noise():
+    res = learn(Approach("parametric", estimations=1), plant=AnalyticJoint(), reference=REF, iterations=4,
+                noise_variance=0.0)
+    assert res.error_norms[1] < 0.5 * res.error_norms[0]
+    assert res.error_norms[1] == res.error_norms[2] == res.error_norms[3]  # same inputs, same trial
+
+
+# --- the driver's own contract ------------------------------------------------------------------------------
+
+def test_noise_depends_only_on_seed_and_iteration():
+    a = learn("conventional", plant=AnalyticJoint(), reference=REF, iterations=3, seed=4)
+    b = learn("parametric", plant=AnalyticJoint(), reference=REF, iterations=5, seed=4)
+    for k in range(3):
+        np.testing.assert_allclose(a.episodes[k].y - a.episodes[k].x, b.episodes[k].y - b.episodes[k].x, atol=1e-15)
+    longer = learn("conventional", plant=AnalyticJoint(), reference=REF, iterations=5, seed=4)
+    np.testing.assert_array_equal(longer.error_norms[:3], a.error_norms)
+
+
+@pytest.mark.parametrize("make", [AnalyticJoint, MujocoJoint])
+def test_same_seed_identical_results(make):
+    a = learn("combined", plant=make(), reference=REF, iterations=3, seed=1)
+    b = learn("combined", plant=make(), reference=REF, iterations=3, seed=1)
+    np.testing.assert_array_equal(a.error_norms, b.error_norms)
+    np.testing.assert_array_equal(a.u_ilc, b.u_ilc)
+
+
+def test_iteration_zero_is_shared_and_frozen_after_estimation():
+    res = learn(Approach("combined", estimations=2), plant=AnalyticJoint(), reference=REF, iterations=5)
+    assert len(res.estimates) == 2 and res.thetas[0] is None and res.thetas[3] is res.estimates[1]
+    assert np.all(res.episodes[2].u_ilc == 0) and np.any(res.episodes[3].u_ilc != 0)  # ILC starts after
+    np.testing.assert_array_equal(res.episodes[4].u_fric, res.episodes[3].u_fric)
+    ref0 = run_episode(AnalyticJoint(), REF, seed=(0, 0))
+    assert res.error_norms[0] == ref0.error_norm
+
+
+def test_divergent_design_stops_with_status():
+    res = learn(Approach("conventional", gamma=3.0, cutoff=None), plant=AnalyticJoint(), reference=REF,
+                iterations=40, noise_variance=0.0)
+    assert res.status == "diverged" and res.iterations_done < 40 and "exceeds 10 x iteration 0" in res.message
+    assert len(res.error_norms) == res.iterations_done
+
+
+@pytest.mark.parametrize(
+    "kwargs, match",
+    [
+        ({"kind": "magic"}, "approach kind must be one of"),
+        ({"kind": "parametric", "estimations": 0}, "estimations must be an integer >= 1, got 0"),
+        ({"kind": "combined", "W2": -1.0}, "W2 must be >= 0, got -1.0"),
+        ({"kind": "conventional", "injection": "velocity"}, "injection must be one of"),
+        ({"kind": "norm-optimal", "r2": float("nan")}, "r2 must be finite"),
+    ],
+)
+def test_approach_rejects(kwargs, match):
+    with pytest.raises(ConfigError, match=match):
+        Approach(**kwargs)
+
+
+def test_learn_rejects():
+    with pytest.raises(ConfigError, match="iterations must be an integer >= 1, got 0"):
+        learn("conventional", plant=AnalyticJoint(), reference=REF, iterations=0)
+    with pytest.raises(ConfigError, match="delta = 400 must be < N = 400"):
+        learn(Approach("conventional", delta=400), plant=AnalyticJoint(), reference=REF, iterations=1)
