@@ -180,3 +180,44 @@ def analyze_conventional(ilc, reference, *, params: JointParams = JointParams(),
     rate = float(np.exp(np.mean(np.diff(np.log(norms[1:]))))) if iterations >= 2 else norms[1] / norms[0]
     return Convergence(rho, sigma, float(crit.max()), float(w[np.argmax(crit)]), float(np.linalg.norm(e_inf)),
                        rate, N, injection)
+
+
+def spectral_radius(ilc, N: int, *, params: JointParams = JointParams(), controller: ControllerParams = ControllerParams(),
+                    injection: str = "reference") -> float:
+    """rho(Q(I - L T_u)) of a `ConventionalILC` on the friction-free loop over N samples."""
+    Tu = lifted_tu(N, params=params, controller=controller, injection=injection)
+    M = ilc.q_matrix(N) @ (np.eye(N) - ilc.l_matrix(N) @ Tu)
+    return float(np.max(np.abs(np.linalg.eigvals(M))))
+
+
+def norm_optimal_contraction(reference, *, params: JointParams = JointParams(),
+                             controller: ControllerParams = ControllerParams(), injection: str = "reference",
+                             q: float = 1.0, r1: float = 0.0, r2: float = 10.0, iterations: int = 5) -> dict:
+    """Predicted contraction of `NormOptimalILC` on its own (friction-free) model, R1 = 0 case.
+
+    e_{k+1} = E e_k with E = I - G M^{-1} G'Q; along the right singular vectors of G (singular values s_i)
+    E contracts by r2/(r2 + q s_i^2). Returns the worst case (largest singular value of E on the reachable
+    errors: e[0] is never reachable and is left out; it is ~1 because G barely reaches the highest
+    frequencies), the best case r2/(r2 + q s_max^2), and the rate over iterations 1..`iterations` for
+    `reference` (geometric mean of ||e_{k+1}||/||e_k|| from e_0 = r - T_r r)."""
+    from .ilc import NormOptimalILC
+
+    N = reference.N
+    no = NormOptimalILC.from_loop(N, params=params, controller=controller, injection=injection, Q=q, R1=r1, R2=r2)
+    E = no.error_map()
+    s_max = float(np.linalg.norm(no.G, 2))
+    e = reference.r - lifted_tr(N, params=params, controller=controller, injection=injection) @ reference.r
+    u, norms = np.zeros(N), [np.linalg.norm(e)]
+    e0 = e
+    for _ in range(iterations):
+        u = no.update(u, e)
+        e = e0 - no.G @ u
+        norms.append(np.linalg.norm(e))
+    return {"worst": float(np.linalg.norm(E[1:, 1:], 2)), "best": r2 / (r2 + q * s_max**2),
+            "predicted_rate": measured_rate(np.array(norms), 1, iterations)}
+
+
+def measured_rate(norms: np.ndarray, first: int = 1, last: int = 5) -> float:
+    """Geometric mean of ||e_{k+1}|| / ||e_k|| over k = first .. last - 1 (iterations first..last)."""
+    n = np.asarray(norms, dtype=float)[first : last + 1]
+    return float(np.exp(np.mean(np.diff(np.log(n)))))

@@ -10,6 +10,7 @@ import argparse
 import math
 import sys
 from collections.abc import Callable, Sequence
+from pathlib import Path
 
 from .errors import ConfigError
 
@@ -42,6 +43,119 @@ def _crosscheck(args: argparse.Namespace) -> int:
     return 1 if failed else 0
 
 
+def nonnegative_int(text: str) -> int:
+    try:
+        value = int(text)
+    except ValueError:
+        raise argparse.ArgumentTypeError(f"expected an integer, got {text!r}") from None
+    if value < 0:
+        raise argparse.ArgumentTypeError(f"expected an integer >= 0, got {text!r}")
+    return value
+
+
+def positive_int(text: str) -> int:
+    value = nonnegative_int(text)
+    if value < 1:
+        raise argparse.ArgumentTypeError(f"expected an integer >= 1, got {text!r}")
+    return value
+
+
+def _guard_convergence(exp, allow: bool) -> None:
+    from .experiments.runner import check_convergence
+
+    for name, rho in check_convergence(exp):
+        if rho >= 1:
+            text = (f"approach {name!r}: the lifted criterion predicts divergence (rho(Q(I - L T_u)) = {rho:.4f} >= 1 "
+                    "on the friction-free loop)")
+            if not allow:
+                raise ConfigError(f"{text}; lower gamma, retune delta or Q, or pass --allow-divergent to run it anyway")
+            print(f"mjilc: warning: {text}; running anyway (--allow-divergent)", file=sys.stderr)
+
+
+def _run(exp, args, plants=None, rrd_name=None) -> int:
+    from .experiments.runner import run_experiment
+
+    if getattr(args, "no_rerun", False):
+        exp = exp.with_overrides(outputs={**exp.outputs, "rerun": False})
+    _guard_convergence(exp, args.allow_divergent)
+    summary = run_experiment(exp, args.out, force=args.force, plants=plants, quiet=args.quiet, rrd_name=rrd_name)
+    if summary["status"] == "interrupted":
+        print(f"mjilc: {summary['message']}; the completed iterations are in {args.out}", file=sys.stderr)
+        return 130
+    if summary["status"] == "diverged":
+        print(f"mjilc: diverged: {summary['message']}; the completed iterations are in {args.out}", file=sys.stderr)
+        return 1
+    if not args.quiet:
+        _print_table(summary)
+    return 0
+
+
+def _print_table(summary: dict) -> None:
+    for plant, res in summary["results"].items():
+        print(f"{plant} plant: ||r - x_k||_2 [rad]")
+        print(f"  {'approach':<16} {'k=0':>8} {'k=1':>8} {'k=5':>8} {'final':>8}  estimated f_c")
+        for name, r in res.items():
+            cells = [f"{r[k]:8.4f}" if r[k] is not None else f"{'-':>8}" for k in ("norm_0", "norm_1", "norm_5", "final")]
+            fc = ", ".join(f"{v:.4f}" for v in r.get("fc_per_estimation", []))
+            print(f"  {name:<16} {' '.join(cells)}  {fc}")
+    if "plant_agreement" in summary:
+        pa = summary["plant_agreement"]
+        print(f"largest relative difference between the plants' curves: {100 * pa['max_relative_difference']:.3f} %")
+    print(f"wall time: {summary['wall_time_s']['total']:.1f} s")
+
+
+def _paper(args: argparse.Namespace) -> int:
+    from .config import paper_experiment
+
+    plants = ("mujoco", "analytic") if args.plant == "both" else (args.plant,)
+    exp = paper_experiment(plant=plants[0], iterations=args.iterations, seed=args.seed)
+    return _run(exp, args, plants=plants, rrd_name="paper.rrd")
+
+
+def _run_file(args: argparse.Namespace) -> int:
+    from .config import load
+
+    exp = load(args.experiment)
+    if args.out is None:
+        args.out = str(Path("results") / exp.name)
+    return _run(exp, args)
+
+
+def cutoff_arg(text: str) -> float | None:
+    if text.lower() == "none":
+        return None
+    return positive_float(text)
+
+
+def _analyze(args: argparse.Namespace) -> int:
+    from .experiments.analyze import analyze, format_result
+
+    result = analyze(injection=args.injection, T=args.T, gamma=args.gamma, delta=args.delta, cutoff=args.cutoff,
+                     order=args.order, out=args.out, force=args.force)
+    print(format_result(result))
+    print(f"wrote {Path(args.out) / 'convergence.json'} and {Path(args.out) / 'convergence.png'}")
+    return 0
+
+
+def finite_float(text: str) -> float:
+    try:
+        value = float(text)
+    except ValueError:
+        raise argparse.ArgumentTypeError(f"expected a number, got {text!r}") from None
+    if not math.isfinite(value):
+        raise argparse.ArgumentTypeError(f"expected a finite number, got {text!r}")
+    return value
+
+
+def _add_run_options(p: argparse.ArgumentParser, out_default: str | None) -> None:
+    p.add_argument("--out", default=out_default, help=f"output folder (default: {out_default or 'results/NAME'})")
+    p.add_argument("--force", action="store_true", help="write into a non-empty output folder")
+    p.add_argument("--no-rerun", action="store_true", help="do not write the Rerun recording")
+    p.add_argument("--quiet", action="store_true", help="no progress bar and no table")
+    p.add_argument("--allow-divergent", action="store_true",
+                   help="run a design the convergence criterion predicts to diverge (it stops at 10x the initial error)")
+
+
 def build_parser() -> argparse.ArgumentParser:
     from .plants.mujoco import DEFAULT_TIMESTEP
 
@@ -52,12 +166,37 @@ def build_parser() -> argparse.ArgumentParser:
     p = sub.add_parser("crosscheck", help="MuJoCo against the exact plant: table of gaps; exit 1 on a failure")
     p.add_argument("--timestep", type=positive_float, default=DEFAULT_TIMESTEP, help="MuJoCo timestep [s]")
     p.set_defaults(func=_crosscheck)
+
+    p = sub.add_parser("paper", help="reproduce the paper's Section 6 (Figs. 3-5): CSV, JSON, PNG and .rrd")
+    p.add_argument("--plant", choices=("mujoco", "analytic", "both"), default="mujoco", help="plant (default mujoco)")
+    p.add_argument("--iterations", type=positive_int, default=50, help="iterations per approach (default 50)")
+    p.add_argument("--seed", type=nonnegative_int, default=0, help="noise seed (default 0)")
+    _add_run_options(p, "results/paper")
+    p.set_defaults(func=_paper)
+
+    p = sub.add_parser("analyze", help="convergence of a conventional ILC design: eq. 4-5, lifted criteria, "
+                                        "predicted against measured")
+    p.add_argument("--injection", choices=("reference", "torque"), default="reference", help="ILC input point")
+    p.add_argument("--T", type=positive_float, default=0.01, help="sample time [s] (default 0.01)")
+    p.add_argument("--gamma", type=finite_float, default=0.5, help="L = gamma q^delta: gain (default 0.5)")
+    p.add_argument("--delta", type=nonnegative_int, default=2, help="L = gamma q^delta: lead [samples] (default 2)")
+    p.add_argument("--cutoff", type=cutoff_arg, default=15.0, help="Q cut-off [rad/s], or 'none' (default 15)")
+    p.add_argument("--order", type=positive_int, default=2, help="Q's Butterworth order (default 2)")
+    p.add_argument("--out", default="results/analysis", help="output folder (default results/analysis)")
+    p.add_argument("--force", action="store_true", help="write into a non-empty output folder")
+    p.set_defaults(func=_analyze)
+
+    p = sub.add_parser("run", help="run an experiment file (TOML); see the README for the schema")
+    p.add_argument("experiment", help="EXPERIMENT.toml")
+    _add_run_options(p, None)
+    p.set_defaults(func=_run_file)
     return parser
 
 
 def main(argv: Sequence[str] | None = None) -> int:
     argv = list(sys.argv[1:] if argv is None else argv)
     debug = "--debug" in argv
+    argv = [a for a in argv if a != "--debug"]  # accepted anywhere: before or after the subcommand
     try:
         args = build_parser().parse_args(argv)
         func: Callable[[argparse.Namespace], int] = args.func

@@ -14,7 +14,7 @@ import numpy as np
 from scipy.linalg import cho_factor, cho_solve, lstsq
 from scipy.signal import butter, sosfilt
 
-from .errors import ConfigError, finite, require
+from .errors import finite, require
 from .loop import signal
 from .params import ControllerParams, JointParams
 
@@ -63,7 +63,7 @@ class ConventionalILC:
             c = finite("cutoff", self.cutoff, "rad/s")
             nyquist = math.pi / T
             require(0 < c < nyquist, f"cutoff must be in (0, pi/T = {nyquist:.6g}) rad/s, got {c!r} rad/s; "
-                                     "or None for Q = 1")
+                                     "or None (\"none\" in the CLI and TOML) for Q = 1")
             object.__setattr__(self, "cutoff", c)
             object.__setattr__(self, "sos", butter(self.order, c / nyquist, output="sos"))
 

@@ -25,7 +25,7 @@ from __future__ import annotations
 
 import math
 from collections.abc import Callable
-from dataclasses import dataclass, field, replace
+from dataclasses import dataclass, field
 from typing import Any
 
 import numpy as np
@@ -155,6 +155,88 @@ def _as_approach(approach: Approach | str) -> Approach:
     raise ConfigError(f"approach must be an Approach or one of {KINDS}, got {type(approach).__name__}")
 
 
+class Learner:
+    """One approach learning on one plant, a trial at a time: `run_iteration()` runs trial k, then learns.
+
+    `learn` loops it; the experiment runner interleaves several learners so that after every iteration
+    all approaches have the same number of trials (outputs on disk stay consistent if a run is stopped).
+    Arguments as for `learn`.
+    """
+
+    def __init__(self, approach: Approach | str, *, plant: Plant, reference: Reference, seed: int = 0,
+                 controller: ControllerParams = ControllerParams(), noise_variance: float = PAPER_NOISE_VARIANCE,
+                 model: JointParams | None = None, divergence_factor: float = 10.0) -> None:
+        approach = _as_approach(approach)
+        self.seed = _int("seed", seed, 0)
+        self.factor = finite("divergence_factor", divergence_factor)
+        require(self.factor > 1, f"divergence_factor must be > 1, got {self.factor!r}")
+        N, T = reference.N, controller.T
+        require(approach.delta < N, f"delta = {approach.delta} must be < N = {N} samples of the reference")
+        self.approach, self.plant, self.reference, self.controller = approach, plant, reference, controller
+        self.noise_variance = noise_variance
+        model = model if model is not None else getattr(plant, "params", JointParams())
+        self._conventional = approach.conventional(T) if approach.ilc_kind == "conventional" else None
+        self._norm_optimal = (NormOptimalILC.from_loop(N, params=model, controller=controller,
+                                                       injection=approach.injection, Q=approach.q, R1=approach.r1,
+                                                       R2=approach.r2)
+                              if approach.ilc_kind == "norm-optimal" else None)
+        self._phi_ref = approach.basis.regressors(reference.velocity) if approach.learns_friction else None
+        self.u_ilc, self.u_fric = np.zeros(N), np.zeros(N)
+        self.theta: np.ndarray | None = None
+        self.episodes: list[Episode] = []
+        self.norms: list[float] = []
+        self.thetas: list[np.ndarray | None] = []
+        self.estimates: list[np.ndarray] = []
+        self.status, self.message = "running", ""
+
+    @property
+    def k(self) -> int:
+        """The number of trials run so far (the next trial's index)."""
+        return len(self.episodes)
+
+    def run_iteration(self) -> Episode:
+        """Run trial k with the current inputs, record it, and learn the inputs of trial k + 1.
+
+        Sets `status` to "diverged" (and learns nothing more) when ||r - x_k|| is non-finite or exceeds
+        `divergence_factor` x its iteration-0 value."""
+        require(self.status == "running", f"learner {self.approach.name!r} has stopped ({self.status})")
+        a, k, T = self.approach, self.k, self.controller.T
+        ep = run_episode(self.plant, self.reference, controller=self.controller, ilc_input=self.u_ilc,
+                         injection=a.injection, friction_torque=self.u_fric, noise_variance=self.noise_variance,
+                         seed=(self.seed, k))
+        self.episodes.append(ep)
+        self.norms.append(ep.error_norm)
+        self.thetas.append(self.theta)
+        norm = self.norms[-1]
+        if not math.isfinite(norm) or norm > self.factor * self.norms[0]:
+            self.status = "diverged"
+            self.message = (f"{a.name}: stopped at iteration {k}: ||r - x|| = {norm:.4g} rad exceeds "
+                            f"{self.factor:g} x iteration 0 ({self.norms[0]:.4g} rad)")
+            return ep
+        if a.learns_friction and k < a.estimations:
+            v_hat = fr.estimate_velocity(ep.y, T, window=a.velocity_window)
+            prev = self.theta if self.theta is not None else np.zeros(a.basis.n)
+            self.theta = fr.estimate(a.basis.regressors(v_hat), ep.u_fb + ep.u_fric, prev, V=a.V, W1=a.W1, W2=a.W2)
+            self.estimates.append(self.theta)
+            self.u_fric = self._phi_ref @ self.theta
+        elif self._conventional is not None:
+            self.u_ilc = self._conventional.update(self.u_ilc, ep.e)
+        elif self._norm_optimal is not None:
+            self.u_ilc = self._norm_optimal.update(self.u_ilc, ep.e)
+        return ep
+
+    def result(self, iterations: int | None = None) -> LearningResult:
+        """The record of the first `iterations` trials (default: all); status "completed" unless the learner
+        diverged or was interrupted. Truncating keeps the estimates made from the kept trials only."""
+        n = self.k if iterations is None else min(iterations, self.k)
+        status = "completed" if self.status == "running" else self.status
+        message = self.message or f"{n} iterations"
+        kept = min(len(self.estimates), n, self.approach.estimations if self.approach.learns_friction else 0)
+        return LearningResult(self.approach, tuple(self.episodes[:n]), np.array(self.norms[:n]),
+                              tuple(self.thetas[:n]), tuple(self.estimates[:kept]), self.u_ilc.copy(),
+                              self.u_fric.copy(), status, message)
+
+
 def learn(
     approach: Approach | str,
     *,
@@ -176,55 +258,14 @@ def learn(
     status "interrupted" on KeyboardInterrupt; the iterations done are kept. `on_iteration(k, episode)` is
     called after each trial.
     """
-    approach = _as_approach(approach)
     iterations = _int("iterations", iterations, 1)
-    seed = _int("seed", seed, 0)
-    factor = finite("divergence_factor", divergence_factor)
-    require(factor > 1, f"divergence_factor must be > 1, got {factor!r}")
-    N, T = reference.N, controller.T
-    require(approach.delta < N, f"delta = {approach.delta} must be < N = {N} samples of the reference")
-    model = model if model is not None else getattr(plant, "params", JointParams())
-
-    conventional = approach.conventional(T) if approach.ilc_kind == "conventional" else None
-    norm_optimal = (NormOptimalILC.from_loop(N, params=model, controller=controller, injection=approach.injection,
-                                             Q=approach.q, R1=approach.r1, R2=approach.r2)
-                    if approach.ilc_kind == "norm-optimal" else None)
-    basis = approach.basis
-    regressors_ref = basis.regressors(reference.velocity) if approach.learns_friction else None
-
-    u_ilc, u_fric = np.zeros(N), np.zeros(N)
-    theta: np.ndarray | None = None
-    episodes: list[Episode] = []
-    norms: list[float] = []
-    thetas: list[np.ndarray | None] = []
-    estimates: list[np.ndarray] = []
-    status, message = "completed", f"{iterations} iterations"
+    learner = Learner(approach, plant=plant, reference=reference, seed=seed, controller=controller,
+                      noise_variance=noise_variance, model=model, divergence_factor=divergence_factor)
     try:
-        for k in range(iterations):
-            ep = run_episode(plant, reference, controller=controller, ilc_input=u_ilc, injection=approach.injection,
-                             friction_torque=u_fric, noise_variance=noise_variance, seed=(seed, k))
-            episodes.append(ep)
-            norms.append(ep.error_norm)
-            thetas.append(theta)
+        while learner.k < iterations and learner.status == "running":
+            ep = learner.run_iteration()
             if on_iteration is not None:
-                on_iteration(k, ep)
-            if not math.isfinite(norms[-1]) or norms[-1] > factor * norms[0]:
-                status = "diverged"
-                message = (f"stopped at iteration {k}: ||r - x|| = {norms[-1]:.4g} rad exceeds {factor:g} x "
-                           f"iteration 0 ({norms[0]:.4g} rad)")
-                break
-            if approach.learns_friction and k < approach.estimations:
-                v_hat = fr.estimate_velocity(ep.y, T, window=approach.velocity_window)
-                Y = ep.u_fb + ep.u_fric
-                prev = theta if theta is not None else np.zeros(basis.n)
-                theta = fr.estimate(basis.regressors(v_hat), Y, prev, V=approach.V, W1=approach.W1, W2=approach.W2)
-                estimates.append(theta)
-                u_fric = regressors_ref @ theta
-            elif conventional is not None:
-                u_ilc = conventional.update(u_ilc, ep.e)
-            elif norm_optimal is not None:
-                u_ilc = norm_optimal.update(u_ilc, ep.e)
+                on_iteration(learner.k - 1, ep)
     except KeyboardInterrupt:
-        status, message = "interrupted", f"interrupted after {len(episodes)} iterations"
-    return LearningResult(approach, tuple(episodes), np.array(norms), tuple(thetas), tuple(estimates),
-                          u_ilc, u_fric, status, message)
+        learner.status, learner.message = "interrupted", f"interrupted after {learner.k} iterations"
+    return learner.result()

@@ -8,7 +8,7 @@ is held over a sample by `mujoco.mj_step(m, d, nstep)`, which runs the nstep sub
 from __future__ import annotations
 
 import math
-from dataclasses import asdict, dataclass, field
+from dataclasses import asdict, dataclass
 from importlib import resources
 from pathlib import Path
 

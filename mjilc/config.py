@@ -1,0 +1,407 @@
+"""Experiment files: one TOML file (stdlib `tomllib`) describes a whole experiment.
+
+The schema below is the single source of truth: `parse` validates against it, `schema_markdown` documents
+it (the README's schema section is generated from it). Every bad value raises `ConfigError` with one line
+naming the key, the value and the fix, before anything is simulated.
+"""
+
+from __future__ import annotations
+
+import difflib
+import math
+import tomllib
+from dataclasses import dataclass, field
+from pathlib import Path
+from typing import Any
+
+from . import friction as fr
+from . import reference as refs
+from .errors import ConfigError
+from .learn import KINDS, Approach
+from .loop import INJECTIONS, PAPER_NOISE_VARIANCE
+from .params import ControllerParams, JointParams
+from .plants.mujoco import DEFAULT_TIMESTEP, INTEGRATORS, MujocoSettings
+
+_A = Approach("conventional")  # defaults of the learner options
+
+
+@dataclass(frozen=True)
+class Key:
+    """One key of the schema: its TOML type, default, unit, meaning and range."""
+
+    type: str  # float | int | bool | str | choice | floats | cutoff
+    default: Any
+    unit: str = ""
+    doc: str = ""
+    choices: tuple[str, ...] = ()
+    low: float | None = None  # inclusive lower bound
+    above: float | None = None  # exclusive lower bound
+    length: int | None = None  # for floats: required length (None = any, >= 1)
+
+
+def _f(default, unit="", doc="", **kw) -> Key:
+    return Key("float", default, unit, doc, **kw)
+
+
+SCHEMA: dict[str, dict[str, Key]] = {
+    "experiment": {
+        "name": Key("str", "experiment", doc="label in outputs"),
+        "iterations": Key("int", 50, doc="trials per approach, iteration 0 included", low=1),
+        "seed": Key("int", 0, doc="noise seed; trial k of every approach uses the noise of (seed, k)", low=0),
+    },
+    "plant": {
+        "kind": Key("choice", "mujoco", doc="the plant that produces the data", choices=("mujoco", "analytic")),
+        "J": _f(0.0094, "kg m^2", "inertia about the axis", above=0),
+        "fc": _f(0.2, "N m", "Coulomb friction f_c (MuJoCo frictionloss)", low=0),
+        "fv": _f(0.01, "N m s/rad", "viscous friction f_v (MuJoCo damping)", low=0),
+        "mjcf": Key("str", "", doc="another MJCF file (one hinge joint and a motor), relative to this file; "
+                                    "empty = the bundled assets/robot_joint.xml"),
+    },
+    "plant.mujoco": {
+        "timestep": _f(DEFAULT_TIMESTEP, "s", "MuJoCo timestep; must divide controller.T", above=0),
+        "integrator": Key("choice", "implicitfast", doc="MuJoCo integrator", choices=tuple(sorted(INTEGRATORS))),
+        "solref_friction": Key("floats", [], "s, -", "friction constraint (timeconst, dampratio); "
+                                                      "empty = (2 timestep, 1)", length=2),
+        "solimp_friction": Key("floats", [0.9999, 0.9999, 0.001, 0.5, 2.0], doc="friction constraint impedance "
+                               "(d0, dwidth, width, midpoint, power)", length=5),
+        "noslip_iterations": Key("int", 0, doc="MuJoCo noslip iterations (0 = off)", low=0),
+    },
+    "controller": {
+        "kp": _f(12.7, "N m/rad", "PD proportional gain K_P (eq. 31)"),
+        "kd": _f(0.4, "N m s/rad", "PD derivative gain K_D (eq. 31)"),
+        "T": _f(0.01, "s", "sample time of controller and learner", above=0),
+        "J_ff": _f(None, "kg m^2", "J* of the feed-forward (eq. 32); absent = the plant's J", low=0),
+    },
+    "noise": {
+        "variance": _f(PAPER_NOISE_VARIANCE, "rad^2", "measurement-noise variance (eq. 30)", low=0),
+    },
+    "reference": {
+        "kind": Key("choice", "paper", doc="paper: (A/2)(1 - cos 2 pi t/P); point_to_point: quintic out and back "
+                    "with dwells; csv: samples from a file", choices=("paper", "point_to_point", "csv")),
+        "amplitude": _f(1.0, "rad", "paper: A"),
+        "period": _f(2.0, "s", "paper: P", above=0),
+        "duration": _f(4.0, "s", "paper: length of the trial (a multiple of T)", above=0),
+        "distance": _f(1.0, "rad", "point_to_point: size of the move"),
+        "move_time": _f(1.0, "s", "point_to_point: duration of each move", above=0),
+        "dwell": _f(0.5, "s", "point_to_point: rest before, between and after the moves", low=0),
+        "start": _f(0.0, "rad", "point_to_point: rest angle"),
+        "file": Key("str", "", doc="csv: path (relative to this file) with columns t, r [, velocity]; "
+                                    "t uniformly spaced by T from 0"),
+    },
+    "approach": {
+        "name": Key("str", "", doc="column name in outputs; default: the kind (and estimations)"),
+        "kind": Key("choice", "conventional", doc="the learner", choices=KINDS),
+        "injection": Key("choice", "reference", doc="where the ILC input enters", choices=INJECTIONS),
+        "estimations": Key("int", _A.estimations, doc="friction: trials of model correction", low=1),
+        "basis": Key("choice", "coulomb", doc="friction model", choices=("coulomb", "coulomb_viscous", "asymmetric",
+                                                                          "bspline")),
+        "breakpoints": Key("floats", [], "rad/s", "bspline: increasing breakpoints; empty = symmetric_breakpoints("
+                                                  "v_max, n_breakpoints, concentration)"),
+        "v_max": _f(2.0, "rad/s", "bspline: half-width of the automatic breakpoints", above=0),
+        "n_breakpoints": Key("int", 11, doc="bspline: number of automatic breakpoints (odd)", low=3),
+        "concentration": _f(5.5, "", "bspline: crowding of automatic breakpoints near v = 0", above=0),
+        "degree": Key("int", 3, doc="bspline: spline degree", low=0),
+        "V": _f(_A.V, "", "eq. 19 weight on the data fit", low=0),
+        "W1": _f(_A.W1, "", "eq. 19 weight on ||theta|| (forgetting)", low=0),
+        "W2": _f(_A.W2, "", "eq. 19 weight on ||theta - theta_prev|| (slowness)", low=0),
+        "velocity_window": _f(_A.velocity_window, "s", "Savitzky-Golay window of the velocity estimate", above=0),
+        "cutoff": Key("cutoff", _A.cutoff, "rad/s", "Q's Butterworth cut-off; \"none\" = Q = 1"),
+        "order": Key("int", _A.order, doc="Q's Butterworth order", low=1),
+        "gamma": _f(_A.gamma, "", "L = gamma q^delta: learning gain"),
+        "delta": Key("int", _A.delta, doc="L = gamma q^delta: lead in samples (< N)", low=0),
+        "q": _f(_A.q, "", "norm-optimal error weight Q (eq. 15)", low=0),
+        "r1": _f(_A.r1, "", "norm-optimal input weight R1 (eq. 15)", low=0),
+        "r2": _f(_A.r2, "", "norm-optimal change weight R2 (eq. 15)", low=0),
+    },
+    "outputs": {
+        "csv": Key("bool", True, doc="error_norms.csv"),
+        "summary": Key("bool", True, doc="summary.json"),
+        "figures": Key("bool", True, doc="fig3.png, fig4.png, fig5.png"),
+        "rerun": Key("bool", True, doc="a Rerun recording (.rrd)"),
+    },
+}
+
+PAPER_APPROACHES: tuple[dict[str, Any], ...] = (
+    {"name": "I", "kind": "conventional"},
+    {"name": "II-1", "kind": "parametric", "estimations": 1},
+    {"name": "II-2", "kind": "parametric", "estimations": 2},
+    {"name": "III-1", "kind": "combined", "estimations": 1},
+    {"name": "III-2", "kind": "combined", "estimations": 2},
+)
+
+
+def _suggest(word: str, options) -> str:
+    close = difflib.get_close_matches(word, list(options), n=1, cutoff=0.6)
+    return f"; did you mean {close[0]!r}?" if close else f"; known keys: {', '.join(options)}"
+
+
+def _show(value: Any) -> str:
+    return repr(value) if not isinstance(value, str) else f'"{value}"'
+
+
+def _check(path: str, key: Key, value: Any) -> Any:
+    unit = f" {key.unit}" if key.unit and key.type in ("float", "floats", "cutoff") else ""
+    where = f"{path} = {_show(value)}{unit}"
+    if key.type == "bool":
+        if not isinstance(value, bool):
+            raise ConfigError(f"{where} must be true or false")
+        return value
+    if key.type == "str":
+        if not isinstance(value, str):
+            raise ConfigError(f"{where} must be a string (in quotes)")
+        return value
+    if key.type == "choice":
+        if not isinstance(value, str) or value not in key.choices:
+            close = difflib.get_close_matches(value, key.choices, n=1, cutoff=0.6) if isinstance(value, str) else []
+            hint = f"; did you mean {close[0]!r}?" if close else ""
+            raise ConfigError(f"{where} must be one of {', '.join(key.choices)}{hint}")
+        return value
+    if key.type == "int":
+        if isinstance(value, bool) or not isinstance(value, int):
+            raise ConfigError(f"{where} must be an integer")
+        if key.low is not None and value < key.low:
+            raise ConfigError(f"{where} is out of range: must be >= {key.low:g}")
+        return value
+    if key.type == "cutoff":
+        if value == "none":
+            return None
+        if isinstance(value, str):
+            raise ConfigError(f'{where} must be a number [rad/s] or "none" (Q = 1)')
+    if key.type in ("float", "cutoff"):
+        if isinstance(value, bool) or not isinstance(value, (int, float)):
+            raise ConfigError(f"{where} must be a number")
+        value = float(value)
+        if not math.isfinite(value):
+            raise ConfigError(f"{where} must be finite")
+        if key.low is not None and value < key.low:
+            raise ConfigError(f"{where} is out of range: must be >= {key.low:g}")
+        if key.above is not None and value <= key.above:
+            raise ConfigError(f"{where} is out of range: must be > {key.above:g}")
+        if key.type == "cutoff" and value <= 0:
+            raise ConfigError(f'{where} is out of range: must be > 0, or "none" for Q = 1')
+        return value
+    if key.type == "floats":
+        if not isinstance(value, list) or any(isinstance(v, bool) or not isinstance(v, (int, float)) for v in value):
+            raise ConfigError(f"{where} must be a list of numbers")
+        vals = [float(v) for v in value]
+        if not all(math.isfinite(v) for v in vals):
+            raise ConfigError(f"{where} must contain finite numbers only")
+        if vals and key.length is not None and len(vals) != key.length:
+            raise ConfigError(f"{where} must have {key.length} numbers (or be empty for the default)")
+        return vals
+    raise AssertionError(key.type)
+
+
+def _table(path: str, raw: Any, schema: dict[str, Key], nested: tuple[str, ...] = ()) -> dict[str, Any]:
+    if not isinstance(raw, dict):
+        raise ConfigError(f"{path} must be a table ([{path}]), got {_show(raw)}")
+    out: dict[str, Any] = {}
+    for name, value in raw.items():
+        if name in nested:
+            continue
+        if name not in schema:
+            raise ConfigError(f"unknown key {path}.{name}{_suggest(name, list(schema) + list(nested))}")
+        out[name] = _check(f"{path}.{name}", schema[name], value)
+    for name, key in schema.items():
+        out.setdefault(name, key.default)
+    return out
+
+
+@dataclass(frozen=True)
+class Experiment:
+    """A validated experiment: everything `run_experiment` needs. `config` is the resolved file (every key)."""
+
+    name: str
+    iterations: int
+    seed: int
+    plant_kind: str
+    joint: JointParams
+    mujoco: MujocoSettings
+    mjcf: Path | None
+    controller: ControllerParams
+    noise_variance: float
+    reference: refs.Reference
+    approaches: tuple[Approach, ...]
+    outputs: dict[str, bool]
+    config: dict[str, Any] = field(repr=False)
+
+    def with_overrides(self, **changes: Any) -> "Experiment":
+        """A copy with experiment/plant/output fields replaced (e.g. by CLI options), `config` kept in step."""
+        from dataclasses import replace
+
+        config = {k: dict(v) if isinstance(v, dict) else [dict(a) for a in v] for k, v in self.config.items()}
+        if "iterations" in changes:
+            config["experiment"]["iterations"] = changes["iterations"]
+        if "seed" in changes:
+            config["experiment"]["seed"] = changes["seed"]
+        if "plant_kind" in changes:
+            config["plant"]["kind"] = changes["plant_kind"]
+        if "outputs" in changes:
+            config["outputs"] = dict(changes["outputs"])
+        if "iterations" in changes:
+            _int_range("experiment.iterations", changes["iterations"], 1)
+        if "seed" in changes:
+            _int_range("experiment.seed", changes["seed"], 0)
+        return replace(self, config=config, **changes)
+
+
+def _int_range(path: str, value: Any, low: int) -> None:
+    if isinstance(value, bool) or not isinstance(value, int) or value < low:
+        raise ConfigError(f"{path} = {value!r} must be an integer >= {low}")
+
+
+def _basis(path: str, a: dict[str, Any]):
+    kind = a["basis"]
+    if kind == "coulomb":
+        return fr.CoulombBasis()
+    if kind == "coulomb_viscous":
+        return fr.CoulombViscousBasis()
+    if kind == "asymmetric":
+        return fr.AsymmetricCoulombBasis()
+    bp = a["breakpoints"]
+    if bp:
+        if len(bp) < 2 or any(b >= c for b, c in zip(bp, bp[1:])):
+            raise ConfigError(f"{path}.breakpoints = {bp!r} rad/s must be >= 2 strictly increasing numbers")
+    else:
+        if a["n_breakpoints"] % 2 == 0:
+            raise ConfigError(f"{path}.n_breakpoints = {a['n_breakpoints']} must be odd (0 is a breakpoint)")
+        bp = fr.symmetric_breakpoints(a["v_max"], a["n_breakpoints"], concentration=a["concentration"]).tolist()
+    return fr.BSplineBasis(bp, degree=a["degree"])
+
+
+def _approach(path: str, a: dict[str, Any], N: int) -> Approach:
+    if a["delta"] >= N:
+        raise ConfigError(f"{path}.delta = {a['delta']} samples must be < N = {N} samples of the reference")
+    return Approach(
+        kind=a["kind"], name=a["name"] or None, estimations=a["estimations"], basis=_basis(path, a), V=a["V"],
+        W1=a["W1"], W2=a["W2"], velocity_window=a["velocity_window"], cutoff=a["cutoff"], order=a["order"],
+        gamma=a["gamma"], delta=a["delta"], q=a["q"], r1=a["r1"], r2=a["r2"], injection=a["injection"],
+    )
+
+
+def _relative(base: Path | None, name: str) -> Path:
+    p = Path(name).expanduser()
+    return p if p.is_absolute() or base is None else base / p
+
+
+def build(raw: dict[str, Any], *, base: Path | None = None) -> Experiment:
+    """Validate a parsed TOML document (a dict) and resolve it into an `Experiment`.
+
+    `base`: the folder relative paths (plant.mjcf, reference.file) are taken from."""
+    known = {"experiment", "plant", "controller", "noise", "reference", "approach", "outputs"}
+    for name in raw:
+        if name not in known:
+            raise ConfigError(f"unknown table [{name}]{_suggest(name, sorted(known))}")
+    cfg: dict[str, Any] = {}
+    cfg["experiment"] = _table("experiment", raw.get("experiment", {}), SCHEMA["experiment"])
+    plant_raw = raw.get("plant", {})
+    cfg["plant"] = _table("plant", plant_raw, SCHEMA["plant"], nested=("mujoco",))
+    cfg["plant.mujoco"] = _table("plant.mujoco", plant_raw.get("mujoco", {}) if isinstance(plant_raw, dict) else {},
+                                 SCHEMA["plant.mujoco"])
+    for name in ("controller", "noise", "reference", "outputs"):
+        cfg[name] = _table(name, raw.get(name, {}), SCHEMA[name])
+
+    joint = JointParams(cfg["plant"]["J"], cfg["plant"]["fc"], cfg["plant"]["fv"])
+    c = cfg["controller"]
+    controller = ControllerParams(c["kp"], c["kd"], c["T"], c["J_ff"])
+    T = controller.T
+    m = cfg["plant.mujoco"]
+    ts = m["timestep"]
+    n_sub = round(T / ts)
+    if n_sub < 1 or abs(n_sub * ts - T) > 1e-9 * T:
+        suggestion = T / max(1, round(T / ts))
+        raise ConfigError(f"plant.mujoco.timestep = {ts!r} s does not divide controller.T = {T!r} s; "
+                          f"choose T/n, e.g. {suggestion:.6g}")
+    if m["solref_friction"] and m["solref_friction"][0] <= 0:
+        raise ConfigError(f"plant.mujoco.solref_friction = {m['solref_friction']!r} needs a time constant > 0 s")
+    imp = m["solimp_friction"]
+    if not (0 < imp[0] < 1 and 0 < imp[1] < 1 and imp[2] > 0):
+        raise ConfigError(f"plant.mujoco.solimp_friction = {imp!r} needs 0 < d0, dwidth < 1 and width > 0")
+    mujoco_settings = MujocoSettings(ts, m["integrator"], tuple(m["solref_friction"]) or None, tuple(imp),
+                                     m["noslip_iterations"])
+    mjcf = None
+    if cfg["plant"]["mjcf"]:
+        mjcf = _relative(base, cfg["plant"]["mjcf"])
+        if not mjcf.is_file():
+            raise ConfigError(f"plant.mjcf = \"{cfg['plant']['mjcf']}\": no such file {str(mjcf)!r}")
+
+    r = cfg["reference"]
+    if r["kind"] == "paper":
+        reference = refs.paper(T, amplitude=r["amplitude"], period=r["period"], duration=r["duration"])
+    elif r["kind"] == "point_to_point":
+        reference = refs.point_to_point(T, distance=r["distance"], move_time=r["move_time"], dwell=r["dwell"],
+                                        start=r["start"])
+    else:
+        if not r["file"]:
+            raise ConfigError('reference.file is required when reference.kind = "csv"; give a CSV with columns t, r')
+        reference = refs.load_csv(str(_relative(base, r["file"])), T)
+
+    approaches_raw = raw.get("approach", list(PAPER_APPROACHES))
+    if not isinstance(approaches_raw, list) or not approaches_raw:
+        raise ConfigError("approach must be one or more [[approach]] tables")
+    approaches, resolved = [], []
+    for i, a_raw in enumerate(approaches_raw):
+        path = f"approach[{i}]"
+        a = _table(path, a_raw, SCHEMA["approach"])
+        if a["cutoff"] is not None and a["cutoff"] >= math.pi / T:
+            raise ConfigError(f"{path}.cutoff = {a['cutoff']!r} rad/s must be below the Nyquist frequency "
+                              f"pi/T = {math.pi / T:.6g} rad/s; or \"none\" for Q = 1")
+        ap = _approach(path, a, reference.N)
+        approaches.append(ap)
+        resolved.append({**a, "name": ap.name, "cutoff": "none" if a["cutoff"] is None else a["cutoff"]})
+    names = [a.name for a in approaches]
+    dup = sorted({n for n in names if names.count(n) > 1})
+    if dup:
+        raise ConfigError(f"approach names must be unique; {dup[0]!r} appears {names.count(dup[0])} times "
+                          "(set approach.name)")
+    for n in names:
+        if n == "iteration" or "," in n or "/" in n:
+            raise ConfigError(f"approach name {n!r} cannot be 'iteration' or contain ',' or '/'")
+    cfg["approach"] = resolved
+    if cfg["controller"]["J_ff"] is None:
+        cfg["controller"]["J_ff"] = "plant J"
+    return Experiment(
+        name=cfg["experiment"]["name"], iterations=cfg["experiment"]["iterations"], seed=cfg["experiment"]["seed"],
+        plant_kind=cfg["plant"]["kind"], joint=joint, mujoco=mujoco_settings, mjcf=mjcf, controller=controller,
+        noise_variance=cfg["noise"]["variance"], reference=reference, approaches=tuple(approaches),
+        outputs=dict(cfg["outputs"]), config=cfg,
+    )
+
+
+def load(path: str | Path) -> Experiment:
+    """Read and validate an experiment file."""
+    p = Path(path)
+    try:
+        text = p.read_text()
+    except OSError as exc:
+        raise ConfigError(f"experiment file {str(p)!r} cannot be read: {exc.strerror}; check the path") from None
+    try:
+        raw = tomllib.loads(text)
+    except tomllib.TOMLDecodeError as exc:
+        raise ConfigError(f"{p.name}: malformed TOML: {exc}") from None
+    return build(raw, base=p.resolve().parent)
+
+
+def paper_experiment(*, plant: str = "mujoco", iterations: int = 50, seed: int = 0) -> Experiment:
+    """The `mjilc paper` defaults (Section 6): the same as examples/paper.toml."""
+    return build({"experiment": {"name": "paper", "iterations": iterations, "seed": seed},
+                  "plant": {"kind": plant}})
+
+
+def schema_markdown() -> str:
+    """The schema as Markdown tables (generated into the README)."""
+    lines = []
+    for table, keys in SCHEMA.items():
+        head = "[[approach]] (one table per approach; default: the paper's five, I … III-2)" if table == "approach" \
+            else f"[{table}]"
+        lines += [f"**{head}**", "", "| key | type | default | unit | meaning |", "|---|---|---|---|---|"]
+        for name, k in keys.items():
+            typ = {"choice": " \\| ".join(k.choices), "floats": "list of numbers", "cutoff": "number or \"none\""}.get(
+                k.type, k.type)
+            default = "(absent)" if k.default is None else ("\"\"" if k.default == "" else
+                                                             ("true" if k.default is True else
+                                                              "false" if k.default is False else
+                                                              f"{k.default!r}".replace("'", '"')))
+            lines.append(f"| `{name}` | {typ} | {default} | {k.unit} | {k.doc} |")
+        lines.append("")
+    return "\n".join(lines)

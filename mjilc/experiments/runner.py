@@ -1,0 +1,214 @@
+"""Run an `Experiment` and write its outputs: error_norms.csv, summary.json, figures, a Rerun recording.
+
+All approaches advance together, one iteration at a time, and error_norms.csv is rewritten (atomically)
+after every iteration, so the file on disk always holds exactly the completed iterations. On Ctrl-C
+(SIGINT), SIGTERM or a divergence stop, summary.json is still written, with "status" saying which and the
+number of iterations done.
+"""
+
+from __future__ import annotations
+
+import platform
+import signal
+import time
+from contextlib import contextmanager
+from pathlib import Path
+from typing import Any
+
+import numpy as np
+
+from .. import __version__
+from ..config import Experiment
+from ..errors import ConfigError
+from ..learn import Learner, LearningResult
+from ..outputs import prepare_output_dir, write_csv, write_json
+from ..plants import AnalyticJoint, MujocoJoint, Plant
+from ..progress import Progress
+
+PLANTS = ("mujoco", "analytic")
+
+
+def make_plant(exp: Experiment, kind: str) -> Plant:
+    if kind == "analytic":
+        return AnalyticJoint(exp.joint)
+    if kind == "mujoco":
+        return MujocoJoint(exp.joint, settings=exp.mujoco, mjcf=exp.mjcf)
+    raise ConfigError(f"plant must be one of {PLANTS}, got {kind!r}")
+
+
+def true_friction(exp: Experiment):
+    """The plant's friction torque as a function of velocity [rad/s] -> [N m]."""
+    fc, fv = exp.joint.fc, exp.joint.fv
+    return lambda v: fc * np.sign(v) + fv * np.asarray(v, dtype=float)
+
+
+def versions() -> dict[str, str]:
+    import matplotlib
+    import mujoco
+    import rerun
+    import scipy
+
+    return {"mjilc": __version__, "python": platform.python_version(), "numpy": np.__version__,
+            "scipy": scipy.__version__, "mujoco": mujoco.__version__, "rerun-sdk": rerun.__version__,
+            "matplotlib": matplotlib.__version__}
+
+
+class _Terminated(KeyboardInterrupt):
+    """SIGTERM, handled like Ctrl-C."""
+
+
+@contextmanager
+def _sigterm_as_interrupt():
+    def handler(signum, frame):
+        raise _Terminated()
+
+    try:
+        previous = signal.signal(signal.SIGTERM, handler)
+    except ValueError:  # not the main thread: leave signals alone
+        yield
+        return
+    try:
+        yield
+    finally:
+        signal.signal(signal.SIGTERM, previous)
+
+
+def norms_csv_name(plant: str, primary: str) -> str:
+    return "error_norms.csv" if plant == primary else f"error_norms_{plant}.csv"
+
+
+def _write_norms(path: Path, learners: list[Learner], n: int) -> None:
+    header = ["iteration", *(L.approach.name for L in learners)]
+    write_csv(path, header, [[k, *(L.norms[k] for L in learners)] for k in range(n)])
+
+
+def approach_summary(res: LearningResult) -> dict[str, Any]:
+    n = res.error_norms
+    at = lambda k: float(n[k]) if k < n.size else None  # noqa: E731
+    out: dict[str, Any] = {
+        "status": res.status, "iterations_done": res.iterations_done,
+        "norm_0": at(0), "norm_1": at(1), "norm_5": at(5),
+        "final": float(n[-10:].mean()) if n.size else None,
+        "final_definition": "mean of ||r - x_k||_2 over the last 10 iterations (or all, if fewer)",
+        "approach": res.approach.describe(),
+    }
+    if res.approach.learns_friction:
+        out["theta_per_estimation"] = [t.tolist() for t in res.estimates]
+        if res.approach.basis.describe()["kind"] in ("coulomb", "coulomb_viscous"):
+            out["fc_per_estimation"] = [float(t[0]) for t in res.estimates]
+    return out
+
+
+def plant_agreement(a: dict[str, LearningResult], b: dict[str, LearningResult]) -> dict[str, Any]:
+    """Largest relative difference |a - b| / b between two plants' error-norm curves (same approaches)."""
+    worst, where = 0.0, None
+    for name in a:
+        na, nb = a[name].error_norms, b[name].error_norms
+        m = min(na.size, nb.size)
+        rel = np.abs(na[:m] - nb[:m]) / np.abs(nb[:m])
+        if rel.size and rel.max() > worst:
+            worst, where = float(rel.max()), {"approach": name, "iteration": int(np.argmax(rel))}
+    return {"max_relative_difference": worst, "at": where, "expected_at_most": 0.02}
+
+
+def check_convergence(exp: Experiment) -> list[tuple[str, float]]:
+    """rho(Q(I - L T_u)) of every conventional-ILC approach on the learner's friction-free model."""
+    from ..analysis import spectral_radius
+
+    out = []
+    cache: dict[tuple, float] = {}
+    for a in exp.approaches:
+        if a.ilc_kind != "conventional":
+            continue
+        key = (a.cutoff, a.order, a.gamma, a.delta, a.injection)
+        if key not in cache:
+            cache[key] = spectral_radius(a.conventional(exp.controller.T), exp.reference.N, params=exp.joint,
+                                         controller=exp.controller, injection=a.injection)
+        out.append((a.name, cache[key]))
+    return out
+
+
+def run_experiment(exp: Experiment, out: str | Path, *, force: bool = False, plants: tuple[str, ...] | None = None,
+                   quiet: bool = False, rrd_name: str | None = None) -> dict[str, Any]:
+    """Run every approach of `exp` on each plant in `plants` (default: the experiment's) and write the outputs.
+
+    Returns the summary (also written as summary.json). The first plant's curves go to error_norms.csv,
+    the others' to error_norms_<plant>.csv."""
+    plants = plants or (exp.plant_kind,)
+    for p in plants:
+        if p not in PLANTS:
+            raise ConfigError(f"plant must be one of {PLANTS}, got {p!r}")
+    folder = prepare_output_dir(out, force=force)
+    progress = Progress(enabled=None if not quiet else False)
+    start = time.perf_counter()
+    results: dict[str, dict[str, LearningResult]] = {}
+    wall: dict[str, float] = {}
+    status, message, done = "completed", "", 0
+    total = len(plants) * exp.iterations * len(exp.approaches)
+    steps = 0
+    with _sigterm_as_interrupt():
+        for plant_kind in plants:
+            t_plant = time.perf_counter()
+            learners = [Learner(a, plant=make_plant(exp, plant_kind), reference=exp.reference, seed=exp.seed,
+                                controller=exp.controller, noise_variance=exp.noise_variance) for a in exp.approaches]
+            csv_path = folder / norms_csv_name(plant_kind, plants[0])
+            done = 0
+            try:
+                for k in range(exp.iterations):
+                    for L in learners:
+                        L.run_iteration()
+                        steps += 1
+                        progress.update(steps, total, f"{plant_kind} {L.approach.name} it {k}")
+                    done = k + 1
+                    if exp.outputs["csv"]:
+                        _write_norms(csv_path, learners, done)
+                    diverged = [L for L in learners if L.status == "diverged"]
+                    if diverged:
+                        status, message = "diverged", diverged[0].message
+                        break
+            except KeyboardInterrupt as exc:
+                status = "interrupted"
+                message = f"{'SIGTERM' if isinstance(exc, _Terminated) else 'interrupted (SIGINT)'} during " \
+                          f"iteration {done} on the {plant_kind} plant; {done} iterations complete"
+            results[plant_kind] = {L.approach.name: L.result(done) for L in learners}
+            wall[plant_kind] = time.perf_counter() - t_plant
+            if status != "completed":
+                break
+    progress.close()
+    summary: dict[str, Any] = {
+        "status": status,
+        "message": message or f"{exp.iterations} iterations on {', '.join(plants)}",
+        "iterations_done": done if status != "completed" else exp.iterations,
+        "iterations_requested": exp.iterations,
+        "plants": list(results),
+        "config": exp.config,
+        "plant_settings": {"mujoco": {"version": versions()["mujoco"], **exp.mujoco.as_dict(),
+                                      "mjcf": str(exp.mjcf) if exp.mjcf else "bundled:assets/robot_joint.xml"}},
+        "results": {p: {name: approach_summary(r) for name, r in res.items()} for p, res in results.items()},
+        "versions": versions(),
+        "wall_time_s": {**wall, "total": time.perf_counter() - start},
+    }
+    if len(results) == 2:
+        a, b = results[plants[0]], results[plants[1]]
+        summary["plant_agreement"] = {"plants": list(plants), **plant_agreement(a, b)}
+    if exp.outputs["summary"]:
+        write_json(folder / "summary.json", summary)
+    if status == "completed":
+        primary = results[plants[0]]
+        if exp.outputs["figures"]:
+            from .. import plots
+
+            plots.fig3(exp.reference, folder / "fig3.png")
+            plots.fig4({n: r.error_norms for n, r in primary.items()}, folder / "fig4.png",
+                       title=f"{exp.name}: {plants[0]} plant")
+            names = list(primary)
+            pair = ("I", "III-1") if {"I", "III-1"} <= set(names) else (names[0], names[-1])
+            plots.fig5(primary, folder / "fig5.png", approaches=pair)
+        if exp.outputs["rerun"]:
+            from .. import record
+
+            record.write_recording(folder / (rrd_name or f"{exp.name}.rrd"), primary, true_friction=true_friction(exp),
+                                   config={**exp.config, "plant_run": plants[0]},
+                                   recording_id=f"{exp.name}-seed{exp.seed}")
+    summary["_results"] = results  # in-memory only (not in summary.json)
+    return summary

@@ -1,0 +1,198 @@
+"""Figures as PNG files: the paper's Figs. 3-5, learned friction curves and the convergence criterion.
+
+The only module that imports matplotlib. It uses the object API (`Figure` + `FigureCanvasAgg`), so it never
+touches pyplot's global state or the process-wide backend. Every file is written atomically: the PNG goes to
+a temporary file in the target folder, which then replaces `path` (`os.replace`), so a failed call leaves
+`path` as it was. Each function returns the written path.
+"""
+
+from __future__ import annotations
+
+import os
+from collections.abc import Callable, Mapping, Sequence
+from pathlib import Path
+from typing import TYPE_CHECKING
+
+import numpy as np
+from matplotlib.axes import Axes
+from matplotlib.backends.backend_agg import FigureCanvasAgg
+from matplotlib.figure import Figure
+from matplotlib.ticker import MaxNLocator
+
+from .errors import ConfigError, require
+from .outputs import atomic_write
+
+if TYPE_CHECKING:
+    from .learn import LearningResult
+    from .reference import Reference
+
+DPI = 120
+MARKERS = ("o", "s", "^", "D", "v", "P", "X", "*", "<", ">")
+_NORM_LABEL = r"$\|r - x_k\|_2$ [rad]"
+
+
+def _figure(width: float, height: float) -> Figure:
+    fig = Figure(figsize=(width, height), dpi=DPI, layout="constrained")
+    FigureCanvasAgg(fig)
+    return fig
+
+
+def _save(fig: Figure, path: str | os.PathLike) -> Path:
+    """Write `fig` as PNG to a temporary file beside `path`, then move it into place (atomic)."""
+    atomic_write(path, lambda tmp: fig.savefig(tmp, format="png", dpi=DPI))
+    return Path(path)
+
+
+def _note(ax: Axes, text: str) -> None:
+    ax.text(0.5, 0.5, text, transform=ax.transAxes, ha="center", va="center", color="0.4")
+
+
+def fig3(reference: Reference, path: str | os.PathLike) -> Path:
+    """The reference (paper Fig. 3): position r [rad] (top) and velocity r' [rad/s] (bottom) against t [s]."""
+    fig = _figure(7.0, 5.0)
+    top, bottom = fig.subplots(2, 1, sharex=True)
+    top.plot(reference.t, reference.r, color="C0", label="r")
+    bottom.plot(reference.t, reference.velocity, color="C1", label="r'")
+    top.set(ylabel="position r [rad]", title=f"Reference ({reference.name}, T = {reference.T:g} s, N = {reference.N})")
+    bottom.set(ylabel="velocity r' [rad/s]", xlabel="time t [s]")
+    for ax in (top, bottom):
+        ax.grid(True, alpha=0.3)
+        ax.legend(loc="upper right")
+    return _save(fig, path)
+
+
+def _norm_panel(ax: Axes, norms: Mapping[str, np.ndarray], first: int, last: int | None) -> bool:
+    """Plot iterations first..last (inclusive; None = all) of every curve; False if none has any there."""
+    drawn = False
+    for i, (name, values) in enumerate(norms.items()):
+        k = np.arange(values.size)
+        keep = (k >= first) & (k <= (values.size if last is None else last))
+        if keep.any():
+            ax.plot(k[keep], values[keep], marker=MARKERS[i % len(MARKERS)], markersize=4, color=f"C{i % 10}",
+                    label=name)
+            drawn = True
+    return drawn
+
+
+def fig4(norms: Mapping[str, np.ndarray], path: str | os.PathLike, *, title: str | None = None) -> Path:
+    """Error norm ||r - x_k||_2 [rad] against iteration k (paper Fig. 4), one line per approach.
+
+    Top: iterations 0-10; bottom: iteration 5 to the end (a note instead when no run reaches k = 5).
+    """
+    require(len(norms) > 0, "fig4 needs at least one error-norm curve, got an empty mapping")
+    curves = {}
+    for name, values in norms.items():
+        a = np.asarray(values, dtype=float)
+        require(a.ndim == 1 and a.size >= 1, f"error norms of {name!r} must be a non-empty 1-D array, got shape {a.shape}")
+        curves[str(name)] = a
+    fig = _figure(7.5, 6.5)
+    top, bottom = fig.subplots(2, 1)
+    _norm_panel(top, curves, 0, 10)
+    top.set_title(title or "Error norm per iteration")
+    longest = max(a.size for a in curves.values())
+    if not _norm_panel(bottom, curves, 5, None):
+        _note(bottom, f"no iteration k >= 5 (the runs have k = 0..{longest - 1})")
+        bottom.set(xticks=[], yticks=[])
+    bottom.set_title("from iteration 5 on")
+    for ax in (top, bottom):
+        ax.set(xlabel="iteration k", ylabel=_NORM_LABEL)
+        ax.xaxis.set_major_locator(MaxNLocator(integer=True))
+        ax.grid(True, alpha=0.3)
+        if ax.lines:
+            ax.legend(loc="upper right", fontsize="small")
+    return _save(fig, path)
+
+
+def _result(results: Mapping[str, LearningResult], name: str) -> LearningResult:
+    if name not in results:
+        raise ConfigError(f"fig5: approach {name!r} is not among the results {sorted(results)}; pass approaches=")
+    res = results[name]
+    require(res.iterations_done > 0, f"fig5: approach {name!r} has no iterations")
+    return res
+
+
+def _error_panel(ax: Axes, res: LearningResult, k: int, color: str) -> None:
+    done = min(k, res.iterations_done - 1)
+    ep = res.episodes[done]
+    ax.plot(ep.t, ep.e, color=color, linewidth=0.8, label=f"e_{done}")
+    note = "" if done == k else f" (last available; {k} requested)"
+    ax.set_title(f"{res.approach.name}, iteration {done}{note}", fontsize="medium")
+    ax.set(xlabel="time t [s]", ylabel="error e = r - y [rad]")
+    ax.grid(True, alpha=0.3)
+    ax.legend(loc="upper right", fontsize="small")
+
+
+def fig5(results: Mapping[str, LearningResult], path: str | os.PathLike, *,
+         approaches: Sequence[str] = ("I", "III-1"), iterations: tuple[int, int] = (0, 5)) -> Path:
+    """Error e_k(t) = r - y_k [rad] (paper Fig. 5): top iteration iterations[0] of approaches[0]; below,
+    iteration iterations[1] of each approach, side by side. All panels share one y-axis scale. A run with
+    fewer iterations shows its last one, and the panel title says so."""
+    require(len(approaches) >= 1, "fig5 needs at least one approach name")
+    require(len(iterations) == 2 and all(isinstance(k, (int, np.integer)) and k >= 0 for k in iterations),
+            f"fig5 iterations must be two integers >= 0, got {iterations!r}")
+    chosen = [_result(results, name) for name in approaches]
+    n = len(chosen)
+    fig = _figure(max(7.5, 4.0 * n), 6.5)
+    grid = fig.add_gridspec(2, n)
+    top = fig.add_subplot(grid[0, :])
+    _error_panel(top, chosen[0], int(iterations[0]), "C0")
+    for j, res in enumerate(chosen):
+        ax = fig.add_subplot(grid[1, j], sharex=top, sharey=top)
+        _error_panel(ax, res, int(iterations[1]), f"C{(j + 1) % 10}")
+    fig.suptitle("Error including measurement noise")
+    return _save(fig, path)
+
+
+def friction_curves(curves: Mapping[str, Callable[[np.ndarray], np.ndarray]],
+                    true_friction: Callable[[np.ndarray], np.ndarray], path: str | os.PathLike, *,
+                    v_max: float = 2.0) -> Path:
+    """Learned friction torque curves [N m] against velocity [rad/s] on [-v_max, v_max], with the true
+    curve dashed black. Each callable maps a velocity array [rad/s] to torques [N m] of the same shape."""
+    require(np.isfinite(v_max) and v_max > 0, f"v_max must be finite and > 0, got {v_max!r} rad/s")
+    v = np.linspace(-v_max, v_max, 801)  # odd: v = 0 is a sample, so a Coulomb step is drawn at 0
+    fig = _figure(7.0, 4.5)
+    ax = fig.subplots()
+    for i, (name, curve) in enumerate(curves.items()):
+        ax.plot(v, np.asarray(curve(v), dtype=float), color=f"C{i % 10}", linewidth=1.6, label=str(name))
+    ax.plot(v, np.asarray(true_friction(v), dtype=float), "k--", linewidth=1.2, label="true", zorder=5)
+    ax.axhline(0.0, color="0.6", linewidth=0.6)
+    ax.axvline(0.0, color="0.6", linewidth=0.6)
+    ax.set(xlabel="velocity v [rad/s]", ylabel=r"friction torque $\tau_F$ [N m]", title="Friction models")
+    ax.grid(True, alpha=0.3)
+    ax.legend(loc="upper left", fontsize="small")
+    return _save(fig, path)
+
+
+def convergence_plot(w: np.ndarray, one_minus_LTu: np.ndarray, inv_Q: np.ndarray, path: str | os.PathLike, *,
+                     nyquist: float) -> Path:
+    """|1 - L T_u| and 1/|Q| against w [rad/s] (log-log), with the band where |1 - L T_u| < 1/|Q| (the
+    frequency criterion |Q||1 - L T_u| < 1 holds) shaded and the Nyquist frequency pi/T marked.
+
+    Complex inputs are taken by magnitude; w <= 0 and non-finite 1/|Q| (where Q = 0) are left out of the
+    curves, and a non-finite 1/|Q| counts as "holds"."""
+    w = np.asarray(w, dtype=float)
+    a = np.abs(np.asarray(one_minus_LTu))
+    b = np.abs(np.asarray(inv_Q))
+    require(w.ndim == 1 and a.shape == w.shape and b.shape == w.shape,
+            f"w, one_minus_LTu and inv_Q must be 1-D of one shape, got {w.shape}, {a.shape}, {b.shape}")
+    require(np.isfinite(nyquist) and nyquist > 0, f"nyquist must be finite and > 0, got {nyquist!r} rad/s")
+    keep = w > 0
+    require(keep.sum() >= 2, "convergence_plot needs at least two frequencies w > 0 [rad/s]")
+    w, a, b = w[keep], a[keep], b[keep]
+    holds = a < b
+    fig = _figure(7.5, 4.5)
+    ax = fig.subplots()
+    ax.fill_between(w, 0, 1, where=holds, transform=ax.get_xaxis_transform(), color="C2", alpha=0.15,
+                    step="mid", label="criterion holds: |1 - L T_u| < 1/|Q|")
+    ax.loglog(w, np.where(a > 0, a, np.nan), color="C0", label="|1 - L T_u|")
+    finite_b = np.isfinite(b) & (b > 0)
+    ax.loglog(w[finite_b], b[finite_b], color="C3", label="1/|Q|")
+    ax.axvline(nyquist, color="k", linestyle=":", linewidth=1.2, label=f"Nyquist pi/T = {nyquist:.4g} rad/s")
+    # 1/|Q| grows without bound towards Nyquist (Q -> 0); keep the axis on the interesting decades.
+    low = min(a[a > 0].min(initial=np.inf), b[finite_b].min(initial=np.inf))
+    if np.isfinite(low):
+        ax.set_ylim(0.5 * low, 100.0 * max(a.max(), b[finite_b].min(initial=1.0), 1.0))
+    ax.set(xlabel="angular frequency w [rad/s]", ylabel="magnitude [-]", title="Frequency-domain convergence criterion")
+    ax.grid(True, which="both", alpha=0.3)
+    ax.legend(loc="upper left", fontsize="small")
+    return _save(fig, path)

@@ -1,0 +1,138 @@
+"""Rerun recordings: the expected entities and values, reproducible content, no wall clock, atomic writes."""
+
+from __future__ import annotations
+
+import json
+import shutil
+import subprocess
+
+import numpy as np
+import pytest
+from rerun.chunk import RrdReader
+
+import mjilc
+from mjilc import record, reference
+from mjilc.errors import ConfigError
+from mjilc.learn import Approach, learn
+
+ITERATIONS = 4
+CONFIG = {"seed": 0, "iterations": ITERATIONS, "plant": {"J": 0.0094, "fc": 0.2, "fv": 0.01}}
+
+
+def true_friction(v):
+    return 0.2 * np.sign(v) + 0.01 * np.asarray(v)
+
+
+@pytest.fixture(scope="module")
+def results():
+    ref = reference.paper()
+    approaches = (Approach("conventional", name="I"), Approach("parametric", name="II-1"),
+                  Approach("combined", name="III-1"))
+    return {a.name: learn(a, plant=mjilc.AnalyticJoint(), reference=ref, iterations=ITERATIONS, seed=0)
+            for a in approaches}
+
+
+@pytest.fixture(scope="module")
+def rrd(results, tmp_path_factory):
+    path = tmp_path_factory.mktemp("rrd") / "run.rrd"
+    assert record.write_recording(path, results, true_friction=true_friction, config=CONFIG) == path
+    return path
+
+
+def test_entity_paths(rrd):
+    expected = {"config", "friction/true", "friction/learned/II-1", "friction/learned/III-1"}
+    expected |= {f"error_norms/{name}" for name in ("I", "II-1", "III-1")}
+    expected |= {f"trajectories/{name}/{signal}/k{k}" for name in ("I", "II-1", "III-1")
+                 for signal in record.SIGNALS for k in range(ITERATIONS)}
+    assert record.read_entity_paths(rrd) == expected  # no learned curve for I, no __properties
+
+
+def test_values_round_trip(rrd, results):
+    scalars = record.read_scalars(rrd)
+    res = results["III-1"]
+    for k, episode in enumerate(res.episodes):
+        for signal in record.SIGNALS:
+            series = scalars[f"trajectories/III-1/{signal}/k{k}"]
+            np.testing.assert_array_equal(series["scalars"], getattr(episode, signal))
+            np.testing.assert_array_equal(series["iteration"], np.full(episode.N, k))
+            np.testing.assert_allclose(series["time"], episode.t, rtol=0, atol=1e-15)  # rounded to whole ns
+    norms = scalars["error_norms/III-1"]
+    np.testing.assert_array_equal(norms["scalars"], res.error_norms)
+    np.testing.assert_array_equal(norms["iteration"], np.arange(ITERATIONS))
+    friction = scalars["friction/learned/III-1"]
+    v = friction["velocity_mrad_s"] / 1000.0
+    np.testing.assert_array_equal(friction["scalars"], res.friction_model.torque(v))
+    assert v[0] == -2.0 and v[-1] == 2.0 and 0.0 in v
+    np.testing.assert_array_equal(scalars["friction/true"]["scalars"], true_friction(v))
+
+
+def test_timelines_carry_no_wall_clock(rrd):
+    timelines = set()
+    for chunk in RrdReader(rrd).stream().to_chunks():
+        timelines |= set(chunk.timeline_names)
+    assert timelines == {"time", "iteration", "velocity_mrad_s"}
+
+
+def test_config_and_blueprint(rrd):
+    reader = RrdReader(rrd)
+    assert len(reader.blueprints()) == 1
+    (chunk,) = [c for c in reader.stream().to_chunks() if c.entity_path == "/config"]
+    assert chunk.is_static
+    batch = chunk.to_record_batch().to_pydict()
+    text = batch["TextDocument:text"][0][0]
+    assert batch["TextDocument:media_type"][0][0] == "text/markdown"
+    assert json.loads(text.split("```json\n")[1].split("```")[0]) == CONFIG
+
+
+def test_same_results_same_content(rrd, results, tmp_path):
+    again = record.write_recording(tmp_path / "again.rrd", results, true_friction=true_friction, config=CONFIG)
+    assert again.read_bytes() != rrd.read_bytes()  # chunk and row ids differ: compare semantically
+    assert record.read_entity_paths(again) == record.read_entity_paths(rrd)
+    first, second = record.read_scalars(rrd), record.read_scalars(again)
+    assert first.keys() == second.keys()
+    for entity in first:
+        assert first[entity].keys() == second[entity].keys()
+        for column in first[entity]:
+            np.testing.assert_array_equal(first[entity][column], second[entity][column], err_msg=entity)
+
+
+def test_any_approach_names(results, tmp_path):
+    renamed = {"my run/1": results["III-1"], "true": results["II-1"]}
+    path = record.write_recording(tmp_path / "names.rrd", renamed, true_friction=true_friction, config={})
+    paths = record.read_entity_paths(path)
+    escaped = record.part("my run/1")
+    assert escaped != "my run/1"
+    assert {f"error_norms/{escaped}", f"friction/learned/{escaped}", "friction/learned/true",
+            "friction/true", f"trajectories/{escaped}/e/k0"} <= paths
+
+
+def test_failure_midway_leaves_existing_file(results, tmp_path, monkeypatch):
+    path = tmp_path / "run.rrd"
+    path.write_bytes(b"previous recording")
+
+    def fail(*args, **kwargs):
+        raise RuntimeError("interrupted")
+
+    monkeypatch.setattr(record, "log_friction", fail)
+    with pytest.raises(RuntimeError, match="interrupted"):
+        record.write_recording(path, results, true_friction=true_friction, config=CONFIG)
+    assert path.read_bytes() == b"previous recording"
+    assert [p.name for p in tmp_path.iterdir()] == ["run.rrd"]
+
+
+def test_bad_config_and_missing_folder(results, tmp_path):
+    with pytest.raises(ConfigError, match="config cannot be written as JSON: object is not JSON"):
+        record.write_recording(tmp_path / "x.rrd", results, true_friction=true_friction, config={"a": object()})
+    assert not list(tmp_path.iterdir())
+    with pytest.raises(FileNotFoundError):
+        record.write_recording(tmp_path / "missing" / "x.rrd", results, true_friction=true_friction, config={})
+    with pytest.raises(ConfigError, match="at least one"):
+        record.write_recording(tmp_path / "x.rrd", {}, true_friction=true_friction, config={})
+
+
+@pytest.mark.skipif(shutil.which("rerun") is None, reason="the rerun executable is not on PATH")
+def test_rerun_cli_verifies_and_compares(rrd, results, tmp_path):
+    again = record.write_recording(tmp_path / "again.rrd", results, true_friction=true_friction, config=CONFIG)
+    for args in (["verify", str(rrd)], ["compare", str(rrd), str(again)]):
+        done = subprocess.run(["rerun", "rrd", *args], capture_output=True, text=True, timeout=60)
+        assert done.returncode == 0, done.stderr
