@@ -128,6 +128,25 @@ def check_convergence(exp: Experiment) -> list[tuple[str, float]]:
     return out
 
 
+def learners_for(exp: Experiment, plant_kind: str) -> list[Learner]:
+    """One `Learner` per approach of `exp` on a fresh plant of `plant_kind`."""
+    return [Learner(a, plant=make_plant(exp, plant_kind), reference=exp.reference, seed=exp.seed,
+                    controller=exp.controller, noise_variance=exp.noise_variance) for a in exp.approaches]
+
+
+def simulate(exp: Experiment, plant_kind: str | None = None) -> dict[str, LearningResult]:
+    """Run every approach of `exp` for its iterations (interleaved, stopping all at a divergence) and
+    return approach name -> LearningResult; no files. The building block of sweeps."""
+    learners = learners_for(exp, plant_kind or exp.plant_kind)
+    for _ in range(exp.iterations):
+        for L in learners:
+            L.run_iteration()
+        if any(L.status == "diverged" for L in learners):
+            break
+    done = min(L.k for L in learners)
+    return {L.approach.name: L.result(done) for L in learners}
+
+
 def run_experiment(exp: Experiment, out: str | Path, *, force: bool = False, plants: tuple[str, ...] | None = None,
                    quiet: bool = False, rrd_name: str | None = None) -> dict[str, Any]:
     """Run every approach of `exp` on each plant in `plants` (default: the experiment's) and write the outputs.
@@ -149,8 +168,7 @@ def run_experiment(exp: Experiment, out: str | Path, *, force: bool = False, pla
     with _sigterm_as_interrupt():
         for plant_kind in plants:
             t_plant = time.perf_counter()
-            learners = [Learner(a, plant=make_plant(exp, plant_kind), reference=exp.reference, seed=exp.seed,
-                                controller=exp.controller, noise_variance=exp.noise_variance) for a in exp.approaches]
+            learners = learners_for(exp, plant_kind)
             csv_path = folder / norms_csv_name(plant_kind, plants[0])
             done = 0
             try:
