@@ -131,8 +131,10 @@ PAPER_APPROACHES: tuple[dict[str, Any], ...] = (
 
 
 def _suggest(word: str, options) -> str:
-    close = difflib.get_close_matches(word, list(options), n=1, cutoff=0.6)
-    return f"; did you mean {close[0]!r}?" if close else f"; known keys: {', '.join(options)}"
+    options = list(options)
+    lowered = {o.lower(): o for o in options}
+    close = difflib.get_close_matches(word.lower(), list(lowered), n=1, cutoff=0.6)
+    return f"; did you mean {lowered[close[0]]!r}?" if close else f"; known keys: {', '.join(options)}"
 
 
 def _show(value: Any) -> str:
@@ -324,6 +326,9 @@ def build(raw: dict[str, Any], *, base: Path | None = None) -> Experiment:
         mjcf = _relative(base, cfg["plant"]["mjcf"])
         if not mjcf.is_file():
             raise ConfigError(f"plant.mjcf = \"{cfg['plant']['mjcf']}\": no such file {str(mjcf)!r}")
+        from .plants.mujoco import build_model
+
+        build_model(joint, mujoco_settings, mjcf)  # loads, and checks the hinge, the motor and the inertia
 
     r = cfg["reference"]
     if r["kind"] == "paper":
@@ -405,3 +410,7 @@ def schema_markdown() -> str:
             lines.append(f"| `{name}` | {typ} | {default} | {k.unit} | {k.doc} |")
         lines.append("")
     return "\n".join(lines)
+
+
+if __name__ == "__main__":  # python -m mjilc.config: print the schema section of the README
+    print(schema_markdown())
