@@ -35,3 +35,39 @@ def test_bad_arguments_are_one_line_exit_2(args, needle, capsys):
     err = capsys.readouterr().err
     assert err.count("\n") == 1 and err.startswith("mjilc: error: ") and needle in err
     assert "Traceback" not in err
+
+
+@pytest.mark.parametrize("injection, expected", [("reference", 0.50), ("torque", 0.96)])
+def test_analyze_writes_convergence_files(tmp_path, capsys, injection, expected):
+    import json
+
+    out = tmp_path / injection
+    assert main(["analyze", "--injection", injection, "--out", str(out)]) == 0
+    r = json.loads((out / "convergence.json").read_text())
+    for key in ("frequency_criterion_max", "spectral_radius", "max_singular_value", "predicted_rate"):
+        assert key in r
+    assert r["frequency_criterion_max"] == pytest.approx(expected, abs=0.005)
+    # friction-free, noise-free measurement equals the lifted prediction
+    assert r["measured_rate_friction_free"] == pytest.approx(r["predicted_rate"], rel=1e-9)
+    assert (out / "convergence.png").read_bytes()[:4] == b"\x89PNG"
+    assert "frequency criterion" in capsys.readouterr().out
+
+
+@pytest.mark.parametrize(
+    "args, needle",
+    [
+        (["analyze", "--injection", "velocity"], "invalid choice: 'velocity'"),
+        (["analyze", "--T", "0"], "--T: expected a finite number > 0, got '0'"),
+        (["analyze", "--gamma", "nan"], "--gamma: expected a finite number, got 'nan'"),
+        (["analyze", "--delta", "-1"], "--delta: expected an integer >= 0, got '-1'"),
+        (["analyze", "--cutoff", "400"], "cutoff must be in (0, pi/T = 314.159) rad/s, got 400.0"),
+        (["analyze", "--cutoff", "abc"], "--cutoff: expected a number, got 'abc'"),
+        (["analyze", "--delta", "400"], "delta = 400 must be < N = 400"),
+        (["run"], "the following arguments are required: experiment"),
+    ],
+)
+def test_analyze_bad_arguments(tmp_path, capsys, args, needle):
+    assert main([*args, "--out", str(tmp_path / "o")] if args[0] == "analyze" else args) == 2
+    err = capsys.readouterr().err
+    assert err.count("\n") == 1 and needle in err, err
+    assert not (tmp_path / "o").exists()  # rejected before anything is written

@@ -16,6 +16,7 @@ import numpy as np
 from .. import analysis
 from ..ilc import ConventionalILC
 from ..learn import Approach, learn
+from ..errors import require
 from ..outputs import prepare_output_dir, write_json
 from ..params import ControllerParams, JointParams
 from ..plants import AnalyticJoint
@@ -28,6 +29,7 @@ def analyze(*, injection: str = "reference", T: float = 0.01, gamma: float = 0.5
     controller = ControllerParams(T=T)
     ilc = ConventionalILC(T=T, cutoff=cutoff, order=order, gamma=gamma, delta=delta)
     ref = paper(T)
+    require(delta < ref.N, f"delta = {delta} must be < N = {ref.N} samples of the reference")
     folder = prepare_output_dir(out, force=force) if out is not None else None
     conv = analysis.analyze_conventional(ilc, ref, params=params, controller=controller, injection=injection)
     approach = Approach("conventional", cutoff=cutoff, order=order, gamma=gamma, delta=delta, injection=injection)
