@@ -93,14 +93,19 @@ SCHEMA: dict[str, dict[str, Key]] = {
         "kind": Key("choice", "conventional", doc="the learner", choices=KINDS),
         "injection": Key("choice", "reference", doc="where the ILC input enters", choices=INJECTIONS),
         "estimations": Key("int", _A.estimations, doc="friction: trials of model correction", low=1),
-        "basis": Key("choice", "coulomb", doc="friction model", choices=("coulomb", "coulomb_viscous", "asymmetric",
-                                                                          "bspline")),
-        "breakpoints": Key("floats", [], "rad/s", "bspline: increasing breakpoints; empty = symmetric_breakpoints("
-                                                  "v_max, n_breakpoints, concentration)"),
-        "v_max": _f(2.0, "rad/s", "bspline: half-width of the automatic breakpoints", above=0),
-        "n_breakpoints": Key("int", 11, doc="bspline: number of automatic breakpoints (odd)", low=3),
+        "basis": Key("choice", "coulomb", doc="friction model: sign(v); sign(v), v; f_c+/f_c-; B-splines over v; "
+                     "B-splines over |v| times sign(v) (the Coulomb step built in)",
+                     choices=("coulomb", "coulomb_viscous", "asymmetric", "bspline", "signed_bspline")),
+        "breakpoints": Key("floats", [], "rad/s", "bspline: increasing velocities; signed_bspline: increasing speeds "
+                                                  ">= 0; empty = automatic (below)"),
+        "v_max": _f(None, "rad/s", "automatic breakpoints up to v_max; absent = 2.0 (bspline), 1.6 (signed_bspline, "
+                                   "the paper reference's peak speed)", above=0),
+        "n_breakpoints": Key("int", None, doc="automatic breakpoints: how many; absent = 11 (bspline, odd), "
+                                               "4 (signed_bspline)", low=2),
         "concentration": _f(5.5, "", "bspline: crowding of automatic breakpoints near v = 0", above=0),
-        "degree": Key("int", 3, doc="bspline: spline degree", low=0),
+        "v_min": _f(0.1, "rad/s", "signed_bspline: first automatic speed breakpoint (geometric spacing)", above=0),
+        "symmetric": Key("bool", True, doc="signed_bspline: one curve for both directions (false: one per direction)"),
+        "degree": Key("int", 3, doc="bspline, signed_bspline: spline degree", low=0),
         "V": _f(_A.V, "", "eq. 19 weight on the data fit", low=0),
         "W1": _f(_A.W1, "", "eq. 19 weight on ||theta|| (forgetting)", low=0),
         "W2": _f(_A.W2, "", "eq. 19 weight on ||theta - theta_prev|| (slowness)", low=0),
@@ -261,13 +266,25 @@ def _basis(path: str, a: dict[str, Any]):
     if kind == "asymmetric":
         return fr.AsymmetricCoulombBasis()
     bp = a["breakpoints"]
+    signed = kind == "signed_bspline"
     if bp:
         if len(bp) < 2 or any(b >= c for b, c in zip(bp, bp[1:])):
             raise ConfigError(f"{path}.breakpoints = {bp!r} rad/s must be >= 2 strictly increasing numbers")
+        if signed and bp[0] < 0:
+            raise ConfigError(f"{path}.breakpoints = {bp!r} rad/s are speeds for signed_bspline and must be >= 0")
+    elif signed:
+        v_max = a["v_max"] if a["v_max"] is not None else 1.6
+        if a["v_min"] >= v_max:
+            raise ConfigError(f"{path}.v_min = {a['v_min']!r} rad/s must be < v_max = {v_max!r} rad/s")
+        bp = fr.speed_breakpoints(v_max, a["n_breakpoints"] or 4, v_min=a["v_min"]).tolist()
     else:
-        if a["n_breakpoints"] % 2 == 0:
-            raise ConfigError(f"{path}.n_breakpoints = {a['n_breakpoints']} must be odd (0 is a breakpoint)")
-        bp = fr.symmetric_breakpoints(a["v_max"], a["n_breakpoints"], concentration=a["concentration"]).tolist()
+        n = a["n_breakpoints"] or 11
+        if n % 2 == 0:
+            raise ConfigError(f"{path}.n_breakpoints = {n} must be odd for bspline (0 is a breakpoint)")
+        bp = fr.symmetric_breakpoints(a["v_max"] if a["v_max"] is not None else 2.0, n,
+                                      concentration=a["concentration"]).tolist()
+    if signed:
+        return fr.SignedBSplineBasis(bp, degree=a["degree"], symmetric=a["symmetric"])
     return fr.BSplineBasis(bp, degree=a["degree"])
 
 

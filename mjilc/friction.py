@@ -135,6 +135,70 @@ class BSplineBasis:
         return {"kind": "bspline", "degree": self.degree, "breakpoints": list(self.breakpoints)}
 
 
+@dataclass(frozen=True)
+class SignedBSplineBasis:
+    """B-splines in the speed |v|, switched by the direction of motion: a friction curve with its jump at v = 0.
+
+    A smooth spline over velocity cannot step at v = 0, and operational data near a reversal are
+    inconsistent (the joint sticks while the smoothed velocity estimate passes through zero), so a plain
+    `BSplineBasis` fits the Coulomb step badly. This basis builds the step in: with B_i the clamped
+    B-splines of `degree` on increasing speed breakpoints s_0 < ... < s_m (s_0 >= 0) [rad/s],
+
+        symmetric:  mu_i(v) = sign(v) B_i(|v|)                          (n = m + degree functions)
+        otherwise:  mu_i(v) = [v > 0] B_i(v),  mu_{n+i}(v) = -[v < 0] B_i(-v)   (2n functions)
+
+    so the torque is odd (symmetric) or has independent branches for the two directions (asymmetric Coulomb,
+    direction-dependent Stribeck). Speeds below s_0 and above s_m are clamped: the curve is flat from 0+ to
+    s_0 and beyond s_m. The torque is 0 at v = 0. Coulomb friction f_c sign(v) is theta = f_c (all ones
+    times f_c, the partition of unity), Stribeck's eq. 6 is a smooth curve in |v| times sign(v).
+    """
+
+    breakpoints: tuple[float, ...]
+    degree: int = 3
+    symmetric: bool = True
+
+    def __post_init__(self) -> None:
+        spline = BSplineBasis(self.breakpoints, self.degree)
+        require(spline.breakpoints[0] >= 0, f"breakpoints are speeds |v| and must be >= 0 [rad/s], got "
+                f"{list(spline.breakpoints)}; e.g. speed_breakpoints(1.6)")
+        require(isinstance(self.symmetric, (bool, np.bool_)), f"symmetric must be True or False, got {self.symmetric!r}")
+        object.__setattr__(self, "breakpoints", spline.breakpoints)
+        object.__setattr__(self, "degree", spline.degree)
+        object.__setattr__(self, "_spline", spline)
+
+    @property
+    def n(self) -> int:
+        m = self._spline.n  # type: ignore[attr-defined]
+        return m if self.symmetric else 2 * m
+
+    def regressors(self, v: ArrayLike) -> np.ndarray:
+        """Phi of shape (len(v), n) at velocities `v` [rad/s]."""
+        v = _velocities(v)
+        B = self._spline.regressors(np.abs(v))  # type: ignore[attr-defined]
+        if self.symmetric:
+            return np.sign(v)[:, None] * B
+        return np.hstack([(v > 0)[:, None] * B, -1.0 * (v < 0)[:, None] * B])
+
+    def describe(self) -> dict[str, Any]:
+        return {"kind": "signed_bspline", "degree": self.degree, "breakpoints": list(self.breakpoints),
+                "symmetric": bool(self.symmetric)}
+
+
+def speed_breakpoints(v_max: float = 1.6, n: int = 4, *, v_min: float = 0.1) -> np.ndarray:
+    """Geometrically spaced speed breakpoints v_min ... v_max [rad/s] for `SignedBSplineBasis`:
+    s_j = v_min (v_max/v_min)^(j/(n-1)), dense at low speed where friction changes fastest (Stribeck).
+
+    The last breakpoint should not exceed the largest speed seen in learning (the paper reference peaks at
+    pi/2 ~ 1.57 rad/s): splines beyond the data are undetermined. Defaults: 0.1, 0.25, 0.63, 1.6 rad/s.
+    """
+    v_max = finite("v_max", v_max, "rad/s")
+    v_min = finite("v_min", v_min, "rad/s")
+    require(0 < v_min < v_max, f"speed breakpoints need 0 < v_min < v_max, got v_min={v_min!r}, v_max={v_max!r} rad/s")
+    require(isinstance(n, (int, np.integer)) and not isinstance(n, bool) and n >= 2,
+            f"n must be an integer >= 2, got {n!r}")
+    return v_min * (v_max / v_min) ** (np.arange(int(n)) / (int(n) - 1))
+
+
 def symmetric_breakpoints(v_max: float = 2.0, n: int = 11, *, concentration: float = 5.5) -> np.ndarray:
     """Breakpoints on [-v_max, v_max] [rad/s], symmetric, containing 0, dense near the Coulomb step at v = 0.
 
