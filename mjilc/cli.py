@@ -147,6 +147,22 @@ def finite_float(text: str) -> float:
     return value
 
 
+def _transfer(args: argparse.Namespace) -> int:
+    from .config import build
+    from .experiments.runner import make_plant, true_friction
+    from .experiments.transfer import format_rows, run_transfer
+
+    exp = build({"plant": {"kind": args.plant}, "experiment": {"seed": args.seed}})
+    result = run_transfer(lambda: make_plant(exp, args.plant), args.out, iterations=args.iterations, seed=args.seed,
+                          controller=exp.controller, noise_variance=exp.noise_variance,
+                          true_friction=true_friction(exp), force=args.force, plant_name=args.plant)
+    if not args.quiet:
+        print(f"||r - x||_2 [rad], {args.plant} plant, mean of 3 noise seeds; learned on the first motion only")
+        print(format_rows(result["rows"]))
+        print(f"wrote {Path(args.out) / 'transfer.csv'} and {Path(args.out) / 'transfer.png'}")
+    return 0
+
+
 def _add_run_options(p: argparse.ArgumentParser, out_default: str | None) -> None:
     p.add_argument("--out", default=out_default, help=f"output folder (default: {out_default or 'results/NAME'})")
     p.add_argument("--force", action="store_true", help="write into a non-empty output folder")
@@ -185,6 +201,16 @@ def build_parser() -> argparse.ArgumentParser:
     p.add_argument("--out", default="results/analysis", help="output folder (default results/analysis)")
     p.add_argument("--force", action="store_true", help="write into a non-empty output folder")
     p.set_defaults(func=_analyze)
+
+    p = sub.add_parser("transfer", help="learn on the paper reference, replay on motions never seen: ILC signal "
+                                         "against a learned friction model")
+    p.add_argument("--plant", choices=("mujoco", "analytic"), default="mujoco", help="plant (default mujoco)")
+    p.add_argument("--iterations", type=positive_int, default=20, help="ILC learning iterations (default 20)")
+    p.add_argument("--seed", type=nonnegative_int, default=0, help="noise seed (default 0)")
+    p.add_argument("--out", default="results/transfer", help="output folder (default results/transfer)")
+    p.add_argument("--force", action="store_true", help="write into a non-empty output folder")
+    p.add_argument("--quiet", action="store_true", help="no table")
+    p.set_defaults(func=_transfer)
 
     p = sub.add_parser("run", help="run an experiment file (TOML); see the README for the schema")
     p.add_argument("experiment", help="EXPERIMENT.toml")

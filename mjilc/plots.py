@@ -143,23 +143,28 @@ def fig5(results: Mapping[str, LearningResult], path: str | os.PathLike, *,
     return _save(fig, path)
 
 
-def friction_curves(curves: Mapping[str, Callable[[np.ndarray], np.ndarray]],
-                    true_friction: Callable[[np.ndarray], np.ndarray], path: str | os.PathLike, *,
-                    v_max: float = 2.0) -> Path:
-    """Learned friction torque curves [N m] against velocity [rad/s] on [-v_max, v_max], with the true
-    curve dashed black. Each callable maps a velocity array [rad/s] to torques [N m] of the same shape."""
+def _friction_panel(ax: Axes, curves: Mapping[str, Callable[[np.ndarray], np.ndarray]],
+                    true_friction: Callable[[np.ndarray], np.ndarray] | None, v_max: float) -> None:
     require(np.isfinite(v_max) and v_max > 0, f"v_max must be finite and > 0, got {v_max!r} rad/s")
     v = np.linspace(-v_max, v_max, 801)  # odd: v = 0 is a sample, so a Coulomb step is drawn at 0
-    fig = _figure(7.0, 4.5)
-    ax = fig.subplots()
     for i, (name, curve) in enumerate(curves.items()):
         ax.plot(v, np.asarray(curve(v), dtype=float), color=f"C{i % 10}", linewidth=1.6, label=str(name))
-    ax.plot(v, np.asarray(true_friction(v), dtype=float), "k--", linewidth=1.2, label="true", zorder=5)
+    if true_friction is not None:
+        ax.plot(v, np.asarray(true_friction(v), dtype=float), "k--", linewidth=1.2, label="true", zorder=5)
     ax.axhline(0.0, color="0.6", linewidth=0.6)
     ax.axvline(0.0, color="0.6", linewidth=0.6)
     ax.set(xlabel="velocity v [rad/s]", ylabel=r"friction torque $\tau_F$ [N m]", title="Friction models")
     ax.grid(True, alpha=0.3)
     ax.legend(loc="upper left", fontsize="small")
+
+
+def friction_curves(curves: Mapping[str, Callable[[np.ndarray], np.ndarray]],
+                    true_friction: Callable[[np.ndarray], np.ndarray], path: str | os.PathLike, *,
+                    v_max: float = 2.0) -> Path:
+    """Learned friction torque curves [N m] against velocity [rad/s] on [-v_max, v_max], with the true
+    curve dashed black. Each callable maps a velocity array [rad/s] to torques [N m] of the same shape."""
+    fig = _figure(7.0, 4.5)
+    _friction_panel(fig.subplots(), curves, true_friction, v_max)
     return _save(fig, path)
 
 
@@ -195,4 +200,94 @@ def convergence_plot(w: np.ndarray, one_minus_LTu: np.ndarray, inv_Q: np.ndarray
     ax.set(xlabel="angular frequency w [rad/s]", ylabel="magnitude [-]", title="Frequency-domain convergence criterion")
     ax.grid(True, which="both", alpha=0.3)
     ax.legend(loc="upper left", fontsize="small")
+    return _save(fig, path)
+
+
+def _band_panel(ax: Axes, curves: Mapping[str, tuple[np.ndarray, np.ndarray, np.ndarray]],
+                styles: Mapping[str, int], first: int, last: int | None) -> bool:
+    """Mean line and low-high band of iterations first..last (inclusive; None = all); False if nothing drawn."""
+    drawn = False
+    for name, (mean, low, high) in curves.items():
+        k = np.arange(mean.size)
+        keep = (k >= first) & (k <= (mean.size if last is None else last)) & np.isfinite(mean)
+        if not keep.any():
+            continue
+        i = styles[name]
+        ax.fill_between(k[keep], low[keep], high[keep], color=f"C{i % 10}", alpha=0.2, linewidth=0)
+        ax.plot(k[keep], mean[keep], marker=MARKERS[i % len(MARKERS)], markersize=3.5, color=f"C{i % 10}", label=name)
+        drawn = True
+    return drawn
+
+
+def fig4_band(panels: Mapping[str, Mapping[str, tuple[np.ndarray, np.ndarray, np.ndarray]]],
+              path: str | os.PathLike, *, title: str | None = None, band_label: str = "5-95 % band") -> Path:
+    """Paper Fig. 4 over many noise realisations: the mean error norm ||r - x_k||_2 [rad] of every approach
+    against iteration k, with a shaded band from `low` to `high` (e.g. the 5th and 95th percentiles over seeds).
+
+    `panels` maps a panel title (e.g. one grid point of a sweep) to approach name -> (mean, low, high), three
+    1-D arrays of one length K over iterations k = 0..K-1 (NaN entries are left out). One column per panel,
+    as in `fig4`: top iterations 0-10, bottom iteration 5 to the end (a note when no curve reaches k = 5).
+    An approach has the same colour in every panel.
+    """
+    require(len(panels) > 0, "fig4_band needs at least one panel, got an empty mapping")
+    checked: dict[str, dict[str, tuple[np.ndarray, np.ndarray, np.ndarray]]] = {}
+    styles: dict[str, int] = {}  # approach -> colour and marker index, the same in every panel
+    for panel, curves in panels.items():
+        require(len(curves) > 0, f"fig4_band panel {panel!r} has no curves")
+        checked[str(panel)] = {}
+        for name, triple in curves.items():
+            require(len(triple) == 3, f"fig4_band: {panel!r}/{name!r} must be (mean, low, high), got {len(triple)} arrays")
+            mean, low, high = (np.asarray(a, dtype=float) for a in triple)
+            require(mean.ndim == 1 and mean.size >= 1 and low.shape == mean.shape and high.shape == mean.shape,
+                    f"fig4_band: {panel!r}/{name!r} mean, low, high must be non-empty 1-D arrays of one shape, "
+                    f"got {mean.shape}, {low.shape}, {high.shape}")
+            checked[str(panel)][str(name)] = (mean, low, high)
+            styles.setdefault(str(name), len(styles))
+    n = len(checked)
+    fig = _figure(max(7.5, 4.2 * n), 6.5)
+    axes = fig.subplots(2, n, squeeze=False)
+    for j, (panel, curves) in enumerate(checked.items()):
+        top, bottom = axes[0, j], axes[1, j]
+        _band_panel(top, curves, styles, 0, 10)
+        top.set_title(panel, fontsize="medium")
+        if not _band_panel(bottom, curves, styles, 5, None):
+            longest = max(c[0].size for c in curves.values())
+            _note(bottom, f"no iteration k >= 5 (k = 0..{longest - 1})")
+            bottom.set(xticks=[], yticks=[])
+        bottom.set_title("from iteration 5 on", fontsize="medium")
+        for ax in (top, bottom):
+            ax.set(xlabel="iteration k", ylabel=_NORM_LABEL)
+            ax.xaxis.set_major_locator(MaxNLocator(integer=True))
+            ax.grid(True, alpha=0.3)
+    from matplotlib.lines import Line2D
+    from matplotlib.patches import Patch
+
+    # One legend for the figure: an approach has one colour everywhere.
+    handles = [Line2D([], [], color=f"C{i % 10}", marker=MARKERS[i % len(MARKERS)], markersize=4,
+                      label=f"{name} (mean)") for name, i in styles.items()]
+    handles.append(Patch(facecolor="0.5", alpha=0.3, label=band_label))
+    fig.legend(handles=handles, loc="outside lower center", ncols=min(len(handles), 6), fontsize="small")
+    fig.suptitle(title or f"Mean error norm per iteration, {band_label}")
+    return _save(fig, path)
+
+
+def transfer_figure(rows: Sequence[Sequence], curves: Mapping[str, Callable[[np.ndarray], np.ndarray]],
+                    true_friction: Callable[[np.ndarray], np.ndarray] | None, path: str | os.PathLike, *,
+                    v_max: float = 2.0) -> Path:
+    """Transfer to unseen motions: grouped bars of ||r - x||_2 [rad] per reference (rows of
+    (name, pd_only, ilc_signal, friction_model), the training reference first), beside the learned friction
+    curves over the true one."""
+    require(len(rows) > 0, "transfer_figure needs at least one row")
+    fig = _figure(12.0, 4.8)
+    ax, axf = fig.subplots(1, 2, width_ratios=(1.6, 1.0))
+    labels = ("PD + FF only", "ILC signal replayed", "friction model at r'")
+    x = np.arange(len(rows))
+    width = 0.26
+    for j, label in enumerate(labels):
+        ax.bar(x + (j - 1) * width, [float(r[j + 1]) for r in rows], width, label=label, color=f"C{j}")
+    ax.set_xticks(x, [str(r[0]).replace(", ", "\n").replace(" with", "\nwith") for r in rows], fontsize="small")
+    ax.set(ylabel=_NORM_LABEL, title="Learned on the first motion, replayed on the others")
+    ax.grid(True, axis="y", alpha=0.3)
+    ax.legend(fontsize="small")
+    _friction_panel(axf, curves, true_friction, v_max)
     return _save(fig, path)
