@@ -1,8 +1,8 @@
 """mjilc: iterative learning control and learned friction feed-forward on a MuJoCo robot joint.
 
 Reproduces Norrlof & Gunnarsson, "An ILC approach to feed-forward friction compensation" (IFAC 2020).
-`mjilc.learn` is the iteration driver (the function; its module's other names are in `mjilc.learn`'s
-namespace package path: `from mjilc.learn import Approach, LearningResult`).
+`mjilc.learn(...)` is the iteration driver; the attribute is the function, not its module, so import the
+module's other names from it directly: `from mjilc.learn import Approach, Learner, LearningResult`.
 """
 
 from . import analysis, friction, ilc, reference
