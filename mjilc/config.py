@@ -20,6 +20,7 @@ from .errors import ConfigError
 from .learn import KINDS, Approach
 from .loop import INJECTIONS, PAPER_NOISE_VARIANCE
 from .params import ControllerParams, JointParams
+from .plants.friction import PlantFriction, plant_friction
 from .plants.mujoco import DEFAULT_TIMESTEP, INTEGRATORS, MujocoSettings
 
 _A = Approach("conventional")  # defaults of the learner options
@@ -54,6 +55,12 @@ SCHEMA: dict[str, dict[str, Key]] = {
         "J": _f(0.0094, "kg m^2", "inertia about the axis", above=0),
         "fc": _f(0.2, "N m", "Coulomb friction f_c (MuJoCo frictionloss)", low=0),
         "fv": _f(0.01, "N m s/rad", "viscous friction f_v (MuJoCo damping)", low=0),
+        "friction": Key("choice", "coulomb", doc="plant friction: coulomb (eq. 28: fc, fv); stribeck (eq. 6: fc, fs, "
+                        "vs, fv); asymmetric (fc_pos, fc_neg, fv)", choices=("coulomb", "stribeck", "asymmetric")),
+        "fs": _f(0.3, "N m", "stribeck: static (breakaway) friction f_s >= fc", low=0),
+        "vs": _f(0.1, "rad/s", "stribeck: Stribeck velocity v_s", above=0),
+        "fc_pos": _f(0.25, "N m", "asymmetric: Coulomb level moving positive f_c+", low=0),
+        "fc_neg": _f(0.15, "N m", "asymmetric: Coulomb level moving negative f_c-", low=0),
         "mjcf": Key("str", "", doc="another MJCF file (one hinge joint and a motor), relative to this file; "
                                     "empty = the bundled assets/robot_joint.xml"),
     },
@@ -121,7 +128,7 @@ SCHEMA: dict[str, dict[str, Key]] = {
     "outputs": {
         "csv": Key("bool", True, doc="error_norms.csv"),
         "summary": Key("bool", True, doc="summary.json"),
-        "figures": Key("bool", True, doc="fig3.png, fig4.png, fig5.png"),
+        "figures": Key("bool", True, doc="fig3.png, fig4.png, fig5.png, and friction.png when a model is learned"),
         "rerun": Key("bool", True, doc="a Rerun recording (.rrd)"),
     },
 }
@@ -223,6 +230,7 @@ class Experiment:
     seed: int
     plant_kind: str
     joint: JointParams
+    friction: PlantFriction | None  # None: Coulomb friction from `joint` (eq. 28)
     mujoco: MujocoSettings
     mjcf: Path | None
     controller: ControllerParams
@@ -321,6 +329,15 @@ def build(raw: dict[str, Any], *, base: Path | None = None) -> Experiment:
         cfg[name] = _table(name, raw.get(name, {}), SCHEMA[name])
 
     joint = JointParams(cfg["plant"]["J"], cfg["plant"]["fc"], cfg["plant"]["fv"])
+    pl = cfg["plant"]
+    friction = None
+    try:
+        if pl["friction"] == "stribeck":
+            friction = plant_friction("stribeck", fc=pl["fc"], fs=pl["fs"], vs=pl["vs"], fv=pl["fv"])
+        elif pl["friction"] == "asymmetric":
+            friction = plant_friction("asymmetric", fc_pos=pl["fc_pos"], fc_neg=pl["fc_neg"], fv=pl["fv"])
+    except ConfigError as exc:
+        raise ConfigError(f"plant.{exc}") from None
     c = cfg["controller"]
     controller = ControllerParams(c["kp"], c["kd"], c["T"], c["J_ff"])
     T = controller.T
@@ -384,7 +401,7 @@ def build(raw: dict[str, Any], *, base: Path | None = None) -> Experiment:
         cfg["controller"]["J_ff"] = "plant J"
     return Experiment(
         name=cfg["experiment"]["name"], iterations=cfg["experiment"]["iterations"], seed=cfg["experiment"]["seed"],
-        plant_kind=cfg["plant"]["kind"], joint=joint, mujoco=mujoco_settings, mjcf=mjcf, controller=controller,
+        plant_kind=cfg["plant"]["kind"], joint=joint, friction=friction, mujoco=mujoco_settings, mjcf=mjcf, controller=controller,
         noise_variance=cfg["noise"]["variance"], reference=reference, approaches=tuple(approaches),
         outputs=dict(cfg["outputs"]), config=cfg,
     )

@@ -3,18 +3,27 @@
 Each case drives both plants with the same inputs and reports max_t |x_mujoco - x_exact| against a
 tolerance derived from MuJoCo's first-order time discretisation (NOTES §2): at a stop or breakaway MuJoCo
 resolves the event to within one timestep dt, so position gaps scale as (joint speed) x dt.
+
+Beyond the paper (`friction_cases`): Stribeck (eq. 6) and asymmetric Coulomb friction. The reference is
+`IntegratedJoint` (DOP853 with stop events); it is first checked against closed forms (its Coulomb special
+case against `AnalyticJoint`, its asymmetric case against `AnalyticJoint` with the offset torque) and for
+convergence (rtol 1e-10 against 1e-12), then MuJoCo (frictionloss updated every substep for Stribeck, an
+offset torque for asymmetric Coulomb) is held against it with the same dt-scaled tolerances.
 """
 
 from __future__ import annotations
 
 import math
+import time
 from dataclasses import dataclass
 
 import numpy as np
 
 from ..loop import run_episode
 from ..params import ControllerParams, JointParams
-from ..plants import AnalyticJoint, MujocoJoint
+from ..plants import AnalyticJoint, MujocoJoint, Plant
+from ..plants.friction import AsymmetricCoulomb, PlantFriction, Stribeck
+from ..plants.integrated import IntegratedJoint
 from ..plants.mujoco import DEFAULT_TIMESTEP
 from ..reference import paper
 
@@ -66,16 +75,160 @@ def spin_down(params: JointParams, v0: float) -> tuple[float, float]:
     return ts, (J * v0 - fc * ts) / fv
 
 
-def closed_loop_gap(params: JointParams, timestep: float, noise_variance: float, seed: int = 0) -> float:
+def closed_loop_gap(params: JointParams, timestep: float, noise_variance: float, seed: int = 0, *,
+                    friction: PlantFriction | None = None) -> float:
+    """max |x_mujoco - x_exact| [rad] over the paper episode. friction=None: Coulomb from `params` against
+    `AnalyticJoint`; otherwise MuJoCo with that friction against `IntegratedJoint`."""
     ref = paper()
-    exact = run_episode(AnalyticJoint(params), ref, noise_variance=noise_variance, seed=seed)
-    mj = run_episode(MujocoJoint(params, timestep), ref, noise_variance=noise_variance, seed=seed)
+    exact_plant = AnalyticJoint(params) if friction is None else IntegratedJoint(params, friction)
+    exact = run_episode(exact_plant, ref, noise_variance=noise_variance, seed=seed)
+    mj = run_episode(MujocoJoint(params, timestep, friction=friction), ref, noise_variance=noise_variance, seed=seed)
     return float(np.max(np.abs(exact.x - mj.x)))
 
 
-def run_crosscheck(params: JointParams = JointParams(), timestep: float = DEFAULT_TIMESTEP,
+def plant_gap(a: Plant, b: Plant, torques: np.ndarray, T: float, position: float = 0.0,
+              velocity: float = 0.0) -> tuple[float, np.ndarray, np.ndarray]:
+    """Drive plants `a` and `b` from the same state with the same held torques [N m], each for T [s].
+
+    Returns (max |x_a - x_b| [rad], a's states, b's states), the states of shape (len(torques), 2) holding
+    (x, v) after each sample."""
+    a.reset(position, velocity)
+    b.reset(position, velocity)
+    sa = np.array([a.step(u, T) for u in np.asarray(torques, dtype=float).tolist()])
+    sb = np.array([b.step(u, T) for u in np.asarray(torques, dtype=float).tolist()])
+    return float(np.max(np.abs(sa[:, 0] - sb[:, 0]))), sa, sb
+
+
+class OffsetCoulombJoint:
+    """The exact asymmetric Coulomb plant in closed form: `AnalyticJoint(J, (f_c+ + f_c-)/2, f_v)` driven by
+    u - (f_c+ - f_c-)/2 (see `AsymmetricCoulomb`). A check on `IntegratedJoint`, not for general use."""
+
+    def __init__(self, J: float, friction: AsymmetricCoulomb) -> None:
+        self.friction = friction
+        self.params = friction.joint_params(J)
+        self._joint = AnalyticJoint(self.params)
+        self._offset = friction.offset
+
+    def reset(self, position: float = 0.0, velocity: float = 0.0) -> None:
+        self._joint.reset(position, velocity)
+
+    @property
+    def position(self) -> float:
+        return self._joint.position
+
+    @property
+    def velocity(self) -> float:
+        return self._joint.velocity
+
+    def step(self, torque: float, duration: float) -> tuple[float, float]:
+        return self._joint.step(torque - self._offset, duration)
+
+
+def default_stribeck(params: JointParams) -> Stribeck:
+    """The crosscheck's Stribeck plant: f_s = 1.5 f_c, v_s = 0.1 rad/s (well inside the paper episode's speeds,
+    peak ~1.6 rad/s), f_c and f_v from `params`."""
+    return Stribeck(fc=params.fc, fs=1.5 * params.fc, vs=0.1, fv=params.fv)
+
+
+def default_asymmetric(params: JointParams) -> AsymmetricCoulomb:
+    """The crosscheck's asymmetric plant: f_c+ = 1.25 f_c, f_c- = 0.75 f_c, f_v from `params`."""
+    return AsymmetricCoulomb(fc_pos=1.25 * params.fc, fc_neg=0.75 * params.fc, fv=params.fv)
+
+
+def friction_cases(params: JointParams = JointParams(), timestep: float = DEFAULT_TIMESTEP, *,
+                   stribeck: Stribeck | None = None, asymmetric: AsymmetricCoulomb | None = None,
                    seeds: tuple[int, ...] = (0, 1, 2)) -> list[Case]:
-    """All cases of the foundation issue; see `Case.passed`."""
+    """The cases of issue 8 (Stribeck and asymmetric Coulomb plant friction); see the module docstring."""
+    T = ControllerParams().T
+    dt = timestep
+    J = params.J
+    st = stribeck if stribeck is not None else default_stribeck(params)
+    asym = asymmetric if asymmetric is not None else default_asymmetric(params)
+    ref = paper()
+    cases: list[Case] = []
+
+    # --- the reference integration against closed forms, and its convergence ---------------------------------
+    coulomb_as_stribeck = Stribeck(fc=params.fc, fs=params.fc, vs=0.1, fv=params.fv)
+    gap, _, _ = plant_gap(IntegratedJoint(params, coulomb_as_stribeck), AnalyticJoint(params),
+                          stick_slip_torques(seeds[0]), T)
+    # DOP853 at rtol 1e-12 on the (then linear) ODE, stops located to |v| <= 1e-15: ~1e-14 rad measured
+    cases.append(Case("reference: Stribeck with fs = fc vs AnalyticJoint, stick-slip open loop", gap, 1e-8,
+                      "the issue's bound for the reference integration"))
+    e_exact = run_episode(AnalyticJoint(params), ref, seed=seeds[0])
+    e_int = run_episode(IntegratedJoint(params, coulomb_as_stribeck), ref, seed=seeds[0])
+    cases.append(Case("reference: Stribeck with fs = fc vs AnalyticJoint, closed loop, paper noise",
+                      float(np.max(np.abs(e_exact.x - e_int.x))), 1e-8, "paper episode"))
+    e_off = run_episode(OffsetCoulombJoint(J, asym), ref, seed=seeds[0])
+    e_int = run_episode(IntegratedJoint(params, asym), ref, seed=seeds[0])
+    cases.append(Case("reference: asymmetric vs closed form (offset torque), closed loop, paper noise",
+                      float(np.max(np.abs(e_off.x - e_int.x))), 1e-8, f"fc+ = {asym.fc_pos:g}, fc- = {asym.fc_neg:g} N m"))
+    t0 = time.perf_counter()
+    e12 = run_episode(IntegratedJoint(params, st), ref, seed=seeds[0])
+    wall = time.perf_counter() - t0
+    e10 = run_episode(IntegratedJoint(params, st, rtol=1e-10), ref, seed=seeds[0])
+    e13 = run_episode(IntegratedJoint(params, st, rtol=1e-13, atol=1e-15), ref, seed=seeds[0])
+    cases.append(Case("reference: Stribeck closed loop, rtol 1e-10 vs 1e-12 (convergence)",
+                      float(np.max(np.abs(e10.x - e12.x))), 1e-8,
+                      f"1e-13 vs 1e-12: {np.max(np.abs(e13.x - e12.x)):.1e} rad; episode {wall * 1e3:.0f} ms"))
+
+    # --- MuJoCo against the reference ---------------------------------------------------------------------------
+    for name, fr in (("Stribeck", st), ("asymmetric", asym)):
+        for seed in seeds:
+            gap, sa, _ = plant_gap(IntegratedJoint(params, fr), MujocoJoint(params, dt, friction=fr),
+                                   stick_slip_torques(seed), T)
+            vmax = float(np.max(np.abs(sa[:, 1])))
+            # ~40 events, each resolved within ~dt (Stribeck: the friction level lags one substep); gaps scale as
+            # speed x dt, measured <= 2.5 dt vmax (Stribeck), <= 0.7 dt vmax (asymmetric): allow 5 dt vmax
+            cases.append(Case(f"{name}: open loop, stick-slip torques (seed {seed})", gap, 5 * dt * vmax,
+                              f"20 levels in ±0.5 N m; peak speed {vmax:.2f} rad/s"))
+        for direction in (1, -1):
+            level = fr.breakaway(direction)
+            sign = "+" if direction > 0 else "-"
+            ref_stuck = IntegratedJoint(params, fr)
+            mj = MujocoJoint(params, dt, friction=fr)
+            gap, sa, sb = plant_gap(ref_stuck, mj, np.full(100, 0.99 * direction * level), T)
+            # the reference does not move at all; MuJoCo's stiff friction constraint gives way ~3e-7 rad once
+            cases.append(Case(f"{name}: stuck at u = {sign}0.99 x breakaway ({level:g} N m), 1 s",
+                              float(np.max(np.abs(sb[:, 0]))), 1e-5,
+                              f"reference moved {np.max(np.abs(sa[:, 0])):.1e} rad"))
+            n = 50
+            gap, sa, sb = plant_gap(IntegratedJoint(params, fr), MujocoJoint(params, dt, friction=fr),
+                                    np.full(n, 1.01 * direction * level), T)
+            v_end = abs(float(sa[-1, 1]))
+            # the breakaway is resolved within ~1.5 dt (the slow start, (u - breakaway)/J, magnifies the lag of
+            # the friction level): the gap is a time shift of <= 2 dt at the final speed
+            cases.append(Case(f"{name}: breakaway at u = {sign}1.01 x breakaway, {n * T:g} s", gap, 2 * dt * v_end,
+                              f"x_ref = {sa[-1, 0]:+.5f} rad, v = {sa[-1, 1]:+.3f} rad/s"))
+        if name == "asymmetric":
+            # the asymmetric signature: |u| between fc- and fc+ moves one way only
+            u_mid = 0.5 * (asym.fc_pos + asym.fc_neg)
+            _, sa, sb = plant_gap(IntegratedJoint(params, fr), MujocoJoint(params, dt, friction=fr),
+                                  np.concatenate((np.full(50, u_mid), np.full(50, -u_mid))), T)
+            moved_pos = max(abs(sa[49, 0]), abs(sb[49, 0]))
+            moved_neg = min(-sa[-1, 0], -sb[-1, 0])
+            cases.append(Case(f"asymmetric: u = +{u_mid:g} N m stays, -{u_mid:g} N m moves negative",
+                              moved_pos, 1e-5, f"then x_ref = {sa[-1, 0]:+.4f}, x_mujoco = {sb[-1, 0]:+.4f} rad"
+                              + ("" if moved_neg > 0.01 else " (DID NOT MOVE)")))
+        for var, label in ((0.0, "no noise"), (2.5e-5, "paper noise")):
+            g1 = closed_loop_gap(params, dt, var, seeds[0], friction=fr)
+            g2 = closed_loop_gap(params, dt / 2, var, seeds[0], friction=fr)
+            order = math.log2(g1 / g2) if g2 > 0 else math.inf
+            # as for Coulomb (NOTES §2): measured ~0.16 dt without noise, ~0.77 dt with the paper's noise.
+            # Asymmetric: once it has broken away, the PD holds the constant part (fc+ - fc-)/2 of the friction
+            # with a constant position error (fc+ - fc-)/(2 K_P), so the loop is the Coulomb loop shifted
+            # by it and the gaps equal the Coulomb case's.
+            note = (f"; = Coulomb loop shifted by (fc+ - fc-)/(2 K_P) = {asym.offset / ControllerParams().kp:.2e} rad"
+                    if name == "asymmetric" else "")
+            cases.append(Case(f"{name}: closed loop, paper episode, {label}", g1, 1e-4,
+                              f"dt/2 gap {g2:.2e} rad, observed order {order:.3f}{note}"))
+            cases.append(Case(f"{name}: closed loop, {label}: observed order |1 - p| (p = {order:.3f})",
+                              abs(order - 1.0), 0.2, "first order in the timestep: p within [0.8, 1.2]"))
+    return cases
+
+
+def run_crosscheck(params: JointParams = JointParams(), timestep: float = DEFAULT_TIMESTEP,
+                   seeds: tuple[int, ...] = (0, 1, 2), *, friction: bool = True) -> list[Case]:
+    """All cases of the foundation issue, then (friction=True) those of `friction_cases`; see `Case.passed`."""
     T = ControllerParams().T
     dt = timestep
     cases: list[Case] = []
@@ -103,6 +256,8 @@ def run_crosscheck(params: JointParams = JointParams(), timestep: float = DEFAUL
                           f"dt/2 gap {g2:.2e} rad, observed order {order:.3f}"))
         cases.append(Case(f"closed loop, {label}: observed order |1 - p| (p = {order:.3f})", abs(order - 1.0), 0.2,
                           "first order in the timestep: p within [0.8, 1.2]"))
+    if friction:
+        cases += friction_cases(params, timestep, seeds=seeds)
     return cases
 
 

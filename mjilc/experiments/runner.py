@@ -22,24 +22,30 @@ from ..config import Experiment
 from ..errors import ConfigError
 from ..learn import Learner, LearningResult
 from ..outputs import prepare_output_dir, write_csv, write_json
-from ..plants import AnalyticJoint, MujocoJoint, Plant
+from ..plants import Coulomb, MujocoJoint, Plant, analytic_plant
 from ..progress import Progress
 
 PLANTS = ("mujoco", "analytic")
 
 
 def make_plant(exp: Experiment, kind: str) -> Plant:
+    """"analytic": the exact `AnalyticJoint` for Coulomb friction, else the `IntegratedJoint` reference;
+    "mujoco": `MujocoJoint` with the same friction."""
     if kind == "analytic":
-        return AnalyticJoint(exp.joint)
+        return analytic_plant(exp.joint, exp.friction)
     if kind == "mujoco":
-        return MujocoJoint(exp.joint, settings=exp.mujoco, mjcf=exp.mjcf)
+        return MujocoJoint(exp.joint, settings=exp.mujoco, mjcf=exp.mjcf, friction=exp.friction)
     raise ConfigError(f"plant must be one of {PLANTS}, got {kind!r}")
+
+
+def plant_friction_of(exp: Experiment):
+    """The plant's friction model (Coulomb from `exp.joint` unless the file chose another)."""
+    return exp.friction if exp.friction is not None else Coulomb.from_joint(exp.joint)
 
 
 def true_friction(exp: Experiment):
     """The plant's friction torque as a function of velocity [rad/s] -> [N m]."""
-    fc, fv = exp.joint.fc, exp.joint.fv
-    return lambda v: fc * np.sign(v) + fv * np.asarray(v, dtype=float)
+    return plant_friction_of(exp).torque
 
 
 def versions() -> dict[str, str]:
@@ -200,6 +206,7 @@ def run_experiment(exp: Experiment, out: str | Path, *, force: bool = False, pla
         "iterations_requested": exp.iterations,
         "plants": list(results),
         "config": exp.config,
+        "plant_friction": plant_friction_of(exp).describe(),
         "plant_settings": {"mujoco": {"version": versions()["mujoco"], **exp.mujoco.as_dict(),
                                       "mjcf": str(exp.mjcf) if exp.mjcf else "bundled:assets/robot_joint.xml"}},
         "results": {p: {name: approach_summary(r) for name, r in res.items()} for p, res in results.items()},
@@ -222,6 +229,9 @@ def run_experiment(exp: Experiment, out: str | Path, *, force: bool = False, pla
             names = list(primary)
             pair = ("I", "III-1") if {"I", "III-1"} <= set(names) else (names[0], names[-1])
             plots.fig5(primary, folder / "fig5.png", approaches=pair)
+            learned = {n: r.friction_model.torque for n, r in primary.items() if r.friction_model is not None}
+            if learned:
+                plots.friction_curves(learned, true_friction(exp), folder / "friction.png")
         if exp.outputs["rerun"]:
             from .. import record
 

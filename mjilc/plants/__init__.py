@@ -1,10 +1,22 @@
-"""Plants: what produces the data. One protocol, two implementations (exact eq. 28-29, and MuJoCo)."""
+"""Plants: what produces the data. One protocol; the exact eq. 28-29 (`AnalyticJoint`), MuJoCo (`MujocoJoint`)
+and, for richer plant friction (`mjilc.plants.friction`: Stribeck, asymmetric Coulomb), an accurate numerical
+integration with stick/slip events (`IntegratedJoint`)."""
 
 from __future__ import annotations
 
 from typing import Protocol, runtime_checkable
 
+from ..params import JointParams
 from .analytic import AnalyticJoint
+from .friction import (
+    AsymmetricCoulomb,
+    Coulomb,
+    PlantFriction,
+    Stribeck,
+    as_plant_friction,
+    plant_friction,
+)
+from .integrated import IntegratedJoint
 from .mujoco import MujocoJoint
 
 
@@ -26,4 +38,18 @@ class Plant(Protocol):
     def velocity(self) -> float: ...
 
 
-__all__ = ["AnalyticJoint", "MujocoJoint", "Plant"]
+def analytic_plant(params: JointParams = JointParams(), friction: PlantFriction | None = None
+                   ) -> AnalyticJoint | IntegratedJoint:
+    """The non-MuJoCo plant for `friction`: `AnalyticJoint` (exact, closed form) for None or Coulomb friction,
+    else `IntegratedJoint` (DOP853 with stop events, ~1e-11 rad). J comes from `params`; a given `friction`
+    replaces params.fc and params.fv (as in `MujocoJoint(..., friction=)`)."""
+    fr = as_plant_friction(friction, params)
+    if friction is None:
+        return AnalyticJoint(params)
+    if isinstance(fr, Coulomb):
+        return AnalyticJoint(fr.joint_params(params.J))
+    return IntegratedJoint(params, fr)
+
+
+__all__ = ["AnalyticJoint", "AsymmetricCoulomb", "Coulomb", "IntegratedJoint", "MujocoJoint", "Plant",
+           "PlantFriction", "Stribeck", "analytic_plant", "plant_friction"]

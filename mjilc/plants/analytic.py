@@ -23,7 +23,7 @@ import math
 
 from ..errors import ConfigError
 from ..params import JointParams
-
+from .friction import Coulomb
 
 _SERIES = tuple((1.0 / math.factorial(k + 1), 1.0 / math.factorial(k + 2)) for k in range(9, -1, -1))
 
@@ -60,6 +60,11 @@ class AnalyticJoint:
             raise ConfigError(f"reset needs a finite state, got position={position!r}, velocity={velocity!r}")
         self._x = float(position)
         self._v = float(velocity)
+
+    @property
+    def friction(self) -> Coulomb:
+        """The plant friction, Coulomb(params.fc, params.fv) (see `mjilc.plants.friction`)."""
+        return Coulomb.from_joint(self.params)
 
     @property
     def position(self) -> float:

@@ -3,6 +3,19 @@
 f_c is the joint's `frictionloss` (a soft constraint; see the asset for the solver settings that make it
 behave as ideal Coulomb stick-slip), f_v its `damping`, J the body inertia about the hinge axis. The torque
 is held over a sample by `mujoco.mj_step(m, d, nstep)`, which runs the nstep substeps in C.
+
+Richer plant friction (`mjilc.plants.friction`, the `friction=` argument of `MujocoJoint`):
+
+  * Stribeck (eq. 6): frictionloss is a symmetric friction *limit*, so before every substep it is set to the
+    level at the current velocity, f_c + (f_s - f_c) e^{-(v/v_s)^2} (f_s at rest: the breakaway level);
+    damping stays f_v. The substeps then run one `mj_step(m, d, 1)` at a time from Python (~1.5x the cost
+    of the C loop; a `mujoco.set_mjcb_control` callback costs more, acts on every model in the process and
+    comes too late: the friction rows are built in the position stage, before the control callback).
+  * Asymmetric Coulomb: f_c+ when moving positive, -f_c- when moving negative, stuck while
+    -f_c- <= u <= f_c+, is exactly symmetric Coulomb of level (f_c+ + f_c-)/2 plus a constant torque
+    -(f_c+ - f_c-)/2 on the joint (the band's centre moves to (f_c+ - f_c-)/2 and each side's kinetic level
+    comes out right). So frictionloss is constant and the offset is `qfrc_applied`: no per-step update,
+    the same `mj_step(m, d, nstep)` as Coulomb.
 """
 
 from __future__ import annotations
@@ -17,6 +30,7 @@ import numpy as np
 
 from ..errors import ConfigError, finite, require
 from ..params import JointParams
+from .friction import AsymmetricCoulomb, PlantFriction, Stribeck, as_plant_friction
 
 DEFAULT_TIMESTEP = 1e-4  # [s]; T/100 at the paper's T = 10 ms (see assets/robot_joint.xml)
 INTEGRATORS = {
@@ -174,6 +188,11 @@ class MujocoJoint:
     `step(torque, duration)` sets the motor's control to `torque` and calls `mujoco.mj_step` for
     duration / timestep substeps (it must be a whole number). `friction_torque` is the friction MuJoCo
     applied in the last substep (`qfrc_constraint` of the dof; it opposes the motion).
+
+    `friction` (a `PlantFriction`) replaces params.fc and params.fv when given; None is Coulomb friction
+    from `params`, exactly the behaviour without the argument. Then `params` is `friction.joint_params(J)`
+    (J and the Coulomb-viscous summary) and `friction` the model. Stribeck friction updates frictionloss
+    before every substep; asymmetric Coulomb adds a constant offset torque (see the module docstring).
     """
 
     def __init__(
@@ -183,9 +202,13 @@ class MujocoJoint:
         *,
         settings: MujocoSettings | None = None,
         mjcf: str | Path | None = None,
+        friction: PlantFriction | None = None,
     ) -> None:
         if not isinstance(params, JointParams):
             raise ConfigError(f"params must be a JointParams, got {type(params).__name__}")
+        self.friction = as_plant_friction(friction, params)
+        if friction is not None:
+            params = self.friction.joint_params(params.J)
         if settings is None:
             settings = MujocoSettings(timestep=timestep)
         elif timestep != DEFAULT_TIMESTEP and timestep != settings.timestep:
@@ -196,6 +219,13 @@ class MujocoJoint:
         self.model, self._qadr, self._dadr, self._act = build_model(params, settings, mjcf)
         self.data = mujoco.MjData(self.model)
         self._nstep_cache: tuple[float, int] = (math.nan, 0)
+        # Stribeck: (f_c, f_s - f_c, 1/v_s) of the frictionloss update; asymmetric: the constant offset torque
+        fr = self.friction
+        self._stribeck = (fr.fc, fr.fs - fr.fc, 1.0 / fr.vs) if isinstance(fr, Stribeck) else None
+        self._offset = -fr.offset if isinstance(fr, AsymmetricCoulomb) else 0.0
+        if self._stribeck is not None:
+            self.model.dof_frictionloss[self._dadr] = fr.fs  # at rest: the breakaway level
+        self.data.qfrc_applied[self._dadr] = self._offset
 
     @property
     def timestep(self) -> float:
@@ -205,6 +235,7 @@ class MujocoJoint:
         if not (math.isfinite(position) and math.isfinite(velocity)):
             raise ConfigError(f"reset needs a finite state, got position={position!r}, velocity={velocity!r}")
         mujoco.mj_resetData(self.model, self.data)
+        self.data.qfrc_applied[self._dadr] = self._offset  # mj_resetData zeroes it
         self.data.qpos[self._qadr] = position
         self.data.qvel[self._dadr] = velocity
         mujoco.mj_forward(self.model, self.data)
@@ -219,8 +250,9 @@ class MujocoJoint:
 
     @property
     def friction_torque(self) -> float:
-        """Friction torque [N m] of the last substep (`qfrc_constraint`); the dof's only constraint."""
-        return float(self.data.qfrc_constraint[self._dadr])
+        """Friction torque [N m] of the last substep (`qfrc_constraint`; the dof's only constraint), plus the
+        constant offset torque of asymmetric Coulomb friction. Viscous friction is not included."""
+        return float(self.data.qfrc_constraint[self._dadr]) + self._offset
 
     def substeps(self, duration: float) -> int:
         """duration / timestep as a whole number, or `ConfigError` if it is not one."""
@@ -245,8 +277,23 @@ class MujocoJoint:
             raise ConfigError(f"torque must be finite, got {torque!r} N m")
         d = self.data
         d.ctrl[self._act] = torque
-        mujoco.mj_step(self.model, d, n)
+        if self._stribeck is None:
+            if self._offset:
+                d.qfrc_applied[self._dadr] = self._offset
+            mujoco.mj_step(self.model, d, n)
+        else:
+            self._step_stribeck(n)
         return float(d.qpos[self._qadr]), float(d.qvel[self._dadr])
+
+    def _step_stribeck(self, n: int) -> None:
+        """n substeps, each after setting frictionloss to f_c + (f_s - f_c) e^{-(v/v_s)^2} at the current v."""
+        fc, dfs, k = self._stribeck
+        m, d, i = self.model, self.data, self._dadr
+        limit, qvel, step, exp = m.dof_frictionloss, d.qvel, mujoco.mj_step, math.exp
+        for _ in range(n):
+            w = qvel[i] * k
+            limit[i] = fc + dfs * exp(-w * w)
+            step(m, d, 1)
 
     def describe(self) -> dict:
         return {
@@ -254,6 +301,7 @@ class MujocoJoint:
             "mujoco_version": mujoco.__version__,
             "mjcf": str(self.mjcf) if self.mjcf is not None else "bundled:robot_joint.xml",
             **self.settings.as_dict(),
+            "friction": self.friction.describe(),
         }
 
 

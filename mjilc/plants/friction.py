@@ -1,0 +1,248 @@
+"""Plant friction: what the joint really does, as opposed to the learner's friction models (`mjilc.friction`).
+
+Three frozen, validated descriptions of the friction torque tau_F(v) [N m] of a joint at velocity v [rad/s]:
+
+  Coulomb(fc, fv)                    tau_F = f_c sign(v) + f_v v                      (paper eq. 28, the default)
+  Stribeck(fc, fs, vs, fv)           tau_F = (f_c + (f_s - f_c) e^{-(v/v_s)^2}) sign(v) + f_v v   (eq. 6)
+  AsymmetricCoulomb(fc_pos, fc_neg, fv)  tau_F = f_c+ (v > 0), -f_c- (v < 0), plus f_v v
+
+With the joint at rest it sticks while the applied torque u lies in the breakaway band
+-breakaway(-1) <= u <= breakaway(+1), and otherwise breaks away in the direction of u. The breakaway level
+in direction s is the limit of |tau_F(v) - f_v v| as v -> 0 from that side: f_c (Coulomb), f_s (Stribeck),
+f_c+ or f_c- (asymmetric). While moving in direction s, J v' = u - tau_F(v) (eq. 28 with eq. 6).
+
+`torque(v)` is the kinetic curve with sign(0) = 0 (what plots draw as the "true friction" and learned models
+are compared against); `branch(s)` is the same curve on the side s extended smoothly through v = 0 (what an
+integrator needs while the joint moves in direction s).
+"""
+
+from __future__ import annotations
+
+import abc
+import math
+from collections.abc import Callable
+from dataclasses import asdict, dataclass, fields
+from typing import ClassVar
+
+import numpy as np
+
+from ..errors import ConfigError, finite, require
+from ..params import JointParams
+
+
+def _direction(direction: int) -> int:
+    require(direction in (1, -1) and not isinstance(direction, bool),
+            f"direction must be +1 (positive motion) or -1 (negative motion), got {direction!r}")
+    return int(direction)
+
+
+def _scalar_or_array(v, out: np.ndarray):
+    return float(out) if np.ndim(v) == 0 else out
+
+
+class PlantFriction(abc.ABC):
+    """The friction of a plant: tau_F(v) [N m] at v [rad/s] and the breakaway levels at rest [N m]."""
+
+    kind: ClassVar[str]
+    fv: float
+
+    @abc.abstractmethod
+    def torque(self, v):
+        """tau_F(v) [N m] for a float or array v [rad/s]; 0 at v = 0 (sign(0) = 0)."""
+
+    @abc.abstractmethod
+    def breakaway(self, direction: int) -> float:
+        """The level [N m] |u| must exceed, from rest, to move in `direction` (+1 or -1)."""
+
+    @abc.abstractmethod
+    def branch(self, direction: int) -> Callable[[float], float]:
+        """tau_F on the side `direction` of v = 0, a smooth scalar function of all real v [rad/s] -> [N m];
+        branch(s)(0) = s breakaway(s)."""
+
+    @abc.abstractmethod
+    def joint_params(self, J: float) -> JointParams:
+        """The Coulomb-viscous summary as `JointParams(J, fc, fv)`: f_c the kinetic (large-speed) Coulomb level
+        (the mean of f_c+ and f_c- for the asymmetric model), f_v the viscous coefficient."""
+
+    def describe(self) -> dict:
+        """JSON-able: {"kind": ..., and every field}."""
+        return {"kind": self.kind, **asdict(self)}  # type: ignore[call-overload]
+
+    def sticks(self, torque: float) -> bool:
+        """True when the joint at rest stays at rest under `torque` [N m] (inside the breakaway band)."""
+        return -self.breakaway(-1) <= torque <= self.breakaway(1)
+
+
+def _magnitude(name: str, value, unit: str, why: str) -> float:
+    value = finite(name, value, unit)
+    require(value >= 0, f"{name} must be >= 0, got {value!r} {unit}; {why}")
+    return value
+
+
+_FV_WHY = "viscous friction is dissipative"
+
+
+@dataclass(frozen=True)
+class Coulomb(PlantFriction):
+    """Coulomb and viscous friction (paper eq. 28-29): tau_F = f_c sign(v) + f_v v; stuck while |u| <= f_c."""
+
+    kind: ClassVar[str] = "coulomb"
+    fc: float = 0.2  # Coulomb friction f_c [N m]
+    fv: float = 0.01  # viscous friction f_v [N m s/rad]
+
+    def __post_init__(self) -> None:
+        object.__setattr__(self, "fc", _magnitude("fc", self.fc, "N m", "Coulomb friction is a magnitude"))
+        object.__setattr__(self, "fv", _magnitude("fv", self.fv, "N m s/rad", _FV_WHY))
+
+    @classmethod
+    def from_joint(cls, params: JointParams) -> Coulomb:
+        """The friction `JointParams` describes: Coulomb(params.fc, params.fv)."""
+        return cls(params.fc, params.fv)
+
+    def torque(self, v):
+        a = np.asarray(v, dtype=float)
+        return _scalar_or_array(v, self.fc * np.sign(a) + self.fv * a)
+
+    def breakaway(self, direction: int) -> float:
+        _direction(direction)
+        return self.fc
+
+    def branch(self, direction: int) -> Callable[[float], float]:
+        c, fv = _direction(direction) * self.fc, self.fv
+        return lambda v: c + fv * v
+
+    def joint_params(self, J: float) -> JointParams:
+        return JointParams(J=J, fc=self.fc, fv=self.fv)
+
+
+@dataclass(frozen=True)
+class Stribeck(PlantFriction):
+    """Static friction with the Stribeck effect (paper eq. 6, the static LuGre model):
+
+    tau_F(v) = (f_c + (f_s - f_c) e^{-(v/v_s)^2}) sign(v) + f_v v,
+
+    stuck at rest while |u| <= f_s (the breakaway level), f_s >= f_c. f_s = f_c is Coulomb friction.
+    """
+
+    kind: ClassVar[str] = "stribeck"
+    fc: float = 0.2  # Coulomb (kinetic) friction f_c [N m]
+    fs: float = 0.3  # static (breakaway) friction f_s [N m]
+    vs: float = 0.1  # Stribeck velocity v_s [rad/s]
+    fv: float = 0.01  # viscous friction f_v [N m s/rad]
+
+    def __post_init__(self) -> None:
+        object.__setattr__(self, "fc", _magnitude("fc", self.fc, "N m", "Coulomb friction is a magnitude"))
+        object.__setattr__(self, "fs", finite("fs", self.fs, "N m"))
+        object.__setattr__(self, "vs", finite("vs", self.vs, "rad/s"))
+        object.__setattr__(self, "fv", _magnitude("fv", self.fv, "N m s/rad", _FV_WHY))
+        require(self.fs >= self.fc, f"fs must be >= fc = {self.fc!r} N m, got {self.fs!r} N m; the breakaway "
+                                    "(static) level is at least the Coulomb level (fs = fc is plain Coulomb)")
+        require(self.vs > 0, f"vs must be > 0, got {self.vs!r} rad/s; the Stribeck velocity sets how fast "
+                             "friction falls from fs to fc")
+
+    def level(self, v: float) -> float:
+        """The friction magnitude f_c + (f_s - f_c) e^{-(v/v_s)^2} [N m] at v [rad/s] (f_s at rest)."""
+        w = v / self.vs
+        return self.fc + (self.fs - self.fc) * math.exp(-w * w)
+
+    def torque(self, v):
+        a = np.asarray(v, dtype=float)
+        mag = self.fc + (self.fs - self.fc) * np.exp(-np.square(a / self.vs))
+        return _scalar_or_array(v, mag * np.sign(a) + self.fv * a)
+
+    def breakaway(self, direction: int) -> float:
+        _direction(direction)
+        return self.fs
+
+    def branch(self, direction: int) -> Callable[[float], float]:
+        s = float(_direction(direction))
+        c, d, k, fv, exp = s * self.fc, s * (self.fs - self.fc), 1.0 / self.vs, self.fv, math.exp
+        return lambda v: c + d * exp(-(v * k) * (v * k)) + fv * v
+
+    def joint_params(self, J: float) -> JointParams:
+        return JointParams(J=J, fc=self.fc, fv=self.fv)
+
+
+@dataclass(frozen=True)
+class AsymmetricCoulomb(PlantFriction):
+    """Direction-dependent Coulomb friction: tau_F = f_c+ (v > 0), -f_c- (v < 0), 0 (v = 0), plus f_v v.
+
+    At rest the joint breaks away positive only if u > f_c+ and negative only if u < -f_c-. Equivalently:
+    symmetric Coulomb friction of level (f_c+ + f_c-)/2 plus a constant torque (f_c+ - f_c-)/2 that opposes
+    positive u, both at rest and in motion (that is how MuJoCo emulates it).
+    """
+
+    kind: ClassVar[str] = "asymmetric"
+    fc_pos: float = 0.25  # Coulomb friction when moving positive f_c+ [N m]
+    fc_neg: float = 0.15  # Coulomb friction when moving negative f_c- [N m] (a magnitude)
+    fv: float = 0.01  # viscous friction f_v [N m s/rad]
+
+    def __post_init__(self) -> None:
+        object.__setattr__(self, "fc_pos", _magnitude("fc_pos", self.fc_pos, "N m", "Coulomb friction is a magnitude"))
+        object.__setattr__(self, "fc_neg", _magnitude("fc_neg", self.fc_neg, "N m", "Coulomb friction is a "
+                                                      "magnitude (the friction moving negative is -fc_neg)"))
+        object.__setattr__(self, "fv", _magnitude("fv", self.fv, "N m s/rad", _FV_WHY))
+
+    @property
+    def symmetric(self) -> float:
+        """(f_c+ + f_c-)/2 [N m]: the half-width of the breakaway band."""
+        return 0.5 * (self.fc_pos + self.fc_neg)
+
+    @property
+    def offset(self) -> float:
+        """(f_c+ - f_c-)/2 [N m]: the centre of the breakaway band, the friction's constant part in motion."""
+        return 0.5 * (self.fc_pos - self.fc_neg)
+
+    def torque(self, v):
+        a = np.asarray(v, dtype=float)
+        coulomb = np.where(a > 0, self.fc_pos, np.where(a < 0, -self.fc_neg, 0.0))
+        return _scalar_or_array(v, coulomb + self.fv * a)
+
+    def breakaway(self, direction: int) -> float:
+        return self.fc_pos if _direction(direction) > 0 else self.fc_neg
+
+    def branch(self, direction: int) -> Callable[[float], float]:
+        c, fv = (self.fc_pos if _direction(direction) > 0 else -self.fc_neg), self.fv
+        return lambda v: c + fv * v
+
+    def joint_params(self, J: float) -> JointParams:
+        return JointParams(J=J, fc=self.symmetric, fv=self.fv)
+
+
+KINDS: dict[str, type[PlantFriction]] = {"coulomb": Coulomb, "stribeck": Stribeck, "asymmetric": AsymmetricCoulomb}
+
+
+def plant_friction(kind: str, **values: float) -> PlantFriction:
+    """Build the friction model named `kind` ("coulomb", "stribeck", "asymmetric") from its fields, e.g.
+    plant_friction("stribeck", fc=0.2, fs=0.3, vs=0.1, fv=0.01). Every field of the model must be given."""
+    require(kind in KINDS, f"plant friction must be one of {', '.join(KINDS)}; got {kind!r}")
+    cls = KINDS[kind]
+    names = [f.name for f in fields(cls)]
+    unknown = sorted(set(values) - set(names))
+    if unknown:
+        raise ConfigError(f"{kind} friction has no field {unknown[0]!r}; its fields are {', '.join(names)}")
+    missing = [n for n in names if n not in values]
+    if missing:
+        raise ConfigError(f"{kind} friction needs {', '.join(missing)} (fields: {', '.join(names)})")
+    return cls(**values)
+
+
+def as_plant_friction(friction: PlantFriction | None, params: JointParams) -> PlantFriction:
+    """`friction`, or `Coulomb.from_joint(params)` for None; `ConfigError` for anything else."""
+    if friction is None:
+        return Coulomb.from_joint(params)
+    if not isinstance(friction, PlantFriction):
+        raise ConfigError(f"friction must be a PlantFriction (Coulomb, Stribeck, AsymmetricCoulomb) or None, "
+                          f"got {type(friction).__name__}")
+    return friction
+
+
+__all__ = [
+    "KINDS",
+    "AsymmetricCoulomb",
+    "Coulomb",
+    "PlantFriction",
+    "Stribeck",
+    "as_plant_friction",
+    "plant_friction",
+]
