@@ -92,12 +92,13 @@ def _run(exp, args, plants=None, rrd_name=None) -> int:
 
 def _print_table(summary: dict) -> None:
     for plant, res in summary["results"].items():
+        w = max(16, *(len(n) for n in res))
         print(f"{plant} plant: ||r - x_k||_2 [rad]")
-        print(f"  {'approach':<16} {'k=0':>8} {'k=1':>8} {'k=5':>8} {'final':>8}  estimated f_c")
+        print(f"  {'approach':<{w}} {'k=0':>8} {'k=1':>8} {'k=5':>8} {'final':>8}  estimated f_c")
         for name, r in res.items():
             cells = [f"{r[k]:8.4f}" if r[k] is not None else f"{'-':>8}" for k in ("norm_0", "norm_1", "norm_5", "final")]
             fc = ", ".join(f"{v:.4f}" for v in r.get("fc_per_estimation", []))
-            print(f"  {name:<16} {' '.join(cells)}  {fc}")
+            print(f"  {name:<{w}} {' '.join(cells)}  {fc}")
     if "plant_agreement" in summary:
         pa = summary["plant_agreement"]
         print(f"largest relative difference between the plants' curves: {100 * pa['max_relative_difference']:.3f} %")
