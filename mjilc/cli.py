@@ -164,6 +164,26 @@ def _transfer(args: argparse.Namespace) -> int:
     return 0
 
 
+def _sweep(args: argparse.Namespace) -> int:
+    from .experiments.sweep import SweepError, format_summary, run_sweep
+
+    try:
+        s = run_sweep(args.sweep, args.out, workers=args.workers, scheduler=args.scheduler,
+                      scheduler_timeout=args.scheduler_timeout, quick=args.quick, force=args.force,
+                      progress=False if args.quiet else None)
+    except SweepError as exc:
+        if args.debug:
+            raise
+        print(f"mjilc: error: {exc}", file=sys.stderr)
+        return 1
+    if s["status"] == "interrupted":
+        print(f"mjilc: {s['message']}", file=sys.stderr)
+        return 130
+    if not args.quiet:
+        print(format_summary(s))
+    return 0
+
+
 def _add_run_options(p: argparse.ArgumentParser, out_default: str | None) -> None:
     p.add_argument("--out", default=out_default, help=f"output folder (default: {out_default or 'results/NAME'})")
     p.add_argument("--force", action="store_true", help="write into a non-empty output folder")
@@ -213,6 +233,19 @@ def build_parser() -> argparse.ArgumentParser:
     p.add_argument("--quiet", action="store_true", help="no table")
     p.set_defaults(func=_transfer)
 
+    p = sub.add_parser("sweep", help="Monte Carlo and parameter studies: an experiment file plus a [sweep] table, "
+                                      "on local cores or a Dask cluster")
+    p.add_argument("sweep", help="SWEEP.toml")
+    p.add_argument("--out", default=None, help="output folder (default results/NAME-sweep)")
+    p.add_argument("--workers", type=positive_int, default=None, help="local processes (default: the cores)")
+    p.add_argument("--scheduler", default=None, metavar="ADDRESS",
+                   help="run the tasks on this Dask scheduler, e.g. tcp://host:8786 (needs mjilc[distributed])")
+    p.add_argument("--scheduler-timeout", type=positive_float, default=10.0, help="seconds to reach it (default 10)")
+    p.add_argument("--quick", action="store_true", help="2 seeds, 2 values per grid key, <= 3 iterations")
+    p.add_argument("--force", action="store_true", help="write into a non-empty output folder")
+    p.add_argument("--quiet", action="store_true", help="no progress and no table")
+    p.set_defaults(func=_sweep)
+
     p = sub.add_parser("run", help="run an experiment file (TOML); see the README for the schema")
     p.add_argument("experiment", help="EXPERIMENT.toml")
     _add_run_options(p, None)
@@ -226,6 +259,7 @@ def main(argv: Sequence[str] | None = None) -> int:
     argv = [a for a in argv if a != "--debug"]  # accepted anywhere: before or after the subcommand
     try:
         args = build_parser().parse_args(argv)
+        args.debug = debug
         func: Callable[[argparse.Namespace], int] = args.func
         return func(args)
     except ConfigError as exc:

@@ -317,6 +317,8 @@ def build(raw: dict[str, Any], *, base: Path | None = None) -> Experiment:
     `base`: the folder relative paths (plant.mjcf, reference.file) are taken from."""
     known = {"experiment", "plant", "controller", "noise", "reference", "approach", "outputs"}
     for name in raw:
+        if name == "sweep":
+            raise ConfigError("[sweep] belongs to a sweep file; run it with: mjilc sweep FILE.toml")
         if name not in known:
             raise ConfigError(f"unknown table [{name}]{_suggest(name, sorted(known))}")
     cfg: dict[str, Any] = {}

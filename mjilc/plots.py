@@ -236,7 +236,8 @@ def fig4_band(panels: Mapping[str, Mapping[str, tuple[np.ndarray, np.ndarray, np
         require(len(curves) > 0, f"fig4_band panel {panel!r} has no curves")
         checked[str(panel)] = {}
         for name, triple in curves.items():
-            require(len(triple) == 3, f"fig4_band: {panel!r}/{name!r} must be (mean, low, high), got {len(triple)} arrays")
+            require(len(triple) == 3,
+                    f"fig4_band: {panel!r}/{name!r} must be (mean, low, high), got {len(triple)} arrays")
             mean, low, high = (np.asarray(a, dtype=float) for a in triple)
             require(mean.ndim == 1 and mean.size >= 1 and low.shape == mean.shape and high.shape == mean.shape,
                     f"fig4_band: {panel!r}/{name!r} mean, low, high must be non-empty 1-D arrays of one shape, "

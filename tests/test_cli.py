@@ -71,3 +71,16 @@ def test_analyze_bad_arguments(tmp_path, capsys, args, needle):
     err = capsys.readouterr().err
     assert err.count("\n") == 1 and needle in err, err
     assert not (tmp_path / "o").exists()  # rejected before anything is written
+
+
+def test_sweep_cli_quick(tmp_path, capsys):
+    from pathlib import Path
+
+    example = Path(__file__).resolve().parents[1] / "examples" / "sweep.toml"
+    out = tmp_path / "s"
+    assert main(["sweep", str(example), "--quick", "--workers", "1", "--out", str(out)]) == 0
+    assert (out / "sweep.csv").is_file() and (out / "sweep_summary.csv").is_file()
+    assert "grid point 0" in capsys.readouterr().out
+    assert main(["sweep", str(example), "--quick", "--out", str(out)]) == 2  # not empty, no --force
+    assert main(["run", str(example)]) == 2
+    assert "run it with: mjilc sweep" in capsys.readouterr().err
