@@ -22,6 +22,7 @@ from __future__ import annotations
 import math
 
 from ..errors import ConfigError
+from .checks import check_duration, check_state, check_torque
 from ..params import JointParams
 from .friction import Coulomb
 
@@ -56,10 +57,7 @@ class AnalyticJoint:
 
     def reset(self, position: float = 0.0, velocity: float = 0.0) -> None:
         """Place the joint at `position` [rad] with `velocity` [rad/s]."""
-        if not (math.isfinite(position) and math.isfinite(velocity)):
-            raise ConfigError(f"reset needs a finite state, got position={position!r}, velocity={velocity!r}")
-        self._x = float(position)
-        self._v = float(velocity)
+        self._x, self._v = check_state(position, velocity)
 
     @property
     def friction(self) -> Coulomb:
@@ -78,10 +76,8 @@ class AnalyticJoint:
 
     def step(self, torque: float, duration: float) -> tuple[float, float]:
         """Hold `torque` [N m] for `duration` [s]; return the new (position, velocity)."""
-        if not math.isfinite(torque):
-            raise ConfigError(f"torque must be finite, got {torque!r} N m")
-        if not (duration > 0 and math.isfinite(duration)):
-            raise ConfigError(f"duration must be finite and > 0, got {duration!r} s")
+        check_torque(torque)
+        check_duration(duration)
         p = self.params
         J, fc, fv = p.J, p.fc, p.fv
         x, v, rest = self._x, self._v, float(duration)

@@ -29,6 +29,7 @@ import mujoco
 import numpy as np
 
 from ..errors import ConfigError, finite, require
+from .checks import check_duration, check_state, check_torque
 from ..params import JointParams
 from .friction import AsymmetricCoulomb, PlantFriction, Stribeck, as_plant_friction
 
@@ -232,8 +233,7 @@ class MujocoJoint:
         return self.settings.timestep
 
     def reset(self, position: float = 0.0, velocity: float = 0.0) -> None:
-        if not (math.isfinite(position) and math.isfinite(velocity)):
-            raise ConfigError(f"reset needs a finite state, got position={position!r}, velocity={velocity!r}")
+        position, velocity = check_state(position, velocity)
         mujoco.mj_resetData(self.model, self.data)
         self.data.qfrc_applied[self._dadr] = self._offset  # mj_resetData zeroes it
         self.data.qpos[self._qadr] = position
@@ -259,8 +259,7 @@ class MujocoJoint:
         cached_duration, cached_n = self._nstep_cache
         if duration == cached_duration:
             return cached_n
-        if not (duration > 0 and math.isfinite(duration)):
-            raise ConfigError(f"duration must be finite and > 0, got {duration!r} s")
+        check_duration(duration)
         n = round(duration / self.settings.timestep)
         if n < 1 or abs(n * self.settings.timestep - duration) > 1e-9 * duration:
             raise ConfigError(
@@ -273,8 +272,7 @@ class MujocoJoint:
     def step(self, torque: float, duration: float) -> tuple[float, float]:
         """Hold `torque` [N m] for `duration` [s] (a whole number of timesteps); return (position, velocity)."""
         n = self.substeps(duration)
-        if not math.isfinite(torque):
-            raise ConfigError(f"torque must be finite, got {torque!r} N m")
+        check_torque(torque)
         d = self.data
         d.ctrl[self._act] = torque
         if self._stribeck is None:
