@@ -181,6 +181,19 @@ def _sweep(args: argparse.Namespace) -> int:
     return 0
 
 
+def _bench(args: argparse.Namespace) -> int:
+    from .bench import format_bench, run_bench, write_bench
+
+    out = Path(args.out)
+    if out.is_dir() or not out.parent.is_dir():
+        raise ConfigError(f"--out {args.out!r} must be a file in an existing folder, e.g. bench.json")
+    result = run_bench(quick=args.quick)
+    print(format_bench(result))
+    write_bench(out, result)
+    print(f"wrote {out}")
+    return 0
+
+
 def _add_run_options(p: argparse.ArgumentParser, out_default: str | None) -> None:
     p.add_argument("--out", default=out_default, help=f"output folder (default: {out_default or 'results/NAME'})")
     p.add_argument("--force", action="store_true", help="write into a non-empty output folder")
@@ -242,6 +255,12 @@ def build_parser() -> argparse.ArgumentParser:
     p.add_argument("--force", action="store_true", help="write into a non-empty output folder")
     p.add_argument("--quiet", action="store_true", help="no progress and no table")
     p.set_defaults(func=_sweep)
+
+    p = sub.add_parser("bench", help="benchmarks: overhead beside MuJoCo's own speed, protocol time, memory, "
+                                      "ILC update cost against trial length")
+    p.add_argument("--quick", action="store_true", help="fewer repeats and iterations (well under a minute)")
+    p.add_argument("--out", default="bench.json", help="JSON file to write (default bench.json)")
+    p.set_defaults(func=_bench)
 
     p = sub.add_parser("run", help="run an experiment file (TOML); see the README for the schema")
     p.add_argument("experiment", help="EXPERIMENT.toml")

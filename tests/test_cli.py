@@ -84,3 +84,9 @@ def test_sweep_cli_quick(tmp_path, capsys):
     assert main(["sweep", str(example), "--quick", "--out", str(out)]) == 2  # not empty, no --force
     assert main(["run", str(example)]) == 2
     assert "run it with: mjilc sweep" in capsys.readouterr().err
+
+
+def test_bench_out_must_be_a_file_in_an_existing_folder(tmp_path, capsys):
+    assert main(["bench", "--quick", "--out", str(tmp_path)]) == 2
+    assert main(["bench", "--quick", "--out", str(tmp_path / "no" / "b.json")]) == 2
+    assert "must be a file in an existing folder" in capsys.readouterr().err

@@ -219,6 +219,7 @@ class MujocoJoint:
         self.mjcf = mjcf
         self.model, self._qadr, self._dadr, self._act = build_model(params, settings, mjcf)
         self.data = mujoco.MjData(self.model)
+        self._ctrl, self._qpos, self._qvel = self.data.ctrl, self.data.qpos, self.data.qvel  # never reassigned
         self._nstep_cache: tuple[float, int] = (math.nan, 0)
         # Stribeck: (f_c, f_s - f_c, 1/v_s) of the frictionloss update; asymmetric: the constant offset torque
         fr = self.friction
@@ -270,18 +271,22 @@ class MujocoJoint:
         return n
 
     def step(self, torque: float, duration: float) -> tuple[float, float]:
-        """Hold `torque` [N m] for `duration` [s] (a whole number of timesteps); return (position, velocity)."""
-        n = self.substeps(duration)
+        """Hold `torque` [N m] for `duration` [s] (a whole number of timesteps); return (position, velocity).
+
+        The hot path of every MuJoCo experiment: the array views of MjData are bound once in __init__
+        (each `d.qpos` access builds a new view, ~0.2 us) and read with `.item`."""
+        cached, n = self._nstep_cache
+        if duration != cached:
+            n = self.substeps(duration)
         check_torque(torque)
-        d = self.data
-        d.ctrl[self._act] = torque
+        self._ctrl[self._act] = torque
         if self._stribeck is None:
             if self._offset:
-                d.qfrc_applied[self._dadr] = self._offset
-            mujoco.mj_step(self.model, d, n)
+                self.data.qfrc_applied[self._dadr] = self._offset
+            mujoco.mj_step(self.model, self.data, n)
         else:
             self._step_stribeck(n)
-        return float(d.qpos[self._qadr]), float(d.qvel[self._dadr])
+        return self._qpos.item(self._qadr), self._qvel.item(self._dadr)
 
     def _step_stribeck(self, n: int) -> None:
         """n substeps, each after setting frictionloss to f_c + (f_s - f_c) e^{-(v/v_s)^2} at the current v."""

@@ -1,0 +1,570 @@
+"""Benchmarks: the closed loop against MuJoCo's own speed, the paper protocol, and the ILC updates' cost.
+
+`run_bench()` measures, side by side in one process (each figure as min / median / max over repeats after a
+warm-up, wall time by `time.perf_counter`):
+
+* **MuJoCo overhead.** Raw: `mujoco.mj_step(m, d, nstep)` for N = 400 samples at a constant control on the
+  model `MujocoJoint` builds, nstep = T / timestep (100 at the default 1e-4 s). Replay: the same loop fed
+  the torque sequence of a closed-loop episode (identical physics, no controller). Closed loop:
+  `run_episode` on `MujocoJoint` with PD + FF + noise + an ILC input + a friction feed-forward.
+  ``mujoco_closed_loop_ratio`` = closed-loop samples/s / raw samples/s (1 = no overhead at all); the same
+  at timestep = T/10 (``mujoco_closed_loop_ratio_T_over_10``), where the per-sample Python cost weighs 10x
+  more against the physics. Raw, replay and closed-loop runs are interleaved repeat by repeat, so that a
+  change in machine load hits all of them alike; each ratio is taken per repeat.
+* **Analytic plant.** `run_episode` on `AnalyticJoint`: samples/s and the ratio to raw MuJoCo; and on a
+  plant whose step does nothing, the loop's own Python cost per sample.
+* **The paper protocol** (`mjilc paper`): `run_experiment(paper_experiment(plant=...), tmp, quiet=True)`
+  with the default outputs (CSV, JSON, figures, Rerun), and `simulate()` (the iterations alone) on its own;
+  outputs = the difference, taken on the analytic plant (the same output work, far less simulation noise).
+  Each against the physics alone: iterations x 5 approaches x the raw MuJoCo episode time (250 episodes
+  for the full 50 iterations), re-measured beside every run.
+* **ILC update cost** against the trial length, N = 400, 4,000, 40,000 (4 s at T = 4 / N): the conventional
+  update, and the norm-optimal update from `NormOptimalILC.from_loop(N, controller=ControllerParams(T=4/N))`
+  (R1 = R2 = 0, the exact inverse) and with the learner's default R2 = 10; each with the least-squares
+  slope of log t against log N (``conventional_exponent``, ``norm_optimal_exponent``,
+  ``norm_optimal_r2_10_exponent``); the norm-optimal construction time separately.
+* **Memory.** The paper protocol (MuJoCo plant) in a fresh subprocess that reports its own peak resident
+  memory after its imports and at the end, so neither the bench's own allocations nor other children of
+  this process count. The peak is the kernel's VmHWM (/proc/self/status), not ru_maxrss: on Linux a child
+  started by fork + exec inherits its parent's ru_maxrss (so RUSAGE_CHILDREN or the child's RUSAGE_SELF
+  would report the bench's own peak); ru_maxrss is the fallback where /proc is absent.
+
+`--quick` uses fewer repeats and 5 protocol iterations instead of 50 (the physics reference then is
+5 x 5 = 25 episodes); the JSON says so in "settings". No figure is asserted anywhere: they are machine
+facts, recorded with the machine (CPU model, cores) and the versions.
+"""
+
+from __future__ import annotations
+
+import json
+import math
+import os
+import platform
+import statistics
+import subprocess
+import sys
+import tempfile
+import time
+from collections.abc import Callable
+from pathlib import Path
+from typing import Any
+
+import numpy as np
+
+SCHEMA = "mjilc-bench/1"
+N_VALUES = (400, 4000, 40000)
+TRIAL_DURATION = 4.0  # [s] of the ILC-scaling trials (T = 4 / N)
+APPROACHES_PER_ITERATION = 5  # the paper protocol's I, II-1, II-2, III-1, III-2
+
+
+def _settings(quick: bool) -> dict[str, Any]:
+    return {
+        "quick": quick,
+        "repeats": 5 if quick else 30,  # MuJoCo / analytic episodes per kind (interleaved)
+        "repeats_T_over_10": 10 if quick else 60,
+        "warmup": 1,
+        "protocol_iterations": 5 if quick else 50,
+        "protocol_repeats": 1 if quick else 2,  # MuJoCo plant (~45 s each in full mode)
+        "protocol_repeats_analytic": 1 if quick else 3,
+        "ilc_repeats": 3 if quick else 7,
+        "ilc_min_measurement_s": 0.002 if quick else 0.01,
+        "N_values": list(N_VALUES),
+        "episode_N": 400,
+        "T": 0.01,
+        "note": ("quick mode: fewer repeats and 5 protocol iterations instead of 50 (physics reference "
+                 "5 x 5 = 25 episodes, not 250)") if quick else "full mode: 50 protocol iterations (250 episodes)",
+    }
+
+
+def _stats(values: list[float], unit: str, what: str = "") -> dict[str, Any]:
+    v = [float(x) for x in values]
+    out: dict[str, Any] = {"min": min(v), "median": statistics.median(v), "max": max(v), "unit": unit,
+                           "repeats": len(v)}
+    if what:
+        out["what"] = what
+    return out
+
+
+def _invert(stat: dict[str, Any], scale: float, unit: str, what: str = "") -> dict[str, Any]:
+    """scale / x of a time statistic (min and max swap): e.g. samples / episode time = samples/s."""
+    return {"min": scale / stat["max"], "median": scale / stat["median"], "max": scale / stat["min"],
+            "unit": unit, "repeats": stat["repeats"], **({"what": what} if what else {})}
+
+
+def _per_call(fn: Callable[[], Any], *, repeats: int, min_time: float, warmup: int = 1) -> list[float]:
+    """Seconds per call of fn: `repeats` measurements, each of enough calls to last >= min_time."""
+    for _ in range(warmup):
+        fn()
+    t0 = time.perf_counter()
+    fn()
+    once = max(time.perf_counter() - t0, 1e-7)
+    inner = max(1, math.ceil(min_time / once))
+    out = []
+    for _ in range(repeats):
+        t0 = time.perf_counter()
+        for _ in range(inner):
+            fn()
+        out.append((time.perf_counter() - t0) / inner)
+    return out
+
+
+def fitted_exponent(N: list[int] | tuple[int, ...], t: list[float]) -> float:
+    """Least-squares slope of log t against log N (t ~ N^slope)."""
+    return float(np.polyfit(np.log(np.asarray(N, dtype=float)), np.log(np.asarray(t, dtype=float)), 1)[0])
+
+
+# --- machine -------------------------------------------------------------------------------------------
+
+
+def machine() -> dict[str, Any]:
+    cpu = platform.processor() or platform.machine()
+    try:
+        for line in Path("/proc/cpuinfo").read_text().splitlines():
+            if line.lower().startswith("model name"):
+                cpu = line.split(":", 1)[1].strip()
+                break
+    except OSError:
+        pass
+    return {"cpu": cpu, "cores": os.cpu_count(), "platform": platform.platform(),
+            "load_average_at_start": list(os.getloadavg()) if hasattr(os, "getloadavg") else None}
+
+
+def versions() -> dict[str, str]:
+    from .experiments.runner import versions as package_versions
+
+    return package_versions()
+
+
+# --- MuJoCo and the analytic plant ---------------------------------------------------------------------
+
+
+def _episode_inputs(reference) -> tuple[np.ndarray, np.ndarray]:
+    """A nonzero ILC input (a small smooth position offset [rad]) and friction feed-forward [N m]."""
+    t = reference.t
+    ilc = 0.01 * np.sin(2 * np.pi * t / reference.t[-1])
+    fric = 0.2 * np.tanh(reference.velocity / 0.05)
+    return ilc, fric
+
+
+def raw_mujoco_episode(timestep: float | None = None, T: float = 0.01, N: int = 400) -> Callable[[], float]:
+    """A timer of the raw MuJoCo loop: mj_step(m, d, T / timestep) N times at a constant control, on the
+    model `MujocoJoint` builds (default timestep); each call returns its wall time [s]."""
+    import mujoco
+
+    from .plants import MujocoJoint
+
+    model = (MujocoJoint() if timestep is None else MujocoJoint(timestep=timestep)).model
+    data = mujoco.MjData(model)
+    nstep = round(T / model.opt.timestep)
+
+    def raw() -> float:
+        mujoco.mj_resetData(model, data)
+        data.ctrl[:] = 0.3  # constant, above f_c: the joint slides, the friction constraint is active
+        t0 = time.perf_counter()
+        for _ in range(N):
+            mujoco.mj_step(model, data, nstep)
+        return time.perf_counter() - t0
+
+    raw.nstep = nstep  # type: ignore[attr-defined]
+    raw.model, raw.data = model, data  # type: ignore[attr-defined]
+    return raw
+
+
+class _NullPlant:
+    """A plant whose step costs (almost) nothing: run_episode on it times the closed loop's own Python."""
+
+    def __init__(self) -> None:
+        from .params import JointParams
+
+        self.params = JointParams()
+        self.position = self.velocity = 0.0
+
+    def reset(self, position: float = 0.0, velocity: float = 0.0) -> None:
+        self.position, self.velocity = float(position), float(velocity)
+
+    def step(self, torque: float, duration: float) -> tuple[float, float]:
+        return self.position, self.velocity
+
+
+def bench_plants(settings: dict[str, Any]) -> dict[str, Any]:
+    """Raw / replay / closed-loop MuJoCo at the default timestep and at T/10, and the analytic plant."""
+    import mujoco
+
+    from .loop import run_episode
+    from .params import ControllerParams
+    from .plants import AnalyticJoint, MujocoJoint
+    from .plants.mujoco import DEFAULT_TIMESTEP
+    from .reference import paper
+
+    T = settings["T"]
+    ref = paper(T)
+    N = ref.N
+    controller = ControllerParams(T=T)
+    ilc, fric = _episode_inputs(ref)
+    out: dict[str, Any] = {}
+
+    def mujoco_case(timestep: float, repeats: int, label: str) -> None:
+        closed_plant = MujocoJoint(timestep=timestep)
+        raw = raw_mujoco_episode(timestep, T, N)  # on the very model MujocoJoint builds
+        model, data, nstep = raw.model, raw.data, raw.nstep
+        episode = run_episode(closed_plant, ref, controller=controller, ilc_input=ilc, friction_torque=fric, seed=1)
+        torque = episode.u.tolist()
+
+        def replay() -> float:
+            mujoco.mj_resetData(model, data)
+            ctrl = data.ctrl
+            t0 = time.perf_counter()
+            for u_n in torque:
+                ctrl[0] = u_n
+                mujoco.mj_step(model, data, nstep)
+            return time.perf_counter() - t0
+
+        def closed() -> float:
+            t0 = time.perf_counter()
+            run_episode(closed_plant, ref, controller=controller, ilc_input=ilc, friction_torque=fric, seed=1)
+            return time.perf_counter() - t0
+
+        for _ in range(settings["warmup"]):
+            raw(), replay(), closed()
+        times: dict[str, list[float]] = {"raw": [], "replay": [], "closed": []}
+        for _ in range(repeats):
+            for name, fn in (("raw", raw), ("replay", replay), ("closed", closed)):
+                times[name].append(fn())
+        ratio = [r / c for r, c in zip(times["raw"], times["closed"])]
+        ratio_replay = [r / c for r, c in zip(times["replay"], times["closed"])]
+        out[f"mujoco_raw_episode_{label}"] = _stats(times["raw"], "s",
+                                                    f"mj_step(m, d, {nstep}) x {N}, constant control")
+        out[f"mujoco_replay_episode_{label}"] = _stats(times["replay"], "s",
+                                                       "the closed loop's torques replayed open loop")
+        out[f"mujoco_closed_episode_{label}"] = _stats(times["closed"], "s",
+                                                       "run_episode: PD + FF + noise + ILC + friction FF")
+        out[f"mujoco_raw_samples_per_s_{label}"] = _invert(out[f"mujoco_raw_episode_{label}"], N, "samples/s")
+        out[f"mujoco_closed_samples_per_s_{label}"] = _invert(out[f"mujoco_closed_episode_{label}"], N, "samples/s")
+        out[f"mujoco_closed_loop_ratio_{label}"] = _stats(ratio, "",
+                                                          "closed-loop samples/s / raw samples/s, per repeat")
+        out[f"mujoco_closed_over_replay_ratio_{label}"] = _stats(ratio_replay, "", "closed-loop / replay samples/s")
+        out[f"mujoco_substeps_{label}"] = nstep
+
+    mujoco_case(DEFAULT_TIMESTEP, settings["repeats"], "default")
+    mujoco_case(T / 10, settings["repeats_T_over_10"], "T_over_10")
+
+    def episode_on(plant) -> Callable[[], float]:
+        def run() -> float:
+            t0 = time.perf_counter()
+            run_episode(plant, ref, controller=controller, ilc_input=ilc, friction_torque=fric, seed=1)
+            return time.perf_counter() - t0
+        return run
+
+    analytic_episode, null_episode = episode_on(AnalyticJoint()), episode_on(_NullPlant())
+    for _ in range(settings["warmup"]):
+        analytic_episode(), null_episode()
+    a, z = [], []
+    for _ in range(settings["repeats"] * 3):
+        a.append(analytic_episode())
+        z.append(null_episode())
+    out["analytic_closed_episode"] = _stats(a, "s", "run_episode on AnalyticJoint, same inputs")
+    out["loop_null_plant_episode"] = _stats(z, "s",
+                                            "run_episode on a plant whose step does nothing: the loop's own cost")
+    out["loop_null_plant_us_per_sample"] = {k: (v * 1e6 / N if k in ("min", "median", "max") else v)
+                                            for k, v in out["loop_null_plant_episode"].items()}
+    out["loop_null_plant_us_per_sample"]["unit"] = "us"
+    out["analytic_closed_samples_per_s"] = _invert(out["analytic_closed_episode"], N, "samples/s")
+    raw_med = out["mujoco_raw_episode_default"]["median"]
+    an = out["analytic_closed_episode"]
+    out["analytic_over_mujoco_raw_ratio"] = {
+        "min": raw_med / an["max"], "median": raw_med / an["median"], "max": raw_med / an["min"], "unit": "",
+        "repeats": len(a),
+        "what": "analytic closed-loop samples/s / raw MuJoCo samples/s (median raw)"}
+    return out
+
+
+# --- the paper protocol ----------------------------------------------------------------------------------
+
+
+def bench_protocol(settings: dict[str, Any]) -> dict[str, Any]:
+    """`mjilc paper` (run_experiment with the default outputs) and simulate() alone, on each plant.
+
+    The physics reference (iterations x 5 approaches x one raw MuJoCo episode) is re-measured right before
+    each run (median of 5 raw episodes), so that a change of machine load between sections does not skew
+    the ratios."""
+    from .config import paper_experiment
+    from .experiments.runner import run_experiment, simulate
+
+    it = settings["protocol_iterations"]
+    episodes = it * APPROACHES_PER_ITERATION
+    raw = raw_mujoco_episode(None, settings["T"], settings["episode_N"])
+    raw()
+
+    def physics() -> float:
+        return episodes * statistics.median(raw() for _ in range(5))
+
+    out: dict[str, Any] = {}
+    refs: list[float] = []
+    with tempfile.TemporaryDirectory(prefix="mjilc-bench-") as tmp:
+        # warm-up: imports (matplotlib, rerun), first figure, first recording
+        run_experiment(paper_experiment(plant="analytic", iterations=1), Path(tmp) / "warmup", quiet=True)
+        for plant in ("mujoco", "analytic"):
+            exp = paper_experiment(plant=plant, iterations=it)
+            total, sim, ref_total, ref_sim = [], [], [], []
+            repeats = settings["protocol_repeats"] if plant == "mujoco" else settings["protocol_repeats_analytic"]
+            for r in range(repeats):
+                ref_total.append(physics())
+                t0 = time.perf_counter()
+                run_experiment(exp, Path(tmp) / f"{plant}-{r}", quiet=True)
+                total.append(time.perf_counter() - t0)
+                ref_sim.append(physics())
+                t0 = time.perf_counter()
+                simulate(exp)
+                sim.append(time.perf_counter() - t0)
+            refs += ref_total + ref_sim
+            out[f"protocol_{plant}_total"] = _stats(total, "s", f"run_experiment, {it} iterations, default outputs")
+            out[f"protocol_{plant}_simulate"] = _stats(sim, "s", "simulate(): the iterations, no files")
+            out[f"_protocol_{plant}_difference"] = [a - b for a, b in zip(total, sim)]
+            out[f"protocol_{plant}_total_over_physics"] = _stats(
+                [t / p for t, p in zip(total, ref_total)], "", "total / MuJoCo physics alone (measured beside it)")
+            out[f"protocol_{plant}_simulate_over_physics"] = _stats(
+                [t / p for t, p in zip(sim, ref_sim)], "", "simulate / MuJoCo physics alone (measured beside it)")
+    # the output part (CSV per iteration, summary.json, three figures, the .rrd) is the same work on either
+    # plant; it is measured on the analytic one, whose short simulate() leaves a difference well above the noise
+    out["protocol_outputs"] = _stats(out.pop("_protocol_analytic_difference"), "s",
+                                     "analytic run_experiment - simulate: CSV, JSON, figures, .rrd")
+    out["protocol_physics_reference"] = _stats(
+        refs, "s", f"{it} iterations x {APPROACHES_PER_ITERATION} approaches x a raw MuJoCo episode "
+                   "(median of 5, before each run)")
+    return out
+
+
+_MEMORY_CHILD = """
+import json, resource, sys, tempfile, time
+from pathlib import Path
+
+
+def peak_kib():
+    # VmHWM: this process's own resident high-water mark. ru_maxrss is not used: Linux carries the parent's
+    # peak over a fork + exec into it, so a child of a big process would report the parent's peak.
+    try:
+        for line in open("/proc/self/status"):
+            if line.startswith("VmHWM:"):
+                return int(line.split()[1]), "VmHWM"
+    except OSError:
+        pass
+    return resource.getrusage(resource.RUSAGE_SELF).ru_maxrss, "ru_maxrss"
+
+
+start = peak_kib()[0]
+from mjilc.config import paper_experiment
+from mjilc.experiments.runner import run_experiment
+import matplotlib.pyplot, rerun, mujoco, scipy  # noqa: F401  (the imports the protocol makes)
+base = peak_kib()[0]
+with tempfile.TemporaryDirectory() as tmp:
+    t0 = time.perf_counter()
+    run_experiment(paper_experiment(plant=sys.argv[1], iterations=int(sys.argv[2])), Path(tmp) / "out", quiet=True)
+    wall = time.perf_counter() - t0
+peak, source = peak_kib()
+print(json.dumps({"interpreter_kib": start, "after_imports_kib": base, "peak_kib": peak, "source": source,
+                  "wall_s": wall}))
+"""
+
+
+def bench_memory(settings: dict[str, Any], plant: str = "mujoco") -> dict[str, Any]:
+    """Peak resident memory of the protocol, in a fresh interpreter (ru_maxrss is in KiB on Linux)."""
+    it = settings["protocol_iterations"]
+    p = subprocess.run([sys.executable, "-c", _MEMORY_CHILD, plant, str(it)], capture_output=True, text=True,
+                       timeout=1800)
+    if p.returncode != 0:
+        raise RuntimeError(f"the memory subprocess failed (exit {p.returncode}): {p.stderr.strip()[-500:]}")
+    child = json.loads(p.stdout.strip().splitlines()[-1])
+    scale = 1 if child["source"] == "ru_maxrss" and sys.platform == "darwin" else 1024  # macOS ru_maxrss: bytes
+    peak = float(child["peak_kib"] * scale)
+    base = float(child["after_imports_kib"] * scale)
+    src = child["source"]
+    return {
+        "protocol_peak_rss": {"min": peak, "median": peak, "max": peak, "unit": "bytes", "repeats": 1,
+                              "what": f"peak RSS ({src}) of `mjilc paper` ({plant}, {it} iterations) in a subprocess"},
+        "protocol_rss_after_imports": {"min": base, "median": base, "max": base, "unit": "bytes", "repeats": 1,
+                                       "what": f"peak RSS ({src}) of that process after its imports, "
+                                               "before the protocol"},
+        "protocol_subprocess_wall": {"min": child["wall_s"], "median": child["wall_s"], "max": child["wall_s"],
+                                     "unit": "s", "repeats": 1, "what": "run_experiment inside that subprocess"},
+    }
+
+
+# --- ILC updates -------------------------------------------------------------------------------------------
+
+
+def bench_ilc(settings: dict[str, Any]) -> dict[str, Any]:
+    """ILC update (and norm-optimal construction) time against N, with fitted exponents."""
+    from .ilc import ConventionalILC, NormOptimalILC
+    from .params import ControllerParams
+
+    rng = np.random.default_rng(0)
+    rep, min_t = settings["ilc_repeats"], settings["ilc_min_measurement_s"]
+    rows: list[dict[str, Any]] = []
+    figures: dict[str, Any] = {}
+    series: dict[str, list[float]] = {"conventional": [], "norm_optimal": [], "norm_optimal_r2_10": []}
+    for N in settings["N_values"]:
+        T = TRIAL_DURATION / N
+        controller = ControllerParams(T=T)
+        u, e = 0.01 * rng.standard_normal(N), 0.01 * rng.standard_normal(N)
+        conv = ConventionalILC(T=T)
+        t_conv = _per_call(lambda: conv.update(u, e), repeats=rep, min_time=min_t)
+        row: dict[str, Any] = {"N": N, "T": T}
+        figures[f"conventional_update_N{N}"] = _stats(t_conv, "s", f"ConventionalILC(T={T:g}).update")
+        series["conventional"].append(figures[f"conventional_update_N{N}"]["median"])
+        for key, kwargs in (("norm_optimal", {}), ("norm_optimal_r2_10", {"R2": 10.0})):
+            built: list[NormOptimalILC] = []
+
+            def construct() -> None:
+                built.append(NormOptimalILC.from_loop(N, controller=controller, **kwargs))
+
+            t_build = _per_call(construct, repeats=rep, min_time=min_t)
+            no = built[-1]
+            built.clear()
+            t_upd = _per_call(lambda: no.update(u, e), repeats=rep, min_time=min_t)
+            what = f"NormOptimalILC.from_loop(N, controller=ControllerParams(T={T:g}){', R2=10' if kwargs else ''})"
+            figures[f"{key}_construct_N{N}"] = _stats(t_build, "s", what)
+            figures[f"{key}_update_N{N}"] = _stats(t_upd, "s", what + ".update")
+            series[key].append(figures[f"{key}_update_N{N}"]["median"])
+            row[f"{key}_solver"] = no.solver
+            row[f"{key}_riccati_tail"] = no._riccati.tail_length if no._riccati is not None else None
+        rows.append(row)
+    # the dense solve at the smallest N, for scale (the dense normal matrix at N = 40,000 would be 12.8 GB)
+    N0 = settings["N_values"][0]
+    controller = ControllerParams(T=TRIAL_DURATION / N0)
+    u, e = 0.01 * rng.standard_normal(N0), 0.01 * rng.standard_normal(N0)
+    dense_built: list[NormOptimalILC] = []
+    t_build = _per_call(lambda: dense_built.append(
+        NormOptimalILC.from_loop(N0, controller=controller, R2=10.0, solver="dense")), repeats=rep, min_time=min_t)
+    dense = dense_built[-1]
+    dense_built.clear()
+    figures[f"norm_optimal_dense_construct_N{N0}"] = _stats(t_build, "s", "solver='dense', R2=10 (for scale)")
+    figures[f"norm_optimal_dense_update_N{N0}"] = _stats(
+        _per_call(lambda: dense.update(u, e), repeats=rep, min_time=min_t), "s", "solver='dense', R2=10 (for scale)")
+    riccati = NormOptimalILC.from_loop(N0, controller=controller, R2=10.0)
+    agreement = float(np.linalg.norm(riccati.update(u, e) - dense.update(u, e)) / np.linalg.norm(dense.update(u, e)))
+    Ns = settings["N_values"]
+    exponents = {f"{k}_exponent": fitted_exponent(Ns, v) for k, v in series.items()}
+    return {"figures": figures, "rows": rows, "exponents": exponents,
+            "riccati_vs_dense_relative_difference_N400": agreement,
+            "dense_matrix_bytes_at_max_N": 8 * max(Ns) ** 2}
+
+
+# --- the whole bench -------------------------------------------------------------------------------------------
+
+
+def run_bench(*, quick: bool = False) -> dict[str, Any]:
+    """Run every benchmark (module docstring) and return the result as a JSON-ready dict.
+
+    Keys: "schema", "settings", "machine", "versions", "summary" (the headline numbers, flat, all > 0),
+    "figures" (every measured figure as {min, median, max, unit, repeats, what}, all > 0), "derived" (signed
+    differences of medians: closed loop minus replay per sample [us], MuJoCo protocol minus simulate [s]),
+    "ilc_scaling" (rows per N, fitted exponents),
+    "mujoco_substeps", "wall_time_s". Full mode takes a few minutes, quick mode well under one."""
+    t_start = time.perf_counter()
+    settings = _settings(quick)
+    result: dict[str, Any] = {"schema": SCHEMA, "settings": settings, "machine": machine(), "versions": versions()}
+    figures: dict[str, Any] = {}
+    plants = bench_plants(settings)
+    substeps = {k: plants.pop(k) for k in [k for k in plants if k.startswith("mujoco_substeps_")]}
+    figures.update(plants)
+    ilc = bench_ilc(settings)
+    figures.update(ilc["figures"])
+    protocol = bench_protocol(settings)
+    mujoco_difference = protocol.pop("_protocol_mujoco_difference")
+    figures.update(protocol)
+    figures.update(bench_memory(settings))
+    N_max = max(settings["N_values"])
+    summary = {
+        "mujoco_closed_loop_ratio": figures["mujoco_closed_loop_ratio_default"]["median"],
+        "mujoco_closed_loop_ratio_T_over_10": figures["mujoco_closed_loop_ratio_T_over_10"]["median"],
+        "mujoco_closed_over_replay_ratio": figures["mujoco_closed_over_replay_ratio_default"]["median"],
+        "loop_null_plant_us_per_sample": figures["loop_null_plant_us_per_sample"]["median"],
+        "mujoco_raw_samples_per_s": figures["mujoco_raw_samples_per_s_default"]["median"],
+        "mujoco_closed_samples_per_s": figures["mujoco_closed_samples_per_s_default"]["median"],
+        "analytic_closed_samples_per_s": figures["analytic_closed_samples_per_s"]["median"],
+        "analytic_over_mujoco_raw_ratio": figures["analytic_over_mujoco_raw_ratio"]["median"],
+        "protocol_mujoco_s": figures["protocol_mujoco_total"]["median"],
+        "protocol_mujoco_simulate_s": figures["protocol_mujoco_simulate"]["median"],
+        "protocol_outputs_s": figures["protocol_outputs"]["median"],
+        "protocol_mujoco_over_physics": figures["protocol_mujoco_total_over_physics"]["median"],
+        "protocol_mujoco_simulate_over_physics": figures["protocol_mujoco_simulate_over_physics"]["median"],
+        "protocol_analytic_s": figures["protocol_analytic_total"]["median"],
+        "protocol_analytic_simulate_s": figures["protocol_analytic_simulate"]["median"],
+        "protocol_analytic_over_physics": figures["protocol_analytic_total_over_physics"]["median"],
+        **ilc["exponents"],
+        f"conventional_update_N{N_max}_s": figures[f"conventional_update_N{N_max}"]["median"],
+        f"norm_optimal_update_N{N_max}_s": figures[f"norm_optimal_update_N{N_max}"]["median"],
+        f"norm_optimal_construct_N{N_max}_s": figures[f"norm_optimal_construct_N{N_max}"]["median"],
+        f"norm_optimal_r2_10_update_N{N_max}_s": figures[f"norm_optimal_r2_10_update_N{N_max}"]["median"],
+        f"norm_optimal_r2_10_construct_N{N_max}_s": figures[f"norm_optimal_r2_10_construct_N{N_max}"]["median"],
+        "protocol_peak_rss_bytes": figures["protocol_peak_rss"]["median"],
+        "protocol_rss_after_imports_bytes": figures["protocol_rss_after_imports"]["median"],
+    }
+    result["summary"] = summary
+    N_ep = settings["episode_N"]
+    result["derived"] = {  # signed differences of medians (may be <= 0 within the noise)
+        f"mujoco_overhead_us_per_sample_{t}": (figures[f"mujoco_closed_episode_{t}"]["median"]
+                                               - figures[f"mujoco_replay_episode_{t}"]["median"]) / N_ep * 1e6
+        for t in ("default", "T_over_10")}
+    result["derived"]["protocol_mujoco_total_minus_simulate_s"] = statistics.median(mujoco_difference)
+    result["figures"] = figures
+    result["ilc_scaling"] = {"rows": ilc["rows"], "exponents": ilc["exponents"],
+                             "riccati_vs_dense_relative_difference_N400":
+                                 ilc["riccati_vs_dense_relative_difference_N400"],
+                             "dense_matrix_bytes_at_max_N": ilc["dense_matrix_bytes_at_max_N"]}
+    result["mujoco_substeps"] = substeps
+    result["machine"]["load_average_at_end"] = list(os.getloadavg()) if hasattr(os, "getloadavg") else None
+    result["wall_time_s"] = time.perf_counter() - t_start
+    return result
+
+
+def _si(x: float, unit: str) -> str:
+    if unit == "s":
+        for scale, name in ((1.0, "s"), (1e-3, "ms"), (1e-6, "us")):
+            if abs(x) >= scale:
+                return f"{x / scale:.3g} {name}"
+        return f"{x * 1e9:.3g} ns"
+    if unit == "bytes":
+        return f"{x / 2**20:.0f} MiB"
+    if unit == "samples/s":
+        return f"{x / 1e3:.3g} k/s"
+    if unit == "us":
+        return f"{x:.3g} us"
+    return f"{x:.3g}"
+
+
+def format_bench(result: dict[str, Any]) -> str:
+    """The result as a plain-text table: figure, min, median, max (then the headline numbers)."""
+    s = result["settings"]
+    m = result["machine"]
+    v = result["versions"]
+    lines = [f"mjilc bench ({'quick' if s['quick'] else 'full'}): {m['cpu']}, {m['cores']} cores; "
+             f"mujoco {v['mujoco']}, numpy {v['numpy']}, scipy {v['scipy']}, python {v['python']}",
+             f"  {s['note']}", ""]
+    rows = [(name, f) for name, f in result["figures"].items()]
+    width = max(len(n) for n, _ in rows)
+    lines.append(f"{'figure':<{width}}  {'min':>11}  {'median':>11}  {'max':>11}")
+    lines.append("-" * (width + 39))
+    for name, f in rows:
+        u = f["unit"]
+        lines.append(f"{name:<{width}}  {_si(f['min'], u):>11}  {_si(f['median'], u):>11}  {_si(f['max'], u):>11}")
+    lines += ["", "headline (medians)"]
+    sw = max(len(k) for k in result["summary"])
+    for k, val in result["summary"].items():
+        unit = "bytes" if k.endswith("_bytes") else "samples/s" if k.endswith("samples_per_s") else \
+            "s" if k.endswith("_s") else "us" if k.endswith("_us_per_sample") else ""
+        lines.append(f"  {k:<{sw}}  {_si(val, unit)}")
+    for k, val in result.get("derived", {}).items():
+        lines.append(f"  {k:<{sw}}  {val:.3g} {'s' if k.endswith('_s') else 'us'} (signed difference)")
+    lines.append(f"  wall time of the bench: {result['wall_time_s']:.1f} s")
+    return "\n".join(lines)
+
+
+def write_bench(path: str | Path, result: dict[str, Any]) -> None:
+    """Write the result as JSON, atomically (`mjilc.outputs.write_json`)."""
+    from .outputs import write_json
+
+    write_json(path, result)
+
+
+__all__ = ["run_bench", "format_bench", "write_bench", "fitted_exponent", "machine", "versions"]

@@ -1,0 +1,92 @@
+"""`mjilc bench`: the result's structure and the JSON it writes. No test asserts a timing (machine facts).
+
+The quick bench runs once for the module (~20 s on a 2-core machine, most of it MuJoCo episodes and the
+5-iteration paper protocol on both plants).
+"""
+
+import json
+import math
+
+import pytest
+
+from mjilc.bench import fitted_exponent, format_bench, run_bench, write_bench
+
+SUMMARY_KEYS = {
+    "mujoco_closed_loop_ratio", "mujoco_closed_loop_ratio_T_over_10", "mujoco_closed_over_replay_ratio",
+    "loop_null_plant_us_per_sample", "mujoco_raw_samples_per_s", "mujoco_closed_samples_per_s",
+    "analytic_closed_samples_per_s", "analytic_over_mujoco_raw_ratio",
+    "protocol_mujoco_s", "protocol_mujoco_simulate_s", "protocol_outputs_s", "protocol_mujoco_over_physics",
+    "protocol_mujoco_simulate_over_physics", "protocol_analytic_s", "protocol_analytic_simulate_s",
+    "protocol_analytic_over_physics", "conventional_exponent", "norm_optimal_exponent",
+    "norm_optimal_r2_10_exponent", "conventional_update_N40000_s", "norm_optimal_update_N40000_s",
+    "norm_optimal_construct_N40000_s", "norm_optimal_r2_10_update_N40000_s",
+    "norm_optimal_r2_10_construct_N40000_s", "protocol_peak_rss_bytes", "protocol_rss_after_imports_bytes",
+}
+FIGURE_KEYS = {
+    *(f"mujoco_{k}_{t}" for k in ("raw_episode", "replay_episode", "closed_episode", "raw_samples_per_s",
+                                  "closed_samples_per_s", "closed_loop_ratio", "closed_over_replay_ratio")
+      for t in ("default", "T_over_10")),
+    "loop_null_plant_episode", "loop_null_plant_us_per_sample", "analytic_closed_episode",
+    "analytic_closed_samples_per_s", "analytic_over_mujoco_raw_ratio",
+    *(f"{k}_N{n}" for k in ("conventional_update", "norm_optimal_construct", "norm_optimal_update",
+                             "norm_optimal_r2_10_construct", "norm_optimal_r2_10_update") for n in (400, 4000, 40000)),
+    "norm_optimal_dense_construct_N400", "norm_optimal_dense_update_N400",
+    "protocol_physics_reference", "protocol_outputs", "protocol_peak_rss", "protocol_rss_after_imports",
+    "protocol_subprocess_wall",
+    *(f"protocol_{p}_{k}" for p in ("mujoco", "analytic")
+      for k in ("total", "simulate", "total_over_physics", "simulate_over_physics")),
+}
+
+
+@pytest.fixture(scope="module")
+def result():
+    return run_bench(quick=True)
+
+
+def test_structure(result):
+    assert result["schema"] == "mjilc-bench/1"
+    assert {"schema", "settings", "machine", "versions", "summary", "figures", "derived", "ilc_scaling",
+            "mujoco_substeps", "wall_time_s"} <= set(result)
+    s = result["settings"]
+    assert s["quick"] is True and s["protocol_iterations"] == 5 and s["N_values"] == [400, 4000, 40000]
+    assert "quick mode" in s["note"]
+    assert set(result["summary"]) == SUMMARY_KEYS
+    assert FIGURE_KEYS <= set(result["figures"])
+    assert {"cpu", "cores"} <= set(result["machine"]) and result["machine"]["cores"] >= 1
+    assert {"mjilc", "python", "numpy", "scipy", "mujoco"} <= set(result["versions"])
+    assert result["mujoco_substeps"] == {"mujoco_substeps_default": 100, "mujoco_substeps_T_over_10": 10}
+    rows = result["ilc_scaling"]["rows"]
+    assert [r["N"] for r in rows] == [400, 4000, 40000]
+    assert all(r["norm_optimal_solver"] == "riccati" and r["norm_optimal_r2_10_solver"] == "riccati" for r in rows)
+
+
+def test_every_figure_is_finite_and_positive(result):
+    for name, value in result["summary"].items():
+        assert isinstance(value, float) and math.isfinite(value) and value > 0, name
+    for name, f in result["figures"].items():
+        assert {"min", "median", "max", "unit", "repeats"} <= set(f), name
+        assert all(math.isfinite(f[k]) and f[k] > 0 for k in ("min", "median", "max")), name
+        assert f["min"] <= f["median"] <= f["max"] and f["repeats"] >= 1, name
+    assert all(math.isfinite(v) for v in result["derived"].values())  # signed: closed loop minus replay
+    # the riccati and dense norm-optimal updates agree (relative difference; rounding only)
+    assert result["ilc_scaling"]["riccati_vs_dense_relative_difference_N400"] <= 1e-8
+
+
+def test_write_bench_writes_valid_json(result, tmp_path):
+    path = tmp_path / "bench.json"
+    write_bench(path, result)
+    back = json.loads(path.read_text())
+    assert back["summary"] == pytest.approx(result["summary"])
+    assert back["figures"].keys() == result["figures"].keys()
+    assert [p.name for p in tmp_path.iterdir()] == ["bench.json"]  # no temporary file left behind
+
+
+def test_format_bench_is_a_table(result):
+    text = format_bench(result)
+    assert "mujoco_closed_loop_ratio" in text and "norm_optimal_exponent" in text
+    assert "median" in text.splitlines()[3]
+    assert len(text.splitlines()) > len(result["figures"])
+
+
+def test_fitted_exponent_recovers_a_power_law():
+    assert fitted_exponent([400, 4000, 40000], [2e-6 * n**1.5 for n in (400, 4000, 40000)]) == pytest.approx(1.5)
