@@ -22,7 +22,7 @@ from __future__ import annotations
 import math
 
 from ..errors import ConfigError
-from .checks import check_duration, check_state, check_torque
+from .checks import StateJoint, check_duration, check_torque
 from ..params import JointParams
 from .friction import Coulomb
 
@@ -45,7 +45,7 @@ def _g_h(a: float) -> tuple[float, float]:
     return -em / a, (a + em) / (a * a)
 
 
-class AnalyticJoint:
+class AnalyticJoint(StateJoint):
     """Exact plant of eq. 28-29: `step(torque, duration)` holds the torque and integrates in closed form."""
 
     def __init__(self, params: JointParams = JointParams()) -> None:
@@ -55,24 +55,10 @@ class AnalyticJoint:
         self._x = 0.0
         self._v = 0.0
 
-    def reset(self, position: float = 0.0, velocity: float = 0.0) -> None:
-        """Place the joint at `position` [rad] with `velocity` [rad/s]."""
-        self._x, self._v = check_state(position, velocity)
-
     @property
     def friction(self) -> Coulomb:
         """The plant friction, Coulomb(params.fc, params.fv) (see `mjilc.plants.friction`)."""
         return Coulomb.from_joint(self.params)
-
-    @property
-    def position(self) -> float:
-        """Joint angle x [rad]."""
-        return self._x
-
-    @property
-    def velocity(self) -> float:
-        """Joint velocity x' [rad/s]."""
-        return self._v
 
     def step(self, torque: float, duration: float) -> tuple[float, float]:
         """Hold `torque` [N m] for `duration` [s]; return the new (position, velocity)."""

@@ -24,3 +24,24 @@ def check_duration(duration: float) -> float:
     if not (duration > 0 and math.isfinite(duration)):
         raise ConfigError(f"duration must be finite and > 0, got {duration!r} s")
     return float(duration)
+
+
+class StateJoint:
+    """The state (x, x') and the protocol's `reset`/`position`/`velocity` of a plant integrated in Python."""
+
+    _x: float = 0.0
+    _v: float = 0.0
+
+    def reset(self, position: float = 0.0, velocity: float = 0.0) -> None:
+        """Place the joint at `position` [rad] with `velocity` [rad/s]."""
+        self._x, self._v = check_state(position, velocity)
+
+    @property
+    def position(self) -> float:
+        """Joint angle x [rad]."""
+        return self._x
+
+    @property
+    def velocity(self) -> float:
+        """Joint velocity x' [rad/s]."""
+        return self._v

@@ -24,7 +24,7 @@ import math
 from operator import mul
 
 from ..errors import ConfigError, finite, require
-from .checks import check_duration, check_state, check_torque
+from .checks import StateJoint, check_duration, check_torque
 from ..params import JointParams
 from .friction import PlantFriction, as_plant_friction
 
@@ -62,7 +62,7 @@ _SAFETY, _MIN_FACTOR, _MAX_FACTOR = 0.9, 0.2, 10.0  # scipy's step-size control
 _ERROR_EXPONENT = -1.0 / 8.0  # error ~ h^8 for DOP853's estimator
 
 
-class IntegratedJoint:
+class IntegratedJoint(StateJoint):
     """The joint J x'' = u - tau_F(x') with any `PlantFriction`, integrated accurately (see the module docstring).
 
     Parameters
@@ -99,18 +99,8 @@ class IntegratedJoint:
 
     def reset(self, position: float = 0.0, velocity: float = 0.0) -> None:
         """Place the joint at `position` [rad] with `velocity` [rad/s]."""
-        self._x, self._v = check_state(position, velocity)
+        super().reset(position, velocity)
         self._h = math.nan
-
-    @property
-    def position(self) -> float:
-        """Joint angle x [rad]."""
-        return self._x
-
-    @property
-    def velocity(self) -> float:
-        """Joint velocity x' [rad/s]."""
-        return self._v
 
     def step(self, torque: float, duration: float) -> tuple[float, float]:
         """Hold `torque` [N m] for `duration` [s]; return the new (position, velocity)."""
