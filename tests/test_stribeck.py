@@ -382,4 +382,6 @@ def test_mujoco_stribeck_closed_loop_seeds_and_no_noise():
 
 def test_crosscheck_defaults_are_the_test_models():
     for ours, theirs in ((default_stribeck(P), STRIBECK), (default_asymmetric(P), ASYM)):
-        assert ours.describe() == pytest.approx(theirs.describe(), rel=1e-15)  # 1.5 x 0.2 is 0.3 + 1 ulp
+        a, b = ours.describe(), theirs.describe()
+        assert a.pop("kind") == b.pop("kind")
+        assert a == pytest.approx(b, rel=1e-15)  # 1.5 x 0.2 is 0.3 + 1 ulp
