@@ -121,14 +121,6 @@ def lifted_tr(N: int, *, params: JointParams = JointParams(), controller: Contro
     return Tr
 
 
-def butterworth_response(sos: np.ndarray, w: np.ndarray, T: float) -> np.ndarray:
-    """|H(e^{i w T})| of a causal SOS filter at w [rad/s]."""
-    from scipy.signal import sosfreqz
-
-    _, H = sosfreqz(sos, worN=np.asarray(w, dtype=float) * T)
-    return np.abs(H)
-
-
 @dataclass(frozen=True)
 class Convergence:
     """Convergence figures of a conventional ILC design on the friction-free loop."""
