@@ -206,7 +206,8 @@ def _add_run_options(p: argparse.ArgumentParser, out_default: str | None) -> Non
 def build_parser() -> argparse.ArgumentParser:
     from .plants.mujoco import DEFAULT_TIMESTEP
 
-    parser = _Parser(prog="mjilc", description=__doc__.splitlines()[0])
+    parser = _Parser(prog="mjilc", description="mjilc: iterative learning control and learned friction "
+                     "feed-forward on a MuJoCo robot joint (Norrlof & Gunnarsson 2020). See the README.")
     parser.add_argument("--debug", action="store_true", help="show tracebacks for errors")
     sub = parser.add_subparsers(dest="command", required=True, parser_class=_Parser)
 
