@@ -153,7 +153,8 @@ def _show(value: Any) -> str:
     return repr(value) if not isinstance(value, str) else f'"{value}"'
 
 
-def _check(path: str, key: Key, value: Any) -> Any:
+def check_value(path: str, key: Key, value: Any) -> Any:
+    """`value` checked against `key` (type, finiteness, range) and converted; `ConfigError` naming `path`."""
     unit = f" {key.unit}" if key.unit and key.type in ("float", "floats", "cutoff") else ""
     where = f"{path} = {_show(value)}{unit}"
     if key.type == "bool":
@@ -215,7 +216,7 @@ def _table(path: str, raw: Any, schema: dict[str, Key], nested: tuple[str, ...] 
             continue
         if name not in schema:
             raise ConfigError(f"unknown key {path}.{name}{_suggest(name, list(schema) + list(nested))}")
-        out[name] = _check(f"{path}.{name}", schema[name], value)
+        out[name] = check_value(f"{path}.{name}", schema[name], value)
     for name, key in schema.items():
         out.setdefault(name, key.default)
     return out

@@ -59,14 +59,14 @@ def versions() -> dict[str, str]:
             "matplotlib": matplotlib.__version__}
 
 
-class _Terminated(KeyboardInterrupt):
+class Terminated(KeyboardInterrupt):
     """SIGTERM, handled like Ctrl-C."""
 
 
 @contextmanager
-def _sigterm_as_interrupt():
+def sigterm_as_interrupt():
     def handler(signum, frame):
-        raise _Terminated()
+        raise Terminated()
 
     try:
         previous = signal.signal(signal.SIGTERM, handler)
@@ -171,7 +171,7 @@ def run_experiment(exp: Experiment, out: str | Path, *, force: bool = False, pla
     status, message, done = "completed", "", 0
     total = len(plants) * exp.iterations * len(exp.approaches)
     steps = 0
-    with _sigterm_as_interrupt():
+    with sigterm_as_interrupt():
         for plant_kind in plants:
             t_plant = time.perf_counter()
             learners = learners_for(exp, plant_kind)
@@ -192,7 +192,7 @@ def run_experiment(exp: Experiment, out: str | Path, *, force: bool = False, pla
                         break
             except KeyboardInterrupt as exc:
                 status = "interrupted"
-                message = f"{'SIGTERM' if isinstance(exc, _Terminated) else 'interrupted (SIGINT)'} during " \
+                message = f"{'SIGTERM' if isinstance(exc, Terminated) else 'interrupted (SIGINT)'} during " \
                           f"iteration {done} on the {plant_kind} plant; {done} iterations complete"
             results[plant_kind] = {L.approach.name: L.result(done) for L in learners}
             wall[plant_kind] = time.perf_counter() - t_plant

@@ -74,11 +74,11 @@ from typing import Any
 import numpy as np
 
 from .. import __version__
-from ..config import PAPER_APPROACHES, SCHEMA, Experiment, _check, build
+from ..config import PAPER_APPROACHES, SCHEMA, Experiment, build, check_value
 from ..errors import ConfigError
 from ..outputs import prepare_output_dir, write_csv, write_json
 from ..progress import Progress
-from .runner import _sigterm_as_interrupt, _Terminated, simulate, versions
+from .runner import sigterm_as_interrupt, Terminated, simulate, versions
 
 QUICK_SEEDS = 2
 QUICK_VALUES = 2
@@ -202,7 +202,7 @@ def _grid(raw: Any) -> dict[str, tuple[list[Any], list[Any]]]:
             raise ConfigError(f"{where} = {_show(values)} must be a list of values, e.g. [{_show(values)}]")
         if not values:
             raise ConfigError(f"{where} = [] is empty; list at least one value")
-        checked = [_check(where, spec, v) for v in values]
+        checked = [check_value(where, spec, v) for v in values]
         for i, v in enumerate(checked):
             if v in checked[:i]:
                 raise ConfigError(f"{where} lists {_show(v)} twice; each grid value once")
@@ -656,7 +656,7 @@ def run_sweep(path: str | Path, out: str | Path | None = None, *, workers: int |
         bar.update(0, len(plan.tasks), label)
         failure: Failure | None = None
         interrupted = ""
-        with _sigterm_as_interrupt():
+        with sigterm_as_interrupt():
             try:
                 if mode == "serial":
                     failure = _run_serial(plan.tasks, on_result)
@@ -665,7 +665,7 @@ def run_sweep(path: str | Path, out: str | Path | None = None, *, workers: int |
                 else:
                     failure = _run_dask(plan.tasks, on_result, client)
             except KeyboardInterrupt as exc:
-                interrupted = "SIGTERM" if isinstance(exc, _Terminated) else "interrupted (SIGINT)"
+                interrupted = "SIGTERM" if isinstance(exc, Terminated) else "interrupted (SIGINT)"
         bar.close()
     finally:
         if client is not None:
