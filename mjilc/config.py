@@ -246,24 +246,14 @@ class Experiment:
         from dataclasses import replace
 
         config = {k: dict(v) if isinstance(v, dict) else [dict(a) for a in v] for k, v in self.config.items()}
-        if "iterations" in changes:
-            config["experiment"]["iterations"] = changes["iterations"]
-        if "seed" in changes:
-            config["experiment"]["seed"] = changes["seed"]
+        for name in ("iterations", "seed"):
+            if name in changes:
+                config["experiment"][name] = check_value(f"experiment.{name}", SCHEMA["experiment"][name], changes[name])
         if "plant_kind" in changes:
-            config["plant"]["kind"] = changes["plant_kind"]
+            config["plant"]["kind"] = check_value("plant.kind", SCHEMA["plant"]["kind"], changes["plant_kind"])
         if "outputs" in changes:
             config["outputs"] = dict(changes["outputs"])
-        if "iterations" in changes:
-            _int_range("experiment.iterations", changes["iterations"], 1)
-        if "seed" in changes:
-            _int_range("experiment.seed", changes["seed"], 0)
         return replace(self, config=config, **changes)
-
-
-def _int_range(path: str, value: Any, low: int) -> None:
-    if isinstance(value, bool) or not isinstance(value, int) or value < low:
-        raise ConfigError(f"{path} = {value!r} must be an integer >= {low}")
 
 
 def _basis(path: str, a: dict[str, Any]):

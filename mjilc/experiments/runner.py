@@ -238,5 +238,4 @@ def run_experiment(exp: Experiment, out: str | Path, *, force: bool = False, pla
             record.write_recording(folder / (rrd_name or f"{exp.name}.rrd"), primary, true_friction=true_friction(exp),
                                    config={**exp.config, "plant_run": plants[0]},
                                    recording_id=f"{exp.name}-seed{exp.seed}")
-    summary["_results"] = results  # in-memory only (not in summary.json)
     return summary
