@@ -7,29 +7,19 @@ import pytest
 from matplotlib.figure import Figure
 from matplotlib.image import imread
 
-import mjilc
 from mjilc import plots, reference
 from mjilc.errors import ConfigError
-from mjilc.learn import Approach, learn
+
+from support import paper_friction, short_results
 
 PNG_MAGIC = b"\x89PNG\r\n\x1a\n"
 
 
-def _true_friction(v):
-    return 0.2 * np.sign(v) + 0.01 * np.asarray(v)
-
-
-def _results(iterations: int) -> dict:
-    ref = reference.paper()
-    approaches = (Approach("conventional", name="I"), Approach("parametric", name="II-1"),
-                  Approach("combined", name="III-1"))
-    return {a.name: learn(a, plant=mjilc.AnalyticJoint(), reference=ref, iterations=iterations, seed=0)
-            for a in approaches}
 
 
 @pytest.fixture(scope="module")
 def results():
-    return _results(6)
+    return short_results(6)
 
 
 def assert_png(path) -> None:
@@ -93,7 +83,7 @@ def test_fig5_shares_the_y_axis(tmp_path, results, captured):
 
 
 def test_fig5_with_fewer_iterations_says_which(tmp_path, captured):
-    assert_png(plots.fig5(_results(3), tmp_path / "fig5.png", approaches=("I", "II-1", "III-1")))
+    assert_png(plots.fig5(short_results(3), tmp_path / "fig5.png", approaches=("I", "II-1", "III-1")))
     titles = [ax.get_title() for ax in captured[0].axes]
     assert titles[0] == "I, iteration 0"
     assert titles[1:] == [f"{n}, iteration 2 (last available; 5 requested)" for n in ("I", "II-1", "III-1")]
@@ -107,8 +97,8 @@ def test_fig5_unknown_approach(tmp_path, results):
 def test_friction_curves(tmp_path, results):
     curves = {name: res.friction_model.torque for name, res in results.items() if res.friction_model}
     assert set(curves) == {"II-1", "III-1"}
-    assert_png(plots.friction_curves(curves, _true_friction, tmp_path / "friction.png"))
-    assert_png(plots.friction_curves({}, _true_friction, tmp_path / "true_only.png", v_max=1.0))
+    assert_png(plots.friction_curves(curves, paper_friction, tmp_path / "friction.png"))
+    assert_png(plots.friction_curves({}, paper_friction, tmp_path / "true_only.png", v_max=1.0))
 
 
 def test_convergence_plot(tmp_path, captured):

@@ -10,26 +10,21 @@ import numpy as np
 import pytest
 from rerun.chunk import RrdReader
 
-import mjilc
-from mjilc import record, reference
+from mjilc import record
 from mjilc.errors import ConfigError
-from mjilc.learn import Approach, learn
+
+from support import paper_friction, short_results
 
 ITERATIONS = 4
 CONFIG = {"seed": 0, "iterations": ITERATIONS, "plant": {"J": 0.0094, "fc": 0.2, "fv": 0.01}}
 
 
-def true_friction(v):
-    return 0.2 * np.sign(v) + 0.01 * np.asarray(v)
+true_friction = paper_friction
 
 
 @pytest.fixture(scope="module")
 def results():
-    ref = reference.paper()
-    approaches = (Approach("conventional", name="I"), Approach("parametric", name="II-1"),
-                  Approach("combined", name="III-1"))
-    return {a.name: learn(a, plant=mjilc.AnalyticJoint(), reference=ref, iterations=ITERATIONS, seed=0)
-            for a in approaches}
+    return short_results(ITERATIONS)
 
 
 @pytest.fixture(scope="module")
