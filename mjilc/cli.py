@@ -194,11 +194,18 @@ def _bench(args: argparse.Namespace) -> int:
     return 0
 
 
-def _add_run_options(p: argparse.ArgumentParser, out_default: str | None) -> None:
-    p.add_argument("--out", default=out_default, help=f"output folder (default: {out_default or 'results/NAME'})")
+def _add_output_options(p: argparse.ArgumentParser, out_default: str | None, *, shown: str | None = None,
+                        quiet: str | None = None) -> None:
+    """--out (default `out_default`, described as `shown`), --force and, if `quiet` says what it silences, --quiet."""
+    p.add_argument("--out", default=out_default, help=f"output folder (default {shown or out_default})")
     p.add_argument("--force", action="store_true", help="write into a non-empty output folder")
+    if quiet:
+        p.add_argument("--quiet", action="store_true", help=quiet)
+
+
+def _add_run_options(p: argparse.ArgumentParser, out_default: str | None) -> None:
+    _add_output_options(p, out_default, shown=out_default or "results/NAME", quiet="no progress bar and no table")
     p.add_argument("--no-rerun", action="store_true", help="do not write the Rerun recording")
-    p.add_argument("--quiet", action="store_true", help="no progress bar and no table")
     p.add_argument("--allow-divergent", action="store_true",
                    help="run a design the convergence criterion predicts to diverge (it stops at 10x the initial error)")
 
@@ -230,8 +237,7 @@ def build_parser() -> argparse.ArgumentParser:
     p.add_argument("--delta", type=nonnegative_int, default=2, help="L = gamma q^delta: lead [samples] (default 2)")
     p.add_argument("--cutoff", type=cutoff_arg, default=15.0, help="Q cut-off [rad/s], or 'none' (default 15)")
     p.add_argument("--order", type=positive_int, default=2, help="Q's Butterworth order (default 2)")
-    p.add_argument("--out", default="results/analysis", help="output folder (default results/analysis)")
-    p.add_argument("--force", action="store_true", help="write into a non-empty output folder")
+    _add_output_options(p, "results/analysis")
     p.set_defaults(func=_analyze)
 
     p = sub.add_parser("transfer", help="learn on the paper reference, replay on motions never seen: ILC signal "
@@ -239,22 +245,18 @@ def build_parser() -> argparse.ArgumentParser:
     p.add_argument("--plant", choices=("mujoco", "analytic"), default="mujoco", help="plant (default mujoco)")
     p.add_argument("--iterations", type=positive_int, default=20, help="ILC learning iterations (default 20)")
     p.add_argument("--seed", type=nonnegative_int, default=0, help="noise seed (default 0)")
-    p.add_argument("--out", default="results/transfer", help="output folder (default results/transfer)")
-    p.add_argument("--force", action="store_true", help="write into a non-empty output folder")
-    p.add_argument("--quiet", action="store_true", help="no table")
+    _add_output_options(p, "results/transfer", quiet="no table")
     p.set_defaults(func=_transfer)
 
     p = sub.add_parser("sweep", help="Monte Carlo and parameter studies: an experiment file plus a [sweep] table, "
                                       "on local cores or a Dask cluster")
     p.add_argument("sweep", help="SWEEP.toml")
-    p.add_argument("--out", default=None, help="output folder (default results/NAME-sweep)")
+    _add_output_options(p, None, shown="results/NAME-sweep", quiet="no progress and no table")
     p.add_argument("--workers", type=positive_int, default=None, help="local processes (default: the cores)")
     p.add_argument("--scheduler", default=None, metavar="ADDRESS",
                    help="run the tasks on this Dask scheduler, e.g. tcp://host:8786 (needs mjilc[distributed])")
     p.add_argument("--scheduler-timeout", type=positive_float, default=10.0, help="seconds to reach it (default 10)")
     p.add_argument("--quick", action="store_true", help="2 seeds, 2 values per grid key, <= 3 iterations")
-    p.add_argument("--force", action="store_true", help="write into a non-empty output folder")
-    p.add_argument("--quiet", action="store_true", help="no progress and no table")
     p.set_defaults(func=_sweep)
 
     p = sub.add_parser("bench", help="benchmarks: overhead beside MuJoCo's own speed, protocol time, memory, "
