@@ -67,16 +67,23 @@ def positive_int(text: str) -> int:
     return value
 
 
-def _guard_convergence(exp, allow: bool) -> None:
+def _guard_convergence(exp, allow: bool) -> list:
+    """The divergence guard of every conventional approach: refuse "diverges" (unless `allow`), warn on
+    "inconclusive"; returns the reports for the summary."""
     from .experiments.runner import check_convergence
 
-    for name, rho in check_convergence(exp):
-        if rho >= 1:
-            text = (f"approach {name!r}: the lifted criterion predicts divergence (rho(Q(I - L T_u)) = {rho:.4f} >= 1 "
-                    "on the friction-free loop)")
+    reports = check_convergence(exp)
+    for name, report in reports:
+        if report.decision == "diverges":
+            text = (f"approach {name!r}: the guard predicts divergence on the friction-free loop ({report.criterion} "
+                    f"= {report.value:.4f} > 1)")
             if not allow:
                 raise ConfigError(f"{text}; lower gamma, retune delta or Q, or pass --allow-divergent to run it anyway")
             print(f"mjilc: warning: {text}; running anyway (--allow-divergent)", file=sys.stderr)
+        elif report.decision == "inconclusive":
+            print(f"mjilc: warning: approach {name!r}: convergence not shown ({report.message}); running it, it stops "
+                  "by itself at 10x its initial error", file=sys.stderr)
+    return reports
 
 
 def _run(exp, args, plants=None, rrd_name=None) -> int:
@@ -84,8 +91,9 @@ def _run(exp, args, plants=None, rrd_name=None) -> int:
 
     if getattr(args, "no_rerun", False):
         exp = exp.with_overrides(outputs={**exp.outputs, "rerun": False})
-    _guard_convergence(exp, args.allow_divergent)
-    summary = run_experiment(exp, args.out, force=args.force, plants=plants, quiet=args.quiet, rrd_name=rrd_name)
+    guard = _guard_convergence(exp, args.allow_divergent)
+    summary = run_experiment(exp, args.out, force=args.force, plants=plants, quiet=args.quiet, rrd_name=rrd_name,
+                             guard=guard)
     if summary["status"] == "interrupted":
         print(f"mjilc: {summary['message']}; the completed iterations are in {args.out}", file=sys.stderr)
         return 130

@@ -17,6 +17,9 @@ from scipy.linalg import cho_factor, cho_solve, lstsq
 from scipy.signal import butter, sosfilt
 
 from .errors import ConfigError, finite, require
+from .lifted import DENSE_MAX_N, lifted_matrix, loop_model, markov_parameters
+from .lifted import require_dense_size as _require_dense_size
+from .lifted import state_space as _state_space
 from .loop import signal
 from .params import ControllerParams, JointParams
 
@@ -128,46 +131,6 @@ def _weight(name: str, W, N: int) -> np.ndarray | float:
 
 
 SOLVERS = ("auto", "dense", "riccati")
-DENSE_MAX_N = 16384  # largest N for which an N x N float64 matrix (G, error_map) is formed: 8 N^2 B = 2 GiB
-
-
-def _state_space(A, B, C) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
-    """(A, B, C) of a single-input single-output model as float arrays of shapes (n, n), (n,), (n,)."""
-    A = np.atleast_2d(np.asarray(A, dtype=float))
-    n = A.shape[0]
-    require(A.ndim == 2 and A.shape == (n, n), f"A must be a square (n, n) matrix, got shape {A.shape}")
-    B = np.asarray(B, dtype=float).reshape(-1)
-    C = np.asarray(C, dtype=float).reshape(-1)
-    require(B.shape == (n,), f"B must have n = {n} entries (a single input), got {B.size}")
-    require(C.shape == (n,), f"C must have n = {n} entries (a single output), got {C.size}")
-    for name, X in (("A", A), ("B", B), ("C", C)):
-        require(bool(np.all(np.isfinite(X))), f"{name} has non-finite entries")
-    return A, B, C
-
-
-def _require_dense_size(N: int, what: str) -> None:
-    require(N <= DENSE_MAX_N,
-            f"{what} would be a dense {N} x {N} matrix ({8 * N * N / 1e9:.3g} GB); it is formed only for "
-            f"N <= {DENSE_MAX_N}; the riccati solver never needs it (use apply_G(v) for G v)")
-
-
-def markov_parameters(A, B, C, N: int) -> np.ndarray:
-    """h[0..N-1] with h[0] = 0 and h[k] = C A^{k-1} B: the first column of the lifted G."""
-    A, B, C = _state_space(A, B, C)
-    h = np.zeros(N)
-    z = B.copy()
-    for k in range(1, N):
-        h[k] = C @ z
-        z = A @ z
-    return h
-
-
-def lifted_matrix(A, B, C, N: int) -> np.ndarray:
-    """G (N x N) of z[n+1] = A z[n] + B u[n], y[n] = C z[n], z[0] = 0: G[i, j] = C A^{i-j-1} B (i > j), else 0."""
-    from scipy.linalg import toeplitz
-
-    _require_dense_size(N, "G")
-    return toeplitz(markov_parameters(A, B, C, N), np.zeros(N))
 
 
 _GEMM_SIZE = 1 << 18  # m k n of the largest matrix product `_BlockLTI` issues: OpenBLAS runs up to 2^18 on one thread
@@ -488,11 +451,9 @@ class NormOptimalILC:
     @classmethod
     def from_loop(cls, N: int, *, params: JointParams = JointParams(), controller: ControllerParams = ControllerParams(),
                   injection: str = "reference", Q=1.0, R1=0.0, R2=0.0, solver: str = "auto") -> "NormOptimalILC":
-        """G = lifted T_u of the friction-free PD + FF loop (`mjilc.analysis.loop_model`) with the learner's
+        """G = lifted T_u of the friction-free PD + FF loop (`mjilc.lifted.loop_model`) with the learner's
         model `params`. solver as in `from_state_space`: "auto" (default) is riccati for scalar weights, so
         the N x N matrix is never built."""
-        from .analysis import loop_model
-
         m = loop_model(params, controller, injection)
         return cls.from_state_space(m.A, m.B, m.C, N, Q=Q, R1=R1, R2=R2, solver=solver)
 

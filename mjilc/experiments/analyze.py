@@ -1,6 +1,7 @@
 """`mjilc analyze`: convergence figures of a conventional ILC design, predicted and measured.
 
-Predicted on the friction-free lifted loop (`mjilc.analysis`); measured by running the design for 6 trials
+Predicted on the friction-free lifted loop (`mjilc.analysis`), decided by the divergence guard (`mjilc.guard`,
+the same report `mjilc run` writes); measured by running the design for 6 trials
 on the exact plant, friction-free without noise (where prediction and measurement must agree) and with the
 paper's friction and noise (where they differ: Coulomb friction is not a linear system, and the noise sets
 a floor).
@@ -14,13 +15,40 @@ from typing import Any
 import numpy as np
 
 from .. import analysis
-from ..ilc import ConventionalILC
+from ..guard import guard_conventional
+from ..ilc import ConventionalILC, NormOptimalILC
+from ..lifted import lifted_tr
 from ..learn import Approach, learn
 from ..errors import require
 from ..outputs import prepare_output_dir, write_json
 from ..params import ControllerParams, JointParams
 from ..plants import AnalyticJoint
 from ..reference import paper
+
+
+def norm_optimal_contraction(reference, *, params: JointParams = JointParams(),
+                             controller: ControllerParams = ControllerParams(), injection: str = "reference",
+                             q: float = 1.0, r1: float = 0.0, r2: float = 10.0, iterations: int = 5) -> dict:
+    """Predicted contraction of `NormOptimalILC` on its own (friction-free) model, R1 = 0 case.
+
+    e_{k+1} = E e_k with E = I - G M^{-1} G'Q; along the right singular vectors of G (singular values s_i)
+    E contracts by r2/(r2 + q s_i^2). Returns the worst case (largest singular value of E on the reachable
+    errors: e[0] is never reachable and is left out; it is ~1 because G barely reaches the highest
+    frequencies), the best case r2/(r2 + q s_max^2), and the rate over iterations 1..`iterations` for
+    `reference` (geometric mean of ||e_{k+1}||/||e_k|| from e_0 = r - T_r r)."""
+    N = reference.N
+    no = NormOptimalILC.from_loop(N, params=params, controller=controller, injection=injection, Q=q, R1=r1, R2=r2)
+    E = no.error_map()
+    s_max = float(np.linalg.norm(no.G, 2))
+    e = reference.r - lifted_tr(N, params=params, controller=controller, injection=injection) @ reference.r
+    u, norms = np.zeros(N), [np.linalg.norm(e)]
+    e0 = e
+    for _ in range(iterations):
+        u = no.update(u, e)
+        e = e0 - no.G @ u
+        norms.append(np.linalg.norm(e))
+    return {"worst": float(np.linalg.norm(E[1:, 1:], 2)), "best": r2 / (r2 + q * s_max**2),
+            "predicted_rate": analysis.measured_rate(np.array(norms), 1, iterations)}
 
 
 def analyze(*, injection: str = "reference", T: float = 0.01, gamma: float = 0.5, delta: int = 2,
@@ -31,13 +59,14 @@ def analyze(*, injection: str = "reference", T: float = 0.01, gamma: float = 0.5
     ref = paper(T)
     require(delta < ref.N, f"delta = {delta} must be < N = {ref.N} samples of the reference")
     folder = prepare_output_dir(out, force=force) if out is not None else None
+    guard = guard_conventional(ilc, analysis.loop_model(params, controller, injection), ref.N)
     conv = analysis.analyze_conventional(ilc, ref, params=params, controller=controller, injection=injection)
     approach = Approach("conventional", cutoff=cutoff, order=order, gamma=gamma, delta=delta, injection=injection)
     free = learn(approach, plant=AnalyticJoint(JointParams(params.J, 0.0, params.fv)), reference=ref, iterations=6,
                  controller=controller, noise_variance=0.0)
     real = np.mean([learn(approach, plant=AnalyticJoint(params), reference=ref, iterations=6, seed=s,
                           controller=controller).error_norms for s in range(3)], axis=0)
-    no = analysis.norm_optimal_contraction(ref, params=params, controller=controller, injection=injection)
+    no = norm_optimal_contraction(ref, params=params, controller=controller, injection=injection)
     no_approach = Approach("norm-optimal", injection=injection)
     no_free = learn(no_approach, plant=AnalyticJoint(JointParams(params.J, 0.0, params.fv)), reference=ref,
                     iterations=6, controller=controller, noise_variance=0.0)
@@ -45,6 +74,10 @@ def analyze(*, injection: str = "reference", T: float = 0.01, gamma: float = 0.5
         "design": ilc.describe() | {"injection": injection},
         "plant": {"J": params.J, "fc": params.fc, "fv": params.fv},
         **conv.as_dict(),
+        "spectral_radius_sensitivity": abs(conv.spectral_radius_deflated_perturbed - conv.spectral_radius_deflated),
+        "spectral_radius_sensitivity_definition": "|rho(M_a + E) - rho(M_a)|, M_a = Q(I - L T_u) on the learnable "
+                                                  "inputs, E seeded random with ||E||_F = 1e-12",
+        "guard": guard.as_dict(),
         "predicted_rate_definition": "geometric mean of ||e_{k+1}||/||e_k|| over iterations 1-5, lifted loop",
         "measured_rate_friction_free": analysis.measured_rate(free.error_norms),
         "measured_rate_paper_plant": analysis.measured_rate(real),
@@ -67,12 +100,26 @@ def analyze(*, injection: str = "reference", T: float = 0.01, gamma: float = 0.5
 
 
 def format_result(r: dict[str, Any]) -> str:
+    g = r["guard"]
     lines = [
         f"design: {r['design']}",
         f"frequency criterion max_w |Q||1 - L T_u|  = {r['frequency_criterion_max']:.4f}"
         f"  (at w = {r['frequency_criterion_argmax']:.3g} rad/s; < 1: converges)",
         f"spectral radius rho(Q(I - L T_u))         = {r['spectral_radius']:.4f}  (< 1: asymptotic convergence)",
         f"max singular value of Q(I - L T_u)        = {r['max_singular_value']:.4f}  (< 1: monotone in 2-norm)",
+    ]
+    if r["structural_samples"]:
+        lines.append(f"structural samples {r['structural_samples']}: {g['structural_reason']}; on the other "
+                     f"{g['learnable_inputs']}:")
+        lines.append(f"  rho, learnable inputs                    = {r['spectral_radius_deflated']:.4f}")
+        lines.append(f"  max singular value, learnable inputs     = {r['max_singular_value_deflated']:.4f}")
+    sens = r["spectral_radius_sensitivity"]
+    if sens > 1e-6:
+        lines.append(f"ill-conditioned (M is far from normal): a perturbation of norm 1e-12 moves rho from "
+                     f"{r['spectral_radius_deflated']:.5f} to {r['spectral_radius_deflated_perturbed']:.5f}, so the "
+                     f"computed rho is known to ~{sens:.0e} only")
+    lines += [
+        f"guard: {g['decision']} by {g['criterion']} = {g['value']:.4f} in {1e3 * g['wall_time_s']:.1f} ms",
         f"predicted final ||e|| (eq. 5, lifted)     = {r['predicted_final_error_norm']:.3e} rad (friction-free)",
         f"predicted rate, iterations 1-5            = {r['predicted_rate']:.4f}",
         f"measured rate, friction-free, no noise    = {r['measured_rate_friction_free']:.4f}",
@@ -82,3 +129,6 @@ def format_result(r: dict[str, Any]) -> str:
         f"predicted {r['norm_optimal']['predicted_rate']:.4f}, measured {r['norm_optimal']['measured_rate_friction_free']:.4f}",
     ]
     return "\n".join(lines)
+
+
+__all__ = ["analyze", "format_result", "norm_optimal_contraction"]

@@ -117,19 +117,21 @@ def plant_agreement(a: dict[str, LearningResult], b: dict[str, LearningResult]) 
     return {"max_relative_difference": worst, "at": where, "expected_at_most": 0.02}
 
 
-def check_convergence(exp: Experiment) -> list[tuple[str, float]]:
-    """rho(Q(I - L T_u)) of every conventional-ILC approach on the learner's friction-free model."""
-    from ..analysis import spectral_radius
+def check_convergence(exp: Experiment) -> list[tuple[str, Any]]:
+    """The divergence guard (`mjilc.guard`) for every conventional-ILC approach on the learner's friction-free
+    model: (approach name, `GuardReport`), one guard per distinct design."""
+    from ..guard import guard_conventional
+    from ..lifted import loop_model
 
     out = []
-    cache: dict[tuple, float] = {}
+    cache: dict[tuple, Any] = {}
     for a in exp.approaches:
         if a.ilc_kind != "conventional":
             continue
         key = (a.cutoff, a.order, a.gamma, a.delta, a.injection)
         if key not in cache:
-            cache[key] = spectral_radius(a.conventional(exp.controller.T), exp.reference.N, params=exp.joint,
-                                         controller=exp.controller, injection=a.injection)
+            model = loop_model(exp.joint, exp.controller, a.injection)
+            cache[key] = guard_conventional(a.conventional(exp.controller.T), model, exp.reference.N)
         out.append((a.name, cache[key]))
     return out
 
@@ -154,15 +156,21 @@ def simulate(exp: Experiment, plant_kind: str | None = None) -> dict[str, Learni
 
 
 def run_experiment(exp: Experiment, out: str | Path, *, force: bool = False, plants: tuple[str, ...] | None = None,
-                   quiet: bool = False, rrd_name: str | None = None) -> dict[str, Any]:
+                   quiet: bool = False, rrd_name: str | None = None,
+                   guard: list[tuple[str, Any]] | None = None) -> dict[str, Any]:
     """Run every approach of `exp` on each plant in `plants` (default: the experiment's) and write the outputs.
 
     Returns the summary (also written as summary.json). The first plant's curves go to error_norms.csv,
-    the others' to error_norms_<plant>.csv."""
+    the others' to error_norms_<plant>.csv. `guard`: the `check_convergence(exp)` already taken (the CLI
+    takes it before deciding to run); computed here otherwise. It goes into the summary as
+    "convergence_guard": approach name -> the guard's report (decision, criterion, value, structural samples,
+    figures); its wall time (all designs, seconds) is "wall_time_s"["convergence_guard"], beside the others."""
     plants = plants or (exp.plant_kind,)
     for p in plants:
         if p not in PLANTS:
             raise ConfigError(f"plant must be one of {PLANTS}, got {p!r}")
+    if guard is None:
+        guard = check_convergence(exp)
     folder = prepare_output_dir(out, force=force)
     progress = Progress(enabled=None if not quiet else False)
     start = time.perf_counter()
@@ -210,8 +218,10 @@ def run_experiment(exp: Experiment, out: str | Path, *, force: bool = False, pla
         "plant_settings": {"mujoco": {"version": versions()["mujoco"], **exp.mujoco.as_dict(),
                                       "mjcf": str(exp.mjcf) if exp.mjcf else "bundled:assets/robot_joint.xml"}},
         "results": {p: {name: approach_summary(r) for name, r in res.items()} for p, res in results.items()},
+        "convergence_guard": {name: report.as_dict(timing=False) for name, report in guard},
         "versions": versions(),
-        "wall_time_s": {**wall, "total": time.perf_counter() - start},
+        "wall_time_s": {**wall, "total": time.perf_counter() - start,
+                        "convergence_guard": sum(r.wall_time_s for r in {id(r): r for _, r in guard}.values())},
     }
     if len(results) == 2:
         a, b = results[plants[0]], results[plants[1]]

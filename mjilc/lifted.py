@@ -1,0 +1,176 @@
+"""The friction-free loop as a linear system: its state-space model, Markov parameters and lifted matrices.
+
+The one place where the loop's model lives; `mjilc.ilc` (norm-optimal ILC's G) and `mjilc.analysis`
+(convergence criteria) both build on it, and `mjilc.guard` applies it matrix-free.
+
+With f_c = 0 and no noise the loop of `mjilc.loop` is linear: x = T_r r + T_u u (paper eq. 1, lifted), with
+x sampled at t = nT before u[n] acts, so T_u is strictly lower triangular. It is built from the loop's own
+discrete dynamics: the ZOH discretisation (A_p, B_p) of 1/(J s^2 + f_v s) with state p = (x, x'), the PD
+(eq. 31) with its memory q[n] = e_c[n-1], and for T_r the feed-forward (eq. 32) with memory r[n-1], r[n-2].
+
+Reference injection (e_c = u - x):  u_tot = (K_P + K_D/T)(u - x) - (K_D/T) q,   q' = u - x
+Torque injection    (e_c = -x):     u_tot = -(K_P + K_D/T) x - (K_D/T) q + u,   q' = -x
+p' = A_p p + B_p u_tot. State z = (x, x', q); x = C z with C = (1, 0, 0); z[0] = 0.
+
+T_u is Toeplitz, hence persymmetric: T_u' = J T_u J with J the time reversal, so `LoopModel.apply_transpose`
+is the same O(N) filter run backwards in time.
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass
+
+import numpy as np
+from scipy.linalg import expm, toeplitz
+from scipy.signal import lfilter, ss2tf
+
+from .errors import require
+from .loop import INJECTIONS
+from .params import ControllerParams, JointParams
+
+DENSE_MAX_N = 16384  # largest N for which an N x N float64 matrix (G, error_map) is formed: 8 N^2 B = 2 GiB
+
+
+def state_space(A, B, C) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+    """(A, B, C) of a single-input single-output model as float arrays of shapes (n, n), (n,), (n,)."""
+    A = np.atleast_2d(np.asarray(A, dtype=float))
+    n = A.shape[0]
+    require(A.ndim == 2 and A.shape == (n, n), f"A must be a square (n, n) matrix, got shape {A.shape}")
+    B = np.asarray(B, dtype=float).reshape(-1)
+    C = np.asarray(C, dtype=float).reshape(-1)
+    require(B.shape == (n,), f"B must have n = {n} entries (a single input), got {B.size}")
+    require(C.shape == (n,), f"C must have n = {n} entries (a single output), got {C.size}")
+    for name, X in (("A", A), ("B", B), ("C", C)):
+        require(bool(np.all(np.isfinite(X))), f"{name} has non-finite entries")
+    return A, B, C
+
+
+def require_dense_size(N: int, what: str) -> None:
+    require(N <= DENSE_MAX_N,
+            f"{what} would be a dense {N} x {N} matrix ({8 * N * N / 1e9:.3g} GB); it is formed only for "
+            f"N <= {DENSE_MAX_N}; the riccati solver never needs it (use apply_G(v) for G v)")
+
+
+def markov_parameters(A, B, C, N: int) -> np.ndarray:
+    """h[0..N-1] with h[0] = 0 and h[k] = C A^{k-1} B: the first column of the lifted G."""
+    A, B, C = state_space(A, B, C)
+    h = np.zeros(N)
+    z = B.copy()
+    for k in range(1, N):
+        h[k] = C @ z
+        z = A @ z
+    return h
+
+
+def lifted_matrix(A, B, C, N: int) -> np.ndarray:
+    """G (N x N) of z[n+1] = A z[n] + B u[n], y[n] = C z[n], z[0] = 0: G[i, j] = C A^{i-j-1} B (i > j), else 0."""
+    require_dense_size(N, "G")
+    return toeplitz(markov_parameters(A, B, C, N), np.zeros(N))
+
+
+def plant_zoh(params: JointParams, T: float) -> tuple[np.ndarray, np.ndarray]:
+    """Exact ZOH discretisation of J x'' = u - f_v x' over T: (A_p 2x2, B_p 2,) via the matrix exponential."""
+    M = np.zeros((3, 3))
+    M[0, 1] = 1.0
+    M[1, 1] = -params.fv / params.J
+    M[1, 2] = 1.0 / params.J
+    E = expm(M * T)
+    return E[:2, :2], E[:2, 2]
+
+
+@dataclass(frozen=True)
+class LoopModel:
+    """z[n+1] = A z[n] + B u[n], x[n] = C z[n]: the map from the ILC input u to x (friction-free)."""
+
+    A: np.ndarray
+    B: np.ndarray
+    C: np.ndarray
+    T: float
+    injection: str
+
+    def markov(self, N: int) -> np.ndarray:
+        """h[0..N-1] with h[0] = 0 and h[k] = C A^{k-1} B: the first column of T_u."""
+        return markov_parameters(self.A, self.B, self.C, N)
+
+    def transfer_function(self) -> tuple[np.ndarray, np.ndarray]:
+        """(num, den) of T_u(z) = C (zI - A)^{-1} B in powers of z^-1, as `scipy.signal.lfilter` takes them."""
+        num, den = ss2tf(self.A, self.B[:, None], self.C[None, :], np.zeros((1, 1)))
+        return num[0], den
+
+    def apply(self, u: np.ndarray) -> np.ndarray:
+        """T_u u along axis 0 (any trailing axes), in O(N): the model run as a recursive filter from rest."""
+        num, den = self.transfer_function()
+        return lfilter(num, den, np.asarray(u, dtype=float), axis=0)
+
+    def apply_transpose(self, v: np.ndarray) -> np.ndarray:
+        """T_u' v along axis 0 in O(N): T_u is Toeplitz, so T_u' = J T_u J (J reverses time)."""
+        v = np.asarray(v, dtype=float)
+        return self.apply(v[::-1])[::-1]
+
+    def frequency_response(self, w: np.ndarray) -> np.ndarray:
+        """T_u(e^{i w T}) = C (e^{i w T} I - A)^{-1} B at angular frequencies w [rad/s]."""
+        n = self.A.shape[0]
+        zs = np.exp(1j * np.asarray(w, dtype=float) * self.T)
+        return np.array([self.C @ np.linalg.solve(z * np.eye(n) - self.A, self.B) for z in zs])
+
+
+def loop_model(params: JointParams = JointParams(), controller: ControllerParams = ControllerParams(),
+               injection: str = "reference") -> LoopModel:
+    """State-space model of the friction-free closed loop from the ILC input to x (module docstring)."""
+    require(injection in INJECTIONS, f"injection must be one of {INJECTIONS}, got {injection!r}")
+    T = controller.T
+    Ap, Bp = plant_zoh(params, T)
+    g0, g1 = controller.kp + controller.kd / T, controller.kd / T
+    A = np.zeros((3, 3))
+    A[:2, :2] = Ap - np.outer(Bp, [g0, 0.0])
+    A[:2, 2] = -Bp * g1
+    A[2, 0] = -1.0
+    if injection == "reference":
+        B = np.concatenate((Bp * g0, [1.0]))
+    else:
+        B = np.concatenate((Bp, [0.0]))
+    return LoopModel(A, B, np.array([1.0, 0.0, 0.0]), T, injection)
+
+
+def lifted_tu(N: int, *, params: JointParams = JointParams(), controller: ControllerParams = ControllerParams(),
+              injection: str = "reference") -> np.ndarray:
+    """T_u (N x N): lower-triangular Toeplitz of the Markov parameters, zero diagonal."""
+    m = loop_model(params, controller, injection)
+    return lifted_matrix(m.A, m.B, m.C, N)
+
+
+def lifted_tr(N: int, *, params: JointParams = JointParams(), controller: ControllerParams = ControllerParams(),
+              injection: str = "reference") -> np.ndarray:
+    """T_r (N x N) with x = T_r r + T_u u, including the loop's initial conditions (x[0] = r[0] at rest,
+    e_c[-1] = 0, r[-1] = r[-2] = r[0]); the injection point does not change T_r."""
+    require(injection in INJECTIONS, f"injection must be one of {INJECTIONS}, got {injection!r}")
+    T = controller.T
+    Ap, Bp = plant_zoh(params, T)
+    g0, g1 = controller.kp + controller.kd / T, controller.kd / T
+    jf = controller.feedforward_inertia(params) / T**2
+    # state (x, x', q, r[n-1], r[n-2]); input r[n]
+    A = np.zeros((5, 5))
+    A[:2, :2] = Ap - np.outer(Bp, [g0, 0.0])
+    A[:2, 2] = -Bp * g1
+    A[:2, 3] = -2 * jf * Bp
+    A[:2, 4] = jf * Bp
+    A[2, 0] = -1.0
+    A[4, 3] = 1.0
+    B = np.concatenate((Bp * (g0 + jf), [1.0, 1.0, 0.0]))
+    C = np.array([1.0, 0, 0, 0, 0])
+    h = np.zeros(N)
+    free = np.zeros(N)
+    zb, z0 = B.copy(), np.array([1.0, 0, 0, 1.0, 1.0])  # initial state per unit r[0]
+    free[0] = 1.0
+    for k in range(1, N):
+        h[k] = C @ zb
+        zb = A @ zb
+        z0 = A @ z0
+        free[k] = C @ z0
+    Tr = toeplitz(h, np.zeros(N))
+    Tr[:, 0] += free
+    return Tr
+
+
+__all__ = ["DENSE_MAX_N", "LoopModel", "lifted_matrix", "lifted_tr", "lifted_tu", "loop_model", "markov_parameters",
+           "plant_zoh", "state_space", "require_dense_size"]
