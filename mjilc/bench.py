@@ -23,6 +23,10 @@ warm-up, wall time by `time.perf_counter`):
   (R1 = R2 = 0, the exact inverse) and with the learner's default R2 = 10; each with the least-squares
   slope of log t against log N (``conventional_exponent``, ``norm_optimal_exponent``,
   ``norm_optimal_r2_10_exponent``); the norm-optimal construction time separately.
+* **The divergence guard** (`mjilc.guard`, run before every `mjilc run`/`paper`) against N = 400, 4,000,
+  40,000 (T = 4 / N, lead 20 ms): the paper's design, settled by the matrix-free sigma_max, with the slope
+  ``guard_paper_exponent``; and Q = 1, dense rho at N = 400 and the guard's whole step budget above (its worst
+  case; at the largest N in full mode only).
 * **Memory.** The paper protocol (MuJoCo plant) in a fresh subprocess that reports its own peak resident
   memory after its imports and at the end, so neither the bench's own allocations nor other children of
   this process count. The peak is the kernel's VmHWM (/proc/self/status), not ru_maxrss: on Linux a child
@@ -68,6 +72,7 @@ def _settings(quick: bool) -> dict[str, Any]:
         "protocol_repeats_analytic": 1 if quick else 3,
         "ilc_repeats": 3 if quick else 7,
         "ilc_min_measurement_s": 0.002 if quick else 0.01,
+        "guard_repeats": 1 if quick else 3,
         "N_values": list(N_VALUES),
         "episode_N": 400,
         "T": 0.01,
@@ -449,6 +454,45 @@ def bench_ilc(settings: dict[str, Any]) -> dict[str, Any]:
             "dense_matrix_bytes_at_max_N": 8 * max(Ns) ** 2}
 
 
+# --- the divergence guard ------------------------------------------------------------------------------------
+
+
+GUARD_LEAD = 0.02  # [s] the guard benchmark's lead, delta = GUARD_LEAD / T samples (the paper's 2 samples at 10 ms)
+
+
+def bench_guard(settings: dict[str, Any]) -> dict[str, Any]:
+    """`mjilc.guard.guard_conventional` time against N (T = 4 / N, delta = 20 ms / T): the paper's design
+    (Q 15 rad/s, gamma 0.5; settled by sigma_max) and Q = 1 (dense rho at N = 400; above DENSE_MAX the whole
+    budget of Lanczos and Arnoldi steps, inconclusive; full mode only at the largest N)."""
+    from .guard import guard_conventional
+    from .ilc import ConventionalILC
+    from .lifted import loop_model
+    from .params import ControllerParams
+
+    rep = settings["guard_repeats"]
+    figures: dict[str, Any] = {}
+    rows: list[dict[str, Any]] = []
+    paper_times: list[float] = []
+    for N in settings["N_values"]:
+        T = TRIAL_DURATION / N
+        model = loop_model(controller=ControllerParams(T=T))
+        delta = max(1, round(GUARD_LEAD / T))
+        for key, cutoff in (("paper", 15.0), ("q1", None)):
+            if key == "q1" and settings["quick"] and N == max(settings["N_values"]):
+                continue
+            ilc = ConventionalILC(T=T, cutoff=cutoff, delta=delta)
+            reports = []
+            times = _per_call(lambda: reports.append(guard_conventional(ilc, model, N)), repeats=rep, min_time=0.0,
+                              warmup=0)
+            r = reports[-1]
+            figures[f"guard_{key}_N{N}"] = _stats(times, "s", f"guard_conventional, cutoff={cutoff}, delta={delta}")
+            rows.append({"N": N, "design": key, "delta": delta, "decision": r.decision, "criterion": r.criterion,
+                         "value": r.value, "structural_count": len(r.structural_samples)})
+            if key == "paper":
+                paper_times.append(figures[f"guard_{key}_N{N}"]["median"])
+    return {"figures": figures, "rows": rows, "exponent": fitted_exponent(settings["N_values"], paper_times)}
+
+
 # --- the whole bench -------------------------------------------------------------------------------------------
 
 
@@ -458,7 +502,7 @@ def run_bench(*, quick: bool = False) -> dict[str, Any]:
     Keys: "schema", "settings", "machine", "versions", "summary" (the headline numbers, flat, all > 0),
     "figures" (every measured figure as {min, median, max, unit, repeats, what}, all > 0), "derived" (signed
     differences of medians: closed loop minus replay per sample [us], MuJoCo protocol minus simulate [s]),
-    "ilc_scaling" (rows per N, fitted exponents),
+    "ilc_scaling" (rows per N, fitted exponents), "guard_scaling" (the guard's decision per N and design),
     "mujoco_substeps", "wall_time_s". Full mode takes a few minutes, quick mode well under one."""
     t_start = time.perf_counter()
     settings = _settings(quick)
@@ -469,6 +513,8 @@ def run_bench(*, quick: bool = False) -> dict[str, Any]:
     figures.update(plants)
     ilc = bench_ilc(settings)
     figures.update(ilc["figures"])
+    guard = bench_guard(settings)
+    figures.update(guard["figures"])
     protocol = bench_protocol(settings)
     mujoco_difference = protocol.pop("_protocol_mujoco_difference")
     figures.update(protocol)
@@ -497,6 +543,9 @@ def run_bench(*, quick: bool = False) -> dict[str, Any]:
         f"norm_optimal_construct_N{N_max}_s": figures[f"norm_optimal_construct_N{N_max}"]["median"],
         f"norm_optimal_r2_10_update_N{N_max}_s": figures[f"norm_optimal_r2_10_update_N{N_max}"]["median"],
         f"norm_optimal_r2_10_construct_N{N_max}_s": figures[f"norm_optimal_r2_10_construct_N{N_max}"]["median"],
+        f"guard_paper_N{N_max}_s": figures[f"guard_paper_N{N_max}"]["median"],
+        "guard_paper_exponent": guard["exponent"],
+        "guard_q1_N4000_s": figures["guard_q1_N4000"]["median"],
         "protocol_peak_rss_bytes": figures["protocol_peak_rss"]["median"],
         "protocol_rss_after_imports_bytes": figures["protocol_rss_after_imports"]["median"],
     }
@@ -512,6 +561,7 @@ def run_bench(*, quick: bool = False) -> dict[str, Any]:
                              "riccati_vs_dense_relative_difference_N400":
                                  ilc["riccati_vs_dense_relative_difference_N400"],
                              "dense_matrix_bytes_at_max_N": ilc["dense_matrix_bytes_at_max_N"]}
+    result["guard_scaling"] = {"rows": guard["rows"], "paper_exponent": guard["exponent"]}
     result["mujoco_substeps"] = substeps
     result["machine"]["load_average_at_end"] = list(os.getloadavg()) if hasattr(os, "getloadavg") else None
     result["wall_time_s"] = time.perf_counter() - t_start

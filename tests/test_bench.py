@@ -21,6 +21,7 @@ SUMMARY_KEYS = {
     "norm_optimal_r2_10_exponent", "conventional_update_N40000_s", "norm_optimal_update_N40000_s",
     "norm_optimal_construct_N40000_s", "norm_optimal_r2_10_update_N40000_s",
     "norm_optimal_r2_10_construct_N40000_s", "protocol_peak_rss_bytes", "protocol_rss_after_imports_bytes",
+    "guard_paper_N40000_s", "guard_paper_exponent", "guard_q1_N4000_s",
 }
 FIGURE_KEYS = {
     *(f"mujoco_{k}_{t}" for k in ("raw_episode", "replay_episode", "closed_episode", "raw_samples_per_s",
@@ -33,6 +34,7 @@ FIGURE_KEYS = {
     "norm_optimal_dense_construct_N400", "norm_optimal_dense_update_N400",
     "protocol_physics_reference", "protocol_outputs", "protocol_peak_rss", "protocol_rss_after_imports",
     "protocol_subprocess_wall",
+    *(f"guard_paper_N{n}" for n in (400, 4000, 40000)), "guard_q1_N400", "guard_q1_N4000",
     *(f"protocol_{p}_{k}" for p in ("mujoco", "analytic")
       for k in ("total", "simulate", "total_over_physics", "simulate_over_physics")),
 }
@@ -58,6 +60,9 @@ def test_structure(result):
     rows = result["ilc_scaling"]["rows"]
     assert [r["N"] for r in rows] == [400, 4000, 40000]
     assert all(r["norm_optimal_solver"] == "riccati" and r["norm_optimal_r2_10_solver"] == "riccati" for r in rows)
+    guard = {(r["N"], r["design"]): r for r in result["guard_scaling"]["rows"]}
+    assert all(guard[(n, "paper")]["decision"] == "converges" for n in (400, 4000, 40000))
+    assert guard[(400, "q1")]["decision"] == "converges" and guard[(400, "q1")]["structural_count"] == 2
 
 
 def test_every_figure_is_finite_and_positive(result):
