@@ -307,6 +307,13 @@ _MEANING = {
 }
 
 
+def _short(samples: list) -> str:
+    """A list of structural samples for a one-line message: in full up to 6, else its ends."""
+    if len(samples) <= 6:
+        return ", ".join(map(str, samples))
+    return f"{', '.join(map(str, samples[:3]))}, ..., {', '.join(map(str, samples[-2:]))}"
+
+
 def decide(op: IterationMap, *, dense_max: int = DENSE_MAX) -> GuardReport:
     """Converges / inconclusive / diverges for the learnable part of `op` (the rules in the module docstring)."""
     t0 = time.perf_counter()
@@ -345,7 +352,7 @@ def decide(op: IterationMap, *, dense_max: int = DENSE_MAX) -> GuardReport:
     structural = op.structural_samples()
     text = f"{decision}: {criterion} = {value:.6g} ({_MEANING[criterion]}) on {op.learnable} of {op.size} inputs"
     if structural:
-        text += f"; {len(structural)} structural samples {structural}: {op.frozen_reason}"
+        text += f"; {len(structural)} structural samples {_short(structural)}: {op.frozen_reason}"
     return GuardReport(decision, criterion, float(value), wall, structural, op.frozen_reason, op.learnable, op.size,
                        figures, text)
 

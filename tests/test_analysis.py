@@ -36,7 +36,8 @@ def test_frequency_response_matches_markov_parameters():
 @pytest.mark.parametrize("injection, expected", [("reference", 0.50), ("torque", 0.96)])
 def test_paper_design_frequency_criterion(injection, expected):
     c = analyze_conventional(ConventionalILC(), refs.paper(), injection=injection)
-    # NOTES §1: ~0.50 with reference injection (gamma = 0.5 at low frequency), ~0.96 = 1 - gamma/K_P with torque
+    # ~0.50 with reference injection (|1 - gamma| at low frequency, gamma = 0.5), ~0.96 = 1 - gamma/K_P with torque
+    # injection (the README's convergence table); 0.005 covers the grid of 2000 frequencies (measured 0.4998, 0.961)
     assert c.frequency_criterion_max == pytest.approx(expected, abs=0.005)
     assert c.spectral_radius < 1 and c.max_singular_value < 1
 

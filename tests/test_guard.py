@@ -73,7 +73,8 @@ def test_matrix_free_sigma_equals_dense(cutoff, gamma):
     M = dense_M(ilc, N)[np.ix_(~op.frozen, ~op.frozen)]
     s, converged = sigma_max(op)
     if converged:
-        # the issue asks 1e-9; Lanczos stops at a Ritz residual bound of 1e-12 relative on sigma^2 (measured 6e-16)
+        # 1e-9 is the required agreement; Lanczos stops at a Ritz residual bound of 1e-12 relative on sigma^2, which
+        # bounds sigma's error far below it (measured 6e-16)
         assert s == pytest.approx(np.linalg.norm(M, 2), rel=1e-9, abs=0)
     else:
         # Q = 1: sigma_max sits in a cluster at ~1 (|1 - L T_u| -> 1 towards Nyquist); a Ritz value is then a
