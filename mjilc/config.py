@@ -17,13 +17,13 @@ from typing import Any
 from . import friction as fr
 from . import reference as refs
 from .errors import ConfigError
-from .learn import KINDS, Approach
+from .approach import KINDS, PRESETS, Approach, imported_spec, is_import_path, preset_options
 from .loop import INJECTIONS, PAPER_NOISE_VARIANCE
 from .params import ControllerParams, JointParams
 from .plants.friction import PlantFriction, plant_friction
 from .plants.mujoco import DEFAULT_TIMESTEP, INTEGRATORS, MujocoSettings
 
-_A = Approach("conventional")  # defaults of the learner options
+_A = {**preset_options("combined"), **preset_options("norm-optimal")}  # the learners' defaults (one place)
 
 
 @dataclass(frozen=True)
@@ -78,6 +78,8 @@ SCHEMA: dict[str, dict[str, Key]] = {
         "kd": _f(0.4, "N m s/rad", "PD derivative gain K_D (eq. 31)"),
         "T": _f(0.01, "s", "sample time of controller and learner", above=0),
         "J_ff": _f(None, "kg m^2", "J* of the feed-forward (eq. 32); absent = the plant's J", low=0),
+        "ki": _f(0.0, "N m/(rad s)", "integral gain K_I: 0 = the paper's PD; > 0 a PID whose integral part u_I is "
+                 "recorded and left out of the friction measurement u_p = u_fb - u_I + u_fric", low=0),
     },
     "noise": {
         "variance": _f(PAPER_NOISE_VARIANCE, "rad^2", "measurement-noise variance (eq. 30)", low=0),
@@ -97,9 +99,11 @@ SCHEMA: dict[str, dict[str, Key]] = {
     },
     "approach": {
         "name": Key("str", "", doc="column name in outputs; default: the kind (and estimations)"),
-        "kind": Key("choice", "conventional", doc="the learner", choices=KINDS),
+        "kind": Key("str", "conventional", doc="the learner: " + ", ".join(KINDS) + "; or your own ILC update, "
+                    "\"package.module:ClassName\" (from sys.path) or \"file.py:ClassName\" (relative to this file), "
+                    "built as ClassName(**options, T=, N=, n_joints=, model=) from the table [approach.options]"),
         "injection": Key("choice", "reference", doc="where the ILC input enters", choices=INJECTIONS),
-        "estimations": Key("int", _A.estimations, doc="friction: trials of model correction", low=1),
+        "estimations": Key("int", _A["estimations"], doc="friction: trials of model correction", low=1),
         "basis": Key("choice", "coulomb", doc="friction model: sign(v); sign(v), v; f_c+/f_c-; B-splines over v; "
                      "B-splines over |v| times sign(v) (the Coulomb step built in)",
                      choices=("coulomb", "coulomb_viscous", "asymmetric", "bspline", "signed_bspline")),
@@ -113,17 +117,17 @@ SCHEMA: dict[str, dict[str, Key]] = {
         "v_min": _f(0.1, "rad/s", "signed_bspline: first automatic speed breakpoint (geometric spacing)", above=0),
         "symmetric": Key("bool", True, doc="signed_bspline: one curve for both directions (false: one per direction)"),
         "degree": Key("int", 3, doc="bspline, signed_bspline: spline degree", low=0),
-        "V": _f(_A.V, "", "eq. 19 weight on the data fit", low=0),
-        "W1": _f(_A.W1, "", "eq. 19 weight on ||theta|| (forgetting)", low=0),
-        "W2": _f(_A.W2, "", "eq. 19 weight on ||theta - theta_prev|| (slowness)", low=0),
-        "velocity_window": _f(_A.velocity_window, "s", "Savitzky-Golay window of the velocity estimate", above=0),
-        "cutoff": Key("cutoff", _A.cutoff, "rad/s", "Q's Butterworth cut-off; \"none\" = Q = 1"),
-        "order": Key("int", _A.order, doc="Q's Butterworth order", low=1),
-        "gamma": _f(_A.gamma, "", "L = gamma q^delta: learning gain"),
-        "delta": Key("int", _A.delta, doc="L = gamma q^delta: lead in samples (< N)", low=0),
-        "q": _f(_A.q, "", "norm-optimal error weight Q (eq. 15)", low=0),
-        "r1": _f(_A.r1, "", "norm-optimal input weight R1 (eq. 15)", low=0),
-        "r2": _f(_A.r2, "", "norm-optimal change weight R2 (eq. 15)", low=0),
+        "V": _f(_A["V"], "", "eq. 19 weight on the data fit", low=0),
+        "W1": _f(_A["W1"], "", "eq. 19 weight on ||theta|| (forgetting)", low=0),
+        "W2": _f(_A["W2"], "", "eq. 19 weight on ||theta - theta_prev|| (slowness)", low=0),
+        "velocity_window": _f(_A["velocity_window"], "s", "Savitzky-Golay window of the velocity estimate", above=0),
+        "cutoff": Key("cutoff", _A["cutoff"], "rad/s", "Q's Butterworth cut-off; \"none\" = Q = 1"),
+        "order": Key("int", _A["order"], doc="Q's Butterworth order", low=1),
+        "gamma": _f(_A["gamma"], "", "L = gamma q^delta: learning gain"),
+        "delta": Key("int", _A["delta"], doc="L = gamma q^delta: lead in samples (< N)", low=0),
+        "q": _f(_A["q"], "", "norm-optimal error weight Q (eq. 15)", low=0),
+        "r1": _f(_A["r1"], "", "norm-optimal input weight R1 (eq. 15)", low=0),
+        "r2": _f(_A["r2"], "", "norm-optimal change weight R2 (eq. 15)", low=0),
     },
     "outputs": {
         "csv": Key("bool", True, doc="error_norms.csv"),
@@ -287,14 +291,76 @@ def _basis(path: str, a: dict[str, Any]):
     return fr.BSplineBasis(bp, degree=a["degree"])
 
 
-def _approach(path: str, a: dict[str, Any], N: int) -> Approach:
-    if a["delta"] >= N:
+_FRICTION_KEYS = ("estimations", "basis", "V", "W1", "W2", "velocity_window")
+_BASIS_KEYS = {"coulomb": (), "coulomb_viscous": (), "asymmetric": (),
+               "bspline": ("breakpoints", "v_max", "n_breakpoints", "concentration", "degree"),
+               "signed_bspline": ("breakpoints", "v_max", "n_breakpoints", "v_min", "symmetric", "degree")}
+_ILC_KEYS = {"conventional": ("cutoff", "order", "gamma", "delta"), "norm-optimal": ("q", "r1", "r2")}
+def approach_keys(kind: str, basis: str = "coulomb") -> tuple[str, ...]:
+    """The [[approach]] keys an approach of `kind` (and friction `basis`) uses; every other key is an error."""
+    if is_import_path(kind):
+        return ("name", "kind", "injection", "options")
+    learns, ilc = PRESETS[kind]
+    keys = ["name", "kind", "injection"]
+    if learns:
+        keys += [*_FRICTION_KEYS, *_BASIS_KEYS.get(basis, ())]
+    if ilc is not None:
+        keys += _ILC_KEYS[ilc]
+    return tuple(keys)
+
+
+def _approach_kind(path: str, a_raw: dict[str, Any]) -> str:
+    kind = a_raw.get("kind", SCHEMA["approach"]["kind"].default)
+    if not isinstance(kind, str):
+        raise ConfigError(f"{path}.kind = {_show(kind)} must be a string: one of {', '.join(KINDS)}, or "
+                          '"package.module:ClassName" / "file.py:ClassName"')
+    if kind not in KINDS and not is_import_path(kind):
+        close = difflib.get_close_matches(kind, KINDS, n=1, cutoff=0.6)
+        hint = f"; did you mean {close[0]!r}?" if close else \
+            '; or your own ILC update as "package.module:ClassName" or "file.py:ClassName"'
+        raise ConfigError(f'{path}.kind = "{kind}" must be one of {", ".join(KINDS)}{hint}')
+    return kind
+
+
+def _approach(path: str, a_raw: Any, N: int, T: float, base: Path | None) -> tuple[Approach, dict[str, Any]]:
+    """One [[approach]] table -> (Approach, its resolved entry: the keys it uses, defaults filled in)."""
+    if not isinstance(a_raw, dict):
+        raise ConfigError(f"{path} must be a table ([[approach]]), got {_show(a_raw)}")
+    kind = _approach_kind(path, a_raw)
+    a = _table(path, a_raw, SCHEMA["approach"], nested=("options",))
+    basis = a["basis"]
+    uses = approach_keys(kind, basis)
+    for key in a_raw:
+        if key not in uses:
+            what = f"a {kind!r} approach" + (f" with basis {basis!r}" if key in sum(_BASIS_KEYS.values(), ()) and
+                                             "basis" in uses else "")
+            raise ConfigError(f"{path}.{key} is not used by {what}; remove it (it uses: "
+                              f"{', '.join(k for k in uses if k not in ('name', 'kind'))})")
+    if is_import_path(kind):
+        options = a_raw.get("options", {})
+        if not isinstance(options, dict):
+            raise ConfigError(f"{path}.options must be a table ([approach.options]) of keyword arguments, "
+                              f"got {_show(options)}")
+        spec = imported_spec(kind, options, base=base, key=f"{path}.kind")
+        ap = Approach(name=a["name"] or kind.rpartition(":")[2], ilc=spec, injection=a["injection"])
+        return ap, {"name": ap.name, "kind": kind, "injection": a["injection"], "options": dict(options)}
+    if "delta" in uses and a["delta"] >= N:
         raise ConfigError(f"{path}.delta = {a['delta']} samples must be < N = {N} samples of the reference")
-    return Approach(
-        kind=a["kind"], name=a["name"] or None, estimations=a["estimations"], basis=_basis(path, a), V=a["V"],
-        W1=a["W1"], W2=a["W2"], velocity_window=a["velocity_window"], cutoff=a["cutoff"], order=a["order"],
-        gamma=a["gamma"], delta=a["delta"], q=a["q"], r1=a["r1"], r2=a["r2"], injection=a["injection"],
-    )
+    if "cutoff" in uses and a["cutoff"] is not None and a["cutoff"] >= math.pi / T:
+        raise ConfigError(f"{path}.cutoff = {a['cutoff']!r} rad/s must be below the Nyquist frequency "
+                          f"pi/T = {math.pi / T:.6g} rad/s; or \"none\" for Q = 1")
+    options = {k: a[k] for k in uses if k not in ("name", "kind", "injection") and k in _A}
+    if "basis" in uses:
+        options["basis"] = _basis(path, a)
+    try:
+        ap = Approach(kind, a["name"] or None, injection=a["injection"], **options)
+    except ConfigError as exc:
+        raise ConfigError(f"{path}.{exc}") from None
+    resolved = {k: a[k] for k in uses}
+    resolved["name"] = ap.name
+    if "cutoff" in resolved:
+        resolved["cutoff"] = "none" if a["cutoff"] is None else a["cutoff"]
+    return ap, resolved
 
 
 def _relative(base: Path | None, name: str) -> Path:
@@ -332,7 +398,7 @@ def build(raw: dict[str, Any], *, base: Path | None = None) -> Experiment:
     except ConfigError as exc:
         raise ConfigError(f"plant.{exc}") from None
     c = cfg["controller"]
-    controller = ControllerParams(c["kp"], c["kd"], c["T"], c["J_ff"])
+    controller = ControllerParams(c["kp"], c["kd"], c["T"], c["J_ff"], c["ki"])
     T = controller.T
     m = cfg["plant.mujoco"]
     ts = m["timestep"]
@@ -373,14 +439,9 @@ def build(raw: dict[str, Any], *, base: Path | None = None) -> Experiment:
         raise ConfigError("approach must be one or more [[approach]] tables")
     approaches, resolved = [], []
     for i, a_raw in enumerate(approaches_raw):
-        path = f"approach[{i}]"
-        a = _table(path, a_raw, SCHEMA["approach"])
-        if a["cutoff"] is not None and a["cutoff"] >= math.pi / T:
-            raise ConfigError(f"{path}.cutoff = {a['cutoff']!r} rad/s must be below the Nyquist frequency "
-                              f"pi/T = {math.pi / T:.6g} rad/s; or \"none\" for Q = 1")
-        ap = _approach(path, a, reference.N)
+        ap, entry = _approach(f"approach[{i}]", a_raw, reference.N, T, base)
         approaches.append(ap)
-        resolved.append({**a, "name": ap.name, "cutoff": "none" if a["cutoff"] is None else a["cutoff"]})
+        resolved.append(entry)
     names = [a.name for a in approaches]
     dup = sorted({n for n in names if names.count(n) > 1})
     if dup:

@@ -33,9 +33,10 @@ class JointParams:
 
 @dataclass(frozen=True)
 class ControllerParams:
-    """Discrete PD (eq. 31) and inertia feed-forward (eq. 32) at sample time T.
+    """Discrete PD (eq. 31), or a PID when ki > 0, and inertia feed-forward (eq. 32) at sample time T.
 
-    F(z) = K_P + (K_D/T)(z - 1)/z on the control error; F_f(z) = J*(z - 1)^2/(T^2 z^2) on the reference.
+    F(z) = K_P + (K_D/T)(z - 1)/z on the control error (+ K_I T z/(z - 1) for a PID, `mjilc.controllers`);
+    F_f(z) = J*(z - 1)^2/(T^2 z^2) on the reference.
     `J_ff` is J* [kg m^2]; None means "equal to the plant's J".
     """
 
@@ -43,12 +44,15 @@ class ControllerParams:
     kd: float = 0.4  # derivative gain K_D [N m s/rad]
     T: float = 0.01  # sample time [s]
     J_ff: float | None = None  # feed-forward inertia J* [kg m^2]; None = the plant's J
+    ki: float = 0.0  # integral gain K_I [N m/(rad s)]; 0 = the paper's PD (a PID otherwise, `mjilc.controllers.PID`)
 
     def __post_init__(self) -> None:
         object.__setattr__(self, "kp", finite("kp", self.kp, "N m/rad"))
         object.__setattr__(self, "kd", finite("kd", self.kd, "N m s/rad"))
         object.__setattr__(self, "T", finite("T", self.T, "s"))
         require(self.T > 0, f"T must be > 0, got {self.T!r} s; the paper's loop runs at T = 0.01 s")
+        object.__setattr__(self, "ki", finite("ki", self.ki, "N m/(rad s)"))
+        require(self.ki >= 0, f"ki must be >= 0, got {self.ki!r} N m/(rad s); 0 is the paper's PD")
         if self.J_ff is not None:
             object.__setattr__(self, "J_ff", finite("J_ff", self.J_ff, "kg m^2"))
             require(self.J_ff >= 0, f"J_ff must be >= 0 (or None for the plant's J), got {self.J_ff!r} kg m^2")

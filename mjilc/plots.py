@@ -23,7 +23,7 @@ from .errors import ConfigError, require
 from .outputs import atomic_write
 
 if TYPE_CHECKING:
-    from .learn import LearningResult
+    from .driver import LearningResult
     from .reference import Reference
 
 DPI = 120

@@ -35,7 +35,7 @@ from .errors import ConfigError, require
 from .outputs import atomic_write
 
 if TYPE_CHECKING:
-    from .learn import LearningResult
+    from .driver import LearningResult
 
 SIGNALS = ("r", "x", "y", "e", "u", "u_fric", "u_ilc")
 # matplotlib's tab10, so an approach has the same colour in the recording as in the PNG figures

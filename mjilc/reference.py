@@ -33,7 +33,8 @@ def samples_in(duration: float, T: float, what: str = "duration") -> int:
 
 @dataclass(frozen=True)
 class Reference:
-    """A reference sampled at t[n] = n T. `r` [rad] and `velocity` [rad/s] have shape (N,)."""
+    """A reference sampled at t[n] = n T. `r` [rad] and `velocity` [rad/s] have shape (N,) for one joint and
+    (N, n) for n joints (one column per joint)."""
 
     T: float
     r: np.ndarray
@@ -47,14 +48,19 @@ class Reference:
         object.__setattr__(self, "T", T)
         for key in ("r", "velocity"):
             a = np.asarray(getattr(self, key), dtype=float)
-            require(a.ndim == 1 and a.size >= 2, f"reference {key} must be a 1-D array of >= 2 samples, got shape {a.shape}")
+            require(a.ndim in (1, 2) and a.shape[0] >= 2 and a.size >= 2,
+                    f"reference {key} must have shape (N,) or (N, n) with N >= 2 samples, got shape {a.shape}")
             require(bool(np.all(np.isfinite(a))), f"reference {key} has non-finite values (first at index {int(np.argmin(np.isfinite(a)))})")
             object.__setattr__(self, key, _readonly(a))
         require(self.r.shape == self.velocity.shape, f"reference r {self.r.shape} and velocity {self.velocity.shape} differ in shape")
 
     @property
     def N(self) -> int:
-        return int(self.r.size)
+        return int(self.r.shape[0])
+
+    @property
+    def n_joints(self) -> int:
+        return 1 if self.r.ndim == 1 else int(self.r.shape[1])
 
     @property
     def t(self) -> np.ndarray:

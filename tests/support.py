@@ -4,7 +4,7 @@ import numpy as np
 
 import mjilc
 from mjilc import reference
-from mjilc.learn import Approach, learn
+from mjilc import Approach, learn
 
 
 def paper_friction(v):

@@ -6,7 +6,7 @@ import pytest
 from mjilc import AnalyticJoint, ConfigError, JointParams, MujocoJoint
 from mjilc import friction as fr
 from mjilc import reference as refs
-from mjilc.learn import Approach, learn
+from mjilc import Approach, learn
 from mjilc.loop import run_episode
 
 REF = refs.paper()

@@ -143,9 +143,9 @@ def test_grid_is_the_product_in_file_order_last_key_fastest(tmp_path):
         (10.0, 0.25, 1e-4), (10.0, 0.5, 1e-4), (10.0, 0.75, 1e-4), (12.7, 0.25, 1e-4), (12.7, 0.5, 1e-4),
         (12.7, 0.75, 1e-4)]
     assert [(t.grid_index, t.seed_index, t.seed) for t in plan.tasks[:3]] == [(0, 0, 3), (0, 1, 1), (1, 0, 3)]
-    # an approach key applies to every approach (here the paper's five, the file has none)
+    # an approach key applies to every approach that uses it (here I, III-1 and III-2 of the paper's five)
     raw = plan.points[4].raw
-    assert [a["gamma"] for a in raw["approach"]] == [0.5] * 5 and raw["controller"]["kp"] == 12.7
+    assert [a.get("gamma") for a in raw["approach"]] == [0.5, None, None, 0.5, 0.5] and raw["controller"]["kp"] == 12.7
     nested = write(tmp_path, """
         [sweep]
         seeds = [3, 1]

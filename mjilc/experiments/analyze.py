@@ -15,7 +15,8 @@ import numpy as np
 
 from .. import analysis
 from ..ilc import ConventionalILC
-from ..learn import Approach, learn
+from ..approach import Approach
+from ..driver import learn
 from ..errors import require
 from ..outputs import prepare_output_dir, write_json
 from ..params import ControllerParams, JointParams

@@ -9,9 +9,7 @@ number of iterations done.
 from __future__ import annotations
 
 import platform
-import signal
 import time
-from contextlib import contextmanager
 from pathlib import Path
 from typing import Any
 
@@ -20,7 +18,7 @@ import numpy as np
 from .. import __version__
 from ..config import Experiment
 from ..errors import ConfigError
-from ..learn import Learner, LearningResult
+from ..driver import Learner, LearningResult, Terminated, drive, interrupts  # noqa: F401 (Terminated: sweeps import it here)
 from ..outputs import prepare_output_dir, write_csv, write_json
 from ..plants import Coulomb, MujocoJoint, Plant, analytic_plant
 from ..progress import Progress
@@ -49,34 +47,20 @@ def true_friction(exp: Experiment):
 
 
 def versions() -> dict[str, str]:
-    import matplotlib
-    import mujoco
-    import rerun
-    import scipy
+    """The versions of mjilc, Python and the libraries a run depends on (read from the installed metadata, so
+    nothing is imported for it)."""
+    from importlib.metadata import PackageNotFoundError, version
 
-    return {"mjilc": __version__, "python": platform.python_version(), "numpy": np.__version__,
-            "scipy": scipy.__version__, "mujoco": mujoco.__version__, "rerun-sdk": rerun.__version__,
-            "matplotlib": matplotlib.__version__}
+    out = {"mjilc": __version__, "python": platform.python_version()}
+    for dist in ("numpy", "scipy", "mujoco", "rerun-sdk", "matplotlib"):
+        try:
+            out[dist] = version(dist)
+        except PackageNotFoundError:
+            out[dist] = "not installed"
+    return out
 
 
-class Terminated(KeyboardInterrupt):
-    """SIGTERM, handled like Ctrl-C."""
-
-
-@contextmanager
-def sigterm_as_interrupt():
-    def handler(signum, frame):
-        raise Terminated()
-
-    try:
-        previous = signal.signal(signal.SIGTERM, handler)
-    except ValueError:  # not the main thread: leave signals alone
-        yield
-        return
-    try:
-        yield
-    finally:
-        signal.signal(signal.SIGTERM, previous)
+sigterm_as_interrupt = interrupts  # the driver's signal handling, under the name sweeps import
 
 
 def norms_csv_name(plant: str, primary: str) -> str:
@@ -141,16 +125,24 @@ def learners_for(exp: Experiment, plant_kind: str) -> list[Learner]:
 
 
 def simulate(exp: Experiment, plant_kind: str | None = None) -> dict[str, LearningResult]:
-    """Run every approach of `exp` for its iterations (interleaved, stopping all at a divergence) and
-    return approach name -> LearningResult; no files. The building block of sweeps."""
+    """Run every approach of `exp` for its iterations (interleaved by `mjilc.driver.drive`, stopping all at a
+    divergence) and return approach name -> LearningResult; no files. The building block of sweeps: SIGINT and
+    SIGTERM are re-raised (KeyboardInterrupt, `Terminated`) so that the study around it stops."""
     learners = learners_for(exp, plant_kind or exp.plant_kind)
-    for _ in range(exp.iterations):
-        for L in learners:
-            L.run_iteration()
-        if any(L.status == "diverged" for L in learners):
-            break
-    done = min(L.k for L in learners)
-    return {L.approach.name: L.result(done) for L in learners}
+    outcome = drive(learners, exp.iterations)
+    if outcome.signal is not None:  # a study of many runs ends on an interrupt: the caller keeps what finished
+        raise Terminated() if outcome.signal == "SIGTERM" else KeyboardInterrupt()
+    return {L.approach.name: L.result(outcome.done) for L in learners}
+
+
+def fig5_pair(names: list[str], approaches) -> tuple[str, str]:
+    """The two approaches Fig. 5 compares: the first ILC-only approach and the first that learns friction with
+    ILC on top (the paper's I and III-1); else the first and the last."""
+    ilc_only = [a.name for a in approaches if a.ilc is not None and a.friction is None]
+    both = [a.name for a in approaches if a.ilc is not None and a.friction is not None]
+    if ilc_only and both:
+        return ilc_only[0], both[0]
+    return names[0], names[-1]
 
 
 def run_experiment(exp: Experiment, out: str | Path, *, force: bool = False, plants: tuple[str, ...] | None = None,
@@ -171,33 +163,29 @@ def run_experiment(exp: Experiment, out: str | Path, *, force: bool = False, pla
     status, message, done = "completed", "", 0
     total = len(plants) * exp.iterations * len(exp.approaches)
     steps = 0
-    with sigterm_as_interrupt():
-        for plant_kind in plants:
-            t_plant = time.perf_counter()
-            learners = learners_for(exp, plant_kind)
-            csv_path = folder / norms_csv_name(plant_kind, plants[0])
-            done = 0
-            try:
-                for k in range(exp.iterations):
-                    for L in learners:
-                        L.run_iteration()
-                        steps += 1
-                        progress.update(steps, total, f"{plant_kind} {L.approach.name} it {k}")
-                    done = k + 1
-                    if exp.outputs["csv"]:
-                        _write_norms(csv_path, learners, done)
-                    diverged = [L for L in learners if L.status == "diverged"]
-                    if diverged:
-                        status, message = "diverged", diverged[0].message
-                        break
-            except KeyboardInterrupt as exc:
-                status = "interrupted"
-                message = f"{'SIGTERM' if isinstance(exc, Terminated) else 'interrupted (SIGINT)'} during " \
-                          f"iteration {done} on the {plant_kind} plant; {done} iterations complete"
-            results[plant_kind] = {L.approach.name: L.result(done) for L in learners}
-            wall[plant_kind] = time.perf_counter() - t_plant
-            if status != "completed":
-                break
+    for plant_kind in plants:
+        t_plant = time.perf_counter()
+        learners = learners_for(exp, plant_kind)
+        csv_path = folder / norms_csv_name(plant_kind, plants[0])
+
+        def on_trial(L: Learner, k: int, plant_kind: str = plant_kind) -> None:
+            nonlocal steps
+            steps += 1
+            progress.update(steps, total, f"{plant_kind} {L.approach.name} it {k}")
+
+        def on_round(k: int, learners: list[Learner] = learners, csv_path: Path = csv_path) -> None:
+            if exp.outputs["csv"]:
+                _write_norms(csv_path, learners, k + 1)
+
+        outcome = drive(learners, exp.iterations, on_trial=on_trial, on_round=on_round,
+                        what=f"on the {plant_kind} plant")
+        done = outcome.done
+        if outcome.status != "completed":
+            status, message = outcome.status, outcome.message
+        results[plant_kind] = {L.approach.name: L.result(done) for L in learners}
+        wall[plant_kind] = time.perf_counter() - t_plant
+        if status != "completed":
+            break
     progress.close()
     summary: dict[str, Any] = {
         "status": status,
@@ -226,9 +214,7 @@ def run_experiment(exp: Experiment, out: str | Path, *, force: bool = False, pla
             plots.fig3(exp.reference, folder / "fig3.png")
             plots.fig4({n: r.error_norms for n, r in primary.items()}, folder / "fig4.png",
                        title=f"{exp.name}: {plants[0]} plant")
-            names = list(primary)
-            pair = ("I", "III-1") if {"I", "III-1"} <= set(names) else (names[0], names[-1])
-            plots.fig5(primary, folder / "fig5.png", approaches=pair)
+            plots.fig5(primary, folder / "fig5.png", approaches=fig5_pair(list(primary), exp.approaches))
             learned = {n: r.friction_model.torque for n, r in primary.items() if r.friction_model is not None}
             if learned:
                 plots.friction_curves(learned, true_friction(exp), folder / "friction.png")

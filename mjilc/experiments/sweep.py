@@ -25,7 +25,7 @@ Everything is validated before anything runs: every grid key against `config.SCH
 own, and the Experiment of every grid point is built (`config.build`); bad input is one `ConfigError` line.
 
 One task = one (grid point, seed). Its experiment is the grid point's with ``experiment.seed`` = the seed
-value, so the noise of its trial k is ``numpy.random.default_rng((seed, k))`` (`mjilc.learn`), the same for
+value, so the noise of its trial k is ``numpy.random.default_rng((seed, k))`` (`mjilc.driver`), the same for
 every approach, and the task's error norms equal those of ``mjilc run`` on that grid point with that seed,
 however and wherever it ran. The same seeds are used at every grid point (common random numbers: grid
 points are compared on the same noise realisations; noise at another variance is the same draw scaled).
@@ -74,7 +74,7 @@ from typing import Any
 import numpy as np
 
 from .. import __version__
-from ..config import PAPER_APPROACHES, SCHEMA, Experiment, build, check_value
+from ..config import PAPER_APPROACHES, SCHEMA, Experiment, approach_keys, build, check_value
 from ..errors import ConfigError
 from ..outputs import prepare_output_dir, write_csv, write_json
 from ..progress import Progress
@@ -233,13 +233,28 @@ def _seeds(sweep: dict[str, Any], default: int) -> list[int]:
     return [default]
 
 
+def _uses(a: dict[str, Any], name: str) -> bool:
+    kind = a.get("kind", SCHEMA["approach"]["kind"].default)
+    basis = a.get("basis", SCHEMA["approach"]["basis"].default)
+    try:
+        return name in approach_keys(kind, basis) and name not in ("name", "kind")
+    except KeyError:  # an unknown kind: build() reports it with the approach's path
+        return True
+
+
 def _apply(raw: dict[str, Any], key: str, value: Any) -> None:
     """Set dotted `key` to `value` in a raw experiment dict (validated afterwards by `build`)."""
     table, _, name = key.rpartition(".")
     if table == "approach":
         approaches = raw.get("approach", [dict(a) for a in PAPER_APPROACHES])
         if isinstance(approaches, list):
-            raw["approach"] = [{**a, name: value} if isinstance(a, dict) else a for a in approaches]
+            # the key goes to the approaches that use it (README: sweeps); an error only if none does
+            users = [isinstance(a, dict) and _uses(a, name) for a in approaches]
+            if not any(users):
+                kinds = sorted({str(a.get("kind", "conventional")) for a in approaches if isinstance(a, dict)})
+                raise ConfigError(f'sweep.grid."{key}": no approach uses {name!r} (the approaches are of kind '
+                                  f"{', '.join(kinds)}); grid a key they use")
+            raw["approach"] = [{**a, name: value} if use else a for a, use in zip(approaches, users)]
         return
     node = raw
     for part in table.split("."):  # "plant.mujoco" is the table [plant.mujoco], nested in [plant]

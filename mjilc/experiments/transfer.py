@@ -19,7 +19,8 @@ import numpy as np
 from .. import friction as fr
 from .. import reference as refs
 from ..errors import require
-from ..learn import Approach, learn
+from ..approach import Approach
+from ..driver import learn
 from ..loop import PAPER_NOISE_VARIANCE, run_episode
 from ..outputs import prepare_output_dir, write_csv, write_json
 from ..params import ControllerParams

@@ -4,8 +4,7 @@ integration with stick/slip events (`IntegratedJoint`)."""
 
 from __future__ import annotations
 
-from typing import Protocol, runtime_checkable
-
+from ..core import Plant
 from ..params import JointParams
 from .analytic import AnalyticJoint
 from .friction import (
@@ -18,24 +17,6 @@ from .friction import (
 )
 from .integrated import IntegratedJoint
 from .mujoco import MujocoJoint
-
-
-@runtime_checkable
-class Plant(Protocol):
-    """A joint driven by a torque held constant (zero-order hold) over each call to `step`.
-
-    Units: position [rad], velocity [rad/s], torque [N m], duration [s].
-    """
-
-    def reset(self, position: float = 0.0, velocity: float = 0.0) -> None: ...
-
-    def step(self, torque: float, duration: float) -> tuple[float, float]: ...
-
-    @property
-    def position(self) -> float: ...
-
-    @property
-    def velocity(self) -> float: ...
 
 
 def analytic_plant(params: JointParams = JointParams(), friction: PlantFriction | None = None

@@ -4,6 +4,8 @@ from __future__ import annotations
 
 import math
 
+import numpy as np
+
 from ..errors import ConfigError
 
 
@@ -27,10 +29,23 @@ def check_duration(duration: float) -> float:
 
 
 class StateJoint:
-    """The state (x, x') and the protocol's `reset`/`position`/`velocity` of a plant integrated in Python."""
+    """The state (x, x') and the protocol's `reset`/`position`/`velocity`/`state`/`set_state` of a single joint
+    integrated in Python (`mjilc.core.Plant` with n_joints = 1)."""
 
+    n_joints = 1
     _x: float = 0.0
     _v: float = 0.0
+
+    def state(self) -> np.ndarray:
+        """(x [rad], x' [rad/s])."""
+        return np.array([self._x, self._v])
+
+    def set_state(self, s) -> None:
+        """Restore a `state()`."""
+        s = np.asarray(s, dtype=float).reshape(-1)
+        if s.shape != (2,):
+            raise ConfigError(f"state must be (position, velocity), got shape {s.shape}")
+        self._x, self._v = check_state(float(s[0]), float(s[1]))
 
     def reset(self, position: float = 0.0, velocity: float = 0.0) -> None:
         """Place the joint at `position` [rad] with `velocity` [rad/s]."""

@@ -31,8 +31,10 @@ import numpy as np
 from ..errors import ConfigError, finite, require
 from .checks import check_duration, check_state, check_torque
 from ..params import JointParams
-from .friction import AsymmetricCoulomb, PlantFriction, Stribeck, as_plant_friction
+from .friction import AsymmetricCoulomb, Coulomb, PlantFriction, Stribeck, as_plant_friction
 
+# the plant frictions this plant models exactly (module docstring); any other PlantFriction is refused
+REPRESENTABLE: tuple[type[PlantFriction], ...] = (Coulomb, Stribeck, AsymmetricCoulomb)
 DEFAULT_TIMESTEP = 1e-4  # [s]; T/100 at the paper's T = 10 ms (see assets/robot_joint.xml)
 INTEGRATORS = {
     "euler": mujoco.mjtIntegrator.mjINT_EULER,
@@ -196,6 +198,8 @@ class MujocoJoint:
     before every substep; asymmetric Coulomb adds a constant offset torque (see the module docstring).
     """
 
+    n_joints = 1
+
     def __init__(
         self,
         params: JointParams = JointParams(),
@@ -208,6 +212,9 @@ class MujocoJoint:
         if not isinstance(params, JointParams):
             raise ConfigError(f"params must be a JointParams, got {type(params).__name__}")
         self.friction = as_plant_friction(friction, params)
+        if type(self.friction) not in REPRESENTABLE:
+            raise ConfigError(f"MujocoJoint cannot represent plant friction {type(self.friction).__name__}; it models "
+                              f"{', '.join(c.__name__ for c in REPRESENTABLE)} (use analytic_plant for others)")
         if friction is not None:
             params = self.friction.joint_params(params.J)
         if settings is None:
@@ -240,6 +247,17 @@ class MujocoJoint:
         self.data.qpos[self._qadr] = position
         self.data.qvel[self._dadr] = velocity
         mujoco.mj_forward(self.model, self.data)
+
+    def state(self) -> np.ndarray:
+        """(x [rad], x' [rad/s]): the joint's qpos and qvel (the friction constraint keeps no state of its own)."""
+        return np.array([self.position, self.velocity])
+
+    def set_state(self, s) -> None:
+        """Restore a `state()` (as `reset`)."""
+        s = np.asarray(s, dtype=float).reshape(-1)
+        if s.shape != (2,):
+            raise ConfigError(f"state must be (position, velocity), got shape {s.shape}")
+        self.reset(float(s[0]), float(s[1]))
 
     @property
     def position(self) -> float:

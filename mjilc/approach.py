@@ -1,0 +1,449 @@
+"""Approaches composed from parts: an optional friction learner, an optional ILC update, and a schedule.
+
+An `Approach` is
+
+    friction   a `FrictionLearner` (a basis, the eq. 19 estimator with V, W1, W2, the velocity estimate, and the
+               trials it estimates after), or None;
+    ilc        an ILC update: an object with `update(u_k, e_k)` (`mjilc.core.ILCUpdate`), or a spec that builds
+               one for the loop at hand (`ILCSpec`: built-in kinds and classes imported by path), or None;
+    ilc_start  the first trial after which the ILC updates (default: after the friction learner's last
+               estimation, so ILC learns on top of a frozen friction feed-forward; 0 without one);
+    injection  where the ILC input enters: "reference" (a position added to r at the controller) or "torque".
+
+After trial k the learner first re-estimates friction if `friction.estimates_after(k)`, then updates the ILC
+input if k >= ilc_start.
+
+The paper's approaches (Section 6) and two more are presets of these parts (`PRESETS`, one table):
+
+    conventional (I)       ilc = ConventionalILC                      u_{k+1} = Q(u_k + L e_k)
+    parametric (II-1/2)    friction = FrictionLearner(estimations)    model correction, then frozen
+    combined (III-1/2)     both, ILC after the estimations
+    norm-optimal           ilc = NormOptimalILC (eq. 15) on the learner's model of the friction-free loop
+    two-step               friction, then norm-optimal on top
+
+`Approach("conventional", cutoff=None)` builds a preset with options; an option its parts do not use is an error.
+`Approach(name="mine", ilc=MyUpdate(...))` composes one of your own. From TOML, `kind = "package.module:Class"`
+(imported from sys.path) or `kind = "file.py:Class"` (relative to the experiment file) builds
+`Class(**options, T=..., N=..., n_joints=..., model=...)`.
+"""
+
+from __future__ import annotations
+
+import hashlib
+import importlib
+import importlib.util
+import inspect
+import sys
+from dataclasses import dataclass, field, fields
+from pathlib import Path
+from typing import Any, Callable
+
+import numpy as np
+
+from . import friction as fr
+from .errors import ConfigError, finite, require
+from .ilc import ConventionalILC, NormOptimalILC
+from .loop import INJECTIONS, Episode
+from .params import ControllerParams
+
+__all__ = ["Approach", "FrictionLearner", "ILCSpec", "LearningContext", "NormOptimalSpec", "PRESETS", "KINDS",
+           "import_ilc_class", "is_import_path"]
+
+
+def _int(name: str, value: Any, low: int) -> int:
+    require(isinstance(value, (int, np.integer)) and not isinstance(value, bool) and value >= low,
+            f"{name} must be an integer >= {low}, got {value!r}")
+    return int(value)
+
+
+@dataclass(frozen=True)
+class LearningContext:
+    """What an ILC spec needs to build its update for one loop: sample time T [s], trial length N, the number of
+    joints, the learner's model of the plant (a `JointParams` for the single joint), the controller and the
+    injection point."""
+
+    T: float
+    N: int
+    n_joints: int
+    model: Any
+    controller: Any
+    injection: str
+
+
+@dataclass(frozen=True)
+class FrictionLearner:
+    """The paper's friction learner (Sections 3-5), applied joint by joint.
+
+    After each trial k < `estimations` (its schedule), theta is re-estimated by eq. 19,
+        theta = argmin ||Y - Phi theta||_V^2 + ||theta||_W1^2 + ||theta - theta_prev||_W2^2   (`friction.estimate`),
+    from that trial's operational data: Y = u_p = u_fb - u_I + u_fric (the friction measurement of Section 3) and
+    Phi = basis regressors at the velocity estimated from the measured y (`friction.estimate_velocity`, a
+    Savitzky-Golay derivative over `velocity_window` [s]). The model is inverted at the reference velocity:
+    u_fric = phi(r')' theta. For n joints every joint has its own theta (a tuple of n arrays), with `basis` the
+    same for all joints or a tuple of n bases.
+    """
+
+    basis: Any = field(default_factory=fr.CoulombBasis)
+    estimations: int = 1
+    V: float = 1.0
+    W1: float = 0.0
+    W2: float = 0.0
+    velocity_window: float = 0.4  # [s]
+
+    def __post_init__(self) -> None:
+        _int("estimations", self.estimations, 1)
+        for key in ("V", "W1", "W2"):
+            value = finite(key, getattr(self, key))
+            require(value >= 0, f"{key} must be >= 0, got {value!r}")
+            object.__setattr__(self, key, value)
+        w = finite("velocity_window", self.velocity_window, "s")
+        require(w > 0, f"velocity_window must be > 0, got {w!r} s")
+        object.__setattr__(self, "velocity_window", w)
+        for b in (self.basis if isinstance(self.basis, tuple) else (self.basis,)):
+            require(hasattr(b, "regressors") and hasattr(b, "n"),
+                    f"basis must be a friction basis (regressors, n), got {type(b).__name__}")
+
+    def bases(self, n_joints: int) -> tuple:
+        if isinstance(self.basis, tuple):
+            require(len(self.basis) == n_joints, f"{len(self.basis)} friction bases for {n_joints} joints")
+            return self.basis
+        return (self.basis,) * n_joints
+
+    def estimates_after(self, k: int) -> bool:
+        return k < self.estimations
+
+    def initial_theta(self, n_joints: int):
+        """Zeros: no friction feed-forward before the first estimation."""
+        zeros = tuple(np.zeros(b.n) for b in self.bases(n_joints))
+        return zeros[0] if n_joints == 1 else zeros
+
+    def estimate(self, episode: Episode, theta_prev):
+        """theta from one trial (class docstring); shape (p,) for one joint, a tuple of n arrays otherwise."""
+        n = episode.n_joints
+        T = episode.T
+        if n == 1:
+            v_hat = fr.estimate_velocity(episode.y, T, window=self.velocity_window)
+            return fr.estimate(self.basis.regressors(v_hat), episode.u_p, theta_prev, V=self.V, W1=self.W1, W2=self.W2)
+        y, u_p = episode.as_2d("y"), episode.as_2d("u_p")
+        out = []
+        for j, b in enumerate(self.bases(n)):
+            v_hat = fr.estimate_velocity(y[:, j], T, window=self.velocity_window)
+            out.append(fr.estimate(b.regressors(v_hat), u_p[:, j], theta_prev[j], V=self.V, W1=self.W1, W2=self.W2))
+        return tuple(out)
+
+    def feedforward(self, reference, theta) -> np.ndarray:
+        """u_fric = phi(r')' theta per joint [N m]."""
+        if reference.n_joints == 1:
+            return self.basis.regressors(reference.velocity) @ theta
+        v = reference.velocity
+        return np.column_stack([b.regressors(v[:, j]) @ theta[j] for j, b in enumerate(self.bases(v.shape[1]))])
+
+    def model(self, theta) -> fr.FrictionModel | tuple:
+        """The learned friction model(s) for theta."""
+        if isinstance(theta, tuple):
+            return tuple(fr.FrictionModel(b, t) for b, t in zip(self.bases(len(theta)), theta))
+        return fr.FrictionModel(self.basis, theta)
+
+    def describe(self) -> dict:
+        basis = [b.describe() for b in self.basis] if isinstance(self.basis, tuple) else self.basis.describe()
+        return {"estimations": self.estimations, "basis": basis, "V": self.V, "W1": self.W1, "W2": self.W2,
+                "velocity_window": self.velocity_window}
+
+
+@dataclass(frozen=True)
+class NormOptimalSpec:
+    """Weights of eq. 15 (scalars times identity). The default r2 = 10 trades speed for noise: on the model the
+    slowest directions contract by r2/(r2 + q sigma_i^2) (~0.91 per iteration at low frequency, where sigma ~ 1);
+    with the paper's noise, r2 = 0.1 and 1 end at ||r - x|| ~ 0.117 and 0.095, r2 = 10 at ~0.080 (analytic plant,
+    3 seeds, mean of iterations 40-49)."""
+
+    q: float = 1.0
+    r1: float = 0.0
+    r2: float = 10.0
+
+    def __post_init__(self) -> None:
+        for key in ("q", "r1", "r2"):
+            value = finite(key, getattr(self, key))
+            require(value >= 0, f"{key} must be >= 0, got {value!r}")
+            object.__setattr__(self, key, value)
+
+
+def _conventional(ctx: LearningContext, options: dict) -> ConventionalILC:
+    ilc = ConventionalILC(T=ctx.T, **options)
+    require(ilc.delta < ctx.N, f"delta = {ilc.delta} must be < N = {ctx.N} samples of the reference")
+    return ilc
+
+
+def _norm_optimal(ctx: LearningContext, options: dict):
+    w = NormOptimalSpec(**options)
+    controller = ctx.controller if isinstance(ctx.controller, ControllerParams) else None
+    require(controller is not None and ctx.n_joints == 1,
+            "norm-optimal ILC builds its lifted model from the single joint's PD loop (ControllerParams); "
+            "for another loop give an ILCUpdate object of your own")
+    return NormOptimalILC.from_loop(ctx.N, params=ctx.model, controller=controller, injection=ctx.injection,
+                                    Q=w.q, R1=w.r1, R2=w.r2)
+
+
+_CONVENTIONAL_DEFAULTS = {f.name: f.default for f in fields(ConventionalILC) if f.init and f.name != "T"}
+_NORM_OPTIMAL_DEFAULTS = {f.name: f.default for f in fields(NormOptimalSpec)}
+_FRICTION_DEFAULTS = {f.name: (fr.CoulombBasis() if f.name == "basis" else f.default) for f in fields(FrictionLearner)}
+
+
+@dataclass(frozen=True)
+class ILCSpec:
+    """How to build an ILC update for a loop: `factory(context, options)`. `kind` names it in outputs
+    ("conventional", "norm-optimal", or the import path of a user's class)."""
+
+    kind: str
+    options: dict
+    factory: Callable[[LearningContext, dict], Any] = field(repr=False, compare=False)
+
+    def build(self, ctx: LearningContext):
+        ilc = self.factory(ctx, dict(self.options))
+        if not callable(getattr(ilc, "update", None)):
+            raise ConfigError(f"ILC {self.kind!r} built a {type(ilc).__name__} without an update(u_k, e_k) method")
+        return ilc
+
+    def describe(self) -> dict:
+        return {"kind": self.kind, **{k: _plain(v) for k, v in self.options.items()}}
+
+
+def _plain(v: Any) -> Any:
+    if isinstance(v, (str, int, float, bool)) or v is None:
+        return v
+    if isinstance(v, (list, tuple)):
+        return [_plain(x) for x in v]
+    if isinstance(v, dict):
+        return {str(k): _plain(x) for k, x in v.items()}
+    if isinstance(v, np.ndarray):
+        return v.tolist()
+    return repr(v)
+
+
+ILC_KINDS: dict[str, tuple[Callable, dict]] = {
+    "conventional": (_conventional, _CONVENTIONAL_DEFAULTS),
+    "norm-optimal": (_norm_optimal, _NORM_OPTIMAL_DEFAULTS),
+}
+
+# The presets, one table: preset name -> (learns friction, ILC kind or None)
+PRESETS: dict[str, tuple[bool, str | None]] = {
+    "conventional": (False, "conventional"),
+    "parametric": (True, None),
+    "combined": (True, "conventional"),
+    "norm-optimal": (False, "norm-optimal"),
+    "two-step": (True, "norm-optimal"),
+}
+KINDS = tuple(PRESETS)
+
+
+def preset_options(kind: str) -> dict[str, Any]:
+    """The options a preset uses, with their defaults (the one place defaults are read from)."""
+    friction, ilc = PRESETS[kind]
+    out: dict[str, Any] = {}
+    if friction:
+        out.update(_FRICTION_DEFAULTS)
+    if ilc is not None:
+        out.update(ILC_KINDS[ilc][1])
+    return out
+
+
+def is_import_path(kind: str) -> bool:
+    return isinstance(kind, str) and ":" in kind
+
+
+def import_ilc_class(path: str, *, base: Path | None = None, key: str = "approach.kind") -> type:
+    """The class named by "package.module:Class" (imported from sys.path) or "file.py:Class" (a path, relative
+    to `base`). The module of a file is registered in sys.modules under a name derived from its absolute path,
+    so its objects pickle within the process; other processes import it again by the same path."""
+    module_name, sep, cls_name = path.rpartition(":")
+    require(sep == ":" and module_name and cls_name.isidentifier(),
+            f'{key} = "{path}" must be "package.module:ClassName" or "file.py:ClassName"')
+    if module_name.endswith(".py"):
+        file = Path(module_name).expanduser()
+        if not file.is_absolute() and base is not None:
+            file = base / file
+        file = file.resolve()
+        require(file.is_file(), f'{key} = "{path}": no such file {str(file)!r}; the path is relative to the '
+                                "experiment file")
+        name = "mjilc_user_" + file.stem + "_" + hashlib.sha1(str(file).encode()).hexdigest()[:10]
+        module = sys.modules.get(name)
+        if module is None:
+            spec = importlib.util.spec_from_file_location(name, file)
+            if spec is None or spec.loader is None:
+                raise ConfigError(f'{key} = "{path}": {str(file)!r} cannot be loaded as a Python module')
+            module = importlib.util.module_from_spec(spec)
+            sys.modules[name] = module
+            try:
+                spec.loader.exec_module(module)
+            except Exception as exc:  # the user's module failed to import: one line naming it
+                del sys.modules[name]
+                raise ConfigError(f'{key} = "{path}": importing {file.name} failed: {type(exc).__name__}: '
+                                  f'{str(exc).splitlines()[0] if str(exc) else ""}') from None
+    else:
+        try:
+            module = importlib.import_module(module_name)
+        except ImportError as exc:
+            raise ConfigError(f'{key} = "{path}": cannot import module {module_name!r} ({exc}); put it on '
+                              'sys.path (PYTHONPATH) or use "file.py:ClassName"') from None
+        except Exception as exc:
+            raise ConfigError(f'{key} = "{path}": importing {module_name!r} failed: {type(exc).__name__}: {exc}') from None
+    cls = getattr(module, cls_name, None)
+    require(cls is not None, f'{key} = "{path}": {module_name!r} has no attribute {cls_name!r}')
+    require(inspect.isclass(cls), f'{key} = "{path}": {cls_name!r} is a {type(cls).__name__}, not a class')
+    require(callable(getattr(cls, "update", None)),
+            f'{key} = "{path}": class {cls_name!r} has no update(u_k, e_k) method; an ILC update must implement it')
+    return cls
+
+
+def imported_spec(path: str, options: dict, *, base: Path | None = None, key: str = "approach.kind") -> ILCSpec:
+    """An `ILCSpec` constructing the class at `path` as `Class(**options, T=, N=, n_joints=, model=)`."""
+    cls = import_ilc_class(path, base=base, key=key)
+    resolved = str((base / path.rpartition(":")[0]).resolve()) + ":" + path.rpartition(":")[2] \
+        if path.rpartition(":")[0].endswith(".py") and base is not None else path
+
+    def factory(ctx: LearningContext, opts: dict):
+        try:
+            return cls(**opts, T=ctx.T, N=ctx.N, n_joints=ctx.n_joints, model=ctx.model)
+        except TypeError as exc:
+            raise ConfigError(f'{key} = "{path}": {cls.__name__}(**options, T, N, n_joints, model) was rejected: '
+                              f"{exc}; check the approach's options table") from None
+        except ValueError as exc:
+            raise ConfigError(f'{key} = "{path}": {cls.__name__} rejected its options: {exc}') from None
+
+    return ILCSpec(resolved, dict(options), factory)
+
+
+class Approach:
+    """One learner: an optional friction learner, an optional ILC update and a schedule (module docstring).
+
+    Approach(kind, name=None, **options) builds a preset (`PRESETS`); Approach(name=..., ilc=..., friction=...,
+    ilc_start=..., injection=...) composes parts. Immutable; `name` labels it in outputs (default: the kind,
+    e.g. "parametric-2" for a preset that learns friction over 2 trials). Options of a preset are readable as
+    attributes (`a.gamma`, `a.estimations`, `a.basis`, ...).
+    """
+
+    __slots__ = ("kind", "name", "friction", "ilc", "ilc_start", "injection", "options")
+
+    def __init__(self, kind: str | None = None, name: str | None = None, *, ilc: Any = None,
+                 friction: FrictionLearner | None = None, ilc_start: int | None = None,
+                 injection: str = "reference", **options: Any) -> None:
+        require(injection in INJECTIONS, f"injection must be one of {INJECTIONS}, got {injection!r}")
+        if kind is not None:
+            require(kind in PRESETS, f"approach kind must be one of {KINDS}, got {kind!r} (or compose one: "
+                                     "Approach(name=..., ilc=..., friction=...))")
+            require(ilc is None and friction is None,
+                    f"a preset ({kind!r}) builds its own parts; give ilc=/friction= without a kind")
+            uses = preset_options(kind)
+            unused = sorted(set(options) - set(uses))
+            if unused:
+                raise ConfigError(f"option {unused[0]!r} is not used by a {kind!r} approach; it uses "
+                                  f"{', '.join(uses) or 'no options'}")
+            learns, ilc_kind = PRESETS[kind]
+            if learns:
+                friction = FrictionLearner(**{k: options.get(k, d) for k, d in _FRICTION_DEFAULTS.items()})
+            if ilc_kind is not None:
+                factory, defaults = ILC_KINDS[ilc_kind]
+                ilc_opts = {k: options.get(k, d) for k, d in defaults.items()}
+                if ilc_kind == "conventional":
+                    # validate the options now; the cut-off against Nyquist (pi/T) once built at the loop's T
+                    ConventionalILC(T=1e-12, **ilc_opts)
+                else:
+                    NormOptimalSpec(**ilc_opts)
+                ilc = ILCSpec(ilc_kind, ilc_opts, factory)
+            if name is None:
+                name = f"{kind}-{friction.estimations}" if learns else kind
+        else:
+            require(not options, f"options {sorted(options)} need a preset kind; a composed approach takes its "
+                                 "options in its parts")
+            require(ilc is not None or friction is not None,
+                    "an approach needs a kind (one of " + ", ".join(KINDS) + ") or at least one of ilc=, friction=")
+            if ilc is not None and not isinstance(ilc, ILCSpec):
+                require(callable(getattr(ilc, "update", None)),
+                        f"ilc must have an update(u_k, e_k) method (mjilc.core.ILCUpdate), got {type(ilc).__name__}")
+            if friction is not None:
+                for attr in ("estimates_after", "estimate", "feedforward"):
+                    require(callable(getattr(friction, attr, None)),
+                            f"friction must implement mjilc.core.FrictionLearnerProtocol; "
+                            f"{type(friction).__name__} has no {attr!r}")
+            if name is None:
+                name = (type(ilc).__name__ if ilc is not None and not isinstance(ilc, ILCSpec) else
+                        ilc.kind if ilc is not None else "friction")
+        require(isinstance(name, str) and name != "", f"approach name must be a non-empty string, got {name!r}")
+        if ilc_start is None:
+            ilc_start = getattr(friction, "estimations", 0) if friction is not None else 0
+        ilc_start = _int("ilc_start", ilc_start, 0)
+        for slot, value in (("kind", kind), ("name", name), ("friction", friction), ("ilc", ilc),
+                            ("ilc_start", ilc_start), ("injection", injection), ("options", dict(options))):
+            object.__setattr__(self, slot, value)
+
+    def __setattr__(self, key: str, value: Any) -> None:
+        raise AttributeError(f"Approach is immutable; build a new one instead of setting {key!r}")
+
+    def __getattr__(self, key: str) -> Any:
+        # the options of a preset's parts, e.g. a.gamma, a.estimations, a.basis
+        parts = []
+        friction = object.__getattribute__(self, "friction")
+        ilc = object.__getattribute__(self, "ilc")
+        if isinstance(friction, FrictionLearner) and key in _FRICTION_DEFAULTS:
+            return getattr(friction, key)
+        if isinstance(ilc, ILCSpec) and key in ilc.options:
+            return ilc.options[key]
+        parts.append(key)
+        raise AttributeError(f"approach {object.__getattribute__(self, 'name')!r} has no option {key!r}")
+
+    def __repr__(self) -> str:
+        return f"Approach({self.describe()!r})"
+
+    def __eq__(self, other: object) -> bool:
+        return isinstance(other, Approach) and self.describe() == other.describe() and \
+            self.friction == other.friction and (self.ilc is other.ilc or self.ilc == other.ilc)
+
+    __hash__ = None  # type: ignore[assignment]
+
+    @property
+    def learns_friction(self) -> bool:
+        return self.friction is not None
+
+    @property
+    def ilc_kind(self) -> str | None:
+        """"conventional", "norm-optimal", a user class's import path or type name, or None."""
+        if self.ilc is None:
+            return None
+        return self.ilc.kind if isinstance(self.ilc, ILCSpec) else type(self.ilc).__name__
+
+    def conventional(self, T: float) -> ConventionalILC:
+        """The `ConventionalILC` of a preset with conventional ILC, at sample time T."""
+        require(isinstance(self.ilc, ILCSpec) and self.ilc.kind == "conventional",
+                f"approach {self.name!r} has no conventional ILC")
+        return ConventionalILC(T=T, **self.ilc.options)
+
+    def build_ilc(self, ctx: LearningContext):
+        """The ILC update for the loop `ctx` (an object given directly is used as it is), or None."""
+        if self.ilc is None:
+            return None
+        return self.ilc.build(ctx) if isinstance(self.ilc, ILCSpec) else self.ilc
+
+    def with_options(self, **changes: Any) -> "Approach":
+        """A copy of a preset with some options changed."""
+        require(self.kind is not None, f"approach {self.name!r} is composed, not a preset; build a new one")
+        opts = {**self.options, **changes}
+        return Approach(self.kind, self.name, injection=self.injection, **opts)
+
+    def describe(self) -> dict:
+        out: dict[str, Any] = {"name": self.name, "kind": self.kind or "composed", "injection": self.injection}
+        if self.friction is not None:
+            out.update(self.friction.describe() if hasattr(self.friction, "describe") else
+                       {"friction": type(self.friction).__name__})
+        if self.ilc is not None:
+            if isinstance(self.ilc, ILCSpec):
+                d = self.ilc.describe()
+                if self.kind is None:
+                    out["ilc"] = d
+                else:
+                    d.pop("kind")
+                    out.update(d)
+            else:
+                out["ilc"] = self.ilc.describe() if hasattr(self.ilc, "describe") else {"kind": type(self.ilc).__name__}
+            if self.friction is not None:
+                out["ilc_start"] = self.ilc_start
+        return out

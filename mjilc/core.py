@@ -1,0 +1,115 @@
+"""The contracts of mjilc, in one place: what a plant, a controller, a feed-forward, an ILC update and a friction
+learner must provide. Everything else (the loop, the learners, the outputs) is written against these.
+
+Shapes. A plant has `n_joints` = n. Signals of an episode have shape (N, n); for the single joint (n = 1) they
+keep shape (N,) (the SISO convention of python-control), and `Episode.as_2d(name)` gives (N, n) for generic code.
+A per-sample quantity (a torque, an error, a state) is an array of shape (n,); for n = 1 plants and controllers
+may take and return plain floats instead (the fast path of the single joint).
+
+Units: angles [rad], velocities [rad/s], torques [N m], durations [s].
+
+Nothing here assumes one episode per process: a plant is an object holding its own state (so B plants can be
+stepped in lock-step), a controller holds only its own filter memory, and learners hold only their own inputs.
+"""
+
+from __future__ import annotations
+
+from typing import Any, Protocol, runtime_checkable
+
+import numpy as np
+
+__all__ = ["Controller", "FeedForward", "FrictionLearnerProtocol", "ILCUpdate", "Plant"]
+
+
+@runtime_checkable
+class Plant(Protocol):
+    """What produces the data: n joints driven by torques held constant (zero-order hold) over each `step`.
+
+    - `n_joints`: n.
+    - `reset(q, qd)`: place the plant at joint angles q and velocities qd (shape (n,); floats for n = 1), with any
+      internal state (a LuGre bristle, a temperature) at its rest value.
+    - `step(torque, duration) -> (q, qd)`: hold `torque` (n,) for `duration` and return the new state.
+    - `state() -> np.ndarray` / `set_state(s)`: the whole state as a flat vector (q, qd, then any internal
+      state), for plants whose state is more than (q, qd); `set_state(state())` is a no-op.
+    - `params`: the plant's own parameters (a `JointParams` for the single joint). The learner's *model* is a
+      separate argument of `learn(..., model=)`, so plant-model mismatch is one argument.
+
+    A plant friction that a plant cannot represent raises `ConfigError` at construction.
+    """
+
+    n_joints: int
+    params: Any
+
+    def reset(self, q: Any = 0.0, qd: Any = 0.0) -> None: ...
+
+    def step(self, torque: Any, duration: float) -> tuple[Any, Any]: ...
+
+    def state(self) -> np.ndarray: ...
+
+    def set_state(self, s: np.ndarray) -> None: ...
+
+
+@runtime_checkable
+class Controller(Protocol):
+    """The feedback law at sample time T, as an object with its own filter memory.
+
+    - `T`: the sample time [s].
+    - `reset(n_joints, integral=None)`: clear the memory before a trial; `integral` (shape (n,)) preloads the
+      integral part (e.g. with the learner's gravity torque at the start pose), None = zero.
+    - `step(e_c) -> (u_fb, u_I)`: the control error e_c[n] = r_c[n] - y[n] in, the whole feedback output u_fb[n]
+      (integral part included) and its integral part u_I[n] out. A controller without integral action returns
+      u_I = 0. Floats for n = 1, arrays (n,) otherwise.
+
+    The loop measures friction as u_p = u_fb - u_I + u_fric (paper Section 3: u_c - u_I with the friction
+    feed-forward applied added back; the inertia feed-forward excluded).
+    """
+
+    T: float
+
+    def reset(self, n_joints: int, integral: Any = None) -> None: ...
+
+    def step(self, e_c: Any) -> tuple[Any, Any]: ...
+
+
+@runtime_checkable
+class FeedForward(Protocol):
+    """A model-based feed-forward computed from the reference before the trial.
+
+    - `torque(reference, plant) -> u_ff`: shape (N,) for one joint, (N, n) otherwise [N m]. `plant` is given
+      for defaults only (eq. 32's J* = the plant's J when none is set); a feed-forward must not read the
+      plant's state.
+    - `integral_preload(reference, plant) -> (n,) | None`: what to load into a PID's integral at the start of
+      every trial (e.g. the learner's gravity torque at r[0]), None for nothing.
+    """
+
+    def torque(self, reference: Any, plant: Any) -> np.ndarray: ...
+
+    def integral_preload(self, reference: Any, plant: Any) -> np.ndarray | None: ...
+
+
+@runtime_checkable
+class ILCUpdate(Protocol):
+    """An ILC law: u_{k+1} = update(u_k, e_k), arrays of shape (N,) or (N, n), u in the units of the approach's
+    injection point ([rad] at the reference, [N m] at the torque), e = r - y [rad].
+
+    From TOML a class is constructed as `ClassName(**options, T=..., N=..., n_joints=..., model=...)`."""
+
+    def update(self, u_k: np.ndarray, e_k: np.ndarray) -> np.ndarray: ...
+
+
+@runtime_checkable
+class FrictionLearnerProtocol(Protocol):
+    """A friction learner (the eq. 19 model-correction step and the model-inversion feed-forward):
+
+    - `estimates_after(k) -> bool`: whether it estimates after trial k (its schedule);
+    - `estimate(episode, theta_prev) -> theta`: new parameters from one trial's operational data;
+    - `feedforward(reference, theta) -> u_fric`: the friction feed-forward of the next trial [N m].
+
+    `mjilc.learners.FrictionLearner` is the paper's: a basis, eq. 19 with V, W1, W2, and the velocity estimate.
+    """
+
+    def estimates_after(self, k: int) -> bool: ...
+
+    def estimate(self, episode: Any, theta_prev: Any) -> Any: ...
+
+    def feedforward(self, reference: Any, theta: Any) -> np.ndarray: ...

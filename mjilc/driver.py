@@ -1,0 +1,281 @@
+"""The iteration driver: repeated trials of one reference, learning between them, for one or many learners.
+
+A `Learner` is one approach (`mjilc.approach.Approach`) on one plant: `run_iteration()` runs trial k with the
+current inputs, records it, and learns the inputs of trial k + 1 (friction re-estimation if scheduled, then the
+ILC update if k >= ilc_start). `rounds` is the one generator every command uses (`learn`, `mjilc run`, `paper`,
+`sweep`, `transfer`): it interleaves learners so that after every round all of them have the same number of trials
+(outputs on disk stay consistent if a run is stopped), and `drive` runs it with one handling of the endings:
+
+- divergence: a learner whose ||r - x_k|| is non-finite or exceeds `divergence_factor` x its iteration-0 value
+  stops with status "diverged"; by default the round completes and the run stops (`stop="all"`), with
+  `stop="member"` the others go on;
+- SIGINT (Ctrl-C) and SIGTERM: both end the run with status "interrupted" after the last complete round; the
+  trials done are kept (SIGTERM is turned into `Terminated`, a KeyboardInterrupt, while `drive` runs).
+
+The measurement noise of trial k depends only on (seed, k): `numpy.random.default_rng((seed, k))`. So every
+approach sees the same noise realisations, and a longer run extends a shorter one.
+"""
+
+from __future__ import annotations
+
+import math
+import signal
+from collections.abc import Callable, Iterator, Sequence
+from contextlib import contextmanager
+from dataclasses import dataclass
+from typing import Any, Literal
+
+import numpy as np
+
+from .approach import Approach, LearningContext
+from .errors import ConfigError, finite, require
+from .loop import PAPER_NOISE_VARIANCE, Episode, run_episode
+from .params import ControllerParams, JointParams
+from .reference import Reference
+
+__all__ = ["DriveOutcome", "Learner", "LearningResult", "Terminated", "drive", "interrupts", "learn", "rounds"]
+
+Status = Literal["running", "completed", "diverged", "interrupted"]
+
+
+def _int(name: str, value: Any, low: int) -> int:
+    require(isinstance(value, (int, np.integer)) and not isinstance(value, bool) and value >= low,
+            f"{name} must be an integer >= {low}, got {value!r}")
+    return int(value)
+
+
+class Terminated(KeyboardInterrupt):
+    """SIGTERM, handled like Ctrl-C."""
+
+
+@contextmanager
+def interrupts():
+    """While active, SIGTERM raises `Terminated` (a KeyboardInterrupt), so both signals end a run the same way.
+    Outside the main thread signals are left alone."""
+
+    def handler(signum, frame):
+        raise Terminated()
+
+    try:
+        previous = signal.signal(signal.SIGTERM, handler)
+    except ValueError:  # not the main thread
+        yield
+        return
+    try:
+        yield
+    finally:
+        signal.signal(signal.SIGTERM, previous)
+
+
+@dataclass(frozen=True)
+class LearningResult:
+    """What a learner did. Per iteration k = 0 .. iterations_done - 1: `episodes[k]`, `error_norms[k]` =
+    ||r - x_k|| on the noise-free output [rad] (Frobenius over joints), `error_norms_per_joint[k]` (n,),
+    `thetas[k]` (the friction parameters in effect in trial k, or None). `estimates` holds theta after each
+    estimation. `u_ilc`, `u_fric`: the inputs learned for the next trial. `status`: "completed", "diverged" or
+    "interrupted"; `message` says why it stopped."""
+
+    approach: Approach
+    episodes: tuple[Episode, ...]
+    error_norms: np.ndarray
+    thetas: tuple[Any, ...]
+    estimates: tuple[Any, ...]
+    u_ilc: np.ndarray
+    u_fric: np.ndarray
+    status: str
+    message: str = ""
+
+    @property
+    def iterations_done(self) -> int:
+        return len(self.episodes)
+
+    @property
+    def error_norms_per_joint(self) -> np.ndarray:
+        """(iterations_done, n) [rad]."""
+        return np.array([ep.error_norms_per_joint for ep in self.episodes]).reshape(len(self.episodes), -1)
+
+    @property
+    def friction_model(self):
+        """The last learned friction model (a tuple of one per joint for n joints), or None."""
+        if not self.estimates or not hasattr(self.approach.friction, "model"):
+            return None
+        return self.approach.friction.model(self.estimates[-1])
+
+
+class Learner:
+    """One approach learning on one plant, a trial at a time (module docstring). Arguments as for `learn`."""
+
+    def __init__(self, approach: Approach | str, *, plant: Any, reference: Reference, seed: int = 0,
+                 controller: Any = ControllerParams(), feedforward: Any = None,
+                 noise_variance: Any = PAPER_NOISE_VARIANCE, model: Any = None,
+                 divergence_factor: float = 10.0) -> None:
+        if isinstance(approach, str):
+            approach = Approach(approach)
+        if not isinstance(approach, Approach):
+            raise ConfigError(f"approach must be an Approach or a preset name, got {type(approach).__name__}")
+        self.seed = _int("seed", seed, 0)
+        self.factor = finite("divergence_factor", divergence_factor)
+        require(self.factor > 1, f"divergence_factor must be > 1, got {self.factor!r}")
+        if not isinstance(reference, Reference):
+            raise ConfigError(f"reference must be an mjilc.reference.Reference, got {type(reference).__name__}")
+        n = int(getattr(plant, "n_joints", 1))
+        N = reference.N
+        T = controller.T
+        self.approach, self.plant, self.reference = approach, plant, reference
+        self.controller, self.feedforward, self.noise_variance = controller, feedforward, noise_variance
+        model = model if model is not None else getattr(plant, "params", JointParams())
+        self.context = LearningContext(T=T, N=N, n_joints=n, model=model, controller=controller,
+                                       injection=approach.injection)
+        self.ilc = approach.build_ilc(self.context)
+        self.friction = approach.friction
+        shape = (N,) if n == 1 else (N, n)
+        self.u_ilc, self.u_fric = np.zeros(shape), np.zeros(shape)
+        self.theta: Any = None
+        self.episodes: list[Episode] = []
+        self.norms: list[float] = []
+        self.thetas: list[Any] = []
+        self.estimates: list[Any] = []
+        self.status: Status = "running"
+        self.message = ""
+
+    @property
+    def k(self) -> int:
+        """The number of trials run so far (the next trial's index)."""
+        return len(self.episodes)
+
+    def run_iteration(self) -> Episode:
+        """Run trial k with the current inputs, record it, and learn the inputs of trial k + 1.
+
+        Sets `status` to "diverged" (and learns nothing more) when ||r - x_k|| is non-finite or exceeds
+        `divergence_factor` x its iteration-0 value."""
+        require(self.status == "running", f"learner {self.approach.name!r} has stopped ({self.status})")
+        a, k = self.approach, self.k
+        ep = run_episode(self.plant, self.reference, controller=self.controller, feedforward=self.feedforward,
+                         ilc_input=self.u_ilc, injection=a.injection, friction_feedforward=self.u_fric,
+                         noise_variance=self.noise_variance, seed=(self.seed, k))
+        self.episodes.append(ep)
+        self.norms.append(ep.error_norm)
+        self.thetas.append(self.theta)
+        norm = self.norms[-1]
+        if not math.isfinite(norm) or norm > self.factor * self.norms[0]:
+            self.status = "diverged"
+            self.message = (f"{a.name}: stopped at iteration {k}: ||r - x|| = {norm:.4g} rad exceeds "
+                            f"{self.factor:g} x iteration 0 ({self.norms[0]:.4g} rad)")
+            return ep
+        if self.friction is not None and self.friction.estimates_after(k):
+            prev = self.theta if self.theta is not None else self.friction.initial_theta(ep.n_joints)
+            self.theta = self.friction.estimate(ep, prev)
+            self.estimates.append(self.theta)
+            self.u_fric = self.friction.feedforward(self.reference, self.theta)
+        if self.ilc is not None and k >= a.ilc_start:
+            self.u_ilc = np.asarray(self.ilc.update(self.u_ilc, ep.e), dtype=float)
+            require(self.u_ilc.shape == ep.e.shape,
+                    f"{a.name}: the ILC update returned shape {self.u_ilc.shape}, expected {ep.e.shape}")
+        return ep
+
+    def interrupt(self, message: str) -> None:
+        if self.status == "running":
+            self.status, self.message = "interrupted", message
+
+    def result(self, iterations: int | None = None) -> LearningResult:
+        """The record of the first `iterations` trials (default: all). Truncating keeps the estimates made from
+        the kept trials only."""
+        n = self.k if iterations is None else min(iterations, self.k)
+        status = "completed" if self.status == "running" else self.status
+        message = self.message or f"{n} iterations"
+        est = sum(1 for k in range(n) if self.friction is not None and self.friction.estimates_after(k))
+        kept = min(len(self.estimates), est)
+        return LearningResult(self.approach, tuple(self.episodes[:n]), np.array(self.norms[:n]),
+                              tuple(self.thetas[:n]), tuple(self.estimates[:kept]), self.u_ilc.copy(),
+                              self.u_fric.copy(), status, message)
+
+
+def rounds(learners: Sequence[Learner], iterations: int, *, stop: Literal["all", "member"] = "all",
+           on_trial: Callable[[Learner, int], None] | None = None) -> Iterator[int]:
+    """The one iteration generator: round k runs trial k of every running learner (in order), then yields k.
+    It ends after `iterations` rounds, or after a round in which a learner diverged (`stop="all"`), or when no
+    learner is running (`stop="member"`). `on_trial(learner, k)` is called after each trial."""
+    for k in range(iterations):
+        running = [L for L in learners if L.status == "running"]
+        if not running:
+            return
+        for L in running:
+            L.run_iteration()
+            if on_trial is not None:
+                on_trial(L, k)
+        yield k
+        if stop == "all" and any(L.status == "diverged" for L in learners):
+            return
+
+
+@dataclass(frozen=True)
+class DriveOutcome:
+    """How a run of rounds ended: status "completed", "diverged" or "interrupted", a one-line message, the
+    number of complete rounds `done`, and `signal` ("SIGINT"/"SIGTERM") for an interrupt."""
+
+    status: str
+    message: str
+    done: int
+    signal: str | None = None
+
+
+def drive(learners: Sequence[Learner], iterations: int, *, stop: Literal["all", "member"] = "all",
+          on_trial: Callable[[Learner, int], None] | None = None,
+          on_round: Callable[[int], None] | None = None, what: str = "") -> DriveOutcome:
+    """Run `rounds` to its end, calling `on_round(k)` after each complete round (e.g. to rewrite a CSV), with
+    SIGINT and SIGTERM handled the same way (module docstring). `what` names the run in messages."""
+    iterations = _int("iterations", iterations, 1)
+    status, message, sig = "completed", "", None
+    try:
+        with interrupts():
+            for k in rounds(learners, iterations, stop=stop, on_trial=on_trial):
+                if on_round is not None:
+                    on_round(k)
+    except KeyboardInterrupt as exc:
+        sig = "SIGTERM" if isinstance(exc, Terminated) else "SIGINT"
+        done = min(L.k for L in learners) if learners else 0
+        status = "interrupted"
+        message = f"{sig} during iteration {done}{' ' + what if what else ''}; {done} iterations complete"
+        for L in learners:
+            L.interrupt(message)
+    done = min(L.k for L in learners) if learners else 0
+    if status == "completed":
+        diverged = [L for L in learners if L.status == "diverged"]
+        if diverged:
+            status, message = "diverged", diverged[0].message
+            if stop == "member":
+                done = max(L.k for L in learners)
+        else:
+            message = f"{done} iterations{' ' + what if what else ''}"
+    return DriveOutcome(status, message, done, sig)
+
+
+def learn(
+    approach: Approach | str,
+    *,
+    plant: Any,
+    reference: Reference,
+    iterations: int,
+    seed: int = 0,
+    controller: Any = ControllerParams(),
+    feedforward: Any = None,
+    noise_variance: Any = PAPER_NOISE_VARIANCE,
+    model: Any = None,
+    divergence_factor: float = 10.0,
+    on_iteration: Callable[[int, Episode], None] | None = None,
+) -> LearningResult:
+    """Run `iterations` trials of `approach` on `plant` (an `mjilc.core.Plant`; see the module docstring).
+
+    model: the learner's model of the plant (for model-based ILC such as norm-optimal's lifted G, and what a user
+    ILC class receives as `model=`); default the plant's own parameters, so plant-model mismatch is one argument.
+    controller, feedforward: as for `run_episode`. A run stops early with status "diverged" when ||r - x_k||
+    exceeds `divergence_factor` times its iteration-0 value or becomes non-finite, and with status "interrupted"
+    on SIGINT or SIGTERM; the iterations done are kept. `on_iteration(k, episode)` is called after each trial.
+    """
+    iterations = _int("iterations", iterations, 1)
+    learner = Learner(approach, plant=plant, reference=reference, seed=seed, controller=controller,
+                      feedforward=feedforward, noise_variance=noise_variance, model=model,
+                      divergence_factor=divergence_factor)
+    hook = None if on_iteration is None else (lambda L, k: on_iteration(k, L.episodes[-1]))
+    drive([learner], iterations, on_trial=hook)
+    return learner.result()
