@@ -10,14 +10,14 @@ from __future__ import annotations
 import difflib
 import math
 import tomllib
-from dataclasses import dataclass, field
+from dataclasses import dataclass, field, replace
 from pathlib import Path
 from typing import Any
 
 from . import friction as fr
 from . import reference as refs
 from .errors import ConfigError
-from .approach import KINDS, PRESETS, Approach, imported_spec, is_import_path, preset_options
+from .approach import KINDS, PRESETS, Approach, LearningContext, imported_spec, is_import_path, preset_options
 from .loop import INJECTIONS, PAPER_NOISE_VARIANCE
 from .params import ControllerParams, JointParams
 from .plants.friction import PlantFriction, plant_friction
@@ -322,7 +322,8 @@ def _approach_kind(path: str, a_raw: dict[str, Any]) -> str:
     return kind
 
 
-def _approach(path: str, a_raw: Any, N: int, T: float, base: Path | None) -> tuple[Approach, dict[str, Any]]:
+def _approach(path: str, a_raw: Any, N: int, T: float, base: Path | None,
+              context: LearningContext) -> tuple[Approach, dict[str, Any]]:
     """One [[approach]] table -> (Approach, its resolved entry: the keys it uses, defaults filled in)."""
     if not isinstance(a_raw, dict):
         raise ConfigError(f"{path} must be a table ([[approach]]), got {_show(a_raw)}")
@@ -342,6 +343,7 @@ def _approach(path: str, a_raw: Any, N: int, T: float, base: Path | None) -> tup
             raise ConfigError(f"{path}.options must be a table ([approach.options]) of keyword arguments, "
                               f"got {_show(options)}")
         spec = imported_spec(kind, options, base=base, key=f"{path}.kind")
+        spec.build(replace(context, injection=a["injection"]))  # the class accepts its options: checked up front
         ap = Approach(name=a["name"] or kind.rpartition(":")[2], ilc=spec, injection=a["injection"])
         return ap, {"name": ap.name, "kind": kind, "injection": a["injection"], "options": dict(options)}
     if "delta" in uses and a["delta"] >= N:
@@ -438,8 +440,10 @@ def build(raw: dict[str, Any], *, base: Path | None = None) -> Experiment:
     if not isinstance(approaches_raw, list) or not approaches_raw:
         raise ConfigError("approach must be one or more [[approach]] tables")
     approaches, resolved = [], []
+    context = LearningContext(T=T, N=reference.N, n_joints=1, model=joint, controller=controller,
+                              injection="reference")
     for i, a_raw in enumerate(approaches_raw):
-        ap, entry = _approach(f"approach[{i}]", a_raw, reference.N, T, base)
+        ap, entry = _approach(f"approach[{i}]", a_raw, reference.N, T, base, context)
         approaches.append(ap)
         resolved.append(entry)
     names = [a.name for a in approaches]

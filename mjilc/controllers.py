@@ -54,7 +54,9 @@ class PD:
         self.kd = _gains("kd", kd, "N m s/rad")
         self.T = finite("T", T, "s")
         require(self.T > 0, f"T must be > 0, got {self.T!r} s")
-        self.reset(1)
+        lengths = {len(g) for g in (getattr(self, k, 0.0) for k in ("kp", "kd", "ki")) if isinstance(g, tuple)}
+        require(len(lengths) <= 1, f"per-joint gains of different lengths {sorted(lengths)}; give n values each")
+        self.reset(lengths.pop() if lengths else 1)
 
     def reset(self, n_joints: int, integral: Any = None) -> None:
         """Clear e_c[-1]; a PD has no integral part, so a non-zero preload is an error."""

@@ -22,9 +22,11 @@ from .params import ControllerParams, JointParams
 
 
 def _pair(u: np.ndarray, e: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+    """(u_k, e_k) as float arrays of one shape, (N,) or (N, n) (one column per joint)."""
     u = np.asarray(u, dtype=float)
-    require(u.ndim == 1 and u.size >= 1, f"u_k must be a 1-D array, got shape {u.shape}")
-    return signal("u_k", u, u.size), signal("e_k", e, u.size)
+    require(u.ndim in (1, 2) and u.size >= 1, f"u_k must have shape (N,) or (N, n_joints), got shape {u.shape}")
+    n = 1 if u.ndim == 1 else u.shape[1]
+    return signal("u_k", u, u.shape[0], n), signal("e_k", e, u.shape[0], n)
 
 
 @dataclass(frozen=True)
@@ -86,9 +88,9 @@ class ConventionalILC:
         return out
 
     def update(self, u_k: np.ndarray, e_k: np.ndarray) -> np.ndarray:
-        """u_{k+1} = Q(u_k + L e_k) for arrays of shape (N,)."""
+        """u_{k+1} = Q(u_k + L e_k) for arrays of shape (N,), or (N, n): Q and L act on each joint's column."""
         u, e = _pair(u_k, e_k)
-        require(self.delta < u.size, f"delta = {self.delta} must be < N = {u.size} samples")
+        require(self.delta < u.shape[0], f"delta = {self.delta} must be < N = {u.shape[0]} samples")
         return self.q_filter(u + self.l_apply(e))
 
     def q_matrix(self, N: int) -> np.ndarray:
@@ -497,8 +499,11 @@ class NormOptimalILC:
         return cls.from_state_space(m.A, m.B, m.C, N, Q=Q, R1=R1, R2=R2, solver=solver)
 
     def update(self, u_k: np.ndarray, e_k: np.ndarray) -> np.ndarray:
-        """u_{k+1} for arrays of shape (N,)."""
+        """u_{k+1} for arrays of shape (N,); for (N, n) each joint's column is updated on this same model (give
+        each joint its own NormOptimalILC for per-axis models)."""
         u, e = _pair(u_k, e_k)
+        if u.ndim == 2:
+            return np.column_stack([self.update(u[:, j], e[:, j]) for j in range(u.shape[1])])
         require(u.size == self.N, f"u_k must have shape ({self.N},) to match G, got ({u.size},)")
         if self._riccati is not None:
             return self._riccati.update(u, e)

@@ -123,10 +123,14 @@ def _error_panel(ax: Axes, res: LearningResult, k: int, color: str) -> None:
 
 
 def fig5(results: Mapping[str, LearningResult], path: str | os.PathLike, *,
-         approaches: Sequence[str] = ("I", "III-1"), iterations: tuple[int, int] = (0, 5)) -> Path:
+         approaches: Sequence[str] | None = None, iterations: tuple[int, int] = (0, 5)) -> Path:
     """Error e_k(t) = r - y_k [rad] (paper Fig. 5): top iteration iterations[0] of approaches[0]; below,
-    iteration iterations[1] of each approach, side by side. All panels share one y-axis scale. A run with
+    iteration iterations[1] of each approach, side by side (default: the first and the last of `results`; the
+    runner passes the paper's pair I, III-1 by their roles). All panels share one y-axis scale. A run with
     fewer iterations shows its last one, and the panel title says so."""
+    if approaches is None:
+        names = list(results)
+        approaches = (names[0], names[-1]) if len(names) > 1 else tuple(names)
     require(len(approaches) >= 1, "fig5 needs at least one approach name")
     require(len(iterations) == 2 and all(isinstance(k, (int, np.integer)) and k >= 0 for k in iterations),
             f"fig5 iterations must be two integers >= 0, got {iterations!r}")

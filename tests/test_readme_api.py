@@ -1,0 +1,51 @@
+"""The README's "Python API" examples run exactly as written: each ```python block without a "# file:" line is
+executed in a fresh namespace, blocks with "# file: NAME" (Python or TOML) are written to NAME first, and each
+```bash line is run through mjilc's CLI, all in one temporary folder."""
+
+from __future__ import annotations
+
+import re
+import runpy
+import shlex
+import sys
+from pathlib import Path
+
+
+from mjilc.cli import main
+
+README = Path(__file__).resolve().parents[1] / "README.md"
+
+
+def _blocks() -> list[tuple[str, str]]:
+    text = README.read_text()
+    start = text.index("## Python API")
+    end = text.index("\n## ", start + 1)
+    return re.findall(r"```(\w+)\n(.*?)```", text[start:end], flags=re.S)
+
+
+def test_readme_has_the_three_examples():
+    langs = [lang for lang, _ in _blocks()]
+    assert langs.count("python") >= 4 and "toml" in langs and "bash" in langs
+
+
+def test_readme_python_api_examples_run(tmp_path, monkeypatch, capsys):
+    monkeypatch.chdir(tmp_path)
+    monkeypatch.syspath_prepend(str(tmp_path))
+    for i, (lang, code) in enumerate(_blocks()):
+        first = code.splitlines()[0]
+        if first.startswith("# file:"):
+            (tmp_path / first.split(":", 1)[1].strip()).write_text(code)
+            continue
+        if lang == "python":
+            script = tmp_path / f"block{i}.py"
+            script.write_text(code)
+            runpy.run_path(str(script), run_name="__main__")
+        elif lang == "bash":
+            for line in code.strip().splitlines():
+                argv = shlex.split(line)
+                assert argv[0] == "mjilc"
+                assert main(argv[1:]) == 0, line
+    out = capsys.readouterr().out
+    assert "learned f_c" in out and "max gap" in out
+    assert (tmp_path / "results" / "custom" / "error_norms.csv").is_file()
+    sys.modules.pop("my_ilc", None)
