@@ -42,6 +42,7 @@ MOTION_TOL = 1e-4  # [rad] at the default timestep, the closed-loop goal of the 
 ORDER_TOL = 0.1  # |1 - p|: the observed order p within [0.9, 1.1] (first-order integrator)
 SAMPLE_TIME = 0.01  # [s]
 MOTION_DURATION = 2.0  # [s]
+T_QUARTER = SAMPLE_TIME / 4
 
 
 def start_pose(params: ArmParams) -> np.ndarray:
@@ -163,7 +164,7 @@ def motion_torques(ref: PinocchioArm, q0: np.ndarray, *, T: float = SAMPLE_TIME,
 
 
 def reference_motion(ref: PinocchioArm, q0: np.ndarray, torques: np.ndarray, T: float = SAMPLE_TIME,
-                     *, rtol: float = 1e-11) -> np.ndarray:
+                     *, rtol: float = 1e-11, max_step: float = math.inf) -> np.ndarray:
     """(N + 1, n) joint angles at the samples: ABA (damping included) by DOP853, torque held per sample."""
     n = ref.n_joints
     y = np.concatenate([q0, np.zeros(n)])
@@ -171,7 +172,7 @@ def reference_motion(ref: PinocchioArm, q0: np.ndarray, torques: np.ndarray, T: 
     for u in torques:
         def rhs(_t, s, u=u):
             return np.concatenate([s[n:], ref.forward_dynamics(s[:n], s[n:], u)])
-        sol = solve_ivp(rhs, (0.0, T), y, method="DOP853", rtol=rtol, atol=rtol * 1e-1)
+        sol = solve_ivp(rhs, (0.0, T), y, method="DOP853", rtol=rtol, atol=rtol * 1e-1, max_step=max_step)
         require(sol.success, f"the reference integration failed: {sol.message}")
         y = sol.y[:, -1]
         out.append(y[:n].copy())
@@ -193,8 +194,10 @@ def motion_cases(robot: str, timestep: float = DEFAULT_TIMESTEP, *, halvings: in
     q0 = start_pose(ref.params)
     torques = motion_torques(ref, q0)
     exact = reference_motion(ref, q0, torques)
-    coarse = reference_motion(ref, q0, torques, rtol=1e-9)
-    converged = float(np.abs(coarse - exact).max())  # bounds the rtol-1e-11 reference's own error
+    # DOP853 meets rtol 1e-11 in one step per sample here; a run forced to 4 steps per sample at rtol 1e-13
+    # bounds the reference's own error
+    fine = reference_motion(ref, q0, torques, rtol=1e-13, max_step=T_QUARTER)
+    converged = float(np.abs(fine - exact).max())
     gaps = [float(np.abs(mujoco_motion(robot, q0, torques, timestep / 2 ** k) - exact).max())
             for k in range(halvings + 1)]
     orders = [math.log2(a / b) for a, b in zip(gaps, gaps[1:])]
@@ -207,7 +210,7 @@ def motion_cases(robot: str, timestep: float = DEFAULT_TIMESTEP, *, halvings: in
         Case(f"{robot}: open-loop motion: observed order |1 - p|", worst, ORDER_TOL,
              "p = " + ", ".join(f"{p:.3f}" for p in orders)),
         # the reference must be far more accurate than the smallest gap it judges (~1e-5 rad)
-        Case(f"{robot}: open-loop reference, DOP853 rtol 1e-9 vs 1e-11 [rad]", converged, 1e-7),
+        Case(f"{robot}: open-loop reference, DOP853 vs 4 steps per sample at rtol 1e-13 [rad]", converged, 1e-7),
     ]
 
 
