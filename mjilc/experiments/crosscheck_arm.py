@@ -188,30 +188,36 @@ def mujoco_motion(robot: str, q0: np.ndarray, torques: np.ndarray, timestep: flo
     return np.array([q0] + [arm.step(u, T)[0] for u in torques])
 
 
-def motion_cases(robot: str, timestep: float = DEFAULT_TIMESTEP, *, halvings: int = 2) -> list[Case]:
-    """The open-loop motion gap at `timestep` and its observed order over `halvings` halvings."""
+def motion_cases(robot: str, timestep: float = DEFAULT_TIMESTEP, *, halvings: int = 2,
+                 verify_reference: bool = True) -> list[Case]:
+    """The open-loop motion gap at `timestep` and its observed order over `halvings` halvings; with
+    `verify_reference`, also the reference's own error (a 4x costlier integration)."""
     ref = PinocchioArm(robot)
     q0 = start_pose(ref.params)
     torques = motion_torques(ref, q0)
     exact = reference_motion(ref, q0, torques)
     # DOP853 meets rtol 1e-11 in one step per sample here; a run forced to 4 steps per sample at rtol 1e-13
     # bounds the reference's own error
-    fine = reference_motion(ref, q0, torques, rtol=1e-13, max_step=T_QUARTER)
-    converged = float(np.abs(fine - exact).max())
+    if verify_reference:
+        fine = reference_motion(ref, q0, torques, rtol=1e-13, max_step=T_QUARTER)
+        converged = float(np.abs(fine - exact).max())
     gaps = [float(np.abs(mujoco_motion(robot, q0, torques, timestep / 2 ** k) - exact).max())
             for k in range(halvings + 1)]
     orders = [math.log2(a / b) for a, b in zip(gaps, gaps[1:])]
     worst = max(abs(1.0 - p) for p in orders)
     excursion = float(np.abs(exact - q0).max())
-    return [
+    cases = [
         Case(f"{robot}: open-loop motion, no Coulomb, 2 s: max |q - q_pin| [rad]", gaps[0], MOTION_TOL,
              f"dt = {timestep:g} s; gaps as dt halves: " + ", ".join(f"{g:.2e}" for g in gaps)
              + f"; excursion {excursion:.2f} rad"),
         Case(f"{robot}: open-loop motion: observed order |1 - p|", worst, ORDER_TOL,
              "p = " + ", ".join(f"{p:.3f}" for p in orders)),
-        # the reference must be far more accurate than the smallest gap it judges (~1e-5 rad)
-        Case(f"{robot}: open-loop reference, DOP853 vs 4 steps per sample at rtol 1e-13 [rad]", converged, 1e-7),
     ]
+    if verify_reference:
+        # the reference must be far more accurate than the smallest gap it judges (~1e-5 rad)
+        cases.append(Case(f"{robot}: open-loop reference, DOP853 vs 4 steps per sample at rtol 1e-13 [rad]",
+                          converged, 1e-7))
+    return cases
 
 
 def creep_velocity(arm: MujocoArm, q: np.ndarray, held: np.ndarray) -> np.ndarray:
