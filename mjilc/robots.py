@@ -23,6 +23,7 @@ import numpy as np
 from .errors import ConfigError, finite, require
 
 GRAVITY = 9.81  # [m/s^2], along -z of the base frame
+MAX_MASS_SCALE = 10.0  # a model error beyond 10x a link's mass is another robot, not an error
 MUJOCO_MIN_MASS = 1e-15  # [kg]; MuJoCo's mjMINVAL, the smallest body mass it compiles for a moving body
 RobotName = Literal["puma560", "two_link"]
 ROBOTS: tuple[str, ...] = ("puma560", "two_link")
@@ -195,6 +196,40 @@ class ArmParams:
         qd = np.asarray(qd, dtype=float)
         coulomb = np.where(qd > 0, self.fc_pos, np.where(qd < 0, -self.fc_neg, 0.0))
         return -(self.damping * qd + coulomb)
+
+    def with_model_error(self, mass_scale=1.0, payload: float = 0.0) -> "ArmParams":
+        """A learner's nominal model: each link's mass and inertia times `mass_scale` (a float, or one per link,
+        each in (0, MAX_MASS_SCALE]) and a point `payload` [kg] at the tool frame's origin, in
+        [0, total link mass], merged into the last link (parallel axes).
+
+        The payload must lie on a principal axis through the last link's centre of mass (true for both arms
+        here: the PUMA's tool and link-6 centre of mass are on z6, the two-link tip and centre of mass on x2),
+        so that the merged inertia stays diagonal in the link frame."""
+        n = self.n_joints
+        scales = np.broadcast_to(np.asarray(mass_scale, dtype=float), (n,)) if np.ndim(mass_scale) == 0 else \
+            np.asarray(_vec("mass_scale", mass_scale, n, ""))
+        for i, k in enumerate(scales):
+            require(math.isfinite(k) and 0 < k <= MAX_MASS_SCALE,
+                    f"mass_scale[{i}] = {float(k)!r} is outside (0, {MAX_MASS_SCALE:g}]; a model error scales a mass by a "
+                    "positive factor, e.g. 1.1")
+        total = sum(lk.mass for lk in self.links)
+        mp = finite("payload", payload, "kg")
+        require(0 <= mp <= total, f"payload = {mp!r} kg is outside [0, {total:g}] kg (0 to the arm's link mass)")
+        links = [replace(lk, mass=lk.mass * k, inertia=tuple(v * k for v in lk.inertia))
+                 for lk, k in zip(self.links, scales)]
+        if mp > 0:
+            last = links[-1]
+            r, p = np.array(last.com), np.array(self.tool)
+            m = last.mass + mp
+            c = (last.mass * r + mp * p) / m
+            inertia = np.diag(last.inertia).astype(float)
+            for mass, x in ((last.mass, r - c), (mp, p - c)):
+                inertia += mass * (float(x @ x) * np.eye(3) - np.outer(x, x))
+            off = np.abs(inertia - np.diag(np.diag(inertia))).max()
+            require(off <= 1e-12 * max(1.0, np.abs(inertia).max()),
+                    f"payload at {tuple(p)} m is off the last link's principal axes; it would need products of inertia")
+            links[-1] = replace(last, mass=m, com=tuple(c), inertia=tuple(np.diag(inertia)))
+        return replace(self, links=tuple(links))
 
     def with_link_mass(self, index: int, mass: float) -> "ArmParams":
         """A copy with link `index` (0-based) given `mass` [kg] (e.g. MuJoCo's minimum for a massless link)."""
@@ -372,5 +407,6 @@ def arm_params(robot: str) -> ArmParams:
     raise ConfigError(f"unknown robot {robot!r}; choose one of {list(ROBOTS)}")
 
 
-__all__ = ["ArmParams", "Drive", "GRAVITY", "Link", "MUJOCO_MIN_MASS", "MotorSide", "PUMA560_HOLDING_TORQUE_QN",
+__all__ = ["ArmParams", "Drive", "GRAVITY", "Link", "MAX_MASS_SCALE", "MUJOCO_MIN_MASS", "MotorSide",
+           "PUMA560_HOLDING_TORQUE_QN",
            "ROBOTS", "TwoLinkParams", "arm_params", "forward_kinematics", "puma560", "two_link"]

@@ -12,7 +12,7 @@ import pytest
 
 from mjilc import ConfigError
 from mjilc.experiments import crosscheck_arm as cx
-from mjilc.plants.arm import ArmFriction, MujocoArm, asset_path, mjcf_text
+from mjilc.plants.arm import FrictionTable, MujocoArm, asset_path, mjcf_text
 from mjilc.plants.pinocchio_arm import PinocchioArm
 from mjilc.robots import (MUJOCO_MIN_MASS, PUMA560_PUBLISHED_INERTIA, ROBOTS, Link, TwoLinkParams, arm_params,
                           forward_kinematics, puma560)
@@ -236,7 +236,7 @@ def test_creep_matches_the_soft_constraint_formula():
 
 
 def test_friction_none_and_custom():
-    arm = MujocoArm("two_link", friction=ArmFriction((0.1, 0.2), (0.3, 0.4), (0.5, 0.6)))
+    arm = MujocoArm("two_link", friction=FrictionTable((0.1, 0.2), (0.3, 0.4), (0.5, 0.6)))
     np.testing.assert_allclose(arm.model.dof_frictionloss, [0.4, 0.5])
     np.testing.assert_allclose(arm.data.qfrc_applied, [0.1, 0.1])
     none = MujocoArm("two_link", friction="none")
@@ -331,3 +331,55 @@ def test_forward_kinematics_helper_matches_pinocchio():
         pr, Rr = ref.tool_pose(q)
         np.testing.assert_allclose(p, pr, atol=ROUNDING)
         np.testing.assert_allclose(R, Rr, atol=ROUNDING)
+
+
+# --- the learner's nominal model ------------------------------------------------------------------------
+
+def _tool_jacobian(params, q, h=1e-6):
+    """Position Jacobian of the tool by central differences of the plain DH product (error ~h^2 ~ 1e-12)."""
+    cols = []
+    for j in range(len(q)):
+        dq = np.zeros(len(q))
+        dq[j] = h
+        cols.append((forward_kinematics(params, q + dq)[0] - forward_kinematics(params, q - dq)[0]) / (2 * h))
+    return np.array(cols).T
+
+
+@pytest.mark.parametrize("robot", ROBOTS)
+def test_payload_is_a_point_mass_at_the_tool(robot):
+    base = arm_params(robot)
+    mp = 1.5
+    nominal = MujocoArm(robot, friction="none")
+    loaded = MujocoArm(robot, params=base.with_model_error(1.0, mp), friction="none")
+    for _, q in cx.check_poses(base, extra=2):
+        Jp = _tool_jacobian(base, q)
+        # a point mass mp at the tool adds mp Jp' Jp to M and mp g Jp' e_z to the holding torque; the
+        # difference quotient's error (~1e-10 in Jp) bounds the tolerance
+        np.testing.assert_allclose(loaded.mass_matrix(q) - nominal.mass_matrix(q), mp * Jp.T @ Jp, atol=1e-8)
+        np.testing.assert_allclose(loaded.gravity_torque(q) - nominal.gravity_torque(q),
+                                   mp * base.gravity * Jp.T @ np.array([0, 0, 1.0]), atol=1e-8)
+        ref = PinocchioArm(params=base.with_model_error(1.0, mp))
+        np.testing.assert_allclose(loaded.mass_matrix(q), ref.mass_matrix(q), rtol=ROUNDING, atol=ROUNDING)
+
+
+def test_mass_scale_scales_the_rigid_body_part_linearly():
+    base = puma560()
+    q = base.pose("qn")
+    nominal = MujocoArm("puma560", friction="none")
+    scaled = MujocoArm("puma560", params=base.with_model_error(1.3), friction="none")
+    # every link mass and inertia times 1.3: g and M - armature scale by 1.3 exactly (up to rounding)
+    np.testing.assert_allclose(scaled.gravity_torque(q), 1.3 * nominal.gravity_torque(q), rtol=ROUNDING, atol=ROUNDING)
+    arm = np.diag(base.armature)
+    np.testing.assert_allclose(scaled.mass_matrix(q) - arm, 1.3 * (nominal.mass_matrix(q) - arm), atol=ROUNDING)
+
+
+def test_model_error_outside_its_range():
+    base = puma560()
+    for kwargs, match in (({"mass_scale": 0.0}, r"mass_scale\[0\] = 0.0 is outside \(0, 10\]"),
+                          ({"mass_scale": 11.0}, "outside"), ({"mass_scale": [1.0] * 5}, "must have 6 entries"),
+                          ({"payload": -1.0}, r"payload = -1.0 kg is outside"), ({"payload": 100.0}, "outside")):
+        with pytest.raises(ConfigError, match=match) as exc:
+            base.with_model_error(**kwargs)
+        _one_line(exc)
+    with pytest.raises(ConfigError, match="params must be an ArmParams of two_link"):
+        MujocoArm("two_link", params=base)

@@ -29,7 +29,7 @@ import numpy as np
 from scipy.integrate import solve_ivp
 
 from ..errors import require
-from ..plants.arm import ArmFriction, MujocoArm
+from ..plants.arm import FrictionTable, MujocoArm
 from ..plants.mujoco import DEFAULT_TIMESTEP
 from ..plants.pinocchio_arm import PinocchioArm
 from ..robots import (MUJOCO_MIN_MASS, PUMA560_HOLDING_TORQUE_QN, ROBOTS, ArmParams, TwoLinkParams, arm_params,
@@ -182,8 +182,7 @@ def reference_motion(ref: PinocchioArm, q0: np.ndarray, torques: np.ndarray, T: 
 def mujoco_motion(robot: str, q0: np.ndarray, torques: np.ndarray, timestep: float,
                   T: float = SAMPLE_TIME) -> np.ndarray:
     params = arm_params(robot)
-    arm = MujocoArm(robot, friction=ArmFriction(tuple(params.damping), (0.0,) * params.n_joints,
-                                                (0.0,) * params.n_joints), timestep=timestep)
+    arm = MujocoArm(robot, friction=FrictionTable.viscous_only(params), timestep=timestep)
     arm.reset(q0)
     return np.array([q0] + [arm.step(u, T)[0] for u in torques])
 

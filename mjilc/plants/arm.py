@@ -151,31 +151,41 @@ def asset_path(robot: str) -> Path:
 
 
 @dataclass(frozen=True)
-class ArmFriction:
-    """Per-joint friction at the joint: damping f_v [N m s/rad], Coulomb f_c+ and f_c- (magnitudes) [N m]."""
+class FrictionTable:
+    """Per-joint friction at the joint: fv [N m s/rad] (viscous), fc_pos and fc_neg [N m] (the Coulomb levels
+    moving positive and negative, both magnitudes). Same fields as `mjilc.plants.stickslip.ArmFriction`;
+    `MujocoArm` takes either (any object with these three per-joint sequences)."""
 
-    damping: tuple[float, ...]
+    fv: tuple[float, ...]
     fc_pos: tuple[float, ...]
     fc_neg: tuple[float, ...]
 
     def __post_init__(self) -> None:
-        n = len(self.damping)
-        for name in ("damping", "fc_pos", "fc_neg"):
-            vals = tuple(finite(name, v) for v in getattr(self, name))
-            require(len(vals) == n, f"friction {name} has {len(vals)} entries, damping has {n}; give one per joint")
+        n = len(tuple(self.fv))
+        for name in ("fv", "fc_pos", "fc_neg"):
+            vals = tuple(finite(f"friction {name}", v) for v in getattr(self, name))
+            require(len(vals) == n, f"friction {name} has {len(vals)} entries, fv has {n}; give one per joint")
             require(min(vals, default=0.0) >= 0, f"friction {name} must be >= 0 per joint, got {vals!r}")
             object.__setattr__(self, name, vals)
 
     @classmethod
-    def of(cls, params: ArmParams) -> "ArmFriction":
+    def of(cls, params: ArmParams) -> "FrictionTable":
+        """The table's viscous and asymmetric Coulomb friction."""
         return cls(tuple(params.damping), tuple(params.fc_pos), tuple(params.fc_neg))
 
     @classmethod
-    def none(cls, n: int) -> "ArmFriction":
+    def none(cls, n: int) -> "FrictionTable":
         return cls((0.0,) * n, (0.0,) * n, (0.0,) * n)
+
+    @classmethod
+    def viscous_only(cls, params: ArmParams) -> "FrictionTable":
+        """The table's viscous friction, no Coulomb friction."""
+        n = params.n_joints
+        return cls(tuple(params.damping), (0.0,) * n, (0.0,) * n)
 
     @property
     def frictionloss(self) -> np.ndarray:
+        """(f_c+ + f_c-)/2 per joint [N m]."""
         return 0.5 * (np.array(self.fc_pos) + np.array(self.fc_neg))
 
     @property
@@ -192,11 +202,14 @@ def _first_line(exc: Exception) -> str:
 class MujocoArm:
     """A serial arm in MuJoCo with the `Plant` protocol of the n-joint core.
 
-    robot: "puma560" or "two_link". mjcf: another MJCF file with the same joints (joint1..joint<n>, each
-    driven by a gear-1 motor) and a site "tool"; default the bundled asset. friction: "table" (the table's
-    viscous and asymmetric Coulomb friction, the default), "none" (no damping, no Coulomb: the rigid body
-    with armature only) or an `ArmFriction`. settings: timestep, integrator and friction-solver options;
-    the friction time constant is rewritten to 2 x timestep unless given.
+    robot: "puma560" or "two_link". params: another parameter table of that robot (e.g. a learner's nominal
+    model, `ArmParams.with_model_error`), compiled from `mjcf_text(params)`; mjcf: another MJCF file with
+    the same joints (joint1..joint<n>, each driven by a gear-1 motor) and a site "tool"; default the bundled
+    asset. friction: "table" (the viscous and asymmetric Coulomb friction of `params`, the default), "none"
+    (no damping, no Coulomb: the rigid body with armature only) or a `FrictionTable` (or any object with
+    per-joint fv, fc_pos, fc_neg, such as `mjilc.plants.stickslip.ArmFriction`). settings: timestep,
+    integrator and friction-solver options; the friction time constant is rewritten to 2 x timestep unless
+    given.
 
     `step(torque, duration)` holds `torque` (shape (n,), N m) for duration / timestep substeps through
     `mujoco.mj_step(m, d, nstep)` and returns copies of (q, qd). `state()` is (q, qd) concatenated.
@@ -206,32 +219,37 @@ class MujocoArm:
         self,
         robot: str = "puma560",
         *,
+        params: ArmParams | None = None,
         mjcf: str | Path | None = None,
-        friction: FrictionName | ArmFriction = "table",
+        friction: FrictionName | FrictionTable = "table",
         settings: MujocoSettings | None = None,
         timestep: float | None = None,
     ) -> None:
         if robot not in ROBOTS:
             raise ConfigError(f"unknown robot {robot!r}; choose one of {list(ROBOTS)}")
         self.robot = robot
-        self.params: ArmParams = arm_params(robot)
+        if params is not None:
+            require(isinstance(params, ArmParams) and params.name == robot,
+                    f"params must be an ArmParams of {robot}, got {getattr(params, 'name', type(params).__name__)!r}")
+            require(mjcf is None, "give params or mjcf, not both (params are compiled to their own MJCF)")
+        self.params: ArmParams = params if params is not None else arm_params(robot)
         self.n_joints = self.params.n_joints
         if settings is None:
             settings = MujocoSettings(timestep=DEFAULT_TIMESTEP if timestep is None else timestep)
         elif timestep is not None and timestep != settings.timestep:
             raise ConfigError(f"timestep={timestep!r} s disagrees with settings.timestep={settings.timestep!r} s")
         self.settings = settings
-        if isinstance(friction, ArmFriction):
-            require(len(friction.damping) == self.n_joints,
-                    f"friction has {len(friction.damping)} joints, {robot} has {self.n_joints}")
-            self.friction = friction
-        elif friction == "table":
-            self.friction = ArmFriction.of(self.params)
-        elif friction == "none":
-            self.friction = ArmFriction.none(self.n_joints)
+        if isinstance(friction, str):
+            if friction not in ("table", "none"):
+                raise ConfigError(f"friction must be 'table', 'none' or per-joint fv, fc_pos, fc_neg, got {friction!r}")
+            self.friction = FrictionTable.of(self.params) if friction == "table" else FrictionTable.none(self.n_joints)
+        elif all(hasattr(friction, k) for k in ("fv", "fc_pos", "fc_neg")):
+            self.friction = FrictionTable(tuple(friction.fv), tuple(friction.fc_pos), tuple(friction.fc_neg))
+            require(len(self.friction.fv) == self.n_joints,
+                    f"friction has {len(self.friction.fv)} joints, {robot} has {self.n_joints}; give one per joint")
         else:
-            raise ConfigError(f"friction must be 'table', 'none' or an ArmFriction, got {friction!r}")
-        self.mjcf = Path(mjcf) if mjcf is not None else asset_path(robot)
+            raise ConfigError(f"friction must be 'table', 'none' or per-joint fv, fc_pos, fc_neg, got {friction!r}")
+        self.mjcf = Path(mjcf) if mjcf is not None else (None if params is not None else asset_path(robot))
         self.model = self._build()
         self.data = mujoco.MjData(self.model)
         self._offset = -self.friction.offset
@@ -243,7 +261,11 @@ class MujocoArm:
     def _build(self) -> mujoco.MjModel:
         path, n = self.mjcf, self.n_joints
         try:
-            spec = mujoco.MjSpec.from_file(str(path))
+            if path is None:
+                path = f"<{self.robot} from params>"
+                spec = mujoco.MjSpec.from_string(mjcf_text(self.params, timestep=self.settings.timestep))
+            else:
+                spec = mujoco.MjSpec.from_file(str(path))
         except Exception as exc:
             raise ConfigError(f"MJCF {str(path)!r} does not load: {_first_line(exc)}") from None
         names = [j.name for j in spec.joints]
@@ -252,17 +274,17 @@ class MujocoArm:
                 f"MJCF {str(path)!r} must have exactly the hinge joints {want} of {self.robot}, it has {names}")
         motors = {a.target: a for a in spec.actuators}
         missing = [j for j in want if j not in motors]
-        require(not missing, f"MJCF {str(path)!r} needs a motor on each joint; add <motor joint=\"{missing[0] if missing else ''}\" "
-                "gear=\"1\"/>")
+        require(not missing, f"MJCF {str(path)!r} needs a motor on each joint; add "
+                f"<motor joint=\"{missing[0] if missing else ''}\" gear=\"1\"/>")
         require(any(s.name == TOOL_SITE for s in spec.sites),
                 f"MJCF {str(path)!r} needs a site named {TOOL_SITE!r} at the tool frame")
         fr = self.friction
         for i, joint in enumerate(spec.joints):
             damping = np.zeros(np.shape(joint.damping)) if np.ndim(joint.damping) else 0.0
             if np.ndim(damping):
-                damping[0] = fr.damping[i]  # MuJoCo 4: [linear, quadratic, cubic]; only the linear term
+                damping[0] = fr.fv[i]  # MuJoCo 4: [linear, quadratic, cubic]; only the linear term
             else:
-                damping = fr.damping[i]
+                damping = fr.fv[i]
             joint.damping = damping
             joint.frictionloss = float(fr.frictionloss[i])
             joint.solref_friction = list(self.settings.resolved_solref())
@@ -401,11 +423,11 @@ class MujocoArm:
             "plant": "mujoco_arm",
             "robot": self.robot,
             "mujoco_version": mujoco.__version__,
-            "mjcf": str(self.mjcf),
+            "mjcf": str(self.mjcf) if self.mjcf is not None else "generated from params",
             **self.settings.as_dict(),
-            "friction": {"damping": list(self.friction.damping), "fc_pos": list(self.friction.fc_pos),
+            "friction": {"fv": list(self.friction.fv), "fc_pos": list(self.friction.fc_pos),
                          "fc_neg": list(self.friction.fc_neg)},
         }
 
 
-__all__ = ["ArmFriction", "JOINT_NAMES", "MujocoArm", "TOOL_SITE", "asset_path", "mjcf_text"]
+__all__ = ["FrictionTable", "JOINT_NAMES", "MujocoArm", "TOOL_SITE", "asset_path", "mjcf_text"]
