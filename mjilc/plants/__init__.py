@@ -8,6 +8,7 @@ from typing import Protocol, runtime_checkable
 
 from ..params import JointParams
 from .analytic import AnalyticJoint
+from .arm import MujocoArm
 from .friction import (
     AsymmetricCoulomb,
     Coulomb,
@@ -51,5 +52,5 @@ def analytic_plant(params: JointParams = JointParams(), friction: PlantFriction 
     return IntegratedJoint(params, fr)
 
 
-__all__ = ["AnalyticJoint", "AsymmetricCoulomb", "Coulomb", "IntegratedJoint", "MujocoJoint", "Plant",
+__all__ = ["AnalyticJoint", "AsymmetricCoulomb", "Coulomb", "IntegratedJoint", "MujocoArm", "MujocoJoint", "Plant",
            "PlantFriction", "Stribeck", "analytic_plant", "plant_friction"]

@@ -15,7 +15,7 @@ from __future__ import annotations
 
 import numpy as np
 
-from ..errors import ConfigError, require
+from ..errors import ConfigError
 from ..robots import ROBOTS, ArmParams, arm_params, dh_fixed, rot_x
 
 INSTALL_HINT = "pip install 'mjilc[reference]'"
@@ -79,8 +79,8 @@ class PinocchioArm:
 
     def _q(self, name: str, value) -> np.ndarray:
         arr = np.asarray(value, dtype=float)
-        require(arr.shape == (self.n_joints,) and bool(np.all(np.isfinite(arr))),
-                f"{name} must be finite with shape ({self.n_joints},), got {value!r}")
+        if arr.shape != (self.n_joints,) or not np.isfinite(arr).all():  # not require: no repr on the hot path
+            raise ConfigError(f"{name} must be finite with shape ({self.n_joints},), got {value!r}")
         return arr
 
     def mass_matrix(self, q) -> np.ndarray:
