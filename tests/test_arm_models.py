@@ -54,7 +54,7 @@ def test_two_link_hanging_has_no_gravity_torque_and_the_textbook_inertia(two):
 
 
 def _puma_qz_inertias():
-    """M_11, M_22, M_66 of the PUMA 560 at qz by hand from the table (docs/arm.md: frames at qz).
+    """M_11 ... M_66 of the PUMA 560 at qz by hand from the table (docs/arm.md: frames at qz).
 
     At qz: x1..x6 = world X; y1 = y2 = Z, z1 = z2 = -Y; frames 3, 5, 6 have the world's axes; y4 = Z, z4 = -Y.
     Origins: F2 (a2, 0, d1), F3 (a2 + a3, -d3, d1), F4..F6 (a2 + a3, -d3, d1 + d4)."""
@@ -76,18 +76,23 @@ def _puma_qz_inertias():
     # link6 I_yy, plus m ((x)^2 + (z - d1)^2)
     about_y = (0.539, 0.086, 1.8e-3, 0.4e-3, 0.15e-3)
     M22 = ar[1] + sum(I + mk * (c[0] ** 2 + (c[2] - d1) ** 2) for I, mk, c in zip(about_y, m, (c2, c3, c4, c5, c6)))
+    # joint 3: axis z2 = -Y through (a2, ., d1); moments about Y as for joint 2, lever in x from a2
+    M33 = ar[2] + sum(I + mk * ((c[0] - a2) ** 2 + (c[2] - d1) ** 2)
+                      for I, mk, c in zip(about_y[1:], m[1:], (c3, c4, c5, c6)))
+    # joint 4: axis z3 = Z through the wrist centre; links 4-6 have their centres of mass on it
+    # (moments about Z: link4 I_yy, link5 I_zz, link6 I_zz)
+    M44 = ar[3] + 1.3e-3 + 0.3e-3 + 0.04e-3
+    # joint 5: axis z4 = -Y through the wrist centre; link 6's centre of mass 0.032 above it
+    M55 = ar[4] + 0.4e-3 + 0.15e-3 + 0.09 * 0.032 ** 2
     # joint 6: axis z5 = Z through the wrist centre, link 6's centre of mass on it
     M66 = ar[5] + 0.04e-3
-    return M11, M22, M66
+    return M11, M22, M33, M44, M55, M66
 
 
 def test_puma_joint_inertias_at_qz_by_hand(puma):
     M = puma.mass_matrix(np.zeros(6))
-    M11, M22, M66 = _puma_qz_inertias()
     # each joint alone, the others locked, is a single joint of inertia M_jj
-    assert M[0, 0] == pytest.approx(M11, rel=ROUNDING)
-    assert M[1, 1] == pytest.approx(M22, rel=ROUNDING)
-    assert M[5, 5] == pytest.approx(M66, rel=ROUNDING)
+    np.testing.assert_allclose(np.diag(M), _puma_qz_inertias(), rtol=ROUNDING)
 
 
 def test_puma_tool_pose_at_qz_by_hand(puma):
@@ -383,3 +388,21 @@ def test_model_error_outside_its_range():
         _one_line(exc)
     with pytest.raises(ConfigError, match="params must be an ArmParams of two_link"):
         MujocoArm("two_link", params=base)
+
+
+def test_inverse_dynamics_includes_the_viscous_damping_not_the_coulomb_friction():
+    arm = MujocoArm("puma560")  # the table's friction
+    ref = PinocchioArm("puma560")
+    q, qd, qdd = arm.params.pose("qr"), np.linspace(1, -1, 6), np.linspace(-3, 3, 6)
+    np.testing.assert_allclose(arm.inverse_dynamics(q, qd, qdd), ref.inverse_dynamics(q, qd, qdd), rtol=0,
+                               atol=1e-11)  # rounding of torques up to ~100 N m
+
+
+def test_mjcf_without_motors(tmp_path):
+    text = mjcf_text(arm_params("two_link"))
+    start, end = text.index("  <actuator>"), text.index("</actuator>") + len("</actuator>\n")
+    path = tmp_path / "no_motors.xml"
+    path.write_text(text[:start] + text[end:])
+    with pytest.raises(ConfigError, match='needs a motor on each joint; add <motor joint="joint1"') as exc:
+        MujocoArm("two_link", mjcf=path)
+    _one_line(exc)
