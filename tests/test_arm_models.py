@@ -9,6 +9,8 @@ from pathlib import Path
 import mujoco
 import numpy as np
 import pytest
+from hypothesis import given, settings
+from hypothesis import strategies as st
 
 from mjilc import ConfigError
 from mjilc.experiments import crosscheck_arm as cx
@@ -124,6 +126,31 @@ def test_holding_torque_at_qn_is_the_tables_check_figure():
 def test_mujoco_matches_pinocchio_rigid_body_and_tool_frame(robot):
     for case in cx.rigid_body_cases(robot) + cx.tool_frame_cases(robot):
         assert case.passed, case
+
+
+_PUMA_LIMITS = puma560().limits
+_REF = {}
+
+
+@settings(max_examples=40, deadline=None)
+@given(st.lists(st.floats(0.0, 1.0), min_size=12, max_size=12))
+def test_mujoco_and_pinocchio_agree_anywhere_within_the_limits(u):
+    """Property: at any pose within the limits and any |qd| <= 3 rad/s, M is symmetric positive definite and
+    MuJoCo and Pinocchio agree on M, g and the bias to the issue's 1e-9 (rounding ~1e-15 measured)."""
+    lo, hi = _PUMA_LIMITS[:, 0], _PUMA_LIMITS[:, 1]
+    q = lo + (hi - lo) * np.array(u[:6])
+    qd = 6.0 * np.array(u[6:]) - 3.0
+    if not _REF:
+        _REF["mj"], _REF["pin"] = MujocoArm("puma560", friction="none"), PinocchioArm("puma560")
+    mj, ref = _REF["mj"], _REF["pin"]
+    M = mj.mass_matrix(q)
+    np.testing.assert_array_equal(M, M.T)
+    assert np.linalg.eigvalsh(M).min() > 0.17  # >= the smallest armature (joint 5, 0.1707 kg m^2)
+    assert np.linalg.norm(M - ref.mass_matrix(q)) <= 1e-9 * np.linalg.norm(M)
+    g = mj.gravity_torque(q)
+    assert np.linalg.norm(g - ref.gravity_torque(q)) <= 1e-9 * max(np.linalg.norm(g), 1.0)
+    b = mj.bias(q, qd)
+    assert np.linalg.norm(b - ref.bias(q, qd)) <= 1e-9 * max(np.linalg.norm(b), 1.0)
 
 
 def test_pinocchio_crba_includes_the_armature():
