@@ -118,6 +118,7 @@ def test_puma_wrist_centre_does_not_move_with_joints_4_to_6(puma):
 def test_holding_torque_at_qn_is_the_tables_check_figure():
     case = cx.holding_torque_case()
     assert case.passed, case
+    assert "31.6399" in cx.format_table([case])
 
 
 # --- MuJoCo against Pinocchio ---------------------------------------------------------------------------
@@ -214,6 +215,10 @@ def test_puma_table_values():
     np.testing.assert_allclose(p.fc_pos, [24.731, 13.585, 7.0892, 0.85161, 0.66601, 0.30368], rtol=5e-5)
     np.testing.assert_allclose(p.fc_neg, [27.236, 7.6549, 5.6392, 1.2850, 1.0429, 0.80520], rtol=5e-5)
     assert p.links[2].inertia == (0.0735, 0.086, 0.0125)  # the consistent variant
+    # friction opposing the joint motion: -(f_v qd + f_c+) moving positive, -(f_v qd - f_c-) moving negative
+    qd = np.array([1.0, -1.0, 0.0, 2.0, -2.0, 0.0])
+    np.testing.assert_allclose(p.friction_torque(qd), -(p.damping * qd + np.array(
+        [p.fc_pos[0], -p.fc_neg[1], 0.0, p.fc_pos[3], -p.fc_neg[4], 0.0])), rtol=1e-15)
     for i, published in PUMA560_PUBLISHED_INERTIA.items():
         with pytest.raises(ConfigError, match="A \\+ B >= C"):
             from dataclasses import replace

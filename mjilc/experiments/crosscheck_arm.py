@@ -1,7 +1,7 @@
 """The arm in MuJoCo against the independent Pinocchio model, the table's check figure and closed forms.
 
 `run_crosscheck_arm("puma560" | "two_link")` returns `Case` rows (name, gap, tolerance, passed, detail), the
-rows of `mjilc crosscheck` (format them with `mjilc.experiments.crosscheck.format_table`):
+rows of `mjilc crosscheck --robot` (`format_table` prints them):
 
   * rigid-body dynamics at the named poses plus seeded random ones within the joint limits:
     ||M - M_ref||_F / ||M||_F and ||g - g_ref|| / max(||g||, 1 N m), MuJoCo (mj_fullM, mj_inverse) against
@@ -263,6 +263,15 @@ def creep_cases(robot: str, timestep: float = DEFAULT_TIMESTEP, *, fraction: flo
     ]
 
 
+def format_table(cases: list[Case]) -> str:
+    """The rows as a text table; gaps carry the unit their name states (rad, m, relative, or a ratio)."""
+    w = max(len(c.name) for c in cases)
+    lines = [f"{'case':<{w}}  {'gap':>10}  {'tolerance':>10}  pass  detail"]
+    for c in cases:
+        lines.append(f"{c.name:<{w}}  {c.gap:>10.3e}  {c.tolerance:>10.1e}  {'yes ' if c.passed else 'NO  '}  {c.detail}")
+    return "\n".join(lines)
+
+
 def run_crosscheck_arm(robot: str = "puma560", timestep: float = DEFAULT_TIMESTEP) -> list[Case]:
     """Every case above for `robot`; a failure is a row with `passed` False."""
     require(robot in ROBOTS, f"unknown robot {robot!r}; choose one of {list(ROBOTS)}")
@@ -275,5 +284,5 @@ def run_crosscheck_arm(robot: str = "puma560", timestep: float = DEFAULT_TIMESTE
     return cases
 
 
-__all__ = ["check_poses", "creep_cases", "creep_velocity", "holding_torque_case", "link1_mass_case", "motion_cases",
+__all__ = ["check_poses", "creep_cases", "creep_velocity", "format_table", "holding_torque_case", "link1_mass_case", "motion_cases",
            "rigid_body_cases", "rotation_angle", "run_crosscheck_arm", "tool_frame_cases"]
