@@ -438,3 +438,11 @@ def test_mjcf_without_motors(tmp_path):
     with pytest.raises(ConfigError, match='needs a motor on each joint; add <motor joint="joint1"') as exc:
         MujocoArm("two_link", mjcf=path)
     _one_line(exc)
+
+
+def test_generator_script_check_mode_agrees():
+    import subprocess
+
+    run = subprocess.run([sys.executable, str(ROOT / "scripts" / "make_puma560_xml.py"), "--check"],
+                         capture_output=True, text=True, env={"PYTHONPATH": str(ROOT), "PATH": ""})
+    assert run.returncode == 0, run.stderr
