@@ -7,6 +7,7 @@ from __future__ import annotations
 from ..core import Plant
 from ..params import JointParams
 from .analytic import AnalyticJoint
+from .arm import MujocoArm
 from .friction import (
     AsymmetricCoulomb,
     Coulomb,
@@ -32,5 +33,5 @@ def analytic_plant(params: JointParams = JointParams(), friction: PlantFriction 
     return IntegratedJoint(params, fr)
 
 
-__all__ = ["AnalyticJoint", "AsymmetricCoulomb", "Coulomb", "IntegratedJoint", "MujocoJoint", "Plant",
+__all__ = ["AnalyticJoint", "AsymmetricCoulomb", "Coulomb", "IntegratedJoint", "MujocoArm", "MujocoJoint", "Plant",
            "PlantFriction", "Stribeck", "analytic_plant", "plant_friction"]
