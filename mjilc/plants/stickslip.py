@@ -69,7 +69,7 @@ from dataclasses import dataclass
 
 import numpy as np
 from scipy.integrate import solve_ivp
-from scipy.linalg import LinAlgError, cho_factor, cho_solve
+from scipy.linalg import LinAlgError, cho_factor, cho_solve, solve_triangular
 
 from ..errors import ConfigError, finite, require
 from .checks import check_duration
@@ -143,6 +143,14 @@ def _cholesky(M: np.ndarray, where: str):
         raise ConfigError(f"mass(q) is not positive definite {where} (eigenvalues "
                           f"{np.round(np.linalg.eigvalsh(0.5 * (M + M.T)), 12).tolist()}); the inertia matrix "
                           "must be symmetric positive definite") from None
+
+
+def _cho_solve(L: np.ndarray, r: np.ndarray) -> np.ndarray:
+    """x with L L' x = r (L lower triangular, as from np.linalg.cholesky)."""
+    if L.shape[0] == 1:
+        return r / (L[0, 0] * L[0, 0])
+    return solve_triangular(L.T, solve_triangular(L, r, lower=True, check_finite=False), lower=False,
+                            check_finite=False)
 
 
 def stick_qp(M: np.ndarray, b: np.ndarray, at_rest: np.ndarray, lo: np.ndarray, hi: np.ndarray) -> StickSolution:
@@ -415,7 +423,12 @@ class StickSlipArm:
             M = np.asarray(mass(q), dtype=float)
             r = tau - np.asarray(bias(q, qd), dtype=float)
             a = np.zeros(n)
-            a[F] = np.linalg.solve(M[np.ix_(F, F)], r[F] - c_F - fv_F * qd[F])
+            try:  # Cholesky: also the check that M stays positive definite along the motion
+                L = np.linalg.cholesky(M[np.ix_(F, F)])
+            except np.linalg.LinAlgError:
+                raise ConfigError(f"mass(q) is not positive definite at q = {q.tolist()}; the inertia matrix must "
+                                  "be symmetric positive definite along the motion") from None
+            a[F] = _cho_solve(L, r[F] - c_F - fv_F * qd[F])
             hold = r[S] - M[np.ix_(S, F)] @ a[F]  # the torque that keeps qdd_S = 0
             cache.clear()
             cache[key] = (a, hold)
