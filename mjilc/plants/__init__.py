@@ -18,6 +18,7 @@ from .friction import (
 )
 from .integrated import IntegratedJoint
 from .mujoco import MujocoJoint
+from .stickslip import StickSlipArm
 
 
 @runtime_checkable
@@ -52,4 +53,4 @@ def analytic_plant(params: JointParams = JointParams(), friction: PlantFriction 
 
 
 __all__ = ["AnalyticJoint", "AsymmetricCoulomb", "Coulomb", "IntegratedJoint", "MujocoJoint", "Plant",
-           "PlantFriction", "Stribeck", "analytic_plant", "plant_friction"]
+           "PlantFriction", "StickSlipArm", "Stribeck", "analytic_plant", "plant_friction"]
