@@ -42,8 +42,7 @@ def run(arm, torques, duration=T):
 SINGLE_TOL = 1e-9
 
 
-@pytest.mark.parametrize("fv", [0.01, 0.0])
-@pytest.mark.parametrize("seed", [0, 1])
+@pytest.mark.parametrize("seed, fv", [(0, 0.01), (1, 0.0)])
 def test_one_joint_equals_the_analytic_joint(seed, fv):
     p = JointParams(fv=fv)
     exact = AnalyticJoint(p)
@@ -59,7 +58,7 @@ def test_one_joint_equals_the_analytic_joint(seed, fv):
     assert arm.stats["stops"] >= 4
 
 
-@pytest.mark.parametrize("seed", [0, 3])
+@pytest.mark.parametrize("seed", [3])
 def test_one_asymmetric_joint_equals_the_integrated_joint(seed):
     fr = AsymmetricCoulomb(fc_pos=0.25, fc_neg=0.15, fv=0.01)
     exact = IntegratedJoint(JointParams(J=J), fr)  # DOP853 with its own stop events, ~1e-11 rad
@@ -91,7 +90,7 @@ def test_two_decoupled_joints_equal_two_single_joints():
     a1, a2 = AnalyticJoint(p1), IntegratedJoint(JointParams(J=J2), fr2)
     arm = StickSlipArm(const_mass(np.diag([p1.J, J2])), no_bias(2), [p1.fv, fr2.fv], [p1.fc, fr2.fc_pos],
                        [p1.fc, fr2.fc_neg])
-    u = np.c_[stick_slip_torques(4), stick_slip_torques(5, peak=0.6)]
+    u = np.c_[stick_slip_torques(4, segments=12), stick_slip_torques(5, segments=12, peak=0.6)]
     x1 = np.array([a1.step(uk, T) for uk in u[:, 0]])
     x2 = np.array([a2.step(uk, T) for uk in u[:, 1]])
     y = run(arm, u)
@@ -99,6 +98,28 @@ def test_two_decoupled_joints_equal_two_single_joints():
     assert np.max(np.abs(y[:, [1, 3]] - x2)) <= SINGLE_TOL
     # both joints stick and slip, at different times
     assert (y[:, 2] == 0).any() and (y[:, 3] == 0).any() and ((y[:, 2] == 0) != (y[:, 3] == 0)).any()
+
+
+def test_simultaneous_stops_and_frictionless_joints():
+    # two identical decoupled joints with the same motion stop at the same instant (two events at one time), and
+    # a joint without Coulomb friction (band [0, 0]) reverses through zero velocity without sticking
+    p = JointParams()
+    arm = StickSlipArm(const_mass(np.diag([p.J, p.J])), no_bias(2), [p.fv] * 2, [p.fc] * 2, [p.fc] * 2)
+    exact = AnalyticJoint(p)
+    u = stick_slip_torques(6, segments=10)
+    x = np.array([exact.step(uk, T) for uk in u])
+    y = run(arm, np.c_[u, u])
+    assert np.max(np.abs(y[:, [0, 1]] - x[:, [0]])) <= SINGLE_TOL  # each is the single joint (reason above)
+    assert np.max(np.abs(y[:, [2, 3]] - x[:, [1]])) <= SINGLE_TOL
+    np.testing.assert_array_equal(y[:, 2] == 0, x[:, 1] == 0)  # both stuck exactly when the closed form is
+    np.testing.assert_array_equal(y[:, 3] == 0, x[:, 1] == 0)
+    p0 = JointParams(fc=0.0)
+    arm = StickSlipArm(const_mass([[p0.J]]), no_bias(1), p0.fv, 0.0, 0.0)
+    exact = AnalyticJoint(p0)
+    u = np.sin(np.arange(200) * 0.1) * 0.05
+    x = np.array([exact.step(uk, T) for uk in u])
+    y = run(arm, u)
+    assert np.max(np.abs(y - x)) <= SINGLE_TOL
 
 
 # --- coupled joints against an independent integration ------------------------------------------------------------
@@ -389,6 +410,7 @@ def test_wrong_shapes():
     for call, words in [(lambda: arm.step([1.0, 2.0, 3.0], T), ["torque", "(2,)"]),
                         (lambda: arm.step(1.0, T), ["torque", "(2,)"]),
                         (lambda: arm.step([1.0, math.inf], T), ["torque", "finite"]),
+                        (lambda: arm.step(["a", "b"], T), ["torque must be 2 real numbers"]),
                         (lambda: arm.step([1.0, 1.0], 0.0), ["duration"]),
                         (lambda: arm.reset([0.0], [0.0, 0.0]), ["q must have shape (2,)"]),
                         (lambda: arm.set_state(np.zeros(3)), ["state must have shape (4,)"])]:

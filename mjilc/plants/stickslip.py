@@ -167,6 +167,12 @@ def stick_qp(M: np.ndarray, b: np.ndarray, at_rest: np.ndarray, lo: np.ndarray, 
     b = np.asarray(b, dtype=float)
     n = b.size
     at_rest = np.asarray(at_rest, dtype=bool)
+    lo, hi = np.asarray(lo, dtype=float), np.asarray(hi, dtype=float)
+    require(b.ndim == 1 and M.shape == (n, n), f"stick_qp needs M of shape (n, n) and b of shape (n,), got "
+                                               f"{M.shape} and {b.shape}")
+    require(at_rest.shape == lo.shape == hi.shape == (n,), f"at_rest, lo and hi must have shape ({n},), got "
+                                                           f"{at_rest.shape}, {lo.shape}, {hi.shape}")
+    require(bool(np.all(lo[at_rest] <= 0) and np.all(hi[at_rest] >= 0)), "the bands must contain 0: lo <= 0 <= hi")
     factor = _cholesky(M, "in the stick problem")
     wb = cho_solve(factor, b, check_finite=False)
     Z = np.flatnonzero(at_rest)
@@ -177,10 +183,11 @@ def stick_qp(M: np.ndarray, b: np.ndarray, at_rest: np.ndarray, lo: np.ndarray, 
     WZ = cho_solve(factor, np.eye(n)[:, Z], check_finite=False)  # columns Z of M^{-1}
     A = 0.5 * (WZ[Z] + WZ[Z].T)
     c = wb[Z]
-    fz, pattern, az = _box_qp(A, c, np.asarray(lo, float)[Z], np.asarray(hi, float)[Z])
+    fz, pattern, az = _box_qp(A, c, lo[Z], hi[Z])
     accel = wb - WZ @ fz
-    # stuck: holding torque inside the band (a = 0 by construction) or on its edge with a = 0 exactly
-    stuck = (pattern == 0) | (az == 0.0)
+    # stuck: holding torque inside the band (a = 0 by construction), or on its edge with an acceleration that
+    # is zero or points back into the band by rounding only (within the KKT check's tolerance)
+    stuck = (pattern == 0) | (pattern * az <= 0.0)
     accel[Z[stuck]] = 0.0
     friction[Z] = fz
     direction[Z] = np.where(stuck, 0, pattern)
@@ -363,12 +370,17 @@ class StickSlipArm:
     # --- internals ------------------------------------------------------------------------------------------
 
     def _vector(self, name: str, value, unit: str) -> np.ndarray:
-        arr = np.asarray(value, dtype=float) if not isinstance(value, (str, bytes)) else None
+        try:
+            arr = None if isinstance(value, (str, bytes)) else np.asarray(value, dtype=float)
+        except (TypeError, ValueError):
+            arr = None
         n = self.n_joints
         if arr is not None and arr.ndim == 0 and n == 1:
             arr = arr.reshape(1)
-        if arr is None or arr.shape != (n,):
-            raise ConfigError(f"{name} must have shape ({n},) [{unit}], got {np.shape(value) if arr is not None else value!r}")
+        if arr is None:
+            raise ConfigError(f"{name} must be {n} real numbers [{unit}], got {value!r}")
+        if arr.shape != (n,):
+            raise ConfigError(f"{name} must have shape ({n},) [{unit}], got shape {arr.shape}")
         if not np.all(np.isfinite(arr)):
             raise ConfigError(f"{name} must be finite, got {arr.tolist()} {unit}")
         return arr
