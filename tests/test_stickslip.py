@@ -73,14 +73,13 @@ def test_one_asymmetric_joint_equals_the_integrated_joint(seed):
 
 def test_one_joint_takes_floats_and_breaks_away_only_beyond_the_band():
     arm = StickSlipArm(const_mass([[J]]), no_bias(1), 0.01, 0.25, 0.15)
-    for u in (0.25, -0.15, 0.0, 0.1):
-        q, qd = arm.step(u, 1.0)
-        assert q.tolist() == [0.0] and qd.tolist() == [0.0]
+    for u in (0.25, -0.15, 0.0, 0.1):  # on or inside the band's edges: stuck
+        assert arm.step(u, 1.0) == (0.0, 0.0)  # floats in, floats out for one joint
     q, qd = arm.step(0.25 * (1 + 1e-6), 1.0)
-    assert qd[0] > 0
-    arm.reset()
-    q, qd = arm.step(-0.15 * (1 + 1e-6), 1.0)
-    assert qd[0] < 0
+    assert qd > 0
+    arm.reset(0.0, 0.0)
+    q, qd = arm.step(np.array([-0.15 * (1 + 1e-6)]), 1.0)  # an array in, arrays out
+    assert q.shape == qd.shape == (1,) and qd[0] < 0
 
 
 def test_two_decoupled_joints_equal_two_single_joints():
@@ -356,6 +355,34 @@ def test_state_round_trip_and_determinism():
     np.testing.assert_array_equal(run(c, u[20:]), ya[20:])
     assert s.shape == (4,) and c.n_joints == 2
     assert isinstance(c.params, ArmFriction) and c.params.fc_neg == (0.15, 0.12)
+
+
+def test_runs_in_the_closed_loop_as_a_plant():
+    # the core's loop drives the two-link arm with a PID whose integral is preloaded with gravity at r[0]: the arm
+    # starts at rest in the right state, tracks, and the joint that reverses sticks at its turning point
+    from mjilc.controllers import PID
+    from mjilc.core import Plant
+    from mjilc.loop import run_episode
+    from mjilc.reference import Reference
+
+    class GravityPreload:
+        def torque(self, reference, plant):
+            return np.zeros_like(reference.r)
+
+        def integral_preload(self, reference, plant):
+            return np.array(two_link_bias(reference.r[0], (0.0, 0.0)))
+
+    arm = two_link_arm((0.05, 0.03), (1.0, 0.5), (-0.8, -0.6))
+    assert isinstance(arm, Plant)
+    t = np.arange(100) * T
+    r = np.c_[-0.6 + 0.2 * (1 - np.cos(2 * np.pi * t)), 0.4 + 0.1 * np.sin(np.pi * t)]
+    ref = Reference(T, r, np.gradient(r, T, axis=0))
+    ep = run_episode(arm, ref, controller=PID(60.0, 3.0, 150.0, T),
+                     feedforward=GravityPreload(), noise_variance=0.0)
+    assert ep.x.shape == (100, 2) and np.array_equal(ep.x[0], r[0])
+    assert np.all(ep.velocity[:2] == 0.0)  # the preload holds the arm: it starts exactly at rest
+    assert np.max(np.abs(ep.e)) <= 0.15  # measured 0.10 rad on joint 1: a PID alone lags (no inertia feed-forward)
+    assert arm.stats["stops"] >= 5 and (ep.velocity[2:, 1] == 0.0).sum() >= 5  # joint 2 sticks at its reversals
 
 
 # --- bad input ---------------------------------------------------------------------------------------------------

@@ -266,8 +266,9 @@ class StickSlipArm:
     max_events : int
         Events allowed within one `step` before it gives up (a guard against chattering).
 
-    `n_joints`, `reset(q, qd)`, `step(torque, duration) -> (q, qd)`, `state()` (q then qd, shape (2n,)),
-    `set_state(s)`; `params` is the `ArmFriction`; `stats` counts solver calls, stops, break-aways and QPs.
+    An `mjilc.core.Plant`: `n_joints`, `reset(q, qd)`, `step(torque, duration) -> (q, qd)`, `state()` (q then
+    qd, shape (2n,)), `set_state(s)`; `params` is the `ArmFriction`; `stats` counts solver calls, stops,
+    break-aways and QPs.
     """
 
     def __init__(self, mass: MassFn, bias: BiasFn, fv, fc_pos, fc_neg, *, rtol: float = 1e-10,
@@ -321,8 +322,10 @@ class StickSlipArm:
         """Joint velocities [rad/s], (n,)."""
         return self._y[self.n_joints:].copy()
 
-    def step(self, torque, duration: float) -> tuple[np.ndarray, np.ndarray]:
-        """Hold `torque` (n,) [N m] for `duration` [s]; return the new (q, qd), each (n,)."""
+    def step(self, torque, duration: float):
+        """Hold `torque` (n,) [N m] for `duration` [s]; return the new (q, qd), each (n,). A one-joint arm given
+        a float torque returns floats (the single joint's convention of `mjilc.core.Plant`)."""
+        scalar = self.n_joints == 1 and np.ndim(torque) == 0
         tau = self._vector("torque", torque, "N m")
         duration = check_duration(duration)
         n = self.n_joints
@@ -360,6 +363,8 @@ class StickSlipArm:
             raise RuntimeError(f"more than {self.max_events} stick/slip events in one step of {duration!r} s "
                                f"(torque {tau.tolist()} N m); please report")
         self._y = y
+        if scalar:
+            return float(y[0]), float(y[1])
         return y[:n].copy(), y[n:].copy()
 
     def describe(self) -> dict:
