@@ -37,8 +37,8 @@ f_i = f_c+,i => a_i >= 0; f_i = -f_c-,i => a_i <= 0. `stick_qp` solves it exactl
 from projected Gauss-Seidel, the equality-constrained solve on that set and a check of every KKT condition
 (to 1e-10 of the problem's scale); when the check fails, all 3^|Z| <= 729 active sets are enumerated and the
 one that satisfies the conditions is taken (there is exactly one up to degenerate ties, the QP being
-strictly convex). Joints with f_i strictly inside the band, or on its edge with a_i = 0, stick; the others
-slip in the direction of a_i.
+strictly convex). Joints with f_i strictly inside the band, or on its edge with a_i = 0 (to rounding), stick;
+the others slip in the direction of a_i.
 
 Between events
 --------------
