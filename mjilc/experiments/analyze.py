@@ -15,10 +15,11 @@ from typing import Any
 import numpy as np
 
 from .. import analysis
+from ..approach import Approach
+from ..driver import learn
 from ..guard import guard_conventional
 from ..ilc import ConventionalILC, NormOptimalILC
 from ..lifted import lifted_tr
-from ..learn import Approach, learn
 from ..errors import require
 from ..outputs import prepare_output_dir, write_json
 from ..params import ControllerParams, JointParams
