@@ -87,7 +87,7 @@ def test_describe_is_json(fr):
     (lambda: Coulomb(fc="0.2"), "fc must be a real number, got '0.2' N m"),
     (lambda: AsymmetricCoulomb(fc_neg=-0.15), "fc_neg must be >= 0, got -0.15 N m"),
     (lambda: AsymmetricCoulomb(fc_pos=math.inf), "fc_pos must be finite, got inf N m"),
-    (lambda: plant_friction("lugre", fc=0.2), "plant friction must be one of coulomb, stribeck, asymmetric; got 'lugre'"),
+    (lambda: plant_friction("dahl", fc=0.2), "plant friction must be one of coulomb, stribeck, asymmetric, lugre; got 'dahl'"),
     (lambda: plant_friction("stribeck", fc=0.2, fv=0.01), "stribeck friction needs fs, vs"),
     (lambda: plant_friction("coulomb", fc=0.2, fv=0.01, fs=0.3), "coulomb friction has no field 'fs'"),
     (lambda: STRIBECK.breakaway(0), "direction must be +1 (positive motion) or -1 (negative motion), got 0"),

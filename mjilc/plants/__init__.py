@@ -1,6 +1,7 @@
 """Plants: what produces the data. One protocol; the exact eq. 28-29 (`AnalyticJoint`), MuJoCo (`MujocoJoint`)
 and, for richer plant friction (`mjilc.plants.friction`: Stribeck, asymmetric Coulomb), an accurate numerical
-integration with stick/slip events (`IntegratedJoint`)."""
+integration with stick/slip events (`IntegratedJoint`); for LuGre friction (a bristle state) a stiff
+integration (`LuGreJoint`)."""
 
 from __future__ import annotations
 
@@ -11,12 +12,14 @@ from .analytic import AnalyticJoint
 from .friction import (
     AsymmetricCoulomb,
     Coulomb,
+    LuGre,
     PlantFriction,
     Stribeck,
     as_plant_friction,
     plant_friction,
 )
 from .integrated import IntegratedJoint
+from .lugre import LuGreJoint
 from .mujoco import MujocoJoint
 
 
@@ -39,17 +42,20 @@ class Plant(Protocol):
 
 
 def analytic_plant(params: JointParams = JointParams(), friction: PlantFriction | None = None
-                   ) -> AnalyticJoint | IntegratedJoint:
+                   ) -> AnalyticJoint | IntegratedJoint | LuGreJoint:
     """The non-MuJoCo plant for `friction`: `AnalyticJoint` (exact, closed form) for None or Coulomb friction,
-    else `IntegratedJoint` (DOP853 with stop events, ~1e-11 rad). J comes from `params`; a given `friction`
-    replaces params.fc and params.fv (as in `MujocoJoint(..., friction=)`)."""
+    `LuGreJoint` (LSODA, ~1e-11 rad) for LuGre friction, else `IntegratedJoint` (DOP853 with stop events,
+    ~1e-11 rad). J comes from `params`; a given `friction` replaces params.fc and params.fv (as in
+    `MujocoJoint(..., friction=)`)."""
     fr = as_plant_friction(friction, params)
     if friction is None:
         return AnalyticJoint(params)
     if isinstance(fr, Coulomb):
         return AnalyticJoint(fr.joint_params(params.J))
+    if isinstance(fr, LuGre):
+        return LuGreJoint(params, fr)
     return IntegratedJoint(params, fr)
 
 
-__all__ = ["AnalyticJoint", "AsymmetricCoulomb", "Coulomb", "IntegratedJoint", "MujocoJoint", "Plant",
-           "PlantFriction", "Stribeck", "analytic_plant", "plant_friction"]
+__all__ = ["AnalyticJoint", "AsymmetricCoulomb", "Coulomb", "IntegratedJoint", "LuGre", "LuGreJoint", "MujocoJoint",
+           "Plant", "PlantFriction", "Stribeck", "analytic_plant", "plant_friction"]

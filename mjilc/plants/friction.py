@@ -5,6 +5,8 @@ Three frozen, validated descriptions of the friction torque tau_F(v) [N m] of a 
   Coulomb(fc, fv)                    tau_F = f_c sign(v) + f_v v                      (paper eq. 28, the default)
   Stribeck(fc, fs, vs, fv)           tau_F = (f_c + (f_s - f_c) e^{-(v/v_s)^2}) sign(v) + f_v v   (eq. 6)
   AsymmetricCoulomb(fc_pos, fc_neg, fv)  tau_F = f_c+ (v > 0), -f_c- (v < 0), plus f_v v
+  LuGre(fc, fs, vs, sigma0, sigma1, sigma2)  dynamic: a bristle state z (docs/lugre.md); the curves here
+                                     are its steady sliding friction g(v) sign(v) + sigma2 v
 
 With the joint at rest it sticks while the applied torque u lies in the breakaway band
 -breakaway(-1) <= u <= breakaway(+1), and otherwise breaks away in the direction of u. The breakaway level
@@ -209,11 +211,111 @@ class AsymmetricCoulomb(PlantFriction):
         return JointParams(J=J, fc=self.symmetric, fv=self.fv)
 
 
-KINDS: dict[str, type[PlantFriction]] = {"coulomb": Coulomb, "stribeck": Stribeck, "asymmetric": AsymmetricCoulomb}
+@dataclass(frozen=True)
+class LuGre(PlantFriction):
+    """The LuGre dynamic friction model (Canudas de Wit et al. 1995; MuJoCo's native `dcmotor ... lugre=`):
+
+    z' = v - sigma0 |v| z / g(v),   g(v) = f_c + (f_s - f_c) e^{-(v/v_s)^2},
+    tau_F = sigma0 z + sigma1 z' + sigma2 v,
+
+    with z the bristle deflection [rad]. Unlike the static models, tau_F depends on the state z as well as on
+    v, so it needs a plant that carries z (`mjilc.plants.lugre.LuGreJoint`, `MujocoJoint`); docs/lugre.md has
+    the derivation of the default parameters for the paper's joint and the passivity discussion.
+
+    The static descriptions below are the steady-sliding limit (z' = 0, z = g(v) sign(v)/sigma0):
+    `torque(v)` = g(v) sign(v) + sigma2 v, the Stribeck curve with f_v = sigma2; `breakaway` is f_s, the
+    level the joint breaks away at under a slowly rising torque (pre-sliding displacement before it).
+    """
+
+    kind: ClassVar[str] = "lugre"
+    fc: float = 0.2  # Coulomb (kinetic) friction f_c [N m]
+    fs: float = 0.3  # static (breakaway) friction f_s [N m]
+    vs: float = 0.1  # Stribeck velocity v_s [rad/s]
+    sigma0: float = 2000.0  # bristle stiffness sigma_0 [N m/rad]: f_c/sigma0 = 1e-4 rad of pre-sliding
+    sigma1: float = 8.66  # bristle damping sigma_1 [N m s/rad]: (sigma1 + sigma2)/(2 sqrt(J sigma0)) = 0.9998 at J = 0.0094
+    sigma2: float = 0.01  # viscous friction sigma_2 [N m s/rad] (the paper's f_v)
+
+    def __post_init__(self) -> None:
+        object.__setattr__(self, "fc", _magnitude("fc", self.fc, "N m", "Coulomb friction is a magnitude"))
+        object.__setattr__(self, "fs", finite("fs", self.fs, "N m"))
+        object.__setattr__(self, "vs", finite("vs", self.vs, "rad/s"))
+        require(self.fc > 0, f"fc must be > 0 for LuGre friction, got {self.fc!r} N m; the bristle relaxation "
+                             "sigma0 |v| z / g(v) divides by the friction level")
+        require(self.fs >= self.fc, f"fs must be >= fc = {self.fc!r} N m, got {self.fs!r} N m; the breakaway "
+                                    "(static) level is at least the Coulomb level (fs = fc: no Stribeck dip)")
+        require(self.vs > 0, f"vs must be > 0, got {self.vs!r} rad/s; the Stribeck velocity sets how fast "
+                             "friction falls from fs to fc")
+        s0 = finite("sigma0", self.sigma0, "N m/rad")
+        require(s0 > 0, f"sigma0 must be > 0, got {self.sigma0!r} N m/rad; the bristle stiffness sets the "
+                        "pre-sliding displacement fc/sigma0 (e.g. 2000 for 1e-4 rad at fc = 0.2 N m)")
+        object.__setattr__(self, "sigma0", s0)
+        for name, why in (("sigma1", "bristle damping is dissipative (e.g. 2 sqrt(J sigma0) for critical)"),
+                          ("sigma2", _FV_WHY)):
+            object.__setattr__(self, name, _magnitude(name, getattr(self, name), "N m s/rad", why))
+
+    @property
+    def fv(self) -> float:  # type: ignore[override]
+        """The viscous coefficient f_v = sigma2 [N m s/rad]."""
+        return self.sigma2
+
+    def level(self, v):
+        """g(v) = f_c + (f_s - f_c) e^{-(v/v_s)^2} [N m] for a float or array v [rad/s]."""
+        a = np.asarray(v, dtype=float)
+        return _scalar_or_array(v, self.fc + (self.fs - self.fc) * np.exp(-np.square(a / self.vs)))
+
+    def steady_z(self, v):
+        """The bristle deflection of steady sliding at v [rad/s]: g(v) sign(v)/sigma0 [rad]."""
+        a = np.asarray(v, dtype=float)
+        return _scalar_or_array(v, self.level(a) * np.sign(a) / self.sigma0)
+
+    def damping_ratio(self, J: float) -> float:
+        """The bristles' damping ratio near rest, (sigma1 + sigma2) / (2 sqrt(J sigma0)), for inertia J [kg m^2]:
+        linearised at |v| -> 0, J x'' + (sigma1 + sigma2) x' + sigma0 x = u."""
+        return (self.sigma1 + self.sigma2) / (2.0 * math.sqrt(J * self.sigma0))
+
+    def passive(self) -> bool:
+        """The sufficient passivity condition sigma2 > sigma1 (f_s - f_c)/f_c (docs/lugre.md: not necessary)."""
+        return self.sigma2 > self.sigma1 * (self.fs - self.fc) / self.fc
+
+    @classmethod
+    def for_joint(cls, J: float = 0.0094, *, fc: float = 0.2, fs: float = 0.3, vs: float = 0.1,
+                  presliding: float = 1e-4, damping_ratio: float = 1.0, sigma2: float = 0.01) -> LuGre:
+        """Parameters from physical choices (docs/lugre.md): sigma0 = f_c/presliding (the steady bristle
+        deflection at f_c is `presliding` [rad]), sigma1 = 2 damping_ratio sqrt(J sigma0) - sigma2 (so the
+        linearised bristle mode near rest has that damping ratio), sigma2 the viscous coefficient."""
+        J = finite("J", J, "kg m^2")
+        require(J > 0, f"J must be > 0, got {J!r} kg m^2")
+        d = finite("presliding", presliding, "rad")
+        require(d > 0, f"presliding must be > 0, got {presliding!r} rad; e.g. 1e-4")
+        zeta = finite("damping_ratio", damping_ratio)
+        require(zeta > 0, f"damping_ratio must be > 0, got {damping_ratio!r}; 1 is critical")
+        sigma0 = fc / d
+        sigma1 = max(0.0, 2.0 * zeta * math.sqrt(J * sigma0) - sigma2)
+        return cls(fc=fc, fs=fs, vs=vs, sigma0=sigma0, sigma1=sigma1, sigma2=sigma2)
+
+    def torque(self, v):
+        a = np.asarray(v, dtype=float)
+        return _scalar_or_array(v, self.level(a) * np.sign(a) + self.sigma2 * a)
+
+    def breakaway(self, direction: int) -> float:
+        _direction(direction)
+        return self.fs
+
+    def branch(self, direction: int) -> Callable[[float], float]:
+        s = float(_direction(direction))
+        c, d, k, fv, exp = s * self.fc, s * (self.fs - self.fc), 1.0 / self.vs, self.sigma2, math.exp
+        return lambda v: c + d * exp(-(v * k) * (v * k)) + fv * v
+
+    def joint_params(self, J: float) -> JointParams:
+        return JointParams(J=J, fc=self.fc, fv=self.sigma2)
+
+
+KINDS: dict[str, type[PlantFriction]] = {"coulomb": Coulomb, "stribeck": Stribeck, "asymmetric": AsymmetricCoulomb,
+                                         "lugre": LuGre}
 
 
 def plant_friction(kind: str, **values: float) -> PlantFriction:
-    """Build the friction model named `kind` ("coulomb", "stribeck", "asymmetric") from its fields, e.g.
+    """Build the friction model named `kind` ("coulomb", "stribeck", "asymmetric", "lugre") from its fields, e.g.
     plant_friction("stribeck", fc=0.2, fs=0.3, vs=0.1, fv=0.01). Every field of the model must be given."""
     require(kind in KINDS, f"plant friction must be one of {', '.join(KINDS)}; got {kind!r}")
     cls = KINDS[kind]
@@ -232,7 +334,7 @@ def as_plant_friction(friction: PlantFriction | None, params: JointParams) -> Pl
     if friction is None:
         return Coulomb.from_joint(params)
     if not isinstance(friction, PlantFriction):
-        raise ConfigError(f"friction must be a PlantFriction (Coulomb, Stribeck, AsymmetricCoulomb) or None, "
+        raise ConfigError(f"friction must be a PlantFriction (Coulomb, Stribeck, AsymmetricCoulomb, LuGre) or None, "
                           f"got {type(friction).__name__}")
     return friction
 
@@ -241,6 +343,7 @@ __all__ = [
     "KINDS",
     "AsymmetricCoulomb",
     "Coulomb",
+    "LuGre",
     "PlantFriction",
     "Stribeck",
     "as_plant_friction",

@@ -16,12 +16,17 @@ Richer plant friction (`mjilc.plants.friction`, the `friction=` argument of `Muj
     -(f_c+ - f_c-)/2 on the joint (the band's centre moves to (f_c+ - f_c-)/2 and each side's kinetic level
     comes out right). So frictionloss is constant and the offset is `qfrc_applied`: no per-step update,
     the same `mj_step(m, d, nstep)` as Coulomb.
+  * LuGre (dynamic friction with a bristle state z): MuJoCo's native element, a `dcmotor` actuator on the
+    joint with `lugre = (sigma0, sigma1, f_c, f_s, v_s)`, `input="none"`, motor constant 0 and damping sigma2,
+    added through MjSpec (`add_lugre`); frictionloss and joint damping are 0. It adds one actuator state
+    (`d.act`, the bristle z) and no control. Its semantics are recorded in docs/lugre.md; its accuracy
+    depends on the integrator and timestep (`LUGRE_SETTINGS`, measured there).
 """
 
 from __future__ import annotations
 
 import math
-from dataclasses import asdict, dataclass
+from dataclasses import asdict, dataclass, replace
 from importlib import resources
 from pathlib import Path
 
@@ -31,7 +36,7 @@ import numpy as np
 from ..errors import ConfigError, finite, require
 from .checks import check_duration, check_state, check_torque
 from ..params import JointParams
-from .friction import AsymmetricCoulomb, PlantFriction, Stribeck, as_plant_friction
+from .friction import AsymmetricCoulomb, LuGre, PlantFriction, Stribeck, as_plant_friction
 
 DEFAULT_TIMESTEP = 1e-4  # [s]; T/100 at the paper's T = 10 ms (see assets/robot_joint.xml)
 INTEGRATORS = {
@@ -103,10 +108,43 @@ class MujocoSettings:
         return out
 
 
+# MuJoCo's LuGre element against the exact LuGre joint, closed-loop paper episode with the paper's noise
+# (docs/lugre.md): explicit Euler at T/200 is ~4e-5 rad off (first order in the timestep); implicitfast and
+# implicit are ~1.5e-3 rad off at 1e-4 s, RK4 ~9e-5 rad at four times Euler's cost per step.
+LUGRE_SETTINGS = MujocoSettings(timestep=5e-5, integrator="euler")
+
+
+def add_lugre(spec: mujoco.MjSpec, joint, friction: LuGre) -> None:
+    """Add MuJoCo's LuGre element to `joint` of `spec` (docs/lugre.md): the XML equivalent is
+    `<dcmotor name="lugre" joint=J input="none" resistance="1" motorconst="0 0"
+    lugre="sigma0 sigma1 fc fs vs" damping="sigma2"/>`. `set_to_dcmotor` refuses a zero motor constant, so
+    the dcmotor's parameter slots are written as the XML compiler writes them (a test compares the models).
+    The joint's own frictionloss and damping are set to 0: the element carries all the friction."""
+    joint.frictionloss = 0.0
+    joint.damping = np.zeros(np.shape(joint.damping)) if np.ndim(joint.damping) else 0.0
+    act = spec.add_actuator(name="lugre", target=joint.name, trntype=mujoco.mjtTrn.mjTRN_JOINT)
+    act.dyntype = mujoco.mjtDyn.mjDYN_DCMOTOR
+    act.gaintype = mujoco.mjtGain.mjGAIN_DCMOTOR
+    act.biastype = mujoco.mjtBias.mjBIAS_DCMOTOR
+    act.ctrlspec = int(mujoco.mjtCtrlInput.mjINPUT_NONE)  # no control input (`input="none"`)
+    act.actearly = True  # the compiler requires it of a dcmotor (the XML default)
+    dyn, gain, bias = np.zeros(10), np.zeros(10), np.zeros(10)
+    dyn[5], dyn[6] = friction.sigma0, friction.sigma1  # bristle stiffness and damping
+    gain[0], gain[1] = 1.0, 0.0  # resistance 1 (must be > 0), motor constant 0: no back-EMF braking
+    bias[3], bias[4], bias[5] = friction.fc, friction.fs, friction.vs
+    act.dynprm, act.gainprm, act.biasprm = dyn, gain, bias
+    damping = np.zeros(np.shape(act.damping))
+    damping[0] = friction.sigma2  # the actuator's linear damping: the viscous term sigma2 v
+    act.damping = damping
+    act.gear = [1.0, 0, 0, 0, 0, 0]
+
+
 def build_model(
-    params: JointParams, settings: MujocoSettings, mjcf: str | Path | None = None
+    params: JointParams, settings: MujocoSettings, mjcf: str | Path | None = None, *,
+    lugre: LuGre | None = None,
 ) -> tuple[mujoco.MjModel, int, int, int]:
     """Compile the MJCF with `params` and `settings` written in; return (model, qpos adr, dof adr, actuator).
+    `lugre`: add MuJoCo's LuGre element with these parameters (`add_lugre`).
 
     Raises `ConfigError` for a file that does not load, lacks a single hinge joint driven by a motor, or
     whose inertia about the axis does not come out as J (e.g. extra bodies below the joint).
@@ -148,6 +186,8 @@ def build_model(
     body.fullinertia = [math.nan] * 6
     if body.mass <= 0:
         body.mass = 1.0
+    if lugre is not None:
+        add_lugre(spec, joint, lugre)
     spec.option.timestep = settings.timestep
     spec.option.integrator = INTEGRATORS[settings.integrator]
     spec.option.noslip_iterations = settings.noslip_iterations
@@ -194,12 +234,14 @@ class MujocoJoint:
     from `params`, exactly the behaviour without the argument. Then `params` is `friction.joint_params(J)`
     (J and the Coulomb-viscous summary) and `friction` the model. Stribeck friction updates frictionloss
     before every substep; asymmetric Coulomb adds a constant offset torque (see the module docstring).
+    LuGre friction adds MuJoCo's LuGre element; without `settings` it then runs `LUGRE_SETTINGS` (explicit
+    Euler at 5e-5 s, or at `timestep` when given), and `state()` is (x, x', z).
     """
 
     def __init__(
         self,
         params: JointParams = JointParams(),
-        timestep: float = DEFAULT_TIMESTEP,
+        timestep: float | None = None,
         *,
         settings: MujocoSettings | None = None,
         mjcf: str | Path | None = None,
@@ -211,13 +253,20 @@ class MujocoJoint:
         if friction is not None:
             params = self.friction.joint_params(params.J)
         if settings is None:
-            settings = MujocoSettings(timestep=timestep)
-        elif timestep != DEFAULT_TIMESTEP and timestep != settings.timestep:
+            if isinstance(self.friction, LuGre):  # the LuGre element's integrator (docs/lugre.md)
+                settings = replace(LUGRE_SETTINGS, timestep=LUGRE_SETTINGS.timestep if timestep is None else timestep)
+            else:
+                settings = MujocoSettings(timestep=DEFAULT_TIMESTEP if timestep is None else timestep)
+        elif timestep is not None and timestep != DEFAULT_TIMESTEP and timestep != settings.timestep:
             raise ConfigError(f"timestep={timestep!r} s disagrees with settings.timestep={settings.timestep!r} s")
         self.params = params
         self.settings = settings
         self.mjcf = mjcf
-        self.model, self._qadr, self._dadr, self._act = build_model(params, settings, mjcf)
+        lugre = self.friction if isinstance(self.friction, LuGre) else None
+        self.model, self._qadr, self._dadr, self._act = build_model(params, settings, mjcf, lugre=lugre)
+        # LuGre: the address of the bristle state z in d.act (the element's only state), else None
+        self._zadr = None if lugre is None else int(
+            self.model.actuator_actadr[mujoco.mj_name2id(self.model, mujoco.mjtObj.mjOBJ_ACTUATOR, "lugre")])
         self.data = mujoco.MjData(self.model)
         self._ctrl, self._qpos, self._qvel = self.data.ctrl, self.data.qpos, self.data.qvel  # never reassigned
         self._nstep_cache: tuple[float, int] = (math.nan, 0)
@@ -233,13 +282,37 @@ class MujocoJoint:
     def timestep(self) -> float:
         return self.settings.timestep
 
-    def reset(self, position: float = 0.0, velocity: float = 0.0) -> None:
+    def reset(self, position: float = 0.0, velocity: float = 0.0, bristle: float = 0.0) -> None:
+        """Place the joint at `position` [rad] with `velocity` [rad/s]; `bristle`: the LuGre deflection z [rad]
+        (only with LuGre friction; 0 is unloaded)."""
         position, velocity = check_state(position, velocity)
+        bristle = finite("bristle", bristle, "rad")
+        require(bristle == 0.0 or self._zadr is not None,
+                f"bristle = {bristle!r} rad needs LuGre friction; this joint has {self.friction.kind} friction")
         mujoco.mj_resetData(self.model, self.data)
         self.data.qfrc_applied[self._dadr] = self._offset  # mj_resetData zeroes it
         self.data.qpos[self._qadr] = position
         self.data.qvel[self._dadr] = velocity
+        if self._zadr is not None:
+            self.data.act[self._zadr] = bristle
         mujoco.mj_forward(self.model, self.data)
+
+    def state(self) -> np.ndarray:
+        """(x [rad], x' [rad/s]), then z [rad] with LuGre friction: a new flat array."""
+        d = self.data
+        s = [d.qpos[self._qadr], d.qvel[self._dadr]]
+        if self._zadr is not None:
+            s.append(d.act[self._zadr])
+        return np.array(s, dtype=float)
+
+    def set_state(self, s) -> None:
+        """Set the state from `state()`'s layout (the time and the solver's warm start are reset)."""
+        a = np.asarray(s, dtype=float)
+        n = 2 if self._zadr is None else 3
+        require(a.shape == (n,) and bool(np.all(np.isfinite(a))),
+                f"state must be {n} finite numbers (x, velocity{', z' if n == 3 else ''}), got "
+                f"{np.asarray(s).tolist()!r}")
+        self.reset(*a.tolist())
 
     @property
     def position(self) -> float:
@@ -252,7 +325,12 @@ class MujocoJoint:
     @property
     def friction_torque(self) -> float:
         """Friction torque [N m] of the last substep (`qfrc_constraint`; the dof's only constraint), plus the
-        constant offset torque of asymmetric Coulomb friction. Viscous friction is not included."""
+        constant offset torque of asymmetric Coulomb friction. Viscous friction is not included.
+        LuGre: -(sigma0 z + sigma1 z') at the current state (it opposes the motion; sigma2 v not included)."""
+        if self._zadr is not None:
+            fr, v, z = self.friction, self.velocity, float(self.data.act[self._zadr])
+            zd = v - fr.sigma0 * abs(v) * z / fr.level(v)
+            return -(fr.sigma0 * z + fr.sigma1 * zd)
         return float(self.data.qfrc_constraint[self._dadr]) + self._offset
 
     def substeps(self, duration: float) -> int:
@@ -308,4 +386,5 @@ class MujocoJoint:
         }
 
 
-__all__ = ["MujocoJoint", "MujocoSettings", "asset_path", "build_model", "joint_inertia", "DEFAULT_TIMESTEP"]
+__all__ = ["LUGRE_SETTINGS", "MujocoJoint", "MujocoSettings", "add_lugre", "asset_path", "build_model", "joint_inertia",
+           "DEFAULT_TIMESTEP"]
