@@ -21,7 +21,7 @@ from .learn import KINDS, Approach
 from .loop import INJECTIONS, PAPER_NOISE_VARIANCE
 from .params import ControllerParams, JointParams
 from .plants.friction import PlantFriction, plant_friction
-from .plants.mujoco import DEFAULT_TIMESTEP, INTEGRATORS, MujocoSettings
+from .plants.mujoco import DEFAULT_TIMESTEP, INTEGRATORS, LUGRE_SETTINGS, MujocoSettings
 
 _A = Approach("conventional")  # defaults of the learner options
 
@@ -56,17 +56,25 @@ SCHEMA: dict[str, dict[str, Key]] = {
         "fc": _f(0.2, "N m", "Coulomb friction f_c (MuJoCo frictionloss)", low=0),
         "fv": _f(0.01, "N m s/rad", "viscous friction f_v (MuJoCo damping)", low=0),
         "friction": Key("choice", "coulomb", doc="plant friction: coulomb (eq. 28: fc, fv); stribeck (eq. 6: fc, fs, "
-                        "vs, fv); asymmetric (fc_pos, fc_neg, fv)", choices=("coulomb", "stribeck", "asymmetric")),
-        "fs": _f(0.3, "N m", "stribeck: static (breakaway) friction f_s >= fc", low=0),
-        "vs": _f(0.1, "rad/s", "stribeck: Stribeck velocity v_s", above=0),
+                        "vs, fv); asymmetric (fc_pos, fc_neg, fv); lugre (dynamic, docs/lugre.md: fc, fs, vs, "
+                        "sigma0, sigma1, sigma2)", choices=("coulomb", "stribeck", "asymmetric", "lugre")),
+        "fs": _f(0.3, "N m", "stribeck, lugre: static (breakaway) friction f_s >= fc", low=0),
+        "vs": _f(0.1, "rad/s", "stribeck, lugre: Stribeck velocity v_s", above=0),
+        "sigma0": _f(2000.0, "N m/rad", "lugre: bristle stiffness sigma_0 (fc/sigma0 = pre-sliding deflection)",
+                     above=0),
+        "sigma1": _f(8.66, "N m s/rad", "lugre: bristle damping sigma_1 (critical near rest: 2 sqrt(J sigma0) - "
+                     "sigma2)", low=0),
+        "sigma2": _f(0.01, "N m s/rad", "lugre: viscous friction sigma_2 (replaces fv)", low=0),
         "fc_pos": _f(0.25, "N m", "asymmetric: Coulomb level moving positive f_c+", low=0),
         "fc_neg": _f(0.15, "N m", "asymmetric: Coulomb level moving negative f_c-", low=0),
         "mjcf": Key("str", "", doc="another MJCF file (one hinge joint and a motor), relative to this file; "
                                     "empty = the bundled assets/robot_joint.xml"),
     },
     "plant.mujoco": {
-        "timestep": _f(DEFAULT_TIMESTEP, "s", "MuJoCo timestep; must divide controller.T", above=0),
-        "integrator": Key("choice", "implicitfast", doc="MuJoCo integrator", choices=tuple(sorted(INTEGRATORS))),
+        "timestep": _f(DEFAULT_TIMESTEP, "s", "MuJoCo timestep; must divide controller.T (absent with lugre "
+                       "friction: 5e-05)", above=0),
+        "integrator": Key("choice", "implicitfast", doc="MuJoCo integrator (absent with lugre friction: euler)",
+                          choices=tuple(sorted(INTEGRATORS))),
         "solref_friction": Key("floats", [], "s, -", "friction constraint (timeconst, dampratio); "
                                                       "empty = (2 timestep, 1)", length=2),
         "solimp_friction": Key("floats", [0.9999, 0.9999, 0.001, 0.5, 2.0], doc="friction constraint impedance "
@@ -329,12 +337,20 @@ def build(raw: dict[str, Any], *, base: Path | None = None) -> Experiment:
             friction = plant_friction("stribeck", fc=pl["fc"], fs=pl["fs"], vs=pl["vs"], fv=pl["fv"])
         elif pl["friction"] == "asymmetric":
             friction = plant_friction("asymmetric", fc_pos=pl["fc_pos"], fc_neg=pl["fc_neg"], fv=pl["fv"])
+        elif pl["friction"] == "lugre":
+            friction = plant_friction("lugre", fc=pl["fc"], fs=pl["fs"], vs=pl["vs"], sigma0=pl["sigma0"],
+                                      sigma1=pl["sigma1"], sigma2=pl["sigma2"])
     except ConfigError as exc:
         raise ConfigError(f"plant.{exc}") from None
     c = cfg["controller"]
     controller = ControllerParams(c["kp"], c["kd"], c["T"], c["J_ff"])
     T = controller.T
     m = cfg["plant.mujoco"]
+    if pl["friction"] == "lugre":  # the LuGre element's integrator unless the file chooses (docs/lugre.md)
+        given = plant_raw.get("mujoco", {}) if isinstance(plant_raw, dict) else {}
+        for key in ("timestep", "integrator"):
+            if key not in given:
+                m[key] = getattr(LUGRE_SETTINGS, key)
     ts = m["timestep"]
     n_sub = round(T / ts)
     if n_sub < 1 or abs(n_sub * ts - T) > 1e-9 * T:

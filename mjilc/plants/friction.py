@@ -232,7 +232,7 @@ class LuGre(PlantFriction):
     fs: float = 0.3  # static (breakaway) friction f_s [N m]
     vs: float = 0.1  # Stribeck velocity v_s [rad/s]
     sigma0: float = 2000.0  # bristle stiffness sigma_0 [N m/rad]: f_c/sigma0 = 1e-4 rad of pre-sliding
-    sigma1: float = 8.66  # bristle damping sigma_1 [N m s/rad]: (sigma1 + sigma2)/(2 sqrt(J sigma0)) = 0.9998 at J = 0.0094
+    sigma1: float = 8.66  # bristle damping sigma_1 [N m s/rad]: damping ratio 0.9998 at J = 0.0094 (docs/lugre.md)
     sigma2: float = 0.01  # viscous friction sigma_2 [N m s/rad] (the paper's f_v)
 
     def __post_init__(self) -> None:
