@@ -43,7 +43,7 @@ def _crosscheck(args: argparse.Namespace) -> int:
     from .experiments.crosscheck import format_table, run_crosscheck
     from .params import JointParams
 
-    cases = run_crosscheck(JointParams(), args.timestep)
+    cases = run_crosscheck(JointParams(), args.timestep, figure=args.figure)
     print(format_table(cases))
     failed = [c for c in cases if not c.passed]
     print(f"{len(cases) - len(failed)} passed, {len(failed)} failed")
@@ -220,6 +220,7 @@ def build_parser() -> argparse.ArgumentParser:
 
     p = sub.add_parser("crosscheck", help="MuJoCo against the exact plant: table of gaps; exit 1 on a failure")
     p.add_argument("--timestep", type=positive_float, default=DEFAULT_TIMESTEP, help="MuJoCo timestep [s]")
+    p.add_argument("--figure", default=None, help="write the LuGre breakaway and hysteresis figure (PNG) here")
     p.set_defaults(func=_crosscheck)
 
     p = sub.add_parser("paper", help="reproduce the paper's Section 6 (Figs. 3-5): CSV, JSON, PNG and .rrd")

@@ -1,4 +1,5 @@
-"""Figures as PNG files: the paper's Figs. 3-5, learned friction curves and the convergence criterion.
+"""Figures as PNG files: the paper's Figs. 3-5, learned friction curves, the convergence criterion and LuGre
+friction (breakaway and hysteresis).
 
 The only module that imports matplotlib. It uses the object API (`Figure` + `FigureCanvasAgg`), so it never
 touches pyplot's global state or the process-wide backend. Every file is written atomically: the PNG goes to
@@ -291,4 +292,43 @@ def transfer_figure(rows: Sequence[Sequence], curves: Mapping[str, Callable[[np.
     ax.grid(True, axis="y", alpha=0.3)
     ax.legend(fontsize="small")
     _friction_panel(axf, curves, true_friction, v_max)
+    return _save(fig, path)
+
+
+def lugre_figure(breakaway: Mapping[str, object], hysteresis: Mapping[str, object], friction,
+                 path: str | os.PathLike) -> Path:
+    """LuGre friction on each plant (docs/lugre.md): left, the breakaway under a torque ramp (applied torque
+    u [N m] against the displacement x [mrad], with f_c and f_s marked); right, the pre-sliding hysteresis
+    loop (friction torque tau_F [N m] against x [mrad]) under a small sinusoid. Each mapping is plant name ->
+    a trace with arrays `u`, `x`, `v` and `friction` (`mjilc.experiments.crosscheck.Trace`); `friction` is
+    the `LuGre` model (its fc and fs are drawn)."""
+    require(len(breakaway) > 0 and len(hysteresis) > 0, "lugre_figure needs at least one trace per panel")
+    fig = _figure(11.0, 4.4)
+    axb, axh = fig.subplots(1, 2)
+    styles = ("-", "--", ":", "-.")
+    for i, (name, tr) in enumerate(breakaway.items()):
+        x = np.asarray(tr.x) * 1e3
+        moving = np.flatnonzero(np.abs(np.asarray(tr.v)) > 1e-3)
+        stop = x.size  # show the pre-sliding and the start of sliding, up to 2.5 x the breakaway displacement
+        if moving.size and x[int(moving[0])] > 0:
+            beyond = np.flatnonzero(x > 2.5 * x[int(moving[0])])
+            stop = int(beyond[0]) if beyond.size else x.size
+        axb.plot(x[:stop], np.asarray(tr.u)[:stop], styles[i % 4], color=f"C{i % 10}", label=str(name))
+        if moving.size:
+            n = int(moving[0])
+            axb.plot(x[n], np.asarray(tr.u)[n], MARKERS[i % len(MARKERS)], color=f"C{i % 10}", markersize=5,
+                     fillstyle="none", label=f"{name}: |v| > 1e-3 rad/s")
+    for level, label in ((friction.fs, "$f_s$"), (friction.fc, "$f_c$")):
+        axb.axhline(level, color="0.5", linewidth=0.8, linestyle=":")
+        axb.annotate(label, (0.02, level), xycoords=("axes fraction", "data"), ha="left", va="bottom")
+    axb.set(xlabel="displacement x [mrad]", ylabel="applied torque u [N m]",
+            title="Breakaway under a torque ramp (pre-sliding, then sliding)")
+    for i, (name, tr) in enumerate(hysteresis.items()):
+        axh.plot(np.asarray(tr.x) * 1e3, np.asarray(tr.friction), styles[i % 4], color=f"C{i % 10}",
+                 label=str(name))
+    axh.set(xlabel="displacement x [mrad]", ylabel=r"friction torque $\tau_F$ [N m]",
+            title="Pre-sliding hysteresis under a small sinusoid")
+    for ax in (axb, axh):
+        ax.grid(True, alpha=0.3)
+        ax.legend(fontsize="small", loc="lower right")
     return _save(fig, path)

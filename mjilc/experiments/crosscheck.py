@@ -9,22 +9,28 @@ Beyond the paper (`friction_cases`): Stribeck (eq. 6) and asymmetric Coulomb fri
 case against `AnalyticJoint`, its asymmetric case against `AnalyticJoint` with the offset torque) and for
 convergence (rtol 1e-10 against 1e-12), then MuJoCo (frictionloss updated every substep for Stribeck, an
 offset torque for asymmetric Coulomb) is held against it with the same dt-scaled tolerances.
+
+LuGre friction (`lugre_cases`, docs/lugre.md): the exact side is `LuGreJoint` (LSODA), checked against Radau;
+MuJoCo's native LuGre element (explicit Euler at `LUGRE_SETTINGS.timestep`) is held against it in the
+closed loop (the 1e-4 rad goal, first order in the timestep), under a torque ramp (breakaway) and under a
+small sinusoid (the pre-sliding hysteresis loop).
 """
 
 from __future__ import annotations
 
 import math
 import time
-from dataclasses import dataclass
+from dataclasses import dataclass, replace
 
 import numpy as np
 
 from ..loop import run_episode
 from ..params import ControllerParams, JointParams
 from ..plants import AnalyticJoint, MujocoJoint, Plant
-from ..plants.friction import AsymmetricCoulomb, PlantFriction, Stribeck
+from ..plants.friction import AsymmetricCoulomb, LuGre, PlantFriction, Stribeck
 from ..plants.integrated import IntegratedJoint
-from ..plants.mujoco import DEFAULT_TIMESTEP
+from ..plants.lugre import LuGreJoint, lugre_torque
+from ..plants.mujoco import DEFAULT_TIMESTEP, LUGRE_SETTINGS
 from ..reference import paper
 
 
@@ -227,8 +233,9 @@ def friction_cases(params: JointParams = JointParams(), timestep: float = DEFAUL
 
 
 def run_crosscheck(params: JointParams = JointParams(), timestep: float = DEFAULT_TIMESTEP,
-                   seeds: tuple[int, ...] = (0, 1, 2), *, friction: bool = True) -> list[Case]:
-    """All cases of the foundation issue, then (friction=True) those of `friction_cases`; see `Case.passed`."""
+                   seeds: tuple[int, ...] = (0, 1, 2), *, friction: bool = True, figure=None) -> list[Case]:
+    """All cases of the foundation issue, then (friction=True) those of `friction_cases` and `lugre_cases`
+    (at the LuGre element's own timestep, `LUGRE_SETTINGS`; `figure` is passed on); see `Case.passed`."""
     T = ControllerParams().T
     dt = timestep
     cases: list[Case] = []
@@ -258,6 +265,7 @@ def run_crosscheck(params: JointParams = JointParams(), timestep: float = DEFAUL
                           "first order in the timestep: p within [0.8, 1.2]"))
     if friction:
         cases += friction_cases(params, timestep, seeds=seeds)
+        cases += lugre_cases(params, seed=seeds[0], figure=figure)
     return cases
 
 
@@ -267,3 +275,146 @@ def format_table(cases: list[Case]) -> str:
     for c in cases:
         lines.append(f"{c.name:<{w}}  {c.gap:>14.3e}  {c.tolerance:>10.1e}  {'yes ' if c.passed else 'NO  '}  {c.detail}")
     return "\n".join(lines)
+
+
+# --- LuGre friction (issue 18): MuJoCo's native element against the stiff integration ----------------------------
+
+def default_lugre(params: JointParams) -> LuGre:
+    """The crosscheck's LuGre plant (docs/lugre.md): f_s = 1.5 f_c, v_s = 0.1 rad/s, sigma0 for 1e-4 rad of
+    pre-sliding deflection at f_c, critically damped bristles near rest, sigma2 = f_v (`LuGre.for_joint`)."""
+    return LuGre.for_joint(params.J, fc=params.fc, fs=1.5 * params.fc, vs=0.1, sigma2=params.fv)
+
+
+@dataclass(frozen=True)
+class Trace:
+    """One open-loop run: per sample n (before u[n] acts) the torque u [N m], the state x [rad], v [rad/s],
+    z [rad], and the friction torque tau_F = sigma0 z + sigma1 z' + sigma2 v [N m]."""
+
+    u: np.ndarray
+    x: np.ndarray
+    v: np.ndarray
+    z: np.ndarray
+    friction: np.ndarray
+
+
+def lugre_trace(plant, torques: np.ndarray, T: float) -> Trace:
+    """Drive a LuGre plant (`state()` = (x, v, z)) from rest, unloaded, with the held `torques` [N m]."""
+    plant.reset(0.0, 0.0)
+    rows = []
+    for u in np.asarray(torques, dtype=float).tolist():
+        rows.append(plant.state())
+        plant.step(u, T)
+    s = np.array(rows)
+    fr = plant.friction
+    return Trace(np.asarray(torques, dtype=float), s[:, 0], s[:, 1], s[:, 2], lugre_torque(fr, s[:, 1], s[:, 2]))
+
+
+BREAKAWAY_RATE = 0.2  # [N m/s]: the torque ramp of the breakaway test (slow against the bristle mode)
+BREAKAWAY_SPEED = 1e-3  # [rad/s]: "broken away" once |v| exceeds it
+BREAKAWAY_T = 0.002  # [s]: the ramp's sample time (a torque resolution of 4e-4 N m)
+
+
+def breakaway(plant, *, rate: float = BREAKAWAY_RATE, T: float = BREAKAWAY_T, duration: float = 2.0
+              ) -> tuple[Trace, float, float]:
+    """Torque ramp u = rate t from rest: (trace, breakaway torque [N m], pre-sliding displacement [rad]), the
+    torque and the angle at the first sample with |v| > BREAKAWAY_SPEED (nan if it never breaks away)."""
+    tr = lugre_trace(plant, rate * T * np.arange(round(duration / T)), T)
+    moving = np.flatnonzero(np.abs(tr.v) > BREAKAWAY_SPEED)
+    if moving.size == 0:
+        return tr, math.nan, math.nan
+    n = int(moving[0])
+    return tr, float(tr.u[n]), float(tr.x[n])
+
+
+HYSTERESIS_AMPLITUDE = 0.25  # [N m]: below f_s, so the joint stays in pre-sliding
+HYSTERESIS_FREQUENCY = 1.0  # [Hz]
+
+
+def hysteresis(plant, *, amplitude: float = HYSTERESIS_AMPLITUDE, frequency: float = HYSTERESIS_FREQUENCY,
+               periods: int = 3, T: float = 0.001) -> Trace:
+    """u = amplitude sin(2 pi frequency t) from rest for `periods` periods: friction against displacement
+    traces the pre-sliding hysteresis loop (the last period is the settled loop)."""
+    n = round(periods / (frequency * T))
+    return lugre_trace(plant, amplitude * np.sin(2 * np.pi * frequency * T * np.arange(n)), T)
+
+
+def loop_work(x: np.ndarray, f: np.ndarray) -> float:
+    """The work of friction around the closed curve (x, f), the integral of f dx [J] by the trapezoidal rule
+    with the last sample joined to the first: the energy friction dissipates per period (> 0)."""
+    dx = np.roll(x, -1) - x
+    return float(np.sum(0.5 * (f + np.roll(f, -1)) * dx))
+
+
+def lugre_closed_loop_gap(params: JointParams, friction: LuGre, timestep: float, noise_variance: float,
+                          seed: int = 0, *, exact: np.ndarray | None = None) -> float:
+    """max |x_mujoco - x_exact| [rad] over the paper episode: MuJoCo's LuGre element (Euler at `timestep`)
+    against `LuGreJoint` (or against `exact`, its x of the same episode, when given)."""
+    ref = paper()
+    if exact is None:
+        exact = run_episode(LuGreJoint(params, friction), ref, noise_variance=noise_variance, seed=seed).x
+    mj = MujocoJoint(params, friction=friction, settings=replace(LUGRE_SETTINGS, timestep=timestep))
+    return float(np.max(np.abs(exact - run_episode(mj, ref, noise_variance=noise_variance, seed=seed).x)))
+
+
+def lugre_cases(params: JointParams = JointParams(), timestep: float = LUGRE_SETTINGS.timestep, *,
+                lugre: LuGre | None = None, seed: int = 0, figure=None) -> list[Case]:
+    """The LuGre cases of issue 18 (docs/lugre.md): the exact side's convergence, the closed-loop gap and
+    its order in the timestep, breakaway and hysteresis on both plants. `figure`: a path for the figure of
+    both plants' breakaway and hysteresis curves (`mjilc.plots.lugre_figure`), or None."""
+    fr = lugre if lugre is not None else default_lugre(params)
+    ref = paper()
+    cases: list[Case] = []
+    settings = replace(LUGRE_SETTINGS, timestep=timestep)
+
+    t0 = time.perf_counter()
+    e_ls = run_episode(LuGreJoint(params, fr), ref, seed=seed)
+    wall = time.perf_counter() - t0
+    e_10 = run_episode(LuGreJoint(params, fr, rtol=1e-10, atol=1e-12), ref, seed=seed)
+    # convergence in the tolerance (tests/test_lugre.py also holds it against Radau and a fixed-step RK4):
+    # rtol 1e-10 is ~4e-10 rad from 1e-12, measured; the exact side's goal is 1e-9 rad
+    cases.append(Case("lugre reference: LSODA rtol 1e-10 vs 1e-12, closed loop, paper noise",
+                      float(np.max(np.abs(e_ls.x - e_10.x))), 1e-9, f"LSODA episode {wall:.2f} s"))
+
+    for var, label in ((0.0, "no noise"), (2.5e-5, "paper noise")):
+        x_exact = e_ls.x if var == 2.5e-5 else run_episode(LuGreJoint(params, fr), ref, noise_variance=0.0).x
+        g1 = lugre_closed_loop_gap(params, fr, timestep, var, seed, exact=x_exact)
+        g2 = lugre_closed_loop_gap(params, fr, timestep / 2, var, seed, exact=x_exact)
+        order = math.log2(g1 / g2) if g2 > 0 else math.inf
+        # the accuracy goal of docs/lugre.md; Euler at 5e-5 s measured 2.1e-5 rad (no noise), 3.9e-5 (paper noise)
+        cases.append(Case(f"lugre: closed loop, paper episode, {label} (euler, dt = {timestep:g} s)", g1, 1e-4,
+                          f"dt/2 gap {g2:.2e} rad, observed order {order:.3f}"))
+        cases.append(Case(f"lugre: closed loop, {label}: observed order |1 - p| (p = {order:.3f})",
+                          abs(order - 1.0), 0.2, "first order in the timestep: p within [0.8, 1.2]"))
+
+    ex_b, u_ex, x_ex = breakaway(LuGreJoint(params, fr))
+    mj_b, u_mj, x_mj = breakaway(MujocoJoint(params, friction=fr, settings=settings))
+    # the ramp breaks the bristles away a little below f_s: measured 0.905 f_s (docs/lugre.md); the band
+    # [0.8, 1.0] f_s says "near f_s" and excludes both a Coulomb-level (f_c = 0.67 f_s) and a late breakaway
+    cases.append(Case("lugre: breakaway torque under a 0.2 N m/s ramp, exact side, |u_b/f_s - 0.9|",
+                      abs(u_ex / fr.fs - 0.9), 0.1, f"u_b = {u_ex:.4f} N m (f_s = {fr.fs:g}, f_c = {fr.fc:g}), "
+                      f"pre-sliding x = {x_ex * 1e3:.3f} mrad"))
+    # both plants break away within one ramp sample of each other (4e-4 N m)
+    cases.append(Case("lugre: breakaway torque, MuJoCo vs exact [N m]", abs(u_mj - u_ex),
+                      BREAKAWAY_RATE * BREAKAWAY_T * 1.01, f"MuJoCo u_b = {u_mj:.4f} N m, x = {x_mj * 1e3:.3f} mrad"))
+    n = int(np.flatnonzero(np.abs(ex_b.v) > BREAKAWAY_SPEED)[0])
+    cases.append(Case("lugre: pre-sliding before breakaway, MuJoCo vs exact, max |dx| [rad]",
+                      float(np.max(np.abs(ex_b.x[:n] - mj_b.x[:n]))), 0.01 * fr.fs / fr.sigma0,
+                      f"1 % of f_s/sigma0 = {fr.fs / fr.sigma0:.1e} rad"))
+
+    ex_h = hysteresis(LuGreJoint(params, fr))
+    mj_h = hysteresis(MujocoJoint(params, friction=fr, settings=settings))
+    last = slice(2 * ex_h.x.size // 3, None)
+    a_ex, a_mj = loop_work(ex_h.x[last], ex_h.friction[last]), loop_work(mj_h.x[last], mj_h.friction[last])
+    span = float(np.ptp(ex_h.x[last]))
+    # measured 3e-4 (displacement) and 5e-4 (loop work): first-order MuJoCo error at T/200; allow 1 %
+    cases.append(Case("lugre: hysteresis loop (u = 0.25 sin 2 pi t N m), MuJoCo vs exact, max |dx| / span",
+                      float(np.max(np.abs(ex_h.x - mj_h.x))) / span, 0.01,
+                      f"displacement span {span * 1e3:.3f} mrad"))
+    cases.append(Case("lugre: hysteresis loop, dissipated energy per period, MuJoCo vs exact, relative",
+                      abs(a_mj - a_ex) / abs(a_ex), 0.01, f"exact {a_ex:.3e} J, MuJoCo {a_mj:.3e} J"))
+    if figure is not None:
+        from ..plots import lugre_figure
+
+        lugre_figure({"exact (LSODA)": ex_b, f"MuJoCo (euler, {timestep:g} s)": mj_b},
+                     {"exact (LSODA)": ex_h, f"MuJoCo (euler, {timestep:g} s)": mj_h}, fr, figure)
+    return cases

@@ -64,6 +64,16 @@ def lugre_rhs(friction: LuGre, J: float):
     return f, jac
 
 
+def lugre_torque(friction: LuGre, v, z):
+    """tau_F = sigma0 z + sigma1 z' + sigma2 v [N m] at velocity v [rad/s] and bristle deflection z [rad]
+    (floats or arrays), with z' = v - sigma0 |v| z / g(v): the friction in J v' = u - tau_F."""
+    v = np.asarray(v, dtype=float)
+    z = np.asarray(z, dtype=float)
+    zd = v - friction.sigma0 * np.abs(v) * z / np.asarray(friction.level(v))
+    out = friction.sigma0 * z + friction.sigma1 * zd + friction.sigma2 * v
+    return float(out) if out.ndim == 0 else out
+
+
 class LuGreJoint:
     """J x'' = u - tau_F with LuGre friction (see the module docstring), integrated by a stiff solver.
 
@@ -134,11 +144,10 @@ class LuGreJoint:
         """The bristle deflection z [rad]."""
         return float(self._s[2])
 
-    def friction_torque(self, torque: float = 0.0) -> float:
-        """tau_F = sigma0 z + sigma1 z' + sigma2 v [N m] at the current state (it does not depend on u)."""
-        zd = float(self._f(0.0, self._s, torque)[2])
-        fr = self.friction
-        return fr.sigma0 * self._s[2] + fr.sigma1 * zd + fr.sigma2 * self._s[1]
+    @property
+    def friction_torque(self) -> float:
+        """tau_F = sigma0 z + sigma1 z' + sigma2 v [N m] at the current state (`lugre_torque`)."""
+        return lugre_torque(self.friction, self._s[1], self._s[2])
 
     def step(self, torque: float, duration: float) -> tuple[float, float]:
         """Hold `torque` [N m] for `duration` [s]; return the new (position, velocity)."""
@@ -167,4 +176,4 @@ class LuGreJoint:
                 "J": self.params.J, "friction": self.friction.describe()}
 
 
-__all__ = ["STATE_NAMES", "LuGreJoint", "lugre_rhs"]
+__all__ = ["STATE_NAMES", "LuGreJoint", "lugre_rhs", "lugre_torque"]

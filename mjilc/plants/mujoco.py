@@ -37,6 +37,7 @@ from ..errors import ConfigError, finite, require
 from .checks import check_duration, check_state, check_torque
 from ..params import JointParams
 from .friction import AsymmetricCoulomb, LuGre, PlantFriction, Stribeck, as_plant_friction
+from .lugre import lugre_torque
 
 DEFAULT_TIMESTEP = 1e-4  # [s]; T/100 at the paper's T = 10 ms (see assets/robot_joint.xml)
 INTEGRATORS = {
@@ -329,8 +330,7 @@ class MujocoJoint:
         LuGre: -(sigma0 z + sigma1 z') at the current state (it opposes the motion; sigma2 v not included)."""
         if self._zadr is not None:
             fr, v, z = self.friction, self.velocity, float(self.data.act[self._zadr])
-            zd = v - fr.sigma0 * abs(v) * z / fr.level(v)
-            return -(fr.sigma0 * z + fr.sigma1 * zd)
+            return -(lugre_torque(fr, v, z) - fr.sigma2 * v)
         return float(self.data.qfrc_constraint[self._dadr]) + self._offset
 
     def substeps(self, duration: float) -> int:
