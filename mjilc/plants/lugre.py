@@ -9,12 +9,12 @@ sample (docs/lugre.md has the model, the parameters and the passivity discussion
 
 The bristle equation is stiff while sliding (its relaxation rate sigma0 |v| / g(v) is ~1.6e4 1/s at
 1.6 rad/s with the default parameters) and its right-hand side has a kink at v = 0 (|v|). Each sample is
-one call of `scipy.integrate.solve_ivp` with the analytic Jacobian, restarted at every sample boundary
-where u jumps: by default LSODA (Adams/BDF with automatic stiffness switching) at rtol = 1e-12,
-atol = 1e-14, which follows the implicit Radau IIA method (order 5) at rtol = 1e-12 to ~1e-11 rad over the
-closed-loop paper episode at ~1/40 of its cost (0.2 s against 9 s, measured). tests/test_lugre.py holds
-it against an independent fixed-step integration (classical RK4 at h = 1e-6 s) and against Radau:
-<= 1e-9 rad.
+one stiff integration with the analytic Jacobian, restarted at every sample boundary where u jumps: by
+default ODEPACK's LSODA (`scipy.integrate.odeint`: Adams/BDF with automatic stiffness switching) at
+rtol = 1e-12, atol = 1e-14, which follows the implicit Radau IIA method (order 5, `solve_ivp`) at
+rtol = 1e-12 to ~1e-11 rad over the closed-loop paper episode at a small fraction of its cost (0.25 s
+against 5-9 s, measured). tests/test_lugre.py holds both against an independent fixed-step integration
+(classical RK4 at h = 2e-6 s): <= 1e-9 rad.
 
 `state()` is the flat vector (x, x', z); further internal states (e.g. a temperature) will be appended.
 """
@@ -24,7 +24,7 @@ from __future__ import annotations
 import math
 
 import numpy as np
-from scipy.integrate import solve_ivp
+from scipy.integrate import odeint, solve_ivp
 
 from ..errors import ConfigError, finite, require
 from ..params import JointParams
@@ -86,7 +86,7 @@ class LuGreJoint:
     rtol, atol : float
         Solver tolerances per sample on (x [rad], v [rad/s], z [rad]).
     method : str
-        A stiff `solve_ivp` method: "LSODA" (default), "Radau" or "BDF".
+        "LSODA" (default, `odeint`), or a stiff `solve_ivp` method, "Radau" or "BDF".
     """
 
     n_joints = 1
@@ -156,19 +156,21 @@ class LuGreJoint:
         s = self._s
         if s[1] == 0.0 and s[2] == 0.0 and u == 0.0:  # at rest, unloaded, unforced: an equilibrium
             return float(s[0]), 0.0
+        if self.method == "LSODA":  # ODEPACK's LSODA in one Fortran call (solve_ivp's LSODA steps from Python)
+            y, info = odeint(self._f, s, (0.0, duration), args=(u,), Dfun=self._jac, rtol=self.rtol,
+                             atol=self.atol, tfirst=True, full_output=True, mxstep=100_000)
+            if info["message"] != "Integration successful.":
+                raise FloatingPointError(f"the LuGre integration failed: {info['message']} (u = {u!r} N m)")
+            self._s = np.array(y[-1], dtype=float)
+            return float(self._s[0]), float(self._s[1])
         sol = solve_ivp(self._f, (0.0, duration), s, method=self.method, jac=self._jac, args=(u,),
-                        rtol=self.rtol, atol=self.atol, first_step=self._first_step(duration))
+                        rtol=self.rtol, atol=self.atol, first_step=None if self._h is None else min(duration, self._h))
         if not sol.success:
             raise FloatingPointError(f"the LuGre integration failed: {sol.message} (u = {u!r} N m)")
         self._s = sol.y[:, -1].copy()
         if sol.t.size >= 2:
             self._h = float(sol.t[-1] - sol.t[-2])
         return float(self._s[0]), float(self._s[1])
-
-    def _first_step(self, duration: float) -> float | None:
-        if self.method == "LSODA" or self._h is None:
-            return None
-        return min(duration, self._h)
 
     def describe(self) -> dict:
         """JSON-able: the plant, the method and its tolerances, J, the friction."""
