@@ -1,4 +1,4 @@
-"""LuGre friction (issue 18) on both plants: the exact side (`LuGreJoint`) and MuJoCo's native LuGre element.
+"""LuGre friction on both plants: the exact side (`LuGreJoint`) and MuJoCo's native LuGre element.
 
 Strongest reference first: closed forms (steady sliding g(v) + sigma2 v; the quasi-static pre-sliding curve
 x(u) = -(f_s/sigma0) ln(1 - u/f_s); the rate-independent hysteresis branches), then an independent fixed-step

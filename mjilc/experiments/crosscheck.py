@@ -277,7 +277,7 @@ def format_table(cases: list[Case]) -> str:
     return "\n".join(lines)
 
 
-# --- LuGre friction (issue 18): MuJoCo's native element against the stiff integration ----------------------------
+# --- LuGre friction (docs/lugre.md): MuJoCo's native element against the stiff integration ----------------------------
 
 def default_lugre(params: JointParams) -> LuGre:
     """The crosscheck's LuGre plant (docs/lugre.md): f_s = 1.5 f_c, v_s = 0.1 rad/s, sigma0 for 1e-4 rad of
@@ -358,7 +358,7 @@ def lugre_closed_loop_gap(params: JointParams, friction: LuGre, timestep: float,
 
 def lugre_cases(params: JointParams = JointParams(), timestep: float = LUGRE_SETTINGS.timestep, *,
                 lugre: LuGre | None = None, seed: int = 0, figure=None) -> list[Case]:
-    """The LuGre cases of issue 18 (docs/lugre.md): the exact side's convergence, the closed-loop gap and
+    """The LuGre cases (docs/lugre.md): the exact side's convergence, the closed-loop gap and
     its order in the timestep, breakaway and hysteresis on both plants. `figure`: a path for the figure of
     both plants' breakaway and hysteresis curves (`mjilc.plots.lugre_figure`), or None."""
     fr = lugre if lugre is not None else default_lugre(params)
