@@ -36,9 +36,11 @@ import numpy as np
 from ..errors import ConfigError, finite, require
 from .checks import check_duration, check_state, check_torque
 from ..params import JointParams
-from .friction import AsymmetricCoulomb, LuGre, PlantFriction, Stribeck, as_plant_friction
+from .friction import AsymmetricCoulomb, Coulomb, LuGre, PlantFriction, Stribeck, as_plant_friction
 from .lugre import lugre_torque
 
+# the plant frictions this plant models exactly (module docstring); any other PlantFriction is refused
+REPRESENTABLE: tuple[type[PlantFriction], ...] = (Coulomb, Stribeck, AsymmetricCoulomb, LuGre)
 DEFAULT_TIMESTEP = 1e-4  # [s]; T/100 at the paper's T = 10 ms (see assets/robot_joint.xml)
 INTEGRATORS = {
     "euler": mujoco.mjtIntegrator.mjINT_EULER,
@@ -239,6 +241,8 @@ class MujocoJoint:
     Euler at 5e-5 s, or at `timestep` when given), and `state()` is (x, x', z).
     """
 
+    n_joints = 1
+
     def __init__(
         self,
         params: JointParams = JointParams(),
@@ -251,6 +255,9 @@ class MujocoJoint:
         if not isinstance(params, JointParams):
             raise ConfigError(f"params must be a JointParams, got {type(params).__name__}")
         self.friction = as_plant_friction(friction, params)
+        if type(self.friction) not in REPRESENTABLE:
+            raise ConfigError(f"MujocoJoint cannot represent plant friction {type(self.friction).__name__}; it models "
+                              f"{', '.join(c.__name__ for c in REPRESENTABLE)} (use analytic_plant for others)")
         if friction is not None:
             params = self.friction.joint_params(params.J)
         if settings is None:
@@ -308,7 +315,7 @@ class MujocoJoint:
 
     def set_state(self, s) -> None:
         """Set the state from `state()`'s layout (the time and the solver's warm start are reset)."""
-        a = np.asarray(s, dtype=float)
+        a = np.asarray(s, dtype=float).reshape(-1)
         n = 2 if self._zadr is None else 3
         require(a.shape == (n,) and bool(np.all(np.isfinite(a))),
                 f"state must be {n} finite numbers (x, velocity{', z' if n == 3 else ''}), got "
