@@ -22,8 +22,8 @@ def test_plant_friction_from_file():
     np.testing.assert_allclose(true_friction(asym)(np.array([-1.0, 1.0])), [-0.11, 0.31])
     with pytest.raises(ConfigError, match="plant.fs must be >= fc"):
         build("stribeck", [{"kind": "conventional"}], fs=0.1)
-    with pytest.raises(ConfigError, match="plant.friction = \"lugre\" must be one of"):
-        build("lugre", [{"kind": "conventional"}])
+    with pytest.raises(ConfigError, match="plant.friction = \"dahl\" must be one of"):
+        build("dahl", [{"kind": "conventional"}])
 
 
 APPROACHES = [{"name": "coulomb", "kind": "parametric", "estimations": 2},

@@ -69,6 +69,7 @@ def test_description_closed_forms_and_derived_parameters():
     (lambda: plant_friction("lugre", fc=0.2), "lugre friction needs fs, vs, sigma0, sigma1, sigma2"),
     (lambda: LuGre.for_joint(J, presliding=0.0), "presliding must be > 0, got 0.0 rad"),
     (lambda: LuGreJoint(JointParams(), Stribeck()), "friction must be a LuGre, got Stribeck"),
+    (lambda: IntegratedJoint(JointParams(), FR), "IntegratedJoint has no bristle state; LuGre friction needs"),
     (lambda: LuGreJoint().set_state([0.0, 0.0]), "state must be 3 finite numbers (x, velocity, z)"),
     (lambda: MujocoJoint().reset(0.0, 0.0, 1e-4), "bristle = 0.0001 rad needs LuGre friction"),
     (lambda: MujocoJoint(friction=FR).set_state([0.0, math.nan, 0.0]), "state must be 3 finite numbers"),

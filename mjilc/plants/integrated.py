@@ -26,7 +26,7 @@ from operator import mul
 from ..errors import ConfigError, finite, require
 from .checks import StateJoint, check_duration, check_torque
 from ..params import JointParams
-from .friction import PlantFriction, as_plant_friction
+from .friction import LuGre, PlantFriction, as_plant_friction
 
 # DOP853 (Hairer, Norsett & Wanner), the 12 stages of one step: A (strictly lower), B (8th-order weights),
 # E5 and E3 (5th- and 3rd-order error estimators). The same doubles as scipy.integrate._ivp.dop853_coefficients
@@ -84,6 +84,8 @@ class IntegratedJoint(StateJoint):
         if not isinstance(params, JointParams):
             raise ConfigError(f"params must be a JointParams, got {type(params).__name__}")
         self.friction = as_plant_friction(friction, params)
+        require(not isinstance(self.friction, LuGre), "IntegratedJoint has no bristle state; LuGre friction needs "
+                                                      "LuGreJoint (analytic_plant chooses it)")
         self.params = params if friction is None else self.friction.joint_params(params.J)
         self.rtol = finite("rtol", rtol)
         self.atol = finite("atol", atol)
