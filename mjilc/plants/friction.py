@@ -282,7 +282,8 @@ class LuGre(PlantFriction):
                   presliding: float = 1e-4, damping_ratio: float = 1.0, sigma2: float = 0.01) -> LuGre:
         """Parameters from physical choices (docs/lugre.md): sigma0 = f_c/presliding (the steady bristle
         deflection at f_c is `presliding` [rad]), sigma1 = 2 damping_ratio sqrt(J sigma0) - sigma2 (so the
-        linearised bristle mode near rest has that damping ratio), sigma2 the viscous coefficient."""
+        linearised bristle mode near rest has that damping ratio; 0 if sigma2 alone damps more), sigma2 the
+        viscous coefficient."""
         J = finite("J", J, "kg m^2")
         require(J > 0, f"J must be > 0, got {J!r} kg m^2")
         d = finite("presliding", presliding, "rad")
