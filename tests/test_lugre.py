@@ -39,7 +39,7 @@ def plants(friction=FR):
 
 def test_description_closed_forms_and_derived_parameters():
     v = np.array([-1.2, -0.05, 0.0, 0.05, 1.2])
-    g = 0.2 + 0.1 * np.exp(-(v / 0.1) ** 2)
+    g = 0.2 + 0.1 * np.exp(-(v / 0.1) ** 2)  # the same closed form: equal to rounding (rtol 1e-15)
     assert np.allclose(FR.torque(v), g * np.sign(v) + 0.01 * v, rtol=1e-15, atol=0)
     assert np.allclose(FR.steady_z(v), g * np.sign(v) / 2000.0, rtol=1e-15, atol=0)
     assert FR.fv == FR.sigma2 == 0.01 and FR.breakaway(1) == FR.breakaway(-1) == 0.3
@@ -250,7 +250,7 @@ def test_exact_side_against_fine_step_rk4_and_radau():
         got = np.array([(p.step(u, T), p.state())[1] for u in torques])
         # the goal for the exact side is 1e-9 rad; measured 1.6e-12 (LSODA) and 1.5e-12 (Radau) at h = 1e-6
         assert np.max(np.abs(got[:, 0] - ref[:, 0])) <= 1e-9
-        assert np.max(np.abs(got[:, 2] - ref[:, 2])) <= 1e-12  # z ~ 1e-4 rad
+        assert np.max(np.abs(got[:, 2] - ref[:, 2])) <= 1e-12  # z ~ 1e-4 rad; measured 3e-14
 
 
 def test_large_sigma0_tends_to_the_stribeck_plant():
@@ -326,4 +326,4 @@ def test_figure_of_both_plants(tmp_path):
     ramps = {k: breakaway(p, duration=1.6)[0] for k, p in traces.items()}
     loops = {k: hysteresis(p, periods=1) for k, p in traces.items()}
     out = lugre_figure(ramps, loops, FR, tmp_path / "lugre.png")
-    assert out.stat().st_size > 10_000
+    assert out.stat().st_size > 40_000  # two empty panels of this size are 19 kB; docs/lugre.png is 98 kB
