@@ -20,7 +20,7 @@ from mjilc.cli import main
 from mjilc.config import build, load
 from mjilc.experiments.crosscheck import breakaway, hysteresis, loop_work
 from mjilc.plants import IntegratedJoint, LuGre, LuGreJoint, MujocoJoint, Stribeck, analytic_plant, plant_friction
-from mjilc.plants.lugre import lugre_torque
+from mjilc.plants.lugre import lugre_rhs, lugre_torque
 from mjilc.plants.mujoco import LUGRE_SETTINGS, MujocoSettings
 from mjilc.plots import lugre_figure
 from mjilc.reference import paper
@@ -103,6 +103,32 @@ def test_mujoco_element_equals_the_xml_dcmotor():
     for name in (n for n in dir(ref) if n.startswith("actuator_")):
         assert np.array_equal(getattr(m, name), getattr(ref, name)), name  # the motor and the element
     assert m.dof_frictionloss[0] == 0.0 and m.dof_damping[0] == 0.0  # the element carries all the friction
+
+
+@pytest.mark.parametrize("v, z", [(0.3, 5e-5), (-0.02, 1.4e-4), (0.0, -1e-4), (1.5, -1e-4)])
+def test_mujoco_element_semantics(v, z):
+    """docs/lugre.md: act_dot = z' = v - sigma0 |v| z/g(v); actuator force -(sigma0 z + sigma1 z'); the
+    actuator damping is the passive force -sigma2 v. Together -tau_F of `lugre_torque`."""
+    p = MujocoJoint(friction=FR)
+    p.reset(0.0, v, z)  # mj_forward: the forces at this state
+    d = p.data
+    zd = v - FR.sigma0 * abs(v) * z / float(FR.level(v))
+    # the same formulas in the engine's operation order: equal to a few ulps of the ~1 N m forces
+    assert d.act_dot[0] == pytest.approx(zd, rel=1e-13, abs=1e-16)
+    assert d.actuator_force[1] == pytest.approx(-(FR.sigma0 * z + FR.sigma1 * zd), rel=1e-13, abs=1e-15)
+    assert d.qfrc_passive[0] == pytest.approx(-FR.sigma2 * v, rel=1e-15, abs=1e-18)
+    assert d.qfrc_actuator[0] + d.qfrc_passive[0] == pytest.approx(-lugre_torque(FR, v, z), rel=1e-13, abs=1e-15)
+
+
+def test_analytic_jacobian_matches_finite_differences():
+    f, jac = lugre_rhs(FR, J)
+    for s in ([0.0, 0.3, 5e-5], [0.1, -0.05, 1.4e-4], [0.0, 1.2, -8e-5]):
+        s = np.array(s)
+        h = np.array([1e-6, 1e-7, 1e-10])  # per state: small against each entry's scale
+        fd = np.column_stack([(f(0, s + h[i] * e, 0.1) - f(0, s - h[i] * e, 0.1)) / (2 * h[i])
+                              for i, e in enumerate(np.eye(3))])
+        # central differences: error ~h^2 f''' plus rounding ~1e-16 |f|/h; the entries reach 1e6 (sigma0/J)
+        np.testing.assert_allclose(jac(0, s, 0.1), fd, rtol=1e-6, atol=1e-6)
 
 
 def test_plants_state_and_defaults():
