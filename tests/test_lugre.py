@@ -199,7 +199,7 @@ def test_quasi_static_presliding_curve_under_a_slow_ramp():
         x_qs = -(FR.fs / FR.sigma0) * np.log1p(-tr.u[ok] / FR.fs)
         # the lag of a critically damped bristle mode behind a ramp is ~2 sqrt(J/sigma0) (J/sigma0 = 4.7e-6 s^2)
         # of the ramp: dx ~ 2 sqrt(J/sigma0) * rate * dx/du <= 4.3e-3 * 0.2 * 5e-3 ~ 4e-6 rad at 0.8 f_s
-        assert np.max(np.abs(tr.x[ok] - x_qs)) <= 5e-6
+        assert np.max(np.abs(tr.x[ok] - x_qs)) <= 5e-6  # measured 2.7e-6 on both plants
         # breakaway near f_s (measured 0.2716 N m = 0.905 f_s, 0.348 mrad), after pre-sliding displacement
         assert 0.8 * FR.fs <= u_b <= FR.fs
         assert FR.fs / FR.sigma0 < x_b < 3 * FR.fs / FR.sigma0
