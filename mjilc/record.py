@@ -3,14 +3,19 @@
 Entity paths (approach names escaped with `rr.escape_entity_path_part`):
 
 - ``trajectories/{approach}/{signal}/k{k}``: signal in `SIGNALS` of iteration k against the trial time, on the
-  ``time`` timeline (duration, t [s]) and the ``iteration`` timeline (sequence k). The iteration is a path
-  part, not only an index: a time-series view plots against the one active timeline, so all iterations in one
-  entity would share the same t values and draw as a single zig-zag; one entity per iteration overlays cleanly.
-- ``error_norms/{approach}``: ||r - x_k||_2 [rad] on the ``iteration`` timeline.
+  ``time`` timeline (duration, t [s]), the only timeline in the file. The iteration is a path part: a
+  time-series view plots against the active timeline, so all iterations in one entity would share the same
+  t values and draw as a single zig-zag; one entity per iteration overlays cleanly.
+- ``error_norms/{approach}``: ||r - x_k||_2 [rad] for k = 0, 1, ... as a static bar chart (bars of the
+  approaches side by side, centred within 0.4 of k).
 - ``friction/true`` and ``friction/learned/{approach}`` (approaches with a learned model; "learned/" keeps an
-  approach called "true" apart): friction torque [N m] on the ``velocity_mrad_s`` sequence timeline (the
-  velocity in mrad/s; see `log_friction` for why not 2-D line strips).
+  approach called "true" apart): friction torque [N m] over velocity [rad/s] as static bar charts (see
+  `log_friction`).
 - ``config``: the resolved configuration as a Markdown document with a JSON block (static).
+
+Every view of the default blueprint shows its data when the file is opened (`blueprint`);
+`read_blueprint` and `view_entities` let a test check that without a browser, and
+``scripts/screenshot_recording.py`` shows it in one.
 
 Files carry no wall-clock time: log_time and log_tick are off and the recording properties (which hold a
 start time) are not sent. Files of the same data still differ byte-wise (chunk and row ids); compare them
@@ -22,7 +27,7 @@ from __future__ import annotations
 import json
 import os
 import uuid
-from collections.abc import Callable, Mapping
+from collections.abc import Callable, Iterable, Mapping
 from pathlib import Path
 from typing import TYPE_CHECKING, Any
 
@@ -43,8 +48,7 @@ PALETTE = ((31, 119, 180), (255, 127, 14), (44, 160, 44), (214, 39, 40), (148, 1
            (140, 86, 75), (227, 119, 194), (127, 127, 127), (188, 189, 34), (23, 190, 207))
 SIGNAL_COLORS = dict(zip(SIGNALS, PALETTE))
 TRUE_COLOR = (220, 220, 220)  # light grey: readable on the viewer's dark background
-MARKERS = ("circle", "diamond", "square", "up", "down", "asterisk", "cross", "plus")
-VELOCITY_TIMELINE = "velocity_mrad_s"
+TIMELINE = "time"  # the one timeline: trial time t [s]
 
 
 def part(name: str) -> str:
@@ -78,23 +82,25 @@ def log_config(rec: rr.RecordingStream, config: Mapping[str, Any]) -> None:
 
 
 def log_error_norms(rec: rr.RecordingStream, results: Mapping[str, LearningResult]) -> None:
+    """||r - x_k||_2 per approach as a static bar chart over k (bars side by side, 0.8 of an iteration wide)."""
+    n = len(results)
+    width = 0.8 / n
     for i, (name, res) in enumerate(results.items()):
-        entity = f"error_norms/{part(name)}"
-        color = PALETTE[i % len(PALETTE)]
-        rec.log(entity, rr.SeriesLines(names=str(name), colors=color), static=True)
-        rec.log(entity, rr.SeriesPoints(names=str(name), colors=color, markers=MARKERS[i % len(MARKERS)],
-                                        marker_sizes=3.0), static=True)
         norms = np.asarray(res.error_norms, dtype=float)
-        rec.send_columns(entity, indexes=[rr.TimeColumn("iteration", sequence=np.arange(norms.size))],
-                         columns=rr.Scalars.columns(scalars=norms))
+        k = np.arange(norms.size) + (i - (n - 1) / 2) * width
+        rec.log(f"error_norms/{part(name)}", rr.BarChart(norms, abscissa=k, widths=np.full(norms.size, width),
+                                                           color=PALETTE[i % len(PALETTE)]), static=True)
 
 
-def log_trajectories(rec: rr.RecordingStream, name: str, res: LearningResult) -> None:
+def log_trajectories(rec: rr.RecordingStream, name: str, res: LearningResult,
+                     iterations: Iterable[int] | None = None) -> None:
+    """Every signal of the given iterations (default: all, in order) of one approach, on the `time` timeline."""
     last = res.iterations_done - 1
-    for k, ep in enumerate(res.episodes):
+    for k in range(res.iterations_done) if iterations is None else iterations:
+        ep = res.episodes[k]
         # whole nanoseconds, rounded (Rerun truncates float seconds: 211 * 0.01 s would become 2.109999999 s)
         t_ns = np.rint(np.asarray(ep.t) * 1e9).astype("timedelta64[ns]")
-        indexes = [rr.TimeColumn("time", duration=t_ns), rr.TimeColumn("iteration", sequence=np.full(ep.N, k))]
+        indexes = [rr.TimeColumn(TIMELINE, duration=t_ns)]
         for signal in SIGNALS:
             entity = f"trajectories/{part(name)}/{signal}/k{k}"
             rec.log(entity, rr.SeriesLines(names=f"{signal} k={k}", colors=_shade(SIGNAL_COLORS[signal], k, last)),
@@ -102,65 +108,75 @@ def log_trajectories(rec: rr.RecordingStream, name: str, res: LearningResult) ->
             rec.send_columns(entity, indexes=indexes, columns=rr.Scalars.columns(scalars=getattr(ep, signal)))
 
 
+def shown(results: Mapping[str, LearningResult]) -> tuple[str, int]:
+    """The approach and iteration the default blueprint shows: "III-1" if present, else the last approach,
+    at its last iteration."""
+    name = "III-1" if "III-1" in results else list(results)[-1]
+    return name, results[name].iterations_done - 1
+
+
 def log_friction(rec: rr.RecordingStream, results: Mapping[str, LearningResult],
                  true_friction: Callable[[np.ndarray], np.ndarray], v_max: float) -> None:
-    """Friction torque [N m] over velocity as time series on the `velocity_mrad_s` sequence timeline.
+    """Friction torque [N m] over velocity [rad/s] as static bar charts, one per curve, on a 0.05 rad/s grid
+    over [-v_max, v_max] (the curves' bars side by side within 0.4 of a grid step of their velocity).
 
-    Chosen over `LineStrips2D` in a 2-D view: Rerun's 2-D views draw y downwards (rerun#1387) at equal
-    aspect, so tau (~0.2 N m) over v (~2 rad/s) would be a flat, upside-down line; a time-series view gives
-    proper axes and a legend. Select the `velocity_mrad_s` timeline to see it.
+    A bar chart needs no timeline, so the view shows on open whatever timeline is active. Chosen over a
+    time-series view on a velocity "timeline" (empty unless the user selects that timeline) and over
+    `LineStrips2D` in a 2-D view (Rerun's 2-D views draw y downwards, rerun#1387, at equal aspect: tau
+    ~0.2 N m over v ~2 rad/s would be a flat, upside-down line without axes).
     """
-    mrad = np.arange(-round(1000 * v_max), round(1000 * v_max) + 1, 10)  # 10 mrad/s steps, includes v = 0
-    v = mrad / 1000.0
-    index = [rr.TimeColumn(VELOCITY_TIMELINE, sequence=mrad)]
+    step = 0.05
+    v = np.linspace(-v_max, v_max, 2 * round(v_max / step) + 1)
     curves = [("friction/true", "true friction", true_friction, TRUE_COLOR)]
     for i, (name, res) in enumerate(results.items()):
         if res.friction_model is not None:
             curves.append((f"friction/learned/{part(name)}", str(name), res.friction_model.torque,
                            PALETTE[i % len(PALETTE)]))
-    for entity, label, curve, color in curves:
+    width = 0.8 * step / len(curves)  # 0.8: a gap between the groups of bars
+    for j, (entity, label, curve, color) in enumerate(curves):
         tau = np.asarray(curve(v), dtype=float)
         require(tau.shape == v.shape, f"friction curve {label!r} returned shape {tau.shape} for {v.shape} velocities")
-        rec.log(entity, rr.SeriesLines(names=label, colors=color, widths=2.0), static=True)
-        rec.send_columns(entity, indexes=index, columns=rr.Scalars.columns(scalars=tau))
+        rec.log(entity, rr.BarChart(tau, abscissa=v + (j - (len(curves) - 1) / 2) * width,
+                                    widths=np.full(v.size, width), color=color), static=True)
 
 
 def blueprint(results: Mapping[str, LearningResult]) -> rrb.Blueprint:
-    """Error norms beside one approach's trajectories ("III-1" if present, else the last approach, at its last
-    iteration); below, tabs with the friction curves, that iteration's torques and the configuration.
+    """Error norms beside one approach's trajectories (`shown`); below, tabs with the friction curves, that
+    iteration's torques with the configuration in a tab behind them.
 
-    The active timeline is global in the viewer: the file opens on `iteration` (the error norms); the
-    trajectory views need `time` and the friction view `velocity_mrad_s` (their titles say so). Trajectory
-    views hide the `iteration` timeline, on which their samples would stack at x = k.
+    Every view shows its data on open: the trajectory views plot against `time`, the one timeline in the
+    file and the active one; the error norms and friction curves are bar charts, which need no timeline (a
+    time-series view plots only against the active timeline, which is global in the viewer). Side panels
+    start collapsed so the plots get the window.
     """
-    name = "III-1" if "III-1" in results else list(results)[-1]
-    k = results[name].iterations_done - 1
+    name, k = shown(results)
     base = f"trajectories/{part(name)}"
-    hide_iteration = rrb.VisibleTimeRange("iteration", start=rrb.TimeRangeBoundary.absolute(seq=-1),
-                                          end=rrb.TimeRangeBoundary.absolute(seq=-1))
 
     def trajectory_view(title: str, entities: list[str]) -> rrb.TimeSeriesView:
-        return rrb.TimeSeriesView(name=f"{title} (timeline: time)", contents=entities, time_ranges=[hide_iteration])
+        return rrb.TimeSeriesView(name=title, contents=entities)
 
     return rrb.Blueprint(
         rrb.Vertical(
             rrb.Horizontal(
-                rrb.TimeSeriesView(origin="error_norms", name="Error norm ||r - x_k||_2 [rad] (timeline: iteration)"),
+                rrb.BarChartView(origin="error_norms", name="Error norm ||r - x_k||_2 [rad] per iteration"),
                 rrb.Vertical(
                     trajectory_view(f"{name}, iteration {k}: r, x, y [rad]", [f"{base}/{s}/k{k}" for s in "rxy"]),
                     trajectory_view(f"{name}: e = r - y [rad], iterations 0 and {k}",
                                     [f"{base}/e/k0", f"{base}/e/k{k}"]),
                 ),
             ),
-            rrb.Tabs(
-                rrb.TimeSeriesView(origin="friction",
-                                   name="Friction torque [N m] vs velocity [mrad/s] (timeline: velocity_mrad_s)"),
-                trajectory_view(f"{name}, iteration {k}: u, u_fric [N m]", [f"{base}/u/k{k}", f"{base}/u_fric/k{k}"]),
-                rrb.TextDocumentView(origin="config", name="Configuration"),
+            rrb.Horizontal(
+                rrb.BarChartView(origin="friction", name="Friction torque [N m] vs velocity [rad/s]"),
+                rrb.Tabs(
+                    trajectory_view(f"{name}, iteration {k}: u, u_fric [N m]",
+                                    [f"{base}/u/k{k}", f"{base}/u_fric/k{k}"]),
+                    rrb.TextDocumentView(origin="config", name="Configuration"),
+                ),
             ),
             row_shares=[3, 2],
         ),
-        rrb.TimePanel(timeline="iteration"),
+        rrb.TimePanel(timeline="time", state="collapsed", play_state="paused"), rrb.BlueprintPanel(state="collapsed"),
+        rrb.SelectionPanel(state="collapsed"),
     )
 
 
@@ -187,10 +203,15 @@ def write_recording(path: str | os.PathLike, results: Mapping[str, LearningResul
             rec.set_log_tick_enabled(False)
             rec.save(tmp, default_blueprint=blueprint(results))
             log_config(rec, config)
+            # what the default views show goes first: the viewer draws while it is still reading a large file
             log_error_norms(rec, results)
-            for name, res in results.items():
-                log_trajectories(rec, name, res)
             log_friction(rec, results, true_friction, v_max)
+            name, k = shown(results)
+            log_trajectories(rec, name, results[name], iterations=dict.fromkeys([k, 0]))
+            log_trajectories(rec, name, results[name], iterations=range(1, k))
+            for other, res in results.items():
+                if other != name:
+                    log_trajectories(rec, other, res)
             rec.flush()
         finally:
             rec.disconnect()
@@ -225,3 +246,62 @@ def read_scalars(path: str | os.PathLike) -> dict[str, dict[str, np.ndarray]]:
         order = np.lexsort([merged[key] for key in reversed(sorted(merged)) if key != "scalars"])
         out[entity] = {key: a[order] for key, a in merged.items()}
     return out
+
+
+def read_bar_charts(path: str | os.PathLike) -> dict[str, dict[str, np.ndarray]]:
+    """The bar charts of an `.rrd` file: entity path (no leading "/") -> {"values": heights, "abscissa": bar
+    centres}."""
+    out = {}
+    for chunk in RrdReader(path).stream().to_chunks():
+        batch = chunk.to_record_batch()
+        if "BarChart:values" not in batch.schema.names:
+            continue
+        values, abscissa = (batch.column(f"BarChart:{name}")[0].as_py() for name in ("values", "abscissa"))
+        out[chunk.entity_path.lstrip("/")] = {"values": _tensor(values), "abscissa": _tensor(abscissa)}
+    return out
+
+
+def _tensor(cell: list[dict[str, Any]]) -> np.ndarray:
+    """A one-dimensional Rerun tensor cell ([{"shape": [n], "buffer": values, ...}]) as a float array."""
+    (tensor,) = cell
+    values = np.asarray(tensor["buffer"], dtype=float)
+    require(list(values.shape) == list(tensor["shape"]), f"expected a 1-D tensor, got shape {tensor['shape']}")
+    return values
+
+
+def read_blueprint(path: str | os.PathLike) -> dict[str, Any]:
+    """The default blueprint stored in an `.rrd` file: {"timeline": the active timeline, "views": [{"kind":
+    "TimeSeries" | "BarChart" | "TextDocument" | ..., "name", "origin", "contents": entity queries}], views sorted by name}."""
+    views: dict[str, dict[str, Any]] = {}
+    timeline = None
+    reader = RrdReader(path)
+    require(len(reader.blueprints()) == 1, f"{path} holds {len(reader.blueprints())} blueprints, expected 1")
+    for chunk in reader.stream(store=reader.blueprints()[0]).to_chunks():
+        row = {name: chunk.to_record_batch().column(name)[0].as_py() for name in chunk.to_record_batch().schema.names
+               if ":" in name and name.split(":")[0] in ("ViewBlueprint", "ViewContents", "TimePanelBlueprint")}
+        entity = chunk.entity_path.lstrip("/")
+        if "TimePanelBlueprint:timeline" in row:
+            timeline = row["TimePanelBlueprint:timeline"][0]
+        if entity.startswith("view/"):
+            view = views.setdefault(entity.split("/")[1], {})
+            if "ViewBlueprint:class_identifier" in row:
+                view.update(kind=row["ViewBlueprint:class_identifier"][0],
+                            name=row["ViewBlueprint:display_name"][0],
+                            origin=row["ViewBlueprint:space_origin"][0].strip("/"))
+            if "ViewContents:query" in row:
+                view["contents"] = list(row["ViewContents:query"])
+    return {"timeline": timeline, "views": sorted(views.values(), key=lambda view: view["name"])}
+
+
+def view_entities(view: Mapping[str, Any], entities: Iterable[str]) -> set[str]:
+    """The entities of `entities` that a view from `read_blueprint` includes (queries ``path``,
+    ``path/**`` and ``$origin/...``; exclusions are not supported)."""
+    chosen = set()
+    for query in view["contents"]:
+        require(not query.startswith("-"), f"exclusion queries are not supported, got {query!r}")
+        query = query.replace("$origin", view["origin"]).strip("/")
+        prefix = query.removesuffix("**").rstrip("/")
+        for entity in entities:
+            if entity == prefix or (query.endswith("**") and (not prefix or entity.startswith(prefix + "/"))):
+                chosen.add(entity)
+    return chosen

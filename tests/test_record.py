@@ -49,23 +49,55 @@ def test_values_round_trip(rrd, results):
         for signal in record.SIGNALS:
             series = scalars[f"trajectories/III-1/{signal}/k{k}"]
             np.testing.assert_array_equal(series["scalars"], getattr(episode, signal))
-            np.testing.assert_array_equal(series["iteration"], np.full(episode.N, k))
             np.testing.assert_allclose(series["time"], episode.t, rtol=0, atol=1e-15)  # rounded to whole ns
-    norms = scalars["error_norms/III-1"]
-    np.testing.assert_array_equal(norms["scalars"], res.error_norms)
-    np.testing.assert_array_equal(norms["iteration"], np.arange(ITERATIONS))
-    friction = scalars["friction/learned/III-1"]
-    v = friction["velocity_mrad_s"] / 1000.0
-    np.testing.assert_array_equal(friction["scalars"], res.friction_model.torque(v))
-    assert v[0] == -2.0 and v[-1] == 2.0 and 0.0 in v
-    np.testing.assert_array_equal(scalars["friction/true"]["scalars"], true_friction(v))
+    bars = record.read_bar_charts(rrd)
+    for name, res_ in results.items():
+        norms = bars[f"error_norms/{name}"]
+        np.testing.assert_array_equal(norms["values"], res_.error_norms)
+        # bars of the approaches sit side by side within 0.4 of their iteration
+        np.testing.assert_array_equal(np.rint(norms["abscissa"]), np.arange(ITERATIONS))
+        assert np.max(np.abs(norms["abscissa"] - np.arange(ITERATIONS))) < 0.4
+    friction = bars["friction/learned/III-1"]
+    v = np.linspace(-2.0, 2.0, 81)  # the 0.05 rad/s grid over [-v_max, v_max]
+    assert 0.0 in v
+    assert np.max(np.abs(friction["abscissa"] - v)) < 0.4 * 0.05  # bars side by side within 0.4 of a step
+    np.testing.assert_array_equal(friction["values"], res.friction_model.torque(v))
+    np.testing.assert_array_equal(bars["friction/true"]["values"], true_friction(v))
 
 
 def test_timelines_carry_no_wall_clock(rrd):
     timelines = set()
     for chunk in RrdReader(rrd).stream().to_chunks():
         timelines |= set(chunk.timeline_names)
-    assert timelines == {"time", "iteration", "velocity_mrad_s"}
+    assert timelines == {"time"}
+
+
+def test_every_view_shows_data_on_open(rrd, results):
+    """What a user sees on opening the file: the active timeline is `time`; every time-series view holds
+    scalars on it (a view bound to another timeline draws empty axes), every bar-chart view holds bar charts
+    (static, drawn whatever the timeline), the text view its document."""
+    blueprint = record.read_blueprint(rrd)
+    assert blueprint["timeline"] == "time"
+    entities = record.read_entity_paths(rrd)
+    scalars, bars = record.read_scalars(rrd), record.read_bar_charts(rrd)
+    kinds = {}
+    for view in blueprint["views"]:
+        shown = record.view_entities(view, entities)
+        assert shown, view["name"]
+        kinds[view["kind"]] = kinds.get(view["kind"], 0) + 1
+        for entity in shown:
+            if view["kind"] == "TimeSeries":
+                assert scalars[entity]["time"].size == results["III-1"].episodes[0].N, entity
+            elif view["kind"] == "BarChart":
+                assert bars[entity]["values"].size > 0, entity
+            else:
+                assert view["kind"] == "TextDocument" and entity == "config"
+    assert kinds == {"TimeSeries": 3, "BarChart": 2, "TextDocument": 1}
+    names = {view["name"] for view in blueprint["views"]}
+    assert "III-1, iteration 3: r, x, y [rad]" in names and "III-1: e = r - y [rad], iterations 0 and 3" in names
+    ((friction_view),) = [v for v in blueprint["views"] if v["origin"] == "friction"]
+    assert record.view_entities(friction_view, entities) == {"friction/true", "friction/learned/II-1",
+                                                             "friction/learned/III-1"}
 
 
 def test_config_and_blueprint(rrd):
@@ -83,6 +115,12 @@ def test_same_results_same_content(rrd, results, tmp_path):
     again = record.write_recording(tmp_path / "again.rrd", results, true_friction=true_friction, config=CONFIG)
     assert again.read_bytes() != rrd.read_bytes()  # chunk and row ids differ: compare semantically
     assert record.read_entity_paths(again) == record.read_entity_paths(rrd)
+    assert record.read_blueprint(again) == record.read_blueprint(rrd)
+    first_bars, second_bars = record.read_bar_charts(rrd), record.read_bar_charts(again)
+    assert first_bars.keys() == second_bars.keys()
+    for entity in first_bars:
+        for column in ("values", "abscissa"):
+            np.testing.assert_array_equal(first_bars[entity][column], second_bars[entity][column], err_msg=entity)
     first, second = record.read_scalars(rrd), record.read_scalars(again)
     assert first.keys() == second.keys()
     for entity in first:
