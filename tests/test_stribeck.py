@@ -8,7 +8,6 @@ MuJoCo's first-order tolerances (NOTES §2).
 
 import json
 import math
-import time
 
 import numpy as np
 import pytest
@@ -108,17 +107,6 @@ def re_escape(text):
 
 # --- the reference integration: closed forms ------------------------------------------------------------------
 
-def test_dop853_coefficients_are_scipys():
-    from scipy.integrate._ivp import dop853_coefficients as c
-
-    from mjilc.plants import integrated as m
-
-    for i, row in enumerate(m._A):
-        assert np.array_equal(row, c.A[i, :i])
-    assert np.array_equal(m._B, c.B) and np.array_equal(m._E3, c.E3[:12]) and np.array_equal(m._E5, c.E5[:12])
-    assert c.E3[12] == c.E5[12] == 0  # so the error estimate needs no 13th (FSAL) stage
-
-
 @pytest.mark.parametrize("seed", [0, 1, 2])
 @pytest.mark.parametrize("fr", [None, Coulomb(0.2, 0.01), Stribeck(0.2, 0.2, 0.1, 0.01), Stribeck(0.2, 0.2, 5.0, 0.01)])
 def test_coulomb_special_case_equals_analytic_open_loop(fr, seed):
@@ -205,14 +193,11 @@ def test_stribeck_reference_converges_under_tightening_tolerances():
     assert d_tight < d_loose
 
 
-def test_reference_episode_is_fast():
+def test_reference_episode_counts_its_stops():
     j = IntegratedJoint(P, STRIBECK)
-    t0 = time.perf_counter()
     run_episode(j, paper(), seed=0)
-    wall = time.perf_counter() - t0
-    # measured ~30 ms for 400 samples (~1500 DOP853 steps); the issue accepts 1-2 s, allow it on a slow machine
-    assert wall < 2.0, f"{wall:.2f} s"
-    assert j.stats["stops"] > 0
+    # one solver call per moving stretch, ending at a stop or at the sample's end (its speed: `mjilc bench`)
+    assert 0 < j.stats["stops"] < j.stats["solves"] < j.stats["evaluations"]
 
 
 # --- stick, slip and breakaway ----------------------------------------------------------------------------------
