@@ -18,6 +18,8 @@ warm-up, wall time by `time.perf_counter`):
   outputs = the difference, taken on the analytic plant (the same output work, far less simulation noise).
   Each against the physics alone: iterations x 5 approaches x the raw MuJoCo episode time (250 episodes
   for the full 50 iterations), re-measured beside every run.
+* **Stribeck reference.** `run_episode` on `IntegratedJoint` with Stribeck friction (the paper reference,
+  N = 400): episode time and samples/s of the scipy-integrated plant.
 * **ILC update cost** against the trial length, N = 400, 4,000, 40,000 (4 s at T = 4 / N): the conventional
   update, and the norm-optimal update from `NormOptimalILC.from_loop(N, controller=ControllerParams(T=4/N))`
   (R1 = R2 = 0, the exact inverse) and with the learner's default R2 = 10; each with the least-squares
@@ -278,6 +280,34 @@ def bench_plants(settings: dict[str, Any]) -> dict[str, Any]:
     return out
 
 
+# --- the Stribeck reference integration -----------------------------------------------------------------
+
+
+def bench_stribeck(settings: dict[str, Any]) -> dict[str, Any]:
+    """One closed-loop episode (the paper reference, PD + FF + noise) on `IntegratedJoint` with Stribeck
+    friction (f_c 0.2, f_s 0.3 N m, v_s 0.1 rad/s, f_v 0.01 N m s/rad): solve_ivp's DOP853 with stop events."""
+    from .loop import run_episode
+    from .params import JointParams
+    from .plants import IntegratedJoint
+    from .plants.friction import Stribeck
+    from .reference import paper
+
+    ref = paper(settings["T"])
+    plant = IntegratedJoint(JointParams(), Stribeck(fc=0.2, fs=0.3, vs=0.1, fv=0.01))
+
+    def episode() -> float:
+        t0 = time.perf_counter()
+        run_episode(plant, ref, seed=0)
+        return time.perf_counter() - t0
+
+    for _ in range(settings["warmup"]):
+        episode()
+    times = [episode() for _ in range(settings["repeats"])]
+    out = {"stribeck_reference_episode": _stats(times, "s", f"run_episode on IntegratedJoint(Stribeck), N = {ref.N}")}
+    out["stribeck_reference_samples_per_s"] = _invert(out["stribeck_reference_episode"], ref.N, "samples/s")
+    return out
+
+
 # --- the paper protocol ----------------------------------------------------------------------------------
 
 
@@ -469,6 +499,7 @@ def run_bench(*, quick: bool = False) -> dict[str, Any]:
     figures.update(plants)
     ilc = bench_ilc(settings)
     figures.update(ilc["figures"])
+    figures.update(bench_stribeck(settings))
     protocol = bench_protocol(settings)
     mujoco_difference = protocol.pop("_protocol_mujoco_difference")
     figures.update(protocol)
