@@ -9,7 +9,7 @@ Reference injection (e_c = u - x):  u_tot = (K_P + K_D/T)(u - x) - (K_D/T) q,   
 Torque injection    (e_c = -x):     u_tot = -(K_P + K_D/T) x - (K_D/T) q + u,   q' = -x
 p' = A_p p + B_p u_tot. State z = (x, x', q); x = C z with C = (1, 0, 0); z[0] = 0.
 
-Convergence of u_{k+1} = Q(u_k + L e_k) on e_k = e_0' - T_u u_k (NOTES §4):
+Convergence of u_{k+1} = Q(u_k + L e_k) on e_k = e_0' - T_u u_k (docs/lifted-model.md):
 asymptotic iff rho(Q(I - L T_u)) < 1; monotone in the 2-norm if sigma_max(Q(I - L T_u)) < 1; the frequency
 condition of eq. 4, max_w |Q(e^{iwT})| |1 - L(e^{iwT}) T_u(e^{iwT})| < 1, is sufficient (and approximate for
 a finite trial).

@@ -37,7 +37,7 @@ class ConventionalILC:
     forward, then backward, each pass starting from a zero state (`sosfilt`, second-order sections). As a
     matrix Q = H' H with H the causal lower-triangular Toeplitz of the filter, so Q is symmetric, zero
     phase, and ||Q||_2 <= max|H|^2 = 1 (no padding: the padded `sosfiltfilt`/`filtfilt` is not H'H and has
-    ||Q||_2 ~ 2, NOTES §4). Its frequency response is |H(e^{iwT})|^2. `cutoff=None` means Q = 1.
+    ||Q||_2 ~ 2, docs/lifted-model.md). Its frequency response is |H(e^{iwT})|^2. `cutoff=None` means Q = 1.
     Convergence (friction-free): rho(Q(I - L T_u)) < 1; eq. 4: |Q||1 - L T_u| < 1 for all w.
     """
 

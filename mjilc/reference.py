@@ -2,7 +2,7 @@
 
 A `Reference` carries the positions r [rad] and the reference velocity r' [rad/s] (the input of the
 learned friction feed-forward, paper Section 5-6). The default is the paper's back-and-forth motion
-(NOTES §1): r(t) = (A/2)(1 - cos(2 pi t / P)), A = 1 rad, P = 2 s, over 4 s (N = 400 at T = 10 ms).
+(docs/assumptions.md, A3): r(t) = (A/2)(1 - cos(2 pi t / P)), A = 1 rad, P = 2 s, over 4 s (N = 400 at T = 10 ms).
 """
 
 from __future__ import annotations

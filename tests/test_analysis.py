@@ -36,7 +36,7 @@ def test_frequency_response_matches_markov_parameters():
 @pytest.mark.parametrize("injection, expected", [("reference", 0.50), ("torque", 0.96)])
 def test_paper_design_frequency_criterion(injection, expected):
     c = analyze_conventional(ConventionalILC(), refs.paper(), injection=injection)
-    # NOTES §1: ~0.50 with reference injection (gamma = 0.5 at low frequency), ~0.96 = 1 - gamma/K_P with torque
+    # derived 1 - gamma = 0.50 (reference injection), 1 - gamma/K_P = 0.9606 (torque): docs/tolerances.md P1
     assert c.frequency_criterion_max == pytest.approx(expected, abs=0.005)
     assert c.spectral_radius < 1 and c.max_singular_value < 1
 

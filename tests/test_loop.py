@@ -68,7 +68,7 @@ def test_friction_free_loop_equals_independent_linear_simulation(injection):
 
 
 def test_paper_episode_scale():
-    # NOTES §1: an independent prototype gives ||r - x_0||_2 ~ 0.32 on the exact plant with noise
+    # measured 0.312-0.322 over seeds 0-4 on the exact plant with noise (docs/tolerances.md P2)
     ep = run_episode(AnalyticJoint(), refs.paper())
     assert 0.30 <= ep.error_norm <= 0.34
 

@@ -1,6 +1,6 @@
 """MujocoJoint against the exact plant: the asset, parameter writing, stick, slip and the closed loop.
 
-Tolerances come from MuJoCo's first-order time discretisation (NOTES §2): events are resolved within one
+Tolerances come from MuJoCo's first-order time discretisation (docs/tolerances.md M1-M5): events are resolved within one
 timestep dt, so position gaps are O(speed x dt).
 """
 
@@ -39,7 +39,7 @@ def test_params_are_written_into_the_model():
 
 
 def test_sub_coulomb_torque_does_not_creep():
-    # the tuned friction constraint: creep ~1e-7 rad/s (NOTES §2 gives ~1e-6); the issue's bound 1e-5 rad in 1 s
+    # the tuned friction constraint creeps 1.06e-7 rad/s (measured); 1e-5 rad in 1 s (docs/tolerances.md M5)
     j = MujocoJoint()
     j.reset()
     for _ in range(100):
@@ -48,7 +48,7 @@ def test_sub_coulomb_torque_does_not_creep():
 
 
 def test_default_friction_settings_do_creep():
-    """The reason for the asset's settings: with MuJoCo's defaults the joint creeps ~0.01 rad/s (NOTES §2)."""
+    """The reason for the asset's settings: with MuJoCo's defaults the joint creeps ~0.01 rad/s (docs/mujoco-friction.md F1)."""
     j = MujocoJoint(settings=MujocoSettings(solref_friction=(0.02, 1.0), solimp_friction=(0.9, 0.95, 0.001, 0.5, 2)))
     j.reset()
     for _ in range(100):
@@ -81,7 +81,7 @@ def test_open_loop_stick_slip(seed):
 def test_closed_loop_gap_and_first_order():
     g1 = closed_loop_gap(JointParams(), DT, 2.5e-5)
     g2 = closed_loop_gap(JointParams(), DT / 2, 2.5e-5)
-    assert g1 <= 1e-4  # NOTES §2: ~0.7 dt with the paper's noise
+    assert g1 <= 1e-4  # 1 dt; measured 0.77 dt with the paper's noise (docs/tolerances.md M1)
     assert 0.8 <= math.log2(g1 / g2) <= 1.2
 
 

@@ -88,7 +88,7 @@ def test_both_plants_agree(tmp_path):
     assert main(["paper", "--plant", "both", "--iterations", "3", "--out", str(out), "--quiet", "--no-rerun"]) == 0
     s = json.loads((out / "summary.json").read_text())
     assert (out / "error_norms_analytic.csv").is_file()
-    # the closed-loop gap is ~1e-4 rad against norms ~0.1 rad; the issue expects <= 2 %
+    # <= ~2.3 % derived from the closed-loop gap, 0.27 % measured (docs/tolerances.md M6)
     assert 0 <= s["plant_agreement"]["max_relative_difference"] <= 0.02
 
 

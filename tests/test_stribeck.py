@@ -1,9 +1,9 @@
-"""Plant friction beyond the paper (issue 8): Stribeck (eq. 6) and asymmetric Coulomb on both plants.
+"""Plant friction beyond the paper : Stribeck (eq. 6) and asymmetric Coulomb on both plants.
 
 Strongest reference first: closed forms (the Coulomb special case against AnalyticJoint, asymmetric Coulomb
 against AnalyticJoint with an offset torque), then an independent integration (scipy's solve_ivp) and
 tolerance tightening for the Stribeck reference, then properties, then MuJoCo against the reference with
-MuJoCo's first-order tolerances (NOTES §2).
+MuJoCo's first-order tolerances. Every bound is derived or measured in docs/tolerances.md.
 """
 
 import json
@@ -113,7 +113,7 @@ def test_coulomb_special_case_equals_analytic_open_loop(fr, seed):
     ours = states(IntegratedJoint(P, fr), stick_slip_torques(seed))
     exact = states(AnalyticJoint(P), stick_slip_torques(seed))
     assert (ours[:, 1] == 0).any() and (ours[:, 1] != 0).any(), "the sequence must both stick and slip"
-    # the issue's bound 1e-8 rad; DOP853 at rtol 1e-12 on the (then linear) ODE gives ~1e-14 (measured 6e-15)
+    # 1e-8 rad: DOP853's per-step tolerance summed over an episode (docs/tolerances.md R1); measured 6e-15
     assert np.max(np.abs(ours[:, 0] - exact[:, 0])) <= 1e-8
     assert np.array_equal(ours[:, 1] == 0, exact[:, 1] == 0)  # the same samples end at rest
 
@@ -122,7 +122,7 @@ def test_coulomb_special_case_equals_analytic_open_loop(fr, seed):
 def test_coulomb_special_case_equals_analytic_closed_loop(fr):
     exact = run_episode(AnalyticJoint(P), paper(), seed=3)
     ours = run_episode(IntegratedJoint(P, fr), paper(), seed=3)
-    assert np.max(np.abs(ours.x - exact.x)) <= 1e-8  # the issue's bound (measured 2e-16)
+    assert np.max(np.abs(ours.x - exact.x)) <= 1e-8  # docs/tolerances.md R1 (measured 3e-16)
 
 
 def test_asymmetric_equals_offset_closed_form():
@@ -130,10 +130,10 @@ def test_asymmetric_equals_offset_closed_form():
     for seed in (0, 1):
         ours = states(IntegratedJoint(P, ASYM), stick_slip_torques(seed))
         exact = states(OffsetCoulombJoint(P.J, ASYM), stick_slip_torques(seed))
-        assert np.max(np.abs(ours[:, 0] - exact[:, 0])) <= 1e-8  # the issue's bound (measured ~1e-14)
+        assert np.max(np.abs(ours[:, 0] - exact[:, 0])) <= 1e-8  # docs/tolerances.md R1 (measured ~1e-14)
     e1 = run_episode(IntegratedJoint(P, ASYM), paper(), seed=0)
     e2 = run_episode(OffsetCoulombJoint(P.J, ASYM), paper(), seed=0)
-    assert np.max(np.abs(e1.x - e2.x)) <= 1e-8
+    assert np.max(np.abs(e1.x - e2.x)) <= 1e-8  # docs/tolerances.md R1 (measured 3e-16)
 
 
 # --- the reference integration: Stribeck, independent solution and convergence --------------------------------
@@ -178,15 +178,15 @@ def test_stribeck_agrees_with_independent_solve_ivp(seed):
     ours = states(IntegratedJoint(P, STRIBECK), torques)
     ref = solve_ivp_solution(torques, STRIBECK)
     assert (ours[:, 1] == 0).any() and (np.abs(ours[:, 1]) > 0.5).any(), "must stick and slip fast"
-    # the issue's bound 1e-8 rad (measured ~1e-12: two tight integrations differing in stepper and events)
+    # R1 for two integrations (docs/tolerances.md); measured 1.3e-12 and 1.8e-12 for seeds 0 and 1
     assert np.max(np.abs(ours[:, 0] - ref[:, 0])) <= 1e-8
 
 
 def test_stribeck_reference_converges_under_tightening_tolerances():
     runs = {rtol: run_episode(IntegratedJoint(P, STRIBECK, rtol=rtol, atol=rtol / 10), paper(), seed=0).x
             for rtol in (1e-10, 1e-12, 1e-13)}
-    # the default (1e-12) is within 1e-8 rad (the issue's bound) of the tighter run; measured 6e-12 between
-    # 1e-10 and 1e-12, 5e-13 between 1e-12 and 1e-13: the error shrinks with the tolerance
+    # docs/tolerances.md R2: measured 6.3e-12 between 1e-10 and 1e-12, 5.5e-13 between 1e-12 and 1e-13 (bounds
+    # 1e-8 and 1e-10, margins 1,600 and 180): the error shrinks with the tolerance
     d_loose = np.max(np.abs(runs[1e-10] - runs[1e-12]))
     d_tight = np.max(np.abs(runs[1e-13] - runs[1e-12]))
     assert d_tight <= 1e-10 and d_loose <= 1e-8
@@ -341,14 +341,14 @@ def test_mujoco_asymmetric_levels_and_friction_torque():
 def test_mujoco_against_reference_open_loop(fr):
     gap, sa, _ = plant_gap(IntegratedJoint(P, fr), MujocoJoint(P, DT, friction=fr), stick_slip_torques(0), T)
     # ~40 events, each resolved within ~dt at the joint's speed (Stribeck: the friction level also lags one
-    # substep); measured 1.4 dt vmax (Stribeck), 0.5 dt vmax (asymmetric); crosscheck's bound 5 dt vmax
+    # substep); measured 1.4 dt vmax (Stribeck), 0.5 dt vmax (asymmetric); 5 dt vmax (docs/tolerances.md M3)
     assert gap <= 5 * DT * np.max(np.abs(sa[:, 1]))
 
 
 @pytest.mark.parametrize("fr", [STRIBECK, ASYM], ids=["stribeck", "asymmetric"])
 def test_mujoco_against_reference_closed_loop(fr):
     g1 = closed_loop_gap(P, DT, 2.5e-5, 0, friction=fr)
-    # as for Coulomb (NOTES §2): ~0.7 dt with the paper's noise (measured 0.77 dt for both); bound 1e-4 rad
+    # as for Coulomb: measured 0.77 dt with the paper's noise for both; bound 1 dt (docs/tolerances.md M1)
     assert g1 <= 1e-4
     g2 = closed_loop_gap(P, DT / 2, 2.5e-5, 0, friction=fr)
     # first order in the timestep (measured p = 0.998 for seed 0; other seeds 0.64-1.0 for Stribeck, where a

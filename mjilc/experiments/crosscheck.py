@@ -1,7 +1,7 @@
 """MuJoCo against the exact plant (eq. 28-29): open-loop torque sequences and the paper's closed loop.
 
 Each case drives both plants with the same inputs and reports max_t |x_mujoco - x_exact| against a
-tolerance derived from MuJoCo's first-order time discretisation (NOTES §2): at a stop or breakaway MuJoCo
+tolerance derived from MuJoCo's first-order time discretisation (docs/mujoco-friction.md F3): at a stop or breakaway MuJoCo
 resolves the event to within one timestep dt, so position gaps scale as (joint speed) x dt.
 
 Beyond the paper (`friction_cases`): Stribeck (eq. 6) and asymmetric Coulomb friction. The reference is
@@ -138,7 +138,7 @@ def default_asymmetric(params: JointParams) -> AsymmetricCoulomb:
 def friction_cases(params: JointParams = JointParams(), timestep: float = DEFAULT_TIMESTEP, *,
                    stribeck: Stribeck | None = None, asymmetric: AsymmetricCoulomb | None = None,
                    seeds: tuple[int, ...] = (0, 1, 2)) -> list[Case]:
-    """The cases of issue 8 (Stribeck and asymmetric Coulomb plant friction); see the module docstring."""
+    """The Stribeck and asymmetric Coulomb plant-friction cases; see the module docstring."""
     T = ControllerParams().T
     dt = timestep
     J = params.J
@@ -151,9 +151,9 @@ def friction_cases(params: JointParams = JointParams(), timestep: float = DEFAUL
     coulomb_as_stribeck = Stribeck(fc=params.fc, fs=params.fc, vs=0.1, fv=params.fv)
     gap, _, _ = plant_gap(IntegratedJoint(params, coulomb_as_stribeck), AnalyticJoint(params),
                           stick_slip_torques(seeds[0]), T)
-    # DOP853 at rtol 1e-12 on the (then linear) ODE, stops located to |v| <= 1e-15: ~1e-14 rad measured
+    # DOP853 at rtol 1e-12 on the (then linear) ODE: <= 1e-8 rad derived, 6e-15 measured (docs/tolerances.md R1)
     cases.append(Case("reference: Stribeck with fs = fc vs AnalyticJoint, stick-slip open loop", gap, 1e-8,
-                      "the issue's bound for the reference integration"))
+                      "docs/tolerances.md R1"))
     e_exact = run_episode(AnalyticJoint(params), ref, seed=seeds[0])
     e_int = run_episode(IntegratedJoint(params, coulomb_as_stribeck), ref, seed=seeds[0])
     cases.append(Case("reference: Stribeck with fs = fc vs AnalyticJoint, closed loop, paper noise",
@@ -213,7 +213,7 @@ def friction_cases(params: JointParams = JointParams(), timestep: float = DEFAUL
             g1 = closed_loop_gap(params, dt, var, seeds[0], friction=fr)
             g2 = closed_loop_gap(params, dt / 2, var, seeds[0], friction=fr)
             order = math.log2(g1 / g2) if g2 > 0 else math.inf
-            # as for Coulomb (NOTES §2): measured ~0.16 dt without noise, ~0.77 dt with the paper's noise.
+            # as for Coulomb (docs/tolerances.md M1): measured 0.16 dt without noise, 0.77 dt with the paper's noise.
             # Asymmetric: once it has broken away, the PD holds the constant part (fc+ - fc-)/2 of the friction
             # with a constant position error (fc+ - fc-)/(2 K_P), so the loop is the Coulomb loop shifted
             # by it and the gaps equal the Coulomb case's.
@@ -228,7 +228,7 @@ def friction_cases(params: JointParams = JointParams(), timestep: float = DEFAUL
 
 def run_crosscheck(params: JointParams = JointParams(), timestep: float = DEFAULT_TIMESTEP,
                    seeds: tuple[int, ...] = (0, 1, 2), *, friction: bool = True) -> list[Case]:
-    """All cases of the foundation issue, then (friction=True) those of `friction_cases`; see `Case.passed`."""
+    """The Coulomb cases (MuJoCo against `AnalyticJoint`), then (friction=True) `friction_cases`; see `Case.passed`."""
     T = ControllerParams().T
     dt = timestep
     cases: list[Case] = []
@@ -251,7 +251,7 @@ def run_crosscheck(params: JointParams = JointParams(), timestep: float = DEFAUL
         g1 = closed_loop_gap(params, dt, var)
         g2 = closed_loop_gap(params, dt / 2, var)
         order = math.log2(g1 / g2) if g2 > 0 else math.inf
-        # NOTES §2: ~0.3 dt without noise, ~0.7 dt with the paper's noise; the issue's bound is 1e-4 rad
+        # measured 0.13 dt without noise, 0.77 dt with the paper's noise; bound 1 dt (docs/tolerances.md M1)
         cases.append(Case(f"closed loop, paper episode, {label}", g1, 1e-4,
                           f"dt/2 gap {g2:.2e} rad, observed order {order:.3f}"))
         cases.append(Case(f"closed loop, {label}: observed order |1 - p| (p = {order:.3f})", abs(order - 1.0), 0.2,
