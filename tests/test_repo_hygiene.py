@@ -13,7 +13,7 @@ ROOT = Path(__file__).resolve().parents[1]
 OUTSIDE = re.compile(
     r"NOTES(?:\.md|\s*§)"  # a notes file kept beside the repository
     r"|\.\./shared|/work/|\.\./\.\./"  # paths out of the repository
-    r"|\bthe issue\b|\bissue\s*#?\d+|\bthe (?:foundation|lead's) issue\b",  # an issue thread as the reason
+    r"|\bthe issue\b|\bissue\s*#?\d+|\bthe (?:foundation|lead's) issue\b|\bdone-when\b",  # an issue as the reason
     re.IGNORECASE,
 )
 DOC_CITATION = re.compile(r"docs/([\w.-]+\.md)")
@@ -28,7 +28,7 @@ def sources():
 
 def test_pattern_catches_what_it_must():
     for bad in ("(NOTES §2)", "see NOTES.md", "../shared/NOTES.md", "/work/shared/paper", "the issue's bound",
-                "issue 8", "issue #14", "the foundation issue"):
+                "issue 8", "issue #14", "the foundation issue", "the done-when bound"):
         assert OUTSIDE.search(bad), bad
     for fine in ("docs/tolerances.md M1", "the largest matrix product `_BlockLTI` issues", "tissue"):
         assert not OUTSIDE.search(fine), fine
