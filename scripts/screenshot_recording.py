@@ -5,7 +5,7 @@ in headless Chromium (driven by selenium), wait, save a PNG.
 
 A tool for people checking what a recording looks like, not part of the test suite. Needs the `rerun` executable
 (rerun-sdk), Chromium with its driver (Debian: `apt-get install chromium chromium-driver`) and selenium
-(`pip install -e .[screenshot]`). The viewer is WebAssembly on a software rasterizer here (SwiftShader):
+(`pip install -e '.[screenshot]'`). The viewer is WebAssembly on a software rasterizer here (SwiftShader):
 it takes tens of seconds to load, hence the long default wait. `renderer=webgl` is required: the WebGPU
 path fails on SwiftShader ("createBuffer ... too large"); `chromium --screenshot` alone captures the
 "Loading Application Bundle" page, so the page is driven and waited for.
@@ -14,6 +14,7 @@ path fails on SwiftShader ("createBuffer ... too large"); `chromium --screenshot
 from __future__ import annotations
 
 import argparse
+import importlib.util
 import os
 import shutil
 import signal
@@ -111,10 +112,8 @@ def main(argv: list[str] | None = None) -> int:
         width, height = (int(n) for n in args.size.lower().split("x"))
     except ValueError:
         parser.error(f"--size {args.size!r} is not WIDTHxHEIGHT, e.g. 1600x1000")
-    try:
-        import selenium  # noqa: F401
-    except ImportError:
-        parser.error("selenium is missing: pip install -e .[screenshot]")
+    if importlib.util.find_spec("selenium") is None:
+        parser.error("selenium is missing: pip install -e '.[screenshot]'")
     screenshot(args.recording, args.out, wait=args.wait, width=width, height=height)
     print(args.out)
     return 0

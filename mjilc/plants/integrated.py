@@ -19,8 +19,6 @@ the Coulomb special case against the closed form, an independent integration, to
 
 from __future__ import annotations
 
-import math
-
 from scipy.integrate import solve_ivp
 
 from ..errors import ConfigError, finite, require
