@@ -54,7 +54,8 @@ N_FREQUENCIES = 2000  # grid of eq. 4 on (0, pi/T]
 LANCZOS_STEPS = 150  # products with M'M at most (a bounded cost when the top of the spectrum clusters)
 ARNOLDI_STEPS = 80  # products with M at most
 # entries of the largest matrix-vector product issued: OpenBLAS runs products up to ~2^18 on one thread, and its
-# threaded kernels stall when the cores are busy (measured: Lanczos at N = 40,000 took 42 s threaded, 2.7 s not)
+# threaded kernels stall when the cores are busy (measured with ARPACK's eigsh, whose products cannot be chunked:
+# 471 products at N = 40,000 took 42 s threaded, 2.7 s on one thread; docs/convergence.md)
 _GEMV_SIZE = 1 << 18
 _SEED = 0
 
