@@ -143,16 +143,28 @@ class Learner:
         """The number of trials run so far (the next trial's index)."""
         return len(self.episodes)
 
+    def trial(self) -> dict[str, Any]:
+        """The arguments of `run_episode` for trial k (the current inputs; the noise of (seed, k))."""
+        return {"plant": self.plant, "reference": self.reference, "controller": self.controller,
+                "feedforward": self.feedforward, "ilc_input": self.u_ilc, "injection": self.approach.injection,
+                "friction_feedforward": self.u_fric, "noise_variance": self.noise_variance,
+                "seed": (self.seed, self.k)}
+
     def run_iteration(self) -> Episode:
         """Run trial k with the current inputs, record it, and learn the inputs of trial k + 1.
 
         Sets `status` to "diverged" (and learns nothing more) when ||r - x_k|| is non-finite or exceeds
         `divergence_factor` x its iteration-0 value."""
         require(self.status == "running", f"learner {self.approach.name!r} has stopped ({self.status})")
+        trial = self.trial()
+        ep = run_episode(trial.pop("plant"), trial.pop("reference"), **trial)
+        return self.learn_from(ep)
+
+    def learn_from(self, ep: Episode) -> Episode:
+        """Record trial k's episode `ep` (run elsewhere, e.g. in a batch, from `trial()`) and learn the inputs of
+        trial k + 1: the second half of `run_iteration`."""
+        require(self.status == "running", f"learner {self.approach.name!r} has stopped ({self.status})")
         a, k = self.approach, self.k
-        ep = run_episode(self.plant, self.reference, controller=self.controller, feedforward=self.feedforward,
-                         ilc_input=self.u_ilc, injection=a.injection, friction_feedforward=self.u_fric,
-                         noise_variance=self.noise_variance, seed=(self.seed, k))
         self.episodes.append(ep)
         self.norms.append(ep.error_norm)
         self.thetas.append(self.theta)
@@ -173,6 +185,12 @@ class Learner:
                     f"{a.name}: the ILC update returned shape {self.u_ilc.shape}, expected {ep.e.shape}")
         return ep
 
+    def fail(self, exc: Exception) -> None:
+        """Trial k could not be run (a non-finite state or torque in a batch): the learner stops, "diverged"."""
+        if self.status == "running":
+            self.status = "diverged"
+            self.message = f"{self.approach.name}: stopped at iteration {self.k}: {exc}"
+
     def interrupt(self, message: str) -> None:
         if self.status == "running":
             self.status, self.message = "interrupted", message
@@ -191,18 +209,34 @@ class Learner:
 
 
 def rounds(learners: Sequence[Learner], iterations: int, *, stop: Literal["all", "member"] = "all",
-           on_trial: Callable[[Learner, int], None] | None = None) -> Iterator[int]:
+           on_trial: Callable[[Learner, int], None] | None = None, batch: bool = False,
+           threads: int | None = None) -> Iterator[int]:
     """The one iteration generator: round k runs trial k of every running learner (in order), then yields k.
     It ends after `iterations` rounds, or after a round in which a learner diverged (`stop="all"`), or when no
-    learner is running (`stop="member"`). `on_trial(learner, k)` is called after each trial."""
+    learner is running (`stop="member"`). `on_trial(learner, k)` is called after each trial.
+
+    batch: run each round's trials together in one lock-step batch (`mjilc.batch.run_episodes`, MuJoCo on
+    `threads` threads), then let every learner learn from its episode; the same results (docs/batch.md). A
+    member whose trial fails in the batch (a non-finite state) stops "diverged" alone."""
     for k in range(iterations):
         running = [L for L in learners if L.status == "running"]
         if not running:
             return
-        for L in running:
-            L.run_iteration()
-            if on_trial is not None:
-                on_trial(L, k)
+        if batch:
+            from .batch import run_trials
+
+            for L, ep in zip(running, run_trials([L.trial() for L in running], threads=threads)):
+                if isinstance(ep, Exception):
+                    L.fail(ep)
+                else:
+                    L.learn_from(ep)
+                if on_trial is not None:
+                    on_trial(L, k)
+        else:
+            for L in running:
+                L.run_iteration()
+                if on_trial is not None:
+                    on_trial(L, k)
         yield k
         if stop == "all" and any(L.status == "diverged" for L in learners):
             return
@@ -221,14 +255,16 @@ class DriveOutcome:
 
 def drive(learners: Sequence[Learner], iterations: int, *, stop: Literal["all", "member"] = "all",
           on_trial: Callable[[Learner, int], None] | None = None,
-          on_round: Callable[[int], None] | None = None, what: str = "") -> DriveOutcome:
+          on_round: Callable[[int], None] | None = None, what: str = "", batch: bool = False,
+          threads: int | None = None) -> DriveOutcome:
     """Run `rounds` to its end, calling `on_round(k)` after each complete round (e.g. to rewrite a CSV), with
-    SIGINT and SIGTERM handled the same way (module docstring). `what` names the run in messages."""
+    SIGINT and SIGTERM handled the same way (module docstring). `what` names the run in messages. `batch`,
+    `threads`: as for `rounds` (each round one lock-step batch of all running learners)."""
     iterations = _int("iterations", iterations, 1)
     status, message, sig = "completed", "", None
     try:
         with interrupts():
-            for k in rounds(learners, iterations, stop=stop, on_trial=on_trial):
+            for k in rounds(learners, iterations, stop=stop, on_trial=on_trial, batch=batch, threads=threads):
                 if on_round is not None:
                     on_round(k)
     except KeyboardInterrupt as exc:

@@ -230,7 +230,9 @@ class MujocoJoint:
     """The joint in MuJoCo, with the plant protocol of `AnalyticJoint`.
 
     `step(torque, duration)` sets the motor's control to `torque` and calls `mujoco.mj_step` for
-    duration / timestep substeps (it must be a whole number). `friction_torque` is the friction MuJoCo
+    duration / timestep substeps (it must be a whole number), from a zero solver warm start (the substeps
+    within the sample warm-start each other): the policy of `mujoco.rollout`, so that `mjilc.batch` gives
+    this plant's results to the bit (docs/batch.md). `friction_torque` is the friction MuJoCo
     applied in the last substep (`qfrc_constraint` of the dof; it opposes the motion).
 
     `friction` (a `PlantFriction`) replaces params.fc and params.fv when given; None is Coulomb friction
@@ -277,6 +279,7 @@ class MujocoJoint:
             self.model.actuator_actadr[mujoco.mj_name2id(self.model, mujoco.mjtObj.mjOBJ_ACTUATOR, "lugre")])
         self.data = mujoco.MjData(self.model)
         self._ctrl, self._qpos, self._qvel = self.data.ctrl, self.data.qpos, self.data.qvel  # never reassigned
+        self._warm = self.data.qacc_warmstart
         self._nstep_cache: tuple[float, int] = (math.nan, 0)
         # Stribeck: (f_c, f_s - f_c, 1/v_s) of the frictionloss update; asymmetric: the constant offset torque
         fr = self.friction
@@ -365,6 +368,7 @@ class MujocoJoint:
             n = self.substeps(duration)
         check_torque(torque)
         self._ctrl[self._act] = torque
+        self._warm.fill(0.0)  # every sample starts from a zero solver warm start, as `mujoco.rollout` does
         if self._stribeck is None:
             if self._offset:
                 self.data.qfrc_applied[self._dadr] = self._offset

@@ -1,0 +1,209 @@
+"""Lock-step batches (`mjilc.batch`) against the serial loop: each member's episode is `run_episode`'s, on the exact
+plant and on MuJoCo, whatever B and the thread count; the batched driver gives the serial driver's learning curves;
+a member that diverges stops alone; an interrupt keeps every member's completed iterations."""
+
+import numpy as np
+import pytest
+
+from mjilc import AnalyticJoint, Approach, ConfigError, ControllerParams, JointParams, MujocoJoint
+from mjilc import reference as refs
+from mjilc.batch import run_episodes, run_trials
+from mjilc.controllers import PID
+from mjilc.driver import Learner, drive
+from mjilc.loop import run_episode
+from mjilc.plants import AsymmetricCoulomb, LuGre, Stribeck
+
+REF = refs.paper()
+C = ControllerParams()
+# Tolerances on the error norms (relative). The exact plant: the batch runs the serial operations in the serial
+# order except the stop-and-stick event, whose log1p/expm1 come from NumPy instead of `math` (measured: <= 2e-16
+# relative on the norms, 2.2e-16 rad on x), so 1e-12 (the issue's bound) has four decades of margin. MuJoCo:
+# `Rollout` and `MujocoJoint.step` run the same C code from the same zero warm start; measured bit-identical,
+# bounded at 1e-9 (docs/batch.md: the warm-start policy that makes it so).
+RTOL_EXACT = 1e-12
+RTOL_MUJOCO = 1e-9
+
+
+def inputs(B, seed=1, scale=2e-3):
+    rng = np.random.default_rng(seed)
+    return [scale * rng.standard_normal(REF.N) for _ in range(B)]
+
+
+def assert_same(serial, batched, rtol):
+    for a, b in zip(serial, batched):
+        assert not isinstance(b, Exception), b
+        assert abs(a.error_norm - b.error_norm) <= rtol * a.error_norm
+        np.testing.assert_allclose(b.x, a.x, rtol=0, atol=rtol)  # x ~ 1 rad: rtol as an absolute bound
+        np.testing.assert_allclose(b.u_fb, a.u_fb, rtol=0, atol=rtol * 1e3)  # u_fb = kp e + ...: kp ~ 1e3 gain
+        np.testing.assert_array_equal(b.u_ff, a.u_ff)  # computed before the trial by the same function
+
+
+@pytest.mark.parametrize("B", [1, 3, 8])
+def test_exact_plant_batch_equals_serial_pd_and_pid(B):
+    # different plants, both injections, PD and PID members, fv = 0 for one: every branch of the closed form
+    params = [JointParams(J=0.0094 * (1 + 0.1 * b), fc=0.2 + 0.05 * (b % 3), fv=0.0 if b == 1 else 0.01)
+              for b in range(B)]
+    ctls = [C if b % 2 == 0 else PID(kp=C.kp, kd=C.kd, ki=20.0, T=C.T) for b in range(B)]
+    injs = ["reference" if b % 3 else "torque" for b in range(B)]
+    u = [x * (1.0 if injs[b] == "reference" else 50.0) for b, x in enumerate(inputs(B))]
+    fric = [0.2 * np.sign(REF.velocity) if b % 2 else None for b in range(B)]
+    seeds = [(7, b) for b in range(B)]
+    serial_plants = [AnalyticJoint(p) for p in params]
+    serial = [run_episode(serial_plants[b], REF, controller=ctls[b], ilc_input=u[b], injection=injs[b],
+                          friction_feedforward=fric[b], seed=seeds[b]) for b in range(B)]
+    plants = [AnalyticJoint(p) for p in params]
+    batched = run_episodes(plants, REF, controllers=ctls, ilc_inputs=u, injections=injs,
+                           friction_feedforwards=fric, seeds=seeds)
+    assert_same(serial, batched, RTOL_EXACT)
+    for p, q in zip(plants, serial_plants):  # the plants are left in their final state
+        np.testing.assert_allclose(p.state(), q.state(), rtol=0, atol=RTOL_EXACT)
+    assert all(np.all(ep.u_I == 0.0) for ep, c in zip(batched, ctls) if c is C)
+
+
+def test_exact_plant_events_are_exercised():
+    # stick-slip episodes: the joint stops and sticks many times (the batch's event path) and reverses
+    B = 16
+    u = inputs(B, seed=3, scale=2e-2)
+    serial = [run_episode(AnalyticJoint(), REF, ilc_input=u[b], seed=b) for b in range(B)]
+    batched = run_episodes([AnalyticJoint() for _ in range(B)], REF, ilc_inputs=u, seeds=list(range(B)))
+    stops = sum(int(np.sum((ep.velocity[1:] == 0.0) & (ep.velocity[:-1] != 0.0))) for ep in serial)
+    assert stops > 50  # measured 72 stop-then-stick events: the branch runs
+    assert_same(serial, batched, RTOL_EXACT)
+
+
+@pytest.mark.parametrize("threads", [1, 2])
+@pytest.mark.parametrize("B", [1, 4])
+def test_mujoco_batch_equals_serial(B, threads):
+    u = inputs(B)
+    seeds = [(0, b) for b in range(B)]
+    serial = [run_episode(MujocoJoint(), REF, ilc_input=u[b], seed=seeds[b]) for b in range(B)]
+    batched = run_episodes([MujocoJoint() for _ in range(B)], REF, ilc_inputs=u, seeds=seeds, threads=threads)
+    assert_same(serial, batched, RTOL_MUJOCO)
+
+
+def test_mixed_batch_groups_and_serial_members():
+    # Coulomb, asymmetric (offset torque through the rollout's control), LuGre (a bigger state: its own group),
+    # Stribeck (serial inside the batch), the exact plant and a user plant, all in one batch
+    short = refs.paper(duration=1.0)
+    makers = [lambda: MujocoJoint(), lambda: MujocoJoint(friction=AsymmetricCoulomb()),
+              lambda: MujocoJoint(friction=LuGre()), lambda: MujocoJoint(friction=Stribeck()),
+              lambda: AnalyticJoint(), lambda: UserJoint()]
+    u = [x[:short.N] for x in inputs(len(makers))]
+    serial = [run_episode(m(), short, ilc_input=u[b], seed=b) for b, m in enumerate(makers)]
+    batched = run_episodes([m() for m in makers], short, ilc_inputs=u, seeds=list(range(len(makers))), threads=2)
+    assert_same(serial, batched, RTOL_MUJOCO)
+
+
+class UserJoint(AnalyticJoint):
+    """A user's plant (a subclass is not the exact plant as far as the batch knows: it runs serially)."""
+
+
+def paper_learners(plant, names=("conventional", "parametric", "combined"), **kw):
+    return [Learner(Approach(n), plant=plant(), reference=REF, seed=0, controller=C, **kw) for n in names]
+
+
+@pytest.mark.parametrize("plant,rtol", [(AnalyticJoint, RTOL_EXACT), (MujocoJoint, RTOL_MUJOCO)])
+def test_batched_driver_gives_the_serial_curves(plant, rtol):
+    iterations = 4 if plant is AnalyticJoint else 2
+    serial, batched = paper_learners(plant), paper_learners(plant)
+    a = drive(serial, iterations)
+    b = drive(batched, iterations, batch=True, threads=2)
+    assert a == b
+    for L, M in zip(serial, batched):
+        np.testing.assert_allclose(M.norms, L.norms, rtol=rtol, atol=0)
+        np.testing.assert_allclose(M.u_ilc, L.u_ilc, rtol=0, atol=rtol)
+
+
+def test_a_diverging_member_stops_alone():
+    # gamma = 40: the conventional ILC's lifted map has spectral radius > 1 (it blows up within a few trials)
+    def make():
+        return [Learner(Approach("conventional", name="bad", gamma=40.0), plant=AnalyticJoint(), reference=REF),
+                Learner(Approach("conventional", name="good"), plant=AnalyticJoint(), reference=REF)]
+
+    serial, batched = make(), make()
+    a = drive(serial, 8, stop="member")
+    b = drive(batched, 8, stop="member", batch=True)
+    assert a.status == b.status == "diverged" and serial[0].k < 8
+    assert [L.k for L in batched] == [L.k for L in serial] and batched[1].k == 8
+    assert batched[0].status == "diverged" and batched[1].status == "running"
+    for L, M in zip(serial, batched):
+        np.testing.assert_allclose(M.norms, L.norms, rtol=RTOL_EXACT, atol=0)
+
+
+class ExplodingJoint(AnalyticJoint):
+    """A user plant whose state becomes non-finite from trial `at` on (a failure inside a batch)."""
+
+    def __init__(self, at):
+        super().__init__()
+        self.at, self.trials = at, 0
+
+    def reset(self, position=0.0, velocity=0.0):
+        super().reset(position, velocity)
+        self.trials += 1
+
+    def step(self, torque, duration):
+        x, v = super().step(torque, duration)
+        return (np.inf, v) if self.trials > self.at else (x, v)
+
+
+def test_a_failing_member_stops_alone_in_a_batch():
+    learners = [Learner(Approach("conventional"), plant=ExplodingJoint(at=2), reference=REF),
+                Learner(Approach("conventional"), plant=AnalyticJoint(), reference=REF)]
+    out = drive(learners, 5, stop="member", batch=True)
+    assert out.status == "diverged" and learners[0].k == 2 and learners[1].k == 5
+    assert "stopped at iteration 2: torque must be finite" in learners[0].message
+
+
+class InterruptingJoint(AnalyticJoint):
+    """Raises KeyboardInterrupt (as Ctrl-C would) in the middle of trial `at`."""
+
+    def __init__(self, at):
+        super().__init__()
+        self.at, self.trials, self.n = at, 0, 0
+
+    def reset(self, position=0.0, velocity=0.0):
+        super().reset(position, velocity)
+        self.trials, self.n = self.trials + 1, 0
+
+    def step(self, torque, duration):
+        self.n += 1
+        if self.trials == self.at + 1 and self.n == 100:
+            raise KeyboardInterrupt
+        return super().step(torque, duration)
+
+
+def test_an_interrupt_keeps_every_members_completed_iterations():
+    plants = [AnalyticJoint(), InterruptingJoint(at=3), AnalyticJoint()]
+    learners = [Learner(Approach("conventional"), plant=p, reference=REF) for p in plants]
+    reference = [Learner(Approach("conventional"), plant=AnalyticJoint(), reference=REF) for _ in plants]
+    drive(reference, 3)
+    out = drive(learners, 10, batch=True)
+    assert out.status == "interrupted" and out.done == 3 and out.signal == "SIGINT"
+    assert [L.k for L in learners] == [3, 3, 3] and all(L.status == "interrupted" for L in learners)
+    for L, R in zip(learners, reference):
+        np.testing.assert_allclose(L.norms, R.norms, rtol=RTOL_EXACT, atol=0)
+        assert L.result().iterations_done == 3
+
+
+def test_run_trials_takes_learner_trials():
+    learners = paper_learners(AnalyticJoint, names=("conventional",))
+    ep = run_trials([L.trial() for L in learners])[0]
+    ref = run_episode(AnalyticJoint(), REF, seed=(0, 0))
+    assert ep.error_norm == pytest.approx(ref.error_norm, rel=RTOL_EXACT)
+
+
+@pytest.mark.parametrize("kwargs,match", [
+    ({"threads": 0}, "threads must be an integer >= 1"),
+    ({"seeds": [1, 2, 3]}, "seeds has 3 values for 2 plants"),
+    ({"injections": "sideways"}, "injections\\[0\\] must be one of"),
+    ({"ilc_inputs": np.zeros(3)}, "ilc_input must have shape"),
+])
+def test_bad_input_raises_config_error(kwargs, match):
+    with pytest.raises(ConfigError, match=match):
+        run_episodes([AnalyticJoint(), AnalyticJoint()], REF, **kwargs)
+
+
+def test_the_same_plant_twice_is_refused():
+    p = AnalyticJoint()
+    with pytest.raises(ConfigError, match="distinct plant objects"):
+        run_episodes([p, p], REF)
