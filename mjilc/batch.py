@@ -376,6 +376,8 @@ def _lockstep(plants: list, items: list[dict], T: float, N: int, threads: int) -
     fail_msg: list[str | None] = [None] * B
     pd_only = not np.any(kiT)
     UI[:] = 0.0 if pd_only else np.nan
+    errstate = np.errstate(all="ignore")  # a failing member's inf/nan: detected below, as the serial loop does
+    errstate.__enter__()
     try:
         for i in range(N):
             X[i] = pos
@@ -393,7 +395,7 @@ def _lockstep(plants: list, items: list[dict], T: float, N: int, threads: int) -
             if not math.isfinite(u.sum()):
                 bad = ~np.isfinite(u)
                 for b in np.flatnonzero(bad & ~failed).tolist():
-                    fail_msg[b] = f"torque must be finite, got {u[b]!r} N m"
+                    fail_msg[b] = f"torque must be finite, got {float(u[b])!r} N m"
                 failed |= bad
                 if bad.any():
                     u = np.where(failed, 0.0, u)
@@ -410,6 +412,7 @@ def _lockstep(plants: list, items: list[dict], T: float, N: int, threads: int) -
                 else:
                     pos, vel = muj.step(pos, vel, u)
     finally:
+        errstate.__exit__(None, None, None)
         if ana is not None:
             ana.finish(pos[ia], vel[ia])
         if muj is not None:

@@ -93,7 +93,7 @@ def _run(exp, args, plants=None, rrd_name=None) -> int:
         exp = exp.with_overrides(outputs={**exp.outputs, "rerun": False})
     guard = _guard_convergence(exp, args.allow_divergent)
     summary = run_experiment(exp, args.out, force=args.force, plants=plants, quiet=args.quiet, rrd_name=rrd_name,
-                             guard=guard)
+                             guard=guard, threads=getattr(args, "threads", None))
     if summary["status"] == "interrupted":
         print(f"mjilc: {summary['message']}; the completed iterations are in {args.out}", file=sys.stderr)
         return 130
@@ -175,7 +175,7 @@ def _sweep(args: argparse.Namespace) -> int:
     try:
         s = run_sweep(args.sweep, args.out, workers=args.workers, scheduler=args.scheduler,
                       scheduler_timeout=args.scheduler_timeout, quick=args.quick, force=args.force,
-                      progress=False if args.quiet else None)
+                      progress=False if args.quiet else None, threads=args.threads)
     except SweepError as exc:
         if args.debug:
             raise
@@ -216,6 +216,12 @@ def _add_run_options(p: argparse.ArgumentParser, out_default: str | None) -> Non
     p.add_argument("--no-rerun", action="store_true", help="do not write the Rerun recording")
     p.add_argument("--allow-divergent", action="store_true",
                    help="run a design the convergence criterion predicts to diverge (it stops at 10x the initial error)")
+    _add_threads_option(p)
+
+
+def _add_threads_option(p: argparse.ArgumentParser, what: str = "the cores") -> None:
+    p.add_argument("--threads", type=positive_int, default=None,
+                   help=f"MuJoCo threads for the lock-step batch of episodes (default: {what})")
 
 
 def build_parser() -> argparse.ArgumentParser:
@@ -266,6 +272,7 @@ def build_parser() -> argparse.ArgumentParser:
                    help="run the tasks on this Dask scheduler, e.g. tcp://host:8786 (needs mjilc[distributed])")
     p.add_argument("--scheduler-timeout", type=positive_float, default=10.0, help="seconds to reach it (default 10)")
     p.add_argument("--quick", action="store_true", help="2 seeds, 2 values per grid key, <= 3 iterations")
+    _add_threads_option(p, "the cores / the workers; threads x workers <= the cores")
     p.set_defaults(func=_sweep)
 
     p = sub.add_parser("bench", help="benchmarks: overhead beside MuJoCo's own speed, protocol time, memory, "

@@ -185,12 +185,6 @@ class Learner:
                     f"{a.name}: the ILC update returned shape {self.u_ilc.shape}, expected {ep.e.shape}")
         return ep
 
-    def fail(self, exc: Exception) -> None:
-        """Trial k could not be run (a non-finite state or torque in a batch): the learner stops, "diverged"."""
-        if self.status == "running":
-            self.status = "diverged"
-            self.message = f"{self.approach.name}: stopped at iteration {self.k}: {exc}"
-
     def interrupt(self, message: str) -> None:
         if self.status == "running":
             self.status, self.message = "interrupted", message
@@ -217,7 +211,7 @@ def rounds(learners: Sequence[Learner], iterations: int, *, stop: Literal["all",
 
     batch: run each round's trials together in one lock-step batch (`mjilc.batch.run_episodes`, MuJoCo on
     `threads` threads), then let every learner learn from its episode; the same results (docs/batch.md). A
-    member whose trial fails in the batch (a non-finite state) stops "diverged" alone."""
+    trial that fails (a non-finite torque or state) raises its error as the serial loop does, after the batch.""" 
     for k in range(iterations):
         running = [L for L in learners if L.status == "running"]
         if not running:
@@ -225,11 +219,12 @@ def rounds(learners: Sequence[Learner], iterations: int, *, stop: Literal["all",
         if batch:
             from .batch import run_trials
 
-            for L, ep in zip(running, run_trials([L.trial() for L in running], threads=threads)):
+            episodes = run_trials([L.trial() for L in running], threads=threads)
+            for ep in episodes:  # a trial that raised serially raises here (no learner has learned round k)
                 if isinstance(ep, Exception):
-                    L.fail(ep)
-                else:
-                    L.learn_from(ep)
+                    raise ep
+            for L, ep in zip(running, episodes):
+                L.learn_from(ep)
                 if on_trial is not None:
                     on_trial(L, k)
         else:

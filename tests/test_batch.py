@@ -146,12 +146,18 @@ class ExplodingJoint(AnalyticJoint):
         return (np.inf, v) if self.trials > self.at else (x, v)
 
 
-def test_a_failing_member_stops_alone_in_a_batch():
+def test_a_failing_member_in_a_batch():
+    # run_episodes: the failing member gets its error, the others their episodes
+    plants = [AnalyticJoint(), ExplodingJoint(at=0), AnalyticJoint()]
+    out = run_episodes(plants, REF, seeds=[0, 1, 2])
+    assert isinstance(out[1], ConfigError) and "torque must be finite" in str(out[1])
+    assert_same([run_episode(AnalyticJoint(), REF, seed=s) for s in (0, 2)], [out[0], out[2]], RTOL_EXACT)
+    # the batched driver raises it after the batch, as the serial driver does, with no learner past the last round
     learners = [Learner(Approach("conventional"), plant=ExplodingJoint(at=2), reference=REF),
                 Learner(Approach("conventional"), plant=AnalyticJoint(), reference=REF)]
-    out = drive(learners, 5, stop="member", batch=True)
-    assert out.status == "diverged" and learners[0].k == 2 and learners[1].k == 5
-    assert "stopped at iteration 2: torque must be finite" in learners[0].message
+    with pytest.raises(ConfigError, match="torque must be finite"):
+        drive(learners, 5, stop="member", batch=True)
+    assert [L.k for L in learners] == [2, 2]
 
 
 class InterruptingJoint(AnalyticJoint):
@@ -207,3 +213,33 @@ def test_the_same_plant_twice_is_refused():
     p = AnalyticJoint()
     with pytest.raises(ConfigError, match="distinct plant objects"):
         run_episodes([p, p], REF)
+
+
+def test_sweep_tasks_in_one_batch_equal_one_at_a_time(tmp_path):
+    from mjilc.experiments.sweep import load_sweep, run_task, run_tasks
+
+    path = tmp_path / "s.toml"
+    path.write_text('[experiment]\niterations = 3\n[plant]\nkind = "analytic"\n[sweep]\nseed_count = 3\n'
+                    '"controller.kp" = [12.7, 1e4]\n')  # kp = 1e4: the loop is unstable, its trial 0 raises
+    tasks = load_sweep(path).tasks
+    batched = run_tasks(tasks, threads=1)
+    for task, b in zip(tasks, batched):
+        try:
+            a = run_task(task)
+        except ConfigError as exc:
+            assert isinstance(b, ConfigError) and str(b) == str(exc)
+            continue
+        assert b["status"] == a["status"] and b["norms"].keys() == a["norms"].keys()
+        for name in a["norms"]:
+            np.testing.assert_allclose(b["norms"][name], a["norms"][name], rtol=RTOL_EXACT, atol=0)
+    assert sum(isinstance(b, ConfigError) for b in batched) == 3
+
+
+def test_sweep_threads_times_workers_must_fit_the_cores(tmp_path):
+    from mjilc.experiments.sweep import _cpu_count, run_sweep
+
+    path = tmp_path / "s.toml"
+    path.write_text('[experiment]\niterations = 1\n[plant]\nkind = "analytic"\n[sweep]\nseed_count = 2\n')
+    cores = _cpu_count()
+    with pytest.raises(ConfigError, match="exceeds the .* cores"):
+        run_sweep(path, tmp_path / "out", workers=1, threads=cores + 1, progress=False)

@@ -103,7 +103,7 @@ def test_summary_is_numpy_on_sweep_csv(serial):
 
 def test_process_pool_gives_the_same_bytes(serial, tmp_path):
     summary = run_sweep(EXAMPLE, tmp_path / "pool", workers=2, quick=True, progress=False)
-    assert summary["execution"] == {"mode": "processes", "workers": 2, "scheduler": None, "start_method": "spawn"}
+    assert summary["execution"] == {"mode": "processes", "workers": 2, "threads": 1, "scheduler": None, "start_method": "spawn"}
     for name in ("sweep.csv", "sweep_summary.csv"):
         assert (tmp_path / "pool" / name).read_bytes() == (serial / name).read_bytes(), name
 

@@ -126,12 +126,14 @@ def learners_for(exp: Experiment, plant_kind: str) -> list[Learner]:
                     controller=exp.controller, noise_variance=exp.noise_variance) for a in exp.approaches]
 
 
-def simulate(exp: Experiment, plant_kind: str | None = None) -> dict[str, LearningResult]:
+def simulate(exp: Experiment, plant_kind: str | None = None, *, threads: int | None = None,
+             batch: bool = True) -> dict[str, LearningResult]:
     """Run every approach of `exp` for its iterations (interleaved by `mjilc.driver.drive`, stopping all at a
     divergence) and return approach name -> LearningResult; no files. The building block of sweeps: SIGINT and
-    SIGTERM are re-raised (KeyboardInterrupt, `Terminated`) so that the study around it stops."""
+    SIGTERM are re-raised (KeyboardInterrupt, `Terminated`) so that the study around it stops. batch: each
+    round's trials as one lock-step batch (`mjilc.batch`; MuJoCo on `threads` threads, default the cores)."""
     learners = learners_for(exp, plant_kind or exp.plant_kind)
-    outcome = drive(learners, exp.iterations)
+    outcome = drive(learners, exp.iterations, batch=batch, threads=threads)
     if outcome.signal is not None:  # a study of many runs ends on an interrupt: the caller keeps what finished
         raise Terminated() if outcome.signal == "SIGTERM" else KeyboardInterrupt()
     return {L.approach.name: L.result(outcome.done) for L in learners}
@@ -149,14 +151,17 @@ def fig5_pair(names: list[str], approaches) -> tuple[str, str]:
 
 def run_experiment(exp: Experiment, out: str | Path, *, force: bool = False, plants: tuple[str, ...] | None = None,
                    quiet: bool = False, rrd_name: str | None = None,
-                   guard: list[tuple[str, Any]] | None = None) -> dict[str, Any]:
+                   guard: list[tuple[str, Any]] | None = None, threads: int | None = None,
+                   batch: bool = True) -> dict[str, Any]:
     """Run every approach of `exp` on each plant in `plants` (default: the experiment's) and write the outputs.
 
     Returns the summary (also written as summary.json). The first plant's curves go to error_norms.csv,
     the others' to error_norms_<plant>.csv. `guard`: the `check_convergence(exp)` already taken (the CLI
     takes it before deciding to run); computed here otherwise. It goes into the summary as
     "convergence_guard": approach name -> the guard's report (decision, criterion, value, structural samples,
-    figures); its wall time (all designs, seconds) is "wall_time_s"["convergence_guard"], beside the others."""
+    figures); its wall time (all designs, seconds) is "wall_time_s"["convergence_guard"], beside the others.
+    batch: all approaches of a plant advance in one lock-step batch per iteration (`mjilc.batch`), MuJoCo on
+    `threads` threads (default: the cores); the serial loop's numbers (docs/batch.md)."""
     plants = plants or (exp.plant_kind,)
     for p in plants:
         if p not in PLANTS:
@@ -186,7 +191,7 @@ def run_experiment(exp: Experiment, out: str | Path, *, force: bool = False, pla
                 _write_norms(csv_path, learners, k + 1)
 
         outcome = drive(learners, exp.iterations, on_trial=on_trial, on_round=on_round,
-                        what=f"on the {plant_kind} plant")
+                        what=f"on the {plant_kind} plant", batch=batch, threads=threads)
         done = outcome.done
         if outcome.status != "completed":
             status, message = outcome.status, outcome.message

@@ -78,7 +78,7 @@ from ..config import PAPER_APPROACHES, SCHEMA, Experiment, approach_keys, build,
 from ..errors import ConfigError
 from ..outputs import prepare_output_dir, write_csv, write_json
 from ..progress import Progress
-from .runner import sigterm_as_interrupt, Terminated, simulate, versions
+from .runner import learners_for, sigterm_as_interrupt, Terminated, simulate, versions
 
 QUICK_SEEDS = 2
 QUICK_VALUES = 2
@@ -350,12 +350,58 @@ def run_task(task: Task) -> dict[str, Any]:
     ||r - x_k||_2 [rad] per approach (lists of floats, in approach order), status and the versions used.
 
     Top level, so process pools and Dask pickle it by reference (workers need mjilc installed)."""
-    results = simulate(task_experiment(task))
+    return _task_record(task, simulate(task_experiment(task), threads=1))
+
+
+BATCH_TASKS = 4  # tasks per lock-step batch (x 5 approaches: B = 20); an interrupt loses the batch in progress
+
+
+def _task_record(task: Task, results: dict[str, Any]) -> dict[str, Any]:
     diverged = [r for r in results.values() if r.status == "diverged"]
     return {"index": task.index, "status": "diverged" if diverged else "completed",
             "message": diverged[0].message if diverged else "",
             "norms": {name: r.error_norms.tolist() for name, r in results.items()},
             "versions": _task_versions()}
+
+
+def run_tasks(tasks: Sequence[Task], threads: int | None = None) -> list[dict[str, Any] | BaseException]:
+    """Run several tasks as one lock-step batch (`mjilc.batch`): every round, the trials of all their running
+    approaches together (MuJoCo on `threads` threads), each task stopping on its own as `simulate` stops it (at
+    its iterations, or after the round in which one of its approaches diverged). Returns, per task, what
+    `run_task` returns, or the exception its trial raised (that task stops; the others go on). Top level, so
+    process pools pickle it by reference."""
+    from ..batch import run_trials
+
+    exps = [task_experiment(t) for t in tasks]
+    groups = [learners_for(e, e.plant_kind) for e in exps]
+    errors: list[BaseException | None] = [None] * len(tasks)
+    while True:
+        running = [(g, L) for g, Ls in enumerate(groups)
+                   if errors[g] is None and not any(L.status == "diverged" for L in Ls)
+                   for L in Ls if L.status == "running" and L.k < exps[g].iterations]
+        if not running:
+            break
+        episodes = run_trials([L.trial() for _, L in running], threads=threads)
+        for (g, L), ep in zip(running, episodes):
+            if isinstance(ep, Exception) and errors[g] is None:
+                try:  # raised here so that it carries a traceback, as a serial task's error does
+                    raise ep
+                except Exception as exc:  # noqa: BLE001 -- the task's own error, reported for it
+                    errors[g] = exc
+        for (g, L), ep in zip(running, episodes):
+            if errors[g] is None:
+                L.learn_from(ep)
+    out: list[dict[str, Any] | BaseException] = []
+    for task, Ls, err in zip(tasks, groups, errors):
+        done = min(L.k for L in Ls)
+        out.append(err if err is not None else _task_record(task, {L.approach.name: L.result(done) for L in Ls}))
+    return out
+
+
+def _batches(tasks: Sequence[Task], workers: int) -> list[list[Task]]:
+    """Consecutive tasks in batches of at most BATCH_TASKS, at least one batch per worker when there are enough."""
+    size = max(1, min(BATCH_TASKS, -(-len(tasks) // max(1, workers))))
+    return [list(tasks[i:i + size]) for i in range(0, len(tasks), size)]
 
 
 def _ignore_sigint() -> None:
@@ -369,23 +415,28 @@ OnResult = Callable[[int, dict[str, Any]], None]
 Failure = tuple[int, BaseException]
 
 
-def _run_serial(tasks: Sequence[Task], on_result: OnResult) -> Failure | None:
-    for task in tasks:
+def _run_serial(tasks: Sequence[Task], on_result: OnResult, threads: int | None = None) -> Failure | None:
+    for batch in _batches(tasks, 1):
         try:
-            result = run_task(task)
+            results = run_tasks(batch, threads)
         except Exception as exc:  # noqa: BLE001 -- any task failure; KeyboardInterrupt propagates
-            return task.index, exc
-        on_result(task.index, result)
+            return batch[0].index, exc
+        for task, result in zip(batch, results):  # in task order: the first failure ends the sweep
+            if isinstance(result, BaseException):
+                return task.index, result
+            on_result(task.index, result)
     return None
 
 
-def _run_pool(tasks: Sequence[Task], on_result: OnResult, workers: int) -> Failure | None:
+def _run_pool(tasks: Sequence[Task], on_result: OnResult, workers: int, threads: int | None = None
+              ) -> Failure | None:
     from concurrent.futures import ProcessPoolExecutor, as_completed
 
     pool = ProcessPoolExecutor(max_workers=workers, mp_context=multiprocessing.get_context(START_METHOD),
                                initializer=_ignore_sigint)
-    futures = [pool.submit(run_task, t) for t in tasks]
-    index = {f: t.index for f, t in zip(futures, tasks)}
+    batches = _batches(tasks, workers)
+    futures = [pool.submit(run_tasks, b, threads) for b in batches]
+    index = {f: b for f, b in zip(futures, batches)}
     seen: set[int] = set()
     failure: Failure | None = None
 
@@ -393,10 +444,14 @@ def _run_pool(tasks: Sequence[Task], on_result: OnResult, workers: int) -> Failu
         nonlocal failure
         exc = f.exception()
         if exc is not None:
-            failure = failure or (index[f], exc)
-        elif index[f] not in seen:
-            seen.add(index[f])
-            on_result(index[f], f.result())
+            failure = failure or (index[f][0].index, exc)
+            return
+        for task, result in zip(index[f], f.result()):
+            if isinstance(result, BaseException):
+                failure = failure or (task.index, result)
+            elif task.index not in seen:
+                seen.add(task.index)
+                on_result(task.index, result)
 
     try:
         for f in as_completed(futures):
@@ -525,6 +580,19 @@ def _cpu_count() -> int:
         return os.cpu_count() or 1
 
 
+def _threads_per_worker(threads: int | None, workers: int | None) -> int:
+    """--threads: default the cores shared among the workers; threads x workers must fit the cores."""
+    cores, workers = _cpu_count(), max(1, workers or 1)
+    if threads is None:
+        return max(1, cores // workers)
+    if isinstance(threads, bool) or not isinstance(threads, int) or threads < 1:
+        raise ConfigError(f"--threads = {threads!r} must be an integer >= 1")
+    if threads * workers > cores:
+        raise ConfigError(f"--threads {threads} x {workers} workers = {threads * workers} exceeds the {cores} cores; "
+                          f"use --threads {max(1, cores // workers)} or fewer workers")
+    return threads
+
+
 def _execution(workers: int | None, scheduler: str | None, n_tasks: int) -> tuple[str, int | None]:
     if scheduler is not None:
         if workers is not None:
@@ -625,7 +693,8 @@ def default_out(path: str | Path) -> Path:
 
 def run_sweep(path: str | Path, out: str | Path | None = None, *, workers: int | None = None,
               scheduler: str | None = None, quick: bool = False, force: bool = False,
-              progress: bool | None = None, scheduler_timeout: float = 10.0) -> dict[str, Any]:
+              progress: bool | None = None, scheduler_timeout: float = 10.0,
+              threads: int | None = None) -> dict[str, Any]:
     """Validate the sweep file at `path`, run every (grid point, seed) task and write the outputs to `out`
     (default `default_out(path)`); see the module docstring for the file, the seeds and the outputs.
 
@@ -633,7 +702,8 @@ def run_sweep(path: str | Path, out: str | Path | None = None, *, workers: int |
     the number of tasks). scheduler: a Dask scheduler address ("tcp://host:port"; not with `workers`), reached
     within `scheduler_timeout` [s]. quick: the small sweep of `QUICK_RULE`. force: write into a non-empty
     `out` (the sweep's own files in it are replaced). progress: tasks done / total on stderr (None: when
-    stderr is a terminal).
+    stderr is a terminal). threads: MuJoCo threads per worker for its lock-step batches of tasks
+    (`run_tasks`; default: the cores / the workers, at least 1); threads x workers must not exceed the cores.
 
     Returns the summary (also sweep.json) with "status" "completed" or "interrupted" (Ctrl-C / SIGTERM).
     Raises `ConfigError` for bad input (before anything runs) and `SweepError` when a task raises (after
@@ -641,6 +711,7 @@ def run_sweep(path: str | Path, out: str | Path | None = None, *, workers: int |
     start = time.perf_counter()
     plan = load_sweep(path, quick=quick)
     mode, n_workers = _execution(workers, scheduler, len(plan.tasks))
+    threads = _threads_per_worker(threads, n_workers if mode != "dask" else 1)
     out = Path(out) if out is not None else Path("results") / f"{plan.name}-sweep"  # = default_out(path)
     client = _connect(scheduler, scheduler_timeout) if mode == "dask" else None
     try:
@@ -664,7 +735,7 @@ def run_sweep(path: str | Path, out: str | Path | None = None, *, workers: int |
                 _write_sweep_csv(folder, plan, results)
                 last_write = time.perf_counter()
 
-        execution = {"mode": mode, "workers": n_workers, "scheduler": scheduler,
+        execution = {"mode": mode, "workers": n_workers, "threads": threads, "scheduler": scheduler,
                      "start_method": START_METHOD if mode == "processes" else None}
         summary = _summary(plan, results, execution, "running", f"{len(plan.tasks)} tasks", None, start)
         write_json(folder / "sweep.json", summary)
@@ -674,9 +745,9 @@ def run_sweep(path: str | Path, out: str | Path | None = None, *, workers: int |
         with sigterm_as_interrupt():
             try:
                 if mode == "serial":
-                    failure = _run_serial(plan.tasks, on_result)
+                    failure = _run_serial(plan.tasks, on_result, threads)
                 elif mode == "processes":
-                    failure = _run_pool(plan.tasks, on_result, n_workers)
+                    failure = _run_pool(plan.tasks, on_result, n_workers, threads)
                 else:
                     failure = _run_dask(plan.tasks, on_result, client)
             except KeyboardInterrupt as exc:
