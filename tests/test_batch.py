@@ -220,7 +220,7 @@ def test_sweep_tasks_in_one_batch_equal_one_at_a_time(tmp_path):
 
     path = tmp_path / "s.toml"
     path.write_text('[experiment]\niterations = 3\n[plant]\nkind = "analytic"\n[sweep]\nseed_count = 3\n'
-                    '"controller.kp" = [12.7, 1e4]\n')  # kp = 1e4: the loop is unstable, its trial 0 raises
+                    '[sweep.grid]\n"controller.kp" = [12.7, 1e4]\n')  # kp = 1e4: the loop is unstable, its trial 0 raises
     tasks = load_sweep(path).tasks
     batched = run_tasks(tasks, threads=1)
     for task, b in zip(tasks, batched):
