@@ -72,6 +72,13 @@ def _settings(quick: bool) -> dict[str, Any]:
         "protocol_iterations": 5 if quick else 50,
         "protocol_repeats": 1 if quick else 2,  # MuJoCo plant (~45 s each in full mode)
         "protocol_repeats_analytic": 1 if quick else 3,
+        "batch_protocol_iterations": 1 if quick else 10,  # serial and batched simulate, side by side
+        "batch_repeats": 1 if quick else 3,
+        "batch_sweep_iterations": 1,  # 64 chains x 1 trial: 64 MuJoCo episodes per run
+        "batch_sweep_N": 100 if quick else 400,
+        "batch_scaling_N": 50 if quick else 100,  # throughput against B and threads: short episodes
+        "batch_B_values": [1, 2, 5, 16, 64],
+        "batch_threads": [1, 2],
         "ilc_repeats": 3 if quick else 7,
         "ilc_min_measurement_s": 0.002 if quick else 0.01,
         "guard_repeats": 1 if quick else 3,
@@ -369,6 +376,119 @@ def bench_protocol(settings: dict[str, Any]) -> dict[str, Any]:
     return out
 
 
+def bench_batch(settings: dict[str, Any]) -> dict[str, Any]:
+    """Serial against lock-step batched (`mjilc.batch`), side by side in one run, minimum of repeats:
+
+    * the MuJoCo paper protocol (5 chains, `simulate(exp, batch=False)` against `batch=True` on 2 threads) and
+      64 chains of approach I (64 learners, seeds 0..63, `drive(..., batch=...)`), each as a ratio to the serial
+      physics of the same episodes (episodes x a raw MuJoCo episode, measured beside each run);
+    * the exact plant at B = 64: `run_episodes` against 64 `run_episode` calls, samples/s, controller included;
+    * batched throughput (member-samples/s) against B and threads on MuJoCo, and against B on the exact plant.
+    The machine load (1-minute average) is recorded before and after."""
+    from .batch import run_episodes
+    from .config import paper_experiment
+    from .driver import Learner, drive
+    from .experiments.runner import simulate
+    from .loop import run_episode
+    from .plants import AnalyticJoint, MujocoJoint
+    from .reference import paper
+
+    load = [os.getloadavg()[0]] if hasattr(os, "getloadavg") else []
+    out: dict[str, Any] = {}
+    repeats = settings["batch_repeats"]
+    T = settings["T"]
+
+    def physics(episodes: int, N: int) -> float:
+        raw = raw_mujoco_episode(None, T, N)
+        raw()
+        return episodes * min(raw() for _ in range(3))
+
+    # the paper protocol: 5 chains
+    it = settings["batch_protocol_iterations"]
+    exp = paper_experiment(plant="mujoco", iterations=it)
+    ser, bat, ref = [], [], []
+    for _ in range(repeats):
+        ref.append(physics(it * APPROACHES_PER_ITERATION, exp.reference.N))
+        t0 = time.perf_counter()
+        simulate(exp, batch=False)
+        ser.append(time.perf_counter() - t0)
+        t0 = time.perf_counter()
+        simulate(exp, batch=True, threads=2)
+        bat.append(time.perf_counter() - t0)
+    out["batch_protocol_mujoco_serial_over_physics"] = _stats(
+        [a / p for a, p in zip(ser, ref)], "", f"simulate(batch=False), {it} iterations / serial physics")
+    out["batch_protocol_mujoco_batched_over_serial_physics"] = _stats(
+        [a / p for a, p in zip(bat, ref)], "", f"simulate(batch=True, threads=2), {it} iterations / serial physics")
+
+    # 64 chains of approach I
+    Ns = settings["batch_sweep_N"]
+    ref64 = paper(T, duration=Ns * T)
+    its = settings["batch_sweep_iterations"]
+
+    def chains():
+        return [Learner("conventional", plant=MujocoJoint(), reference=ref64, seed=s) for s in range(64)]
+
+    ser, bat, ref = [], [], []
+    for _ in range(repeats):
+        ref.append(physics(64 * its, Ns))
+        learners = chains()
+        t0 = time.perf_counter()
+        drive(learners, its)
+        ser.append(time.perf_counter() - t0)
+        learners = chains()
+        t0 = time.perf_counter()
+        drive(learners, its, batch=True, threads=2)
+        bat.append(time.perf_counter() - t0)
+    out["batch_sweep64_mujoco_serial_over_physics"] = _stats(
+        [a / p for a, p in zip(ser, ref)], "", f"64 chains of approach I, {its} trial(s) of N = {Ns}, serial")
+    out["batch_sweep64_mujoco_batched_over_serial_physics"] = _stats(
+        [a / p for a, p in zip(bat, ref)], "", f"the same in one batch on 2 threads / serial physics")
+
+    # the exact plant at B = 64, controller included
+    ref400 = paper(T)
+    rng = np.random.default_rng(0)
+    inputs = [2e-3 * rng.standard_normal(ref400.N) for _ in range(64)]
+    ser, bat = [], []
+    for _ in range(max(3, 2 * repeats)):
+        t0 = time.perf_counter()
+        for b in range(64):
+            run_episode(AnalyticJoint(), ref400, ilc_input=inputs[b], seed=b)
+        ser.append(time.perf_counter() - t0)
+        plants = [AnalyticJoint() for _ in range(64)]
+        t0 = time.perf_counter()
+        run_episodes(plants, ref400, ilc_inputs=inputs, seeds=list(range(64)))
+        bat.append(time.perf_counter() - t0)
+    samples = 64 * ref400.N
+    out["batch_analytic_serial_samples_per_s_B64"] = _stats([samples / t for t in ser], "1/s", "64 x run_episode")
+    out["batch_analytic_batched_samples_per_s_B64"] = _stats([samples / t for t in bat], "1/s", "run_episodes, B = 64")
+    out["batch_analytic_speedup_B64"] = _stats([min(ser) / t for t in bat], "",
+                                               "batched / serial samples/s (serial: its minimum)")
+
+    # throughput against B and threads
+    Nb = settings["batch_scaling_N"]
+    refb = paper(T, duration=Nb * T)
+    rows = []
+    for B in settings["batch_B_values"]:
+        for threads in settings["batch_threads"]:
+            times = []
+            for _ in range(repeats):
+                plants = [MujocoJoint() for _ in range(B)]
+                t0 = time.perf_counter()
+                run_episodes(plants, refb, seeds=list(range(B)), threads=threads)
+                times.append(time.perf_counter() - t0)
+            rows.append({"plant": "mujoco", "B": B, "threads": threads, "samples_per_s": B * Nb / min(times)})
+        times = []
+        for _ in range(max(3, repeats)):
+            plants = [AnalyticJoint() for _ in range(B)]
+            t0 = time.perf_counter()
+            run_episodes(plants, ref400, seeds=list(range(B)))
+            times.append(time.perf_counter() - t0)
+        rows.append({"plant": "analytic", "B": B, "threads": 1, "samples_per_s": B * ref400.N / min(times)})
+    if load:
+        load.append(os.getloadavg()[0])
+    return {"figures": out, "scaling": rows, "load_1min_before_after": load}
+
+
 _MEMORY_CHILD = """
 import json, resource, sys, tempfile, time
 from pathlib import Path
@@ -550,6 +670,8 @@ def run_bench(*, quick: bool = False) -> dict[str, Any]:
     mujoco_difference = protocol.pop("_protocol_mujoco_difference")
     figures.update(protocol)
     figures.update(bench_memory(settings))
+    batch = bench_batch(settings)
+    figures.update(batch["figures"])
     N_max = max(settings["N_values"])
     summary = {
         "mujoco_closed_loop_ratio": figures["mujoco_closed_loop_ratio_default"]["median"],
@@ -579,6 +701,14 @@ def run_bench(*, quick: bool = False) -> dict[str, Any]:
         "guard_q1_N4000_s": figures["guard_q1_N4000"]["median"],
         "protocol_peak_rss_bytes": figures["protocol_peak_rss"]["median"],
         "protocol_rss_after_imports_bytes": figures["protocol_rss_after_imports"]["median"],
+        # serial against lock-step batched (`bench_batch`): minimum of repeats
+        "protocol_mujoco_batched_over_serial_physics":
+            figures["batch_protocol_mujoco_batched_over_serial_physics"]["min"],
+        "protocol_mujoco_serial_over_serial_physics": figures["batch_protocol_mujoco_serial_over_physics"]["min"],
+        "sweep64_mujoco_batched_over_serial_physics":
+            figures["batch_sweep64_mujoco_batched_over_serial_physics"]["min"],
+        "sweep64_mujoco_serial_over_serial_physics": figures["batch_sweep64_mujoco_serial_over_physics"]["min"],
+        "analytic_batch64_speedup": figures["batch_analytic_speedup_B64"]["max"],
     }
     result["summary"] = summary
     N_ep = settings["episode_N"]
@@ -594,6 +724,8 @@ def run_bench(*, quick: bool = False) -> dict[str, Any]:
                              "dense_matrix_bytes_at_max_N": ilc["dense_matrix_bytes_at_max_N"]}
     result["guard_scaling"] = {"rows": guard["rows"], "paper_exponent": guard["exponent"]}
     result["mujoco_substeps"] = substeps
+    result["batch_scaling"] = {"rows": batch["scaling"], "load_1min_before_after": batch["load_1min_before_after"],
+                               "what": "member-samples/s of run_episodes against B and MuJoCo threads"}
     result["machine"]["load_average_at_end"] = list(os.getloadavg()) if hasattr(os, "getloadavg") else None
     result["wall_time_s"] = time.perf_counter() - t_start
     return result

@@ -22,6 +22,10 @@ SUMMARY_KEYS = {
     "norm_optimal_construct_N40000_s", "norm_optimal_r2_10_update_N40000_s",
     "norm_optimal_r2_10_construct_N40000_s", "protocol_peak_rss_bytes", "protocol_rss_after_imports_bytes",
     "guard_paper_N40000_s", "guard_paper_exponent", "guard_q1_N4000_s",
+    # serial against lock-step batched (mjilc.batch)
+    "protocol_mujoco_batched_over_serial_physics", "protocol_mujoco_serial_over_serial_physics",
+    "sweep64_mujoco_batched_over_serial_physics", "sweep64_mujoco_serial_over_serial_physics",
+    "analytic_batch64_speedup",
 }
 FIGURE_KEYS = {
     *(f"mujoco_{k}_{t}" for k in ("raw_episode", "replay_episode", "closed_episode", "raw_samples_per_s",
@@ -37,6 +41,10 @@ FIGURE_KEYS = {
     *(f"guard_paper_N{n}" for n in (400, 4000, 40000)), "guard_q1_N400", "guard_q1_N4000",
     *(f"protocol_{p}_{k}" for p in ("mujoco", "analytic")
       for k in ("total", "simulate", "total_over_physics", "simulate_over_physics")),
+    "batch_protocol_mujoco_serial_over_physics", "batch_protocol_mujoco_batched_over_serial_physics",
+    "batch_sweep64_mujoco_serial_over_physics", "batch_sweep64_mujoco_batched_over_serial_physics",
+    "batch_analytic_serial_samples_per_s_B64", "batch_analytic_batched_samples_per_s_B64",
+    "batch_analytic_speedup_B64",
 }
 
 
@@ -63,6 +71,11 @@ def test_structure(result):
     guard = {(r["N"], r["design"]): r for r in result["guard_scaling"]["rows"]}
     assert all(guard[(n, "paper")]["decision"] == "converges" for n in (400, 4000, 40000))
     assert guard[(400, "q1")]["decision"] == "converges" and guard[(400, "q1")]["structural_count"] == 2
+    scaling = result["batch_scaling"]
+    assert {(r["plant"], r["B"], r["threads"]) for r in scaling["rows"]} == {
+        *(("mujoco", B, t) for B in (1, 2, 5, 16, 64) for t in (1, 2)), *(("analytic", B, 1) for B in (1, 2, 5, 16, 64))}
+    assert all(r["samples_per_s"] > 0 for r in scaling["rows"])
+    assert len(scaling["load_1min_before_after"]) in (0, 2)  # no os.getloadavg: not recorded
 
 
 def test_every_figure_is_finite_and_positive(result):
