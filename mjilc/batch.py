@@ -84,6 +84,9 @@ class AnalyticBatch:
         self.g_full = np.array([g for g, _ in gh])
         self.h_full = np.array([h for _, h in gh])
         self.decay_full = 1.0 - np.array(a) * self.g_full
+        self.cx = self.T * self.g_full  # x(T) = x + v T g + (net / J) T^2 h, v(T) = v (1 - a g) + (net / J) T g
+        self.cxn = self.T * self.T * self.h_full / self.J
+        self.cvn = self.T * self.g_full / self.J
 
     def positions(self) -> tuple[np.ndarray, np.ndarray]:
         return (np.array([p._x for p in self.plants], dtype=float), np.array([p._v for p in self.plants], dtype=float))
@@ -93,41 +96,46 @@ class AnalyticBatch:
 
         First every member takes the one-interval closed form (as if nothing happened within the sample);
         the stuck ones (at rest, |u| <= f_c: eq. 29) keep their state; a moving member whose velocity would
-        reach zero (the closed form's v changes sign, or comes within 1e-6 of it relative) has an event and is
-        redone by `_step_events`."""
-        T, fc = self.T, self.fc
+        reach zero (the closed form's v changes sign) has an event and is redone by `_step_events`. The
+        interval's constants are folded (x += v T g + net T^2 h / J): the serial value to rounding (docs/batch.md)."""
+        fc = self.fc
         at_rest = v == 0.0
         s = np.sign(np.where(at_rest, u, v))  # the direction of motion (of breakaway, at rest)
         net = u - s * fc
-        bT = net / self.J * T
-        x_new = x + v * T * self.g_full + bT * T * self.h_full
-        v_new = v * self.decay_full + bT * self.g_full
-        stuck = at_rest & (np.abs(u) <= fc)
-        events = (v * v_new <= 1e-12 * (v * v)) & ~at_rest
+        x_new = x + v * self.cx + net * self.cxn
+        v_new = v * self.decay_full + net * self.cvn
+        events = (v * v_new <= 0.0) & ~at_rest
         if events.any():
             self._step_events(x, v, u, net, events, x_new, v_new)
-        if stuck.any():
+        if at_rest.any():
+            stuck = at_rest & (np.abs(u) <= fc)
             return np.where(stuck, x, x_new), np.where(stuck, v, v_new)
         return x_new, v_new
 
     def _step_events(self, x, v, u, net, events, x_new, v_new) -> None:
-        """Redo, in x_new and v_new, the members with an event in the sample: those that stop and then stick
-        (the common event) over arrays, the closed form up to the stop time t*, then at rest; the others (a
-        reversal, or no stop after all: t* >= T) take the serial step, exactly `AnalyticJoint.step`."""
+        """Redo, in x_new and v_new, the members with an event in the sample, over arrays: the closed form up
+        to the stop time t*, then at rest (stuck, |u| <= f_c) or, reversing, the closed form from rest in the
+        direction of u for T - t* (it cannot stop again: AnalyticJoint's at most two events). A member whose
+        t* comes out >= T (no stop after all, within rounding) takes the serial step, `AnalyticJoint.step`."""
         ev = np.flatnonzero(events)
         J, fc, fv = self.J[ev], self.fc[ev], self.fv[ev]
         ve, ue, ne = v[ev], u[ev], net[ev]
         with np.errstate(divide="ignore", invalid="ignore"):
             t = np.where(self.fv0[ev], -ve * J / ne, self.J_fv[ev] * np.log1p(-ve * fv / ne))
-        vector = (t < self.T * (1.0 - 1e-9)) & (np.abs(ue) <= fc)
-        if vector.any():
-            i = ev[vector]
-            t, J, fv = t[vector], J[vector], fv[vector]
-            g, hh = _g_h_array(t * fv / J)
-            b = ne[vector] / J
-            x_new[i] = x[i] + v[i] * t * g + b * t * t * hh
-            v_new[i] = 0.0
-        for k in ev[~vector].tolist():
+        ok = t < self.T
+        if ok.any():
+            i = ev[ok]
+            t, J, fc, fv, ve, ue, ne = t[ok], J[ok], fc[ok], fv[ok], ve[ok], ue[ok], ne[ok]
+            r = self.T - t
+            n = t.size
+            g, hh = _g_h_array(np.concatenate((t * fv / J, r * fv / J)))
+            b = ne / J
+            x1 = x[i] + ve * t * g[:n] + b * t * t * hh[:n]  # at the stop
+            b2 = (ue - np.sign(ue) * fc) / J  # reversing: from rest in the direction of u
+            stick = np.abs(ue) <= fc
+            x_new[i] = np.where(stick, x1, x1 + b2 * r * r * hh[n:])
+            v_new[i] = np.where(stick, 0.0, b2 * r * g[n:])
+        for k in ev[~ok].tolist():
             p = self.plants[k]
             p._x, p._v = float(x[k]), float(v[k])
             x_new[k], v_new[k] = p.step(float(u[k]), self.T)
@@ -360,11 +368,12 @@ def _lockstep(plants: list, items: list[dict], T: float, N: int, threads: int) -
     muj = MujocoBatch([plants[b] for b in im], T, threads) if im.size else None
     rc = np.ascontiguousarray(np.stack([it["r_c"] for it in items], axis=1))  # (N, B): row i is sample i
     vn = np.ascontiguousarray(np.stack([it["v"] for it in items], axis=1))
+    rcv = rc - vn  # e_c = (r_c - v) - x: run_episode's r_c - (x + v) to rounding
     uo = np.ascontiguousarray(np.stack([it["u_open"] for it in items], axis=1))
     kp = np.array([it["gains"][0] for it in items])
     kdT = np.array([it["gains"][1] for it in items])
     kiT = np.array([it["gains"][2] for it in items])
-    X, XD, UFB, UI = (np.empty((N, B)) for _ in range(4))
+    xs, xds, fbs, uis = [], [], [], []  # one new (B,) array per sample each: stacked at the end
     pos, vel = np.empty(B), np.empty(B)
     if ana is not None:
         pos[ia], vel[ia] = ana.positions()
@@ -375,42 +384,42 @@ def _lockstep(plants: list, items: list[dict], T: float, N: int, threads: int) -
     failed = np.zeros(B, dtype=bool)
     fail_msg: list[str | None] = [None] * B
     pd_only = not np.any(kiT)
-    UI[:] = 0.0 if pd_only else np.nan
-    errstate = np.errstate(all="ignore")  # a failing member's inf/nan: detected below, as the serial loop does
+    zero = np.zeros(B)
+    # a non-finite torque must not reach MuJoCo (it would reset the data): checked every sample when MuJoCo
+    # members run; the exact plant just carries inf/nan, and the first non-finite torque is found at the end
+    check = muj is not None
+    errstate = np.errstate(all="ignore")
     errstate.__enter__()
     try:
-        for i in range(N):
-            X[i] = pos
-            XD[i] = vel
-            e = rc[i] - (pos + vn[i])
+        for rcv_i, uo_i in zip(rcv, uo):
+            xs.append(pos)
+            xds.append(vel)
+            e = rcv_i - pos
             if pd_only:  # the PD: no integral part (run_episode's PD adds none either)
                 fb = kp * e + kdT * (e - prev)
+                uis.append(zero)
             else:
                 integ = integ + kiT * e
                 fb = kp * e + kdT * (e - prev) + integ
-                UI[i] = integ
+                uis.append(integ)
             prev = e
-            UFB[i] = fb
-            u = fb + uo[i]
-            if not math.isfinite(u.sum()):
+            fbs.append(fb)
+            u = fb + uo_i
+            if check and not math.isfinite(u.sum()):
                 bad = ~np.isfinite(u)
                 for b in np.flatnonzero(bad & ~failed).tolist():
                     fail_msg[b] = f"torque must be finite, got {float(u[b])!r} N m"
                 failed |= bad
                 if bad.any():
                     u = np.where(failed, 0.0, u)
-            if ana is not None:
-                if im.size:
-                    pos_a, vel_a = ana.step(pos[ia], vel[ia], u[ia])
-                    pos[ia], vel[ia] = pos_a, vel_a
-                else:
-                    pos, vel = ana.step(pos, vel, u)
-            if muj is not None:
-                if ia.size:
-                    pos_m, vel_m = muj.step(pos[im], vel[im], u[im])
-                    pos[im], vel[im] = pos_m, vel_m
-                else:
-                    pos, vel = muj.step(pos, vel, u)
+            if muj is None:
+                pos, vel = ana.step(pos, vel, u)
+            elif ana is None:
+                pos, vel = muj.step(pos, vel, u)
+            else:
+                pos, vel = np.empty(B), np.empty(B)
+                pos[ia], vel[ia] = ana.step(xs[-1][ia], xds[-1][ia], u[ia])
+                pos[im], vel[im] = muj.step(xs[-1][im], xds[-1][im], u[im])
     finally:
         errstate.__exit__(None, None, None)
         if ana is not None:
@@ -418,6 +427,12 @@ def _lockstep(plants: list, items: list[dict], T: float, N: int, threads: int) -
         if muj is not None:
             muj.finish(pos[im], vel[im])
             muj.close()
+    X, XD, UFB, UI = (np.array(a).reshape(N, B) for a in (xs, xds, fbs, uis))
+    if not check:
+        U = UFB + uo
+        for b in np.flatnonzero(~np.all(np.isfinite(U), axis=0)).tolist():
+            failed[b] = True
+            fail_msg[b] = f"torque must be finite, got {float(U[np.argmin(np.isfinite(U[:, b])), b])!r} N m"
     finite_x = np.all(np.isfinite(X), axis=0) & np.isfinite(pos)
     result: list[Episode | Exception] = []
     for b, it in enumerate(items):

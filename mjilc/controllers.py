@@ -129,7 +129,8 @@ class InertiaFeedForward:
                                   "give J explicitly")
             J = params.J
         J = np.asarray(J, dtype=float)
-        require(bool(np.all(np.isfinite(J))) and bool(np.all(J >= 0)), f"feed-forward J* must be finite and >= 0, got {J!r}")
+        if not (np.all(np.isfinite(J)) and np.all(J >= 0)):  # the message only when needed: repr costs ~70 us
+            raise ConfigError(f"feed-forward J* must be finite and >= 0, got {J!r}")
         return inertia_feedforward(reference.r, reference.T, float(J) if J.ndim == 0 else J)
 
     def integral_preload(self, reference, plant) -> None:
