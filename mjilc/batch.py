@@ -31,7 +31,7 @@ from typing import Any
 
 import numpy as np
 
-from .controllers import PD, PID, resolve
+from .controllers import PD, PID, InertiaFeedForward, resolve
 from .errors import ConfigError, finite, require
 from .loop import INJECTIONS, PAPER_NOISE_VARIANCE, Episode, measurement_noise, run_episode, signal
 from .params import ControllerParams
@@ -105,9 +105,9 @@ class AnalyticBatch:
         x_new = x + v * self.cx + net * self.cxn
         v_new = v * self.decay_full + net * self.cvn
         events = (v * v_new <= 0.0) & ~at_rest
-        if events.any():
+        if np.count_nonzero(events):  # (count_nonzero: a C call; ndarray.any goes through Python)
             self._step_events(x, v, u, net, events, x_new, v_new)
-        if at_rest.any():
+        if np.count_nonzero(at_rest):
             stuck = at_rest & (np.abs(u) <= fc)
             return np.where(stuck, x, x_new), np.where(stuck, v, v_new)
         return x_new, v_new
@@ -123,7 +123,7 @@ class AnalyticBatch:
         with np.errstate(divide="ignore", invalid="ignore"):
             t = np.where(self.fv0[ev], -ve * J / ne, self.J_fv[ev] * np.log1p(-ve * fv / ne))
         ok = t < self.T
-        if ok.any():
+        if np.count_nonzero(ok):
             i = ev[ok]
             t, J, fc, fv, ve, ue, ne = t[ok], J[ok], fc[ok], fv[ok], ve[ok], ue[ok], ne[ok]
             r = self.T - t
@@ -135,7 +135,7 @@ class AnalyticBatch:
             stick = np.abs(ue) <= fc
             x_new[i] = np.where(stick, x1, x1 + b2 * r * r * hh[n:])
             v_new[i] = np.where(stick, 0.0, b2 * r * g[n:])
-        for k in ev[~ok].tolist():
+        for k in ev[~ok].tolist() if np.count_nonzero(ok) < ev.size else ():
             p = self.plants[k]
             p._x, p._v = float(x[k]), float(v[k])
             x_new[k], v_new[k] = p.step(float(u[k]), self.T)
@@ -146,23 +146,15 @@ class AnalyticBatch:
             p._x, p._v = xi, vi
 
 
-_SERIES = tuple((1.0 / math.factorial(k + 1), 1.0 / math.factorial(k + 2)) for k in range(9, -1, -1))
-
-
 def _g_h_array(a: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
-    """`mjilc.plants.analytic._g_h` over an array: the same Taylor series (Horner) below a = 0.1, the same
-    direct forms above."""
-    g = np.zeros_like(a)
-    h = np.zeros_like(a)
-    for cg, ch in _SERIES:
-        g = cg - a * g
-        h = ch - a * h
-    big = a >= 0.1
-    if big.any():
-        with np.errstate(divide="ignore", invalid="ignore"):
-            em = np.expm1(-a)
-            g = np.where(big, -em / a, g)
-            h = np.where(big, (a + em) / (a * a), h)
+    """g(a) = (1 - e^{-a})/a and h(a) = (a - 1 + e^{-a})/a^2 of `mjilc.plants.analytic` over an array, a >= 0:
+    g = -expm1(-a)/a (no cancellation), h = (1 - g)/a, g(0) = 1, h(0) = 1/2. h loses ~eps/a relative to
+    cancellation, but it multiplies b t^2 with t = a J / f_v, so its absolute error in x is ~ b t J/f_v eps,
+    below 1e-16 rad for the paper's joint (docs/batch.md); four operations instead of a 10-term series."""
+    with np.errstate(divide="ignore", invalid="ignore"):
+        pos = a > 0.0
+        g = np.where(pos, -np.expm1(-a) / a, 1.0)
+        h = np.where(pos, (1.0 - g) / a, 0.5)
     return g, h
 
 
@@ -304,6 +296,7 @@ def run_episodes(
 
     out: list[Episode | Exception | None] = [None] * B
     fast: list[dict] = []
+    ff_cache: dict[tuple, np.ndarray] = {}
     for j, plant in enumerate(plants):
         ref, inj = refs[j], injs[j]
         if not isinstance(ref, Reference):
@@ -311,7 +304,12 @@ def run_episodes(
         require(inj in INJECTIONS, f"injections[{j}] must be one of {INJECTIONS}, got {inj!r}")
         kind = _kind(plant)
         ctl = ff = gains = None
-        if kind != "serial":
+        if kind != "serial" and isinstance(ctls[j], ControllerParams):  # the paper's PD / PID, as `resolve` builds it
+            c = ctls[j]
+            ctl = c
+            ff = ffs[j] if ffs[j] is not None else InertiaFeedForward(c.J_ff)
+            gains = (float(c.kp), float(c.kd) / c.T, float(c.ki) * c.T)
+        elif kind != "serial":
             ctl, ff = resolve(ctls[j], ffs[j], 1)
             gains = _vector_controller(ctl)
             if gains is None:
@@ -327,10 +325,21 @@ def run_episodes(
         u_ilc = signal("ilc_input", ilcs[j], N)
         u_fric = signal("friction_feedforward", frics[j], N)
         v = measurement_noise(N, noises[j], seeds_[j])
-        u_ff = signal("feed-forward torque", ff.torque(ref, plant), N)
+        if type(ff) is InertiaFeedForward:  # eq. 32 depends only on the reference and J*: computed once per pair
+            key = (id(ref), ff.J if ff.J is not None else plant.params.J)
+            if key not in ff_cache:
+                ff_cache[key] = signal("feed-forward torque", ff.torque(ref, plant), N)
+            u_ff = ff_cache[key]
+        else:
+            u_ff = signal("feed-forward torque", ff.torque(ref, plant), N)
         preload = ff.integral_preload(ref, plant)
-        ctl.reset(1, preload)  # validates the preload as run_episode does (a PD refuses one)
-        I0 = float(getattr(ctl, "_I", 0.0))
+        if isinstance(ctl, ControllerParams) and preload is None:  # the integral (if any) starts at 0
+            I0 = 0.0
+        else:
+            if isinstance(ctl, ControllerParams):
+                ctl = PD(ctl.kp, ctl.kd, ctl.T) if ctl.ki == 0 else PID(ctl.kp, ctl.kd, ctl.ki, ctl.T)
+            ctl.reset(1, preload)  # validates the preload as run_episode does (a PD refuses one)
+            I0 = float(getattr(ctl, "_I", 0.0))
         r = ref.r
         r_c = r + u_ilc if inj == "reference" else r
         u_open = u_ff + u_fric + (u_ilc if inj == "torque" else 0.0)
