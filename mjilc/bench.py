@@ -403,22 +403,37 @@ def bench_batch(settings: dict[str, Any]) -> dict[str, Any]:
         raw()
         return episodes * min(raw() for _ in range(3))
 
-    # the paper protocol: 5 chains
+    def side_by_side(key: str, episodes: int, N: int, serial, batched, what: str) -> None:
+        """Physics, serial, physics, batched, repeat: every figure the minimum of its repeats (the least
+        disturbed run), each ratio min(run) / min(physics), and the per-repeat ratios as the spread.
+        `serial()` and `batched()` build what they run (plants, learners: not timed) and return the run."""
+        ser, bat, ref = [], [], []
+        for _ in range(repeats):
+            ref.append(physics(episodes, N))
+            run = serial()
+            t0 = time.perf_counter()
+            run()
+            ser.append(time.perf_counter() - t0)
+            ref.append(physics(episodes, N))
+            run = batched()
+            t0 = time.perf_counter()
+            run()
+            bat.append(time.perf_counter() - t0)
+        floor = min(ref)
+        out[f"batch_{key}_physics"] = _stats(ref, "s", f"{episodes} raw MuJoCo episodes of N = {N} (min of 3 each)")
+        out[f"batch_{key}_serial"] = _stats(ser, "s", f"{what}, serial")
+        out[f"batch_{key}_batched"] = _stats(bat, "s", f"{what}, batched on 2 threads")
+        for name, runs in (("serial", ser), ("batched", bat)):
+            ratios = sorted(t / p for t, p in zip(runs, ref[1 if name == "batched" else 0::2]))
+            out[f"batch_{key}_{name}_over_serial_physics"] = {
+                **_stats(ratios, "", f"{what}, {name} / the serial physics of the same episodes"),
+                "min_over_min": min(runs) / floor}
+
     it = settings["batch_protocol_iterations"]
     exp = paper_experiment(plant="mujoco", iterations=it)
-    ser, bat, ref = [], [], []
-    for _ in range(repeats):
-        ref.append(physics(it * APPROACHES_PER_ITERATION, exp.reference.N))
-        t0 = time.perf_counter()
-        simulate(exp, batch=False)
-        ser.append(time.perf_counter() - t0)
-        t0 = time.perf_counter()
-        simulate(exp, batch=True, threads=2)
-        bat.append(time.perf_counter() - t0)
-    out["batch_protocol_mujoco_serial_over_physics"] = _stats(
-        [a / p for a, p in zip(ser, ref)], "", f"simulate(batch=False), {it} iterations / serial physics")
-    out["batch_protocol_mujoco_batched_over_serial_physics"] = _stats(
-        [a / p for a, p in zip(bat, ref)], "", f"simulate(batch=True, threads=2), {it} iterations / serial physics")
+    side_by_side("protocol_mujoco", it * APPROACHES_PER_ITERATION, exp.reference.N,
+                 lambda: lambda: simulate(exp, batch=False), lambda: lambda: simulate(exp, batch=True, threads=2),
+                 f"the MuJoCo paper protocol (5 chains), {it} iterations")
 
     # 64 chains of approach I
     Ns = settings["batch_sweep_N"]
@@ -428,21 +443,16 @@ def bench_batch(settings: dict[str, Any]) -> dict[str, Any]:
     def chains():
         return [Learner("conventional", plant=MujocoJoint(), reference=ref64, seed=s) for s in range(64)]
 
-    ser, bat, ref = [], [], []
-    for _ in range(repeats):
-        ref.append(physics(64 * its, Ns))
+    def serial():
         learners = chains()
-        t0 = time.perf_counter()
-        drive(learners, its)
-        ser.append(time.perf_counter() - t0)
+        return lambda: drive(learners, its)
+
+    def batched():
         learners = chains()
-        t0 = time.perf_counter()
-        drive(learners, its, batch=True, threads=2)
-        bat.append(time.perf_counter() - t0)
-    out["batch_sweep64_mujoco_serial_over_physics"] = _stats(
-        [a / p for a, p in zip(ser, ref)], "", f"64 chains of approach I, {its} trial(s) of N = {Ns}, serial")
-    out["batch_sweep64_mujoco_batched_over_serial_physics"] = _stats(
-        [a / p for a, p in zip(bat, ref)], "", f"the same in one batch on 2 threads / serial physics")
+        return lambda: drive(learners, its, batch=True, threads=2)
+
+    side_by_side("sweep64_mujoco", 64 * its, Ns, serial, batched,
+                 f"64 chains of approach I, {its} trial(s) of N = {Ns}")
 
     # the exact plant at B = 64, controller included
     ref400 = paper(T)
@@ -702,12 +712,8 @@ def run_bench(*, quick: bool = False) -> dict[str, Any]:
         "protocol_peak_rss_bytes": figures["protocol_peak_rss"]["median"],
         "protocol_rss_after_imports_bytes": figures["protocol_rss_after_imports"]["median"],
         # serial against lock-step batched (`bench_batch`): minimum of repeats
-        "protocol_mujoco_batched_over_serial_physics":
-            figures["batch_protocol_mujoco_batched_over_serial_physics"]["min"],
-        "protocol_mujoco_serial_over_serial_physics": figures["batch_protocol_mujoco_serial_over_physics"]["min"],
-        "sweep64_mujoco_batched_over_serial_physics":
-            figures["batch_sweep64_mujoco_batched_over_serial_physics"]["min"],
-        "sweep64_mujoco_serial_over_serial_physics": figures["batch_sweep64_mujoco_serial_over_physics"]["min"],
+        **{f"{k}_mujoco_{m}_over_serial_physics": figures[f"batch_{k}_mujoco_{m}_over_serial_physics"]["min_over_min"]
+           for k in ("protocol", "sweep64") for m in ("batched", "serial")},
         "analytic_batch64_speedup": figures["batch_analytic_speedup_B64"]["max"],
     }
     result["summary"] = summary

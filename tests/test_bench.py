@@ -41,8 +41,8 @@ FIGURE_KEYS = {
     *(f"guard_paper_N{n}" for n in (400, 4000, 40000)), "guard_q1_N400", "guard_q1_N4000",
     *(f"protocol_{p}_{k}" for p in ("mujoco", "analytic")
       for k in ("total", "simulate", "total_over_physics", "simulate_over_physics")),
-    "batch_protocol_mujoco_serial_over_physics", "batch_protocol_mujoco_batched_over_serial_physics",
-    "batch_sweep64_mujoco_serial_over_physics", "batch_sweep64_mujoco_batched_over_serial_physics",
+    *(f"batch_{k}_mujoco_{m}" for k in ("protocol", "sweep64")
+      for m in ("physics", "serial", "batched", "serial_over_serial_physics", "batched_over_serial_physics")),
     "batch_analytic_serial_samples_per_s_B64", "batch_analytic_batched_samples_per_s_B64",
     "batch_analytic_speedup_B64",
 }
