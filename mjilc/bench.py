@@ -29,6 +29,14 @@ warm-up, wall time by `time.perf_counter`):
   40,000 (T = 4 / N, lead 20 ms): the paper's design, settled by the matrix-free sigma_max, with the slope
   ``guard_paper_exponent``; and Q = 1, dense rho at N = 400 and the guard's whole step budget above (its worst
   case; at the largest N in full mode only).
+* **Lock-step batches** (`mjilc.batch`, `bench_batch`): serial against batched in the same run, interleaved
+  with the physics reference, minimum of repeats: the MuJoCo paper protocol (5 chains) and 64 chains of
+  approach I, each as min(run) / min(serial physics of the same episodes)
+  (``protocol_mujoco_batched_over_serial_physics``, ``sweep64_mujoco_batched_over_serial_physics``, and the
+  serial runs' ``..._serial_over_serial_physics``); the exact plant at B = 64, controller included
+  (``analytic_batch64_speedup``: batched / serial samples/s); member-samples/s against B = 1, 2, 5, 16, 64 and
+  MuJoCo threads 1, 2 ("batch_scaling", with the 1-minute load average before and after). `mjilc paper` and
+  the protocol figures above run batched (their default).
 * **Memory.** The paper protocol (MuJoCo plant) in a fresh subprocess that reports its own peak resident
   memory after its imports and at the end, so neither the bench's own allocations nor other children of
   this process count. The peak is the kernel's VmHWM (/proc/self/status), not ru_maxrss: on Linux a child

@@ -15,11 +15,11 @@ from mjilc.plants import AsymmetricCoulomb, LuGre, Stribeck
 
 REF = refs.paper()
 C = ControllerParams()
-# Tolerances on the error norms (relative). The exact plant: the batch runs the serial operations in the serial
-# order except the stop-and-stick event, whose log1p/expm1 come from NumPy instead of `math` (measured: <= 2e-16
-# relative on the norms, 2.2e-16 rad on x), so 1e-12 (the bound) has four decades of margin. MuJoCo:
-# `Rollout` and `MujocoJoint.step` run the same C code from the same zero warm start; measured bit-identical,
-# bounded at 1e-9 (docs/batch.md: the warm-start policy that makes it so).
+# Tolerances on the error norms (relative), derived in docs/batch.md. The exact plant: the batch runs the serial
+# operations except in the samples with a stop (g, h by expm1 instead of the series; NumPy's log1p) and with the
+# constants of the interval folded: measured <= 6e-16 relative on the norms, 3.3e-16 rad on x, so 1e-12 leaves
+# three decades. MuJoCo: `Rollout` and `MujocoJoint.step` run the same C code from the same zero warm start,
+# measured bit-identical; bounded at 1e-9.
 RTOL_EXACT = 1e-12
 RTOL_MUJOCO = 1e-9
 
