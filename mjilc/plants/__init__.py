@@ -18,6 +18,7 @@ from .friction import (
 )
 from .integrated import IntegratedJoint
 from .mujoco import MujocoJoint
+from .reference_arm import ReferenceArm
 from .stickslip import StickSlipArm
 
 
@@ -35,4 +36,4 @@ def analytic_plant(params: JointParams = JointParams(), friction: PlantFriction 
 
 
 __all__ = ["AnalyticJoint", "AsymmetricCoulomb", "Coulomb", "IntegratedJoint", "MujocoArm", "MujocoJoint", "Plant",
-           "PlantFriction", "StickSlipArm", "Stribeck", "analytic_plant", "plant_friction"]
+           "PlantFriction", "ReferenceArm", "StickSlipArm", "Stribeck", "analytic_plant", "plant_friction"]
