@@ -43,6 +43,18 @@ def _crosscheck(args: argparse.Namespace) -> int:
     from .experiments.crosscheck import format_table, run_crosscheck
     from .params import JointParams
 
+    if args.robot is not None:
+        from .experiments.crosscheck_arm import format_table as arm_table, run_crosscheck_arm
+        from .plants.pinocchio_arm import import_pinocchio
+        from .robots import arm_params
+
+        arm_params(args.robot)  # an unknown name is a one-line error before anything runs
+        import_pinocchio()  # the reference needs the extra: one line naming it, exit 2
+        cases = run_crosscheck_arm(args.robot, args.timestep)
+        print(arm_table(cases))
+        failed = [c for c in cases if not c.passed]
+        print(f"{len(cases) - len(failed)} passed, {len(failed)} failed")
+        return 1 if failed else 0
     cases = run_crosscheck(JointParams(), args.timestep)
     print(format_table(cases))
     failed = [c for c in cases if not c.passed]
@@ -220,6 +232,8 @@ def build_parser() -> argparse.ArgumentParser:
 
     p = sub.add_parser("crosscheck", help="MuJoCo against the exact plant: table of gaps; exit 1 on a failure")
     p.add_argument("--timestep", type=positive_float, default=DEFAULT_TIMESTEP, help="MuJoCo timestep [s]")
+    p.add_argument("--robot", default=None, metavar="ROBOT",
+                   help="check an arm instead of the single joint: puma560 or two_link (needs mjilc[reference])")
     p.set_defaults(func=_crosscheck)
 
     p = sub.add_parser("paper", help="reproduce the paper's Section 6 (Figs. 3-5): CSV, JSON, PNG and .rrd")

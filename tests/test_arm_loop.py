@@ -214,3 +214,34 @@ def test_closed_loop_is_deterministic():
     b = _episode(MujocoArm("puma560"), PUMA, duration=1.0, noise=2.5e-5, seed=3)
     for k, v in a.arrays().items():
         assert np.array_equal(v, getattr(b, k)), k
+
+
+# --- the command line -------------------------------------------------------------------------------------
+
+def test_crosscheck_two_link_passes_end_to_end(capsys):
+    from mjilc.cli import main
+
+    assert main(["crosscheck", "--robot", "two_link"]) == 0
+    out = capsys.readouterr().out
+    assert "closed loop PID + FF, table friction" in out and "at rest against gravity" in out
+    assert out.strip().splitlines()[-1].endswith("passed, 0 failed")
+
+
+@pytest.mark.parametrize("args, needle", [(["crosscheck", "--robot", "puma"], "unknown robot 'puma'"),
+                                          (["crosscheck", "--robot", "two_link", "--timestep", "0.003"],
+                                           "not a whole number of MuJoCo timesteps")])
+def test_crosscheck_bad_robot_is_one_line_exit_2(args, needle, capsys):
+    from mjilc.cli import main
+
+    assert main(args) == 2
+    err = capsys.readouterr().err
+    assert err.count("\n") == 1 and needle in err
+
+
+def test_crosscheck_without_pinocchio_names_the_extra(monkeypatch, capsys):
+    from mjilc.cli import main
+
+    monkeypatch.setitem(sys.modules, "pinocchio", None)
+    assert main(["crosscheck", "--robot", "puma560"]) == 2
+    err = capsys.readouterr().err
+    assert err.count("\n") == 1 and "pip install 'mjilc[reference]'" in err

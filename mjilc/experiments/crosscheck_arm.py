@@ -17,7 +17,14 @@ rows of `mjilc crosscheck --robot` (`format_table` prints them):
     order as MuJoCo's timestep halves (semi-implicit Euler: first order);
   * creep: with the table's friction, one joint held by a torque at 90 % of its Coulomb band's edge (the
     others by gravity alone) for 1 s; the drift, and the final velocity against the steady creep of MuJoCo's
-    soft friction constraints (`creep_velocity`).
+    soft friction constraints (`creep_velocity`);
+  * the closed loop (`mjilc.arm_control`: the design-rule PID at T = 10 ms, the inverse-dynamics feed-forward
+    of the exact table, gravity preloaded into the integral, no noise), MuJoCo against the reference arm
+    (`ReferenceArm`: Pinocchio + exact stick-slip): without friction on 2 s of the cosine out-and-back, and with
+    the table's friction on 4 s of it (every joint reverses three times and rests at t = 0, 2, 4 s); the gap and
+    its observed order as MuJoCo's timestep halves;
+  * the arm at rest against gravity under the preloaded PID (a constant reference at the start pose, the
+    table's friction), on both plants, 2 s: the drift.
 Tolerances and measured gaps: docs/arm.md.
 """
 
@@ -263,6 +270,73 @@ def creep_cases(robot: str, timestep: float = DEFAULT_TIMESTEP, *, fraction: flo
     ]
 
 
+CLOSED_LOOP_FRICTIONLESS = 2.0  # [s]
+CLOSED_LOOP_FRICTION = 4.0  # [s]: the full trial, N = 400
+REST_TOL = 1e-6  # [rad]: MuJoCo's creep level with these friction settings (~1e-7 rad/s, the creep rows) over 2 s
+
+
+def closed_loop_gaps(robot: str, friction: str, duration: float, timestep: float = DEFAULT_TIMESTEP, *,
+                     halvings: int = 2) -> tuple[list[float], float]:
+    """max |x_mujoco - x_reference| [rad] of the closed loop at timestep / 2^k, k = 0..halvings, and the
+    excursion max |r - r[0]| [rad]."""
+    from ..arm_control import InverseDynamicsFeedForward, cosine_reference, design_pid, start_pose as arm_start
+    from ..loop import run_episode
+    from ..plants.reference_arm import ReferenceArm
+
+    p = arm_params(robot)
+    q0 = arm_start(p)
+    design = design_pid(p, q0)
+    ref = cosine_reference(p, q0, duration=duration)
+    ff = InverseDynamicsFeedForward(p)
+
+    def run(plant):
+        return run_episode(plant, ref, controller=design.controller(), feedforward=ff, noise_variance=0.0).x
+
+    exact = run(ReferenceArm(robot, friction=friction))
+    gaps = [float(np.abs(run(MujocoArm(robot, friction=friction, timestep=timestep / 2 ** k)) - exact).max())
+            for k in range(halvings + 1)]
+    return gaps, float(np.abs(ref.r - q0).max())
+
+
+def closed_loop_cases(robot: str, timestep: float = DEFAULT_TIMESTEP, *, halvings: int = 2) -> list[Case]:
+    """The closed loop without and with friction: gap at `timestep` and observed order (module docstring)."""
+    cases = []
+    for friction, duration, label in (("none", CLOSED_LOOP_FRICTIONLESS, "frictionless"),
+                                      ("table", CLOSED_LOOP_FRICTION, "table friction, reversals on every joint")):
+        gaps, excursion = closed_loop_gaps(robot, friction, duration, timestep, halvings=halvings)
+        orders = [math.log2(a / b) for a, b in zip(gaps, gaps[1:])]
+        cases += [
+            Case(f"{robot}: closed loop PID + FF, {label}, {duration:g} s: max |q - q_ref| [rad]", gaps[0], MOTION_TOL,
+                 f"dt = {timestep:g} s; gaps as dt halves: " + ", ".join(f"{g:.2e}" for g in gaps)
+                 + f"; excursion {excursion:.2f} rad"),
+            Case(f"{robot}: closed loop, {label}: observed order |1 - p|", max(abs(1.0 - p) for p in orders),
+                 ORDER_TOL, "p = " + ", ".join(f"{p:.3f}" for p in orders)),
+        ]
+    return cases
+
+
+def rest_case(robot: str, timestep: float = DEFAULT_TIMESTEP, duration: float = 2.0) -> Case:
+    """The arm held at its start pose by the PID whose integral is preloaded with ĝ(q0), table friction: the
+    largest drift max |x - q0| [rad] on MuJoCo and on the reference arm."""
+    from ..arm_control import InverseDynamicsFeedForward, design_pid, start_pose as arm_start
+    from ..loop import run_episode
+    from ..plants.reference_arm import ReferenceArm
+    from ..reference import Reference
+
+    p = arm_params(robot)
+    q0 = arm_start(p)
+    N = round(duration / SAMPLE_TIME)
+    ref = Reference(SAMPLE_TIME, np.tile(q0, (N, 1)), np.zeros((N, p.n_joints)), "rest")
+    design = design_pid(p, q0)
+    ff = InverseDynamicsFeedForward(p)
+    drift = {}
+    for name, plant in (("mujoco", MujocoArm(robot, timestep=timestep)), ("reference", ReferenceArm(robot))):
+        ep = run_episode(plant, ref, controller=design.controller(), feedforward=ff, noise_variance=0.0)
+        drift[name] = float(np.abs(ep.x - q0).max())
+    return Case(f"{robot}: at rest against gravity under the preloaded PID, {duration:g} s: drift [rad]",
+                max(drift.values()), REST_TOL, ", ".join(f"{k} {v:.2e}" for k, v in drift.items()))
+
+
 def format_table(cases: list[Case]) -> str:
     """The rows as a text table; gaps carry the unit their name states (rad, m, relative, or a ratio)."""
     w = max(len(c.name) for c in cases)
@@ -281,8 +355,10 @@ def run_crosscheck_arm(robot: str = "puma560", timestep: float = DEFAULT_TIMESTE
     cases += tool_frame_cases(robot)
     cases += motion_cases(robot, timestep)
     cases += creep_cases(robot, timestep)
+    cases += closed_loop_cases(robot, timestep)
+    cases.append(rest_case(robot, timestep))
     return cases
 
 
-__all__ = ["check_poses", "creep_cases", "creep_velocity", "format_table", "holding_torque_case", "link1_mass_case", "motion_cases",
+__all__ = ["check_poses", "closed_loop_cases", "closed_loop_gaps", "creep_cases", "rest_case", "creep_velocity", "format_table", "holding_torque_case", "link1_mass_case", "motion_cases",
            "rigid_body_cases", "rotation_angle", "run_crosscheck_arm", "tool_frame_cases"]
