@@ -138,7 +138,11 @@ def _run_file(args: argparse.Namespace) -> int:
     exp = load(args.experiment)
     if args.out is None:
         args.out = str(Path("results") / exp.name)
-    return _run(exp, args)
+    plants = None
+    if args.plant is not None:
+        plants = ("mujoco", "analytic") if args.plant == "both" else (args.plant,)
+        exp = exp.with_overrides(plant_kind=plants[0])
+    return _run(exp, args, plants=plants)
 
 
 def cutoff_arg(text: str) -> float | None:
@@ -281,6 +285,8 @@ def build_parser() -> argparse.ArgumentParser:
 
     p = sub.add_parser("run", help="run an experiment file (TOML); see the README for the schema")
     p.add_argument("experiment", help="EXPERIMENT.toml")
+    p.add_argument("--plant", choices=("mujoco", "analytic", "both"), default=None,
+                   help="plant (default: the file's plant.kind); both = MuJoCo, then the analytic reference")
     _add_run_options(p, None)
     p.set_defaults(func=_run_file)
     return parser

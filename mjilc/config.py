@@ -17,7 +17,7 @@ from typing import Any
 from . import friction as fr
 from . import reference as refs
 from .errors import ConfigError
-from .approach import KINDS, PRESETS, Approach, LearningContext, imported_spec, is_import_path, preset_options
+from .approach import KINDS, PRESETS, Approach, ILCSpec, LearningContext, imported_spec, is_import_path, preset_options
 from .loop import INJECTIONS, PAPER_NOISE_VARIANCE
 from .params import ControllerParams, JointParams
 from .plants.friction import PlantFriction, plant_friction
@@ -51,7 +51,11 @@ SCHEMA: dict[str, dict[str, Key]] = {
         "seed": Key("int", 0, doc="noise seed; trial k of every approach uses the noise of (seed, k)", low=0),
     },
     "plant": {
-        "kind": Key("choice", "mujoco", doc="the plant that produces the data", choices=("mujoco", "analytic")),
+        "kind": Key("choice", "mujoco", doc="the plant that produces the data; for an arm, analytic = the reference "
+                    "arm (Pinocchio + exact stick-slip)", choices=("mujoco", "analytic")),
+        "robot": Key("choice", "", doc="an arm instead of the single joint: puma560 or two_link (its table's masses, "
+                     "gears and friction; the single-joint keys J, fc, fv, friction, ... are then errors)",
+                     choices=("", "puma560", "two_link")),
         "J": _f(0.0094, "kg m^2", "inertia about the axis", above=0),
         "fc": _f(0.2, "N m", "Coulomb friction f_c (MuJoCo frictionloss)", low=0),
         "fv": _f(0.01, "N m s/rad", "viscous friction f_v (MuJoCo damping)", low=0),
@@ -80,6 +84,17 @@ SCHEMA: dict[str, dict[str, Key]] = {
         "J_ff": _f(None, "kg m^2", "J* of the feed-forward (eq. 32); absent = the plant's J", low=0),
         "ki": _f(0.0, "N m/(rad s)", "integral gain K_I: 0 = the paper's PD; > 0 a PID whose integral part u_I is "
                  "recorded and left out of the friction measurement u_p = u_fb - u_I + u_fric", low=0),
+        "bandwidth": Key("floats", [], "rad/s", "arm: PID bandwidth w per joint (one number for all, or one per "
+                         "joint); empty = 20 (puma560), 10 (two_link); gains kd = (1 + 2 zeta) m w, kp = (1 + 2 zeta) "
+                         "m w^2, ki = m w^3 with m = M(q0)_jj (docs/arm.md); kp, kd, ki given replace the rule's"),
+        "damping_ratio": Key("floats", [1.0], "", "arm: PID damping ratio zeta per joint (one for all, or one per "
+                             "joint)"),
+        "gravity_in_feedforward": Key("bool", False, doc="arm: add the learner's gravity torque to the inverse-"
+                                      "dynamics feed-forward (default: gravity is left to the integral part, "
+                                      "preloaded with g(r[0]))"),
+        "mass_scale": Key("floats", [1.0], "", "arm: the learner's model error, each link's mass and inertia times "
+                          "this (one for all, or one per link), in (0, 10]"),
+        "payload": _f(0.0, "kg", "arm: the learner's model error, a point mass at the tool frame", low=0),
     },
     "noise": {
         "variance": _f(PAPER_NOISE_VARIANCE, "rad^2", "measurement-noise variance (eq. 30)", low=0),
@@ -94,12 +109,17 @@ SCHEMA: dict[str, dict[str, Key]] = {
         "move_time": _f(1.0, "s", "point_to_point: duration of each move", above=0),
         "dwell": _f(0.5, "s", "point_to_point: rest before, between and after the moves", low=0),
         "start": _f(0.0, "rad", "point_to_point: rest angle"),
+        "amplitudes": Key("floats", [], "rad", "arm (paper, point_to_point): per-joint amplitude A_j (or the move); "
+                          "empty = 0.5, 0.4, 0.4, 0.8, 0.6, 1.0 (the first n)"),
+        "start_pose": Key("str", "", doc="arm: the named start pose (puma560: qz, qr, qs, qn; two_link: down, "
+                          "horizontal, up); empty = qn (puma560), down (two_link)"),
         "file": Key("str", "", doc="csv: path (relative to this file) with columns t, r [, velocity]; "
                                     "t uniformly spaced by T from 0"),
     },
     "approach": {
         "name": Key("str", "", doc="column name in outputs; default: the kind (and estimations)"),
-        "kind": Key("str", "conventional", doc="the learner: " + ", ".join(KINDS) + "; or your own ILC update, "
+        "kind": Key("str", "conventional", doc="the learner: " + ", ".join(KINDS) + "; none (no learning: the "
+                    "feedback and feed-forward alone); or your own ILC update, "
                     "\"package.module:ClassName\" (from sys.path) or \"file.py:ClassName\" (relative to this file), "
                     "built as ClassName(**options, T=, N=, n_joints=, model=) from the table [approach.options]"),
         "injection": Key("choice", "reference", doc="where the ILC input enters", choices=INJECTIONS),
@@ -244,6 +264,12 @@ class Experiment:
     approaches: tuple[Approach, ...]
     outputs: dict[str, bool]
     config: dict[str, Any] = field(repr=False)
+    arm: "ArmSetup | None" = None  # plant.robot set: the arm, its learner's model and its controller
+
+    @property
+    def robot(self) -> str:
+        """The arm's name, "" for the single joint."""
+        return self.arm.robot if self.arm is not None else ""
 
     def with_overrides(self, **changes: Any) -> "Experiment":
         """A copy with experiment/plant/output fields replaced (e.g. by CLI options), `config` kept in step."""
@@ -296,6 +322,107 @@ _BASIS_KEYS = {"coulomb": (), "coulomb_viscous": (), "asymmetric": (),
                "bspline": ("breakpoints", "v_max", "n_breakpoints", "concentration", "degree"),
                "signed_bspline": ("breakpoints", "v_max", "n_breakpoints", "v_min", "symmetric", "degree")}
 _ILC_KEYS = {"conventional": ("cutoff", "order", "gamma", "delta"), "norm-optimal": ("q", "r1", "r2")}
+@dataclass(frozen=True)
+class ArmSetup:
+    """An arm experiment's plant table, the learner's nominal model and the controller built from them.
+
+    robot: "puma560" or "two_link"; params: the plant's table; nominal: the learner's (with its model error);
+    start: the start pose [rad]; design: the PID of the design rule (`mjilc.arm_control.design_pid`) on the
+    nominal model at the start pose; gravity_in_feedforward: whether ĝ(r) is in the feed-forward."""
+
+    robot: str
+    params: Any
+    nominal: Any
+    start: tuple[float, ...]
+    design: Any
+    gravity_in_feedforward: bool
+
+    def controller(self):
+        """A fresh PID (its own filter memory) with the design's gains."""
+        return self.design.controller()
+
+    def feedforward(self):
+        from .arm_control import InverseDynamicsFeedForward
+
+        return InverseDynamicsFeedForward(self.nominal, gravity_in_feedforward=self.gravity_in_feedforward)
+
+    def describe(self) -> dict:
+        return {"robot": self.robot, "start": list(self.start), "pid": self.design.describe(),
+                "feedforward": self.feedforward().describe()}
+
+
+_SINGLE_JOINT_PLANT = ("J", "fc", "fv", "friction", "fs", "vs", "fc_pos", "fc_neg")
+_ARM_CONTROLLER = ("bandwidth", "damping_ratio", "gravity_in_feedforward", "mass_scale", "payload")
+_ARM_REFERENCE = ("amplitudes", "start_pose")
+
+
+def _given(raw: dict, table: str) -> dict:
+    t = raw.get(table, {})
+    return t if isinstance(t, dict) else {}
+
+
+def _one_or_many(values: list[float]) -> Any:
+    """A floats key: one number for every joint, or the list."""
+    return values[0] if len(values) == 1 else values
+
+
+def _arm_setup(raw: dict, cfg: dict, T: float) -> tuple[ArmSetup, refs.Reference]:
+    """The arm of `plant.robot`: its tables, the PID by the design rule, the reference; every key the single
+    joint uses is an error here."""
+    from .arm_control import cosine_reference, design_pid, quintic_reference, start_pose
+    from .robots import arm_params
+
+    robot = cfg["plant"]["robot"]
+    for key in _SINGLE_JOINT_PLANT:
+        if key in _given(raw, "plant"):
+            raise ConfigError(f"plant.{key} is for the single joint; an arm (plant.robot = \"{robot}\") takes its "
+                              "masses, gears and friction from its table; remove it")
+    c_raw, r_raw = _given(raw, "controller"), _given(raw, "reference")
+    if "J_ff" in c_raw:
+        raise ConfigError("controller.J_ff is the single joint's eq. 32; an arm's feed-forward is the inverse "
+                          "dynamics of its nominal model (controller.mass_scale, payload); remove it")
+    c, r = cfg["controller"], cfg["reference"]
+    params = arm_params(robot)
+    n = params.n_joints
+    try:
+        nominal = params.with_model_error(_one_or_many(c["mass_scale"]) if c["mass_scale"] else 1.0, c["payload"])
+    except ConfigError as exc:
+        raise ConfigError(f"controller.{exc}") from None
+    q0 = start_pose(params, r["start_pose"] or None)
+    overrides = {k: c[k] for k in ("kp", "kd", "ki") if k in c_raw}
+    design = design_pid(nominal, q0, bandwidth=_one_or_many(c["bandwidth"]) if c["bandwidth"] else None,
+                        damping_ratio=_one_or_many(c["damping_ratio"]) if c["damping_ratio"] else 1.0, T=T,
+                        **overrides)
+    amps = _one_or_many(r["amplitudes"]) if r["amplitudes"] else None
+    if r["kind"] == "paper":
+        if "amplitude" in r_raw:
+            raise ConfigError(f"reference.amplitude is the single joint's; an arm takes reference.amplitudes "
+                              f"(one per joint, {n} for {robot})")
+        reference = cosine_reference(params, q0, amplitude=amps, period=r["period"], duration=r["duration"], T=T)
+    elif r["kind"] == "point_to_point":
+        for key in ("distance", "start"):
+            if key in r_raw:
+                raise ConfigError(f"reference.{key} is the single joint's; an arm moves by reference.amplitudes "
+                                  "from reference.start_pose")
+        reference = quintic_reference(params, q0, amplitude=amps, move_time=r["move_time"], dwell=r["dwell"], T=T)
+    else:
+        raise ConfigError('reference.kind = "csv" is for the single joint; an arm takes "paper" (cosine per joint) '
+                          'or "point_to_point" (quintic per joint)')
+    setup = ArmSetup(robot, params, nominal, tuple(float(v) for v in q0), design, c["gravity_in_feedforward"])
+    return setup, reference
+
+
+def _no_learning(context: LearningContext, options: dict):
+    return _Hold()
+
+
+class _Hold:
+    """The ILC update of `kind = "none"`: u_{k+1} = u_k (zero from the start), so nothing is ever learned."""
+
+    def update(self, u_k, e_k):
+        return u_k
+
+
 def approach_keys(kind: str, basis: str = "coulomb") -> tuple[str, ...]:
     """The [[approach]] keys an approach of `kind` (and friction `basis`) uses; every other key is an error."""
     if is_import_path(kind):
@@ -327,6 +454,12 @@ def _approach(path: str, a_raw: Any, N: int, T: float, base: Path | None,
     """One [[approach]] table -> (Approach, its resolved entry: the keys it uses, defaults filled in)."""
     if not isinstance(a_raw, dict):
         raise ConfigError(f"{path} must be a table ([[approach]]), got {_show(a_raw)}")
+    if a_raw.get("kind") == "none":
+        extra = [k for k in a_raw if k not in ("name", "kind")]
+        if extra:
+            raise ConfigError(f"{path}.{extra[0]} is not used by a 'none' approach (no learning); remove it")
+        name = check_value(f"{path}.name", SCHEMA["approach"]["name"], a_raw.get("name", "")) or "none"
+        return Approach(name=name, ilc=ILCSpec("none", {}, _no_learning)), {"name": name, "kind": "none"}
     kind = _approach_kind(path, a_raw)
     a = _table(path, a_raw, SCHEMA["approach"], nested=("options",))
     basis = a["basis"]
@@ -389,6 +522,13 @@ def build(raw: dict[str, Any], *, base: Path | None = None) -> Experiment:
     for name in ("controller", "noise", "reference", "outputs"):
         cfg[name] = _table(name, raw.get(name, {}), SCHEMA[name])
 
+    robot = cfg["plant"]["robot"]
+    if not robot:
+        for table, keys in (("controller", _ARM_CONTROLLER), ("reference", _ARM_REFERENCE)):
+            for key in keys:
+                if key in _given(raw, table):
+                    raise ConfigError(f"{table}.{key} is for an arm; set plant.robot = \"puma560\" or \"two_link\", "
+                                      "or remove it")
     joint = JointParams(cfg["plant"]["J"], cfg["plant"]["fc"], cfg["plant"]["fv"])
     pl = cfg["plant"]
     friction = None
@@ -421,12 +561,20 @@ def build(raw: dict[str, Any], *, base: Path | None = None) -> Experiment:
         mjcf = _relative(base, cfg["plant"]["mjcf"])
         if not mjcf.is_file():
             raise ConfigError(f"plant.mjcf = \"{cfg['plant']['mjcf']}\": no such file {str(mjcf)!r}")
-        from .plants.mujoco import build_model
+        if robot:
+            from .plants.arm import MujocoArm
 
-        build_model(joint, mujoco_settings, mjcf)  # loads, and checks the hinge, the motor and the inertia
+            MujocoArm(robot, mjcf=mjcf, settings=mujoco_settings)  # loads, checks the joints, motors and tool site
+        else:
+            from .plants.mujoco import build_model
+
+            build_model(joint, mujoco_settings, mjcf)  # loads, and checks the hinge, the motor and the inertia
 
     r = cfg["reference"]
-    if r["kind"] == "paper":
+    arm = None
+    if robot:
+        arm, reference = _arm_setup(raw, cfg, T)
+    elif r["kind"] == "paper":
         reference = refs.paper(T, amplitude=r["amplitude"], period=r["period"], duration=r["duration"])
     elif r["kind"] == "point_to_point":
         reference = refs.point_to_point(T, distance=r["distance"], move_time=r["move_time"], dwell=r["dwell"],
@@ -441,7 +589,9 @@ def build(raw: dict[str, Any], *, base: Path | None = None) -> Experiment:
         raise ConfigError("approach must be one or more [[approach]] tables")
     approaches, resolved = [], []
     context = LearningContext(T=T, N=reference.N, n_joints=1, model=joint, controller=controller,
-                              injection="reference")
+                              injection="reference") if arm is None else \
+        LearningContext(T=T, N=reference.N, n_joints=arm.params.n_joints, model=arm.nominal,
+                        controller=arm.controller(), injection="reference")
     for i, a_raw in enumerate(approaches_raw):
         ap, entry = _approach(f"approach[{i}]", a_raw, reference.N, T, base, context)
         approaches.append(ap)
@@ -456,12 +606,12 @@ def build(raw: dict[str, Any], *, base: Path | None = None) -> Experiment:
             raise ConfigError(f"approach name {n!r} cannot be 'iteration' or contain ',' or '/'")
     cfg["approach"] = resolved
     if cfg["controller"]["J_ff"] is None:
-        cfg["controller"]["J_ff"] = "plant J"
+        cfg["controller"]["J_ff"] = "plant J" if arm is None else "inverse dynamics"
     return Experiment(
         name=cfg["experiment"]["name"], iterations=cfg["experiment"]["iterations"], seed=cfg["experiment"]["seed"],
         plant_kind=cfg["plant"]["kind"], joint=joint, friction=friction, mujoco=mujoco_settings, mjcf=mjcf, controller=controller,
         noise_variance=cfg["noise"]["variance"], reference=reference, approaches=tuple(approaches),
-        outputs=dict(cfg["outputs"]), config=cfg,
+        outputs=dict(cfg["outputs"]), config=cfg, arm=arm,
     )
 
 

@@ -296,3 +296,70 @@ def transfer_figure(rows: Sequence[Sequence], curves: Mapping[str, Callable[[np.
     ax.legend(fontsize="small")
     _friction_panel(axf, curves, true_friction, v_max)
     return _save(fig, path)
+
+
+def arm_joint_errors(results: Mapping[str, LearningResult], path: str | os.PathLike, *,
+                     title: str | None = None) -> Path:
+    """Per-joint errors of an arm: r_j - x_j [rad] against t [s] in the last trial of each approach (one panel
+    per joint), and ||r_j - x_j||_2 per iteration (bottom, one line per joint and approach)."""
+    require(len(results) >= 1, "arm_joint_errors needs at least one result")
+    first = next(iter(results.values()))
+    n = first.episodes[-1].n_joints
+    fig = _figure(8.0, 1.4 * n + 2.4)
+    axes = fig.subplots(n + 1, 1, sharex=False, gridspec_kw={"height_ratios": [1] * n + [1.6]})
+    for c, (name, res) in enumerate(results.items()):
+        ep = res.episodes[-1]
+        err = ep.as_2d("r") - ep.as_2d("x")
+        for j in range(n):
+            axes[j].plot(ep.t, 1e3 * err[:, j], color=f"C{c}", lw=0.9, label=f"{name}, k = {res.iterations_done - 1}")
+        norms = res.error_norms_per_joint
+        for j in range(n):
+            axes[n].plot(np.arange(norms.shape[0]), norms[:, j], marker=MARKERS[j % len(MARKERS)], ms=3,
+                         color=f"C{j}", ls="-" if c == 0 else "--", label=f"joint {j + 1}" if c == 0 else None)
+    for j in range(n):
+        axes[j].set(ylabel=f"e{j + 1} [mrad]")
+        axes[j].grid(True, alpha=0.3)
+        if j < n - 1:
+            axes[j].tick_params(labelbottom=False)
+    axes[n - 1].set(xlabel="time t [s]")
+    axes[0].legend(loc="upper right", fontsize="small")
+    axes[0].set_title(title or "Per-joint tracking error r - x (last trial)")
+    axes[n].set(xlabel="iteration k", ylabel=r"$\|r_j - x_j\|_2$ [rad]")
+    axes[n].xaxis.set_major_locator(MaxNLocator(integer=True))
+    axes[n].grid(True, alpha=0.3)
+    axes[n].legend(loc="upper right", fontsize="small", ncol=min(n, 6))
+    return _save(fig, path)
+
+
+def tool_path(reference_path: np.ndarray, paths: Mapping[str, np.ndarray], path: str | os.PathLike, *,
+              errors: Mapping[str, np.ndarray] | None = None, t: np.ndarray | None = None,
+              title: str | None = None) -> Path:
+    """The tool path against the reference: x-y, x-z and y-z projections [m] of the reference tool positions
+    (N, 3) and of each run's (N, 3), and (with `errors`, each (N,) [m] against `t` [s]) ||p_ref - p|| [mm]."""
+    reference_path = np.asarray(reference_path, dtype=float)
+    require(reference_path.ndim == 2 and reference_path.shape[1] == 3,
+            f"reference_path must have shape (N, 3), got {reference_path.shape}")
+    fig = _figure(11.0, 7.0 if errors else 4.0)
+    grid = fig.subplots(2 if errors else 1, 3, squeeze=False)
+    for ax, (a, b) in zip(grid[0], ((0, 1), (0, 2), (1, 2))):
+        ax.plot(reference_path[:, a], reference_path[:, b], color="k", lw=2.0, alpha=0.5, label="reference")
+        for c, (name, p) in enumerate(paths.items()):
+            p = np.asarray(p, dtype=float)
+            ax.plot(p[:, a], p[:, b], color=f"C{c}", lw=0.9, label=name)
+        ax.set(xlabel=f"{'xyz'[a]} [m]", ylabel=f"{'xyz'[b]} [m]")
+        ax.set_aspect("equal", adjustable="datalim")
+        ax.grid(True, alpha=0.3)
+    grid[0][0].legend(loc="best", fontsize="small")
+    grid[0][1].set_title(title or "Tool path: reference and actual")
+    if errors:
+        gs = grid[1][0].get_gridspec()
+        for ax in grid[1]:
+            ax.remove()
+        ax = fig.add_subplot(gs[1, :])
+        for c, (name, e) in enumerate(errors.items()):
+            x = t if t is not None else np.arange(len(e))
+            ax.plot(x, 1e3 * np.asarray(e), color=f"C{c}", lw=0.9, label=name)
+        ax.set(xlabel="time t [s]" if t is not None else "sample", ylabel=r"$\|p_{ref} - p\|$ [mm]")
+        ax.grid(True, alpha=0.3)
+        ax.legend(loc="upper right", fontsize="small")
+    return _save(fig, path)

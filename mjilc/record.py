@@ -12,6 +12,14 @@ Entity paths (approach names escaped with `rr.escape_entity_path_part`):
   velocity in mrad/s; see `log_friction` for why not 2-D line strips).
 - ``config``: the resolved configuration as a Markdown document with a JSON block (static).
 
+An arm's recording (`write_arm_recording`) adds a 3D view:
+
+- ``arm/geoms/g{i}``: the MJCF's geoms as Rerun primitives (capsules, cylinders, spheres, boxes; static, in the
+  geom's frame), moved by a `Transform3D` per sample on the ``time`` timeline (the first approach's last trial);
+- ``arm/tool``: the tool frame's origin on the ``time`` timeline;
+- ``arm/tool_path/reference`` and ``arm/tool_path/{approach}``: the reference and actual tool paths [m] as
+  static line strips; ``joint_errors/{approach}/e{j}``: r_j - x_j [rad] of the last trial on ``time``.
+
 Files carry no wall-clock time: log_time and log_tick are off and the recording properties (which hold a
 start time) are not sent. Files of the same data still differ byte-wise (chunk and row ids); compare them
 with `read_scalars`.
@@ -191,6 +199,140 @@ def write_recording(path: str | os.PathLike, results: Mapping[str, LearningResul
             for name, res in results.items():
                 log_trajectories(rec, name, res)
             log_friction(rec, results, true_friction, v_max)
+            rec.flush()
+        finally:
+            rec.disconnect()
+
+    atomic_write(path, write)
+    return Path(path)
+
+
+def _geom_primitive(model: Any, g: int):
+    """The Rerun primitive of MuJoCo geom `g` in its own frame (None for types without one here)."""
+    import mujoco
+
+    size, rgba = model.geom_size[g], np.asarray(model.geom_rgba[g])
+    color = [int(round(255 * c)) for c in rgba]
+    kind = model.geom_type[g]
+    if kind == mujoco.mjtGeom.mjGEOM_CAPSULE:  # radius, half-length along z; Rerun's runs from the origin up
+        return rr.Capsules3D(lengths=[2 * size[1]], radii=[size[0]], translations=[[0, 0, -size[1]]], colors=[color])
+    if kind == mujoco.mjtGeom.mjGEOM_CYLINDER:
+        return rr.Cylinders3D(lengths=[2 * size[1]], radii=[size[0]], centers=[[0, 0, 0]], colors=[color],
+                              fill_mode="solid")
+    if kind == mujoco.mjtGeom.mjGEOM_SPHERE:
+        return rr.Ellipsoids3D(half_sizes=[[size[0]] * 3], colors=[color], fill_mode="solid")
+    if kind == mujoco.mjtGeom.mjGEOM_ELLIPSOID:
+        return rr.Ellipsoids3D(half_sizes=[size], colors=[color], fill_mode="solid")
+    if kind == mujoco.mjtGeom.mjGEOM_BOX:
+        return rr.Boxes3D(half_sizes=[size], colors=[color], fill_mode="solid")
+    return None
+
+
+def geom_poses(model: Any, q: np.ndarray) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+    """World poses of every geom along joint angles q (N, n): positions (N, ngeom, 3) [m], quaternions
+    (N, ngeom, 4) in Rerun's x, y, z, w order, and the tool site's positions (N, 3) (forward kinematics only)."""
+    import mujoco
+
+    d = mujoco.MjData(model)
+    site = mujoco.mj_name2id(model, mujoco.mjtObj.mjOBJ_SITE, "tool")
+    N = q.shape[0]
+    pos = np.empty((N, model.ngeom, 3))
+    quat = np.empty((N, model.ngeom, 4))
+    tool = np.empty((N, 3))
+    wxyz = np.empty(4)
+    for n in range(N):
+        d.qpos[:] = q[n]
+        mujoco.mj_kinematics(model, d)
+        pos[n] = d.geom_xpos
+        for g in range(model.ngeom):
+            mujoco.mju_mat2Quat(wxyz, d.geom_xmat[g])
+            quat[n, g] = (wxyz[1], wxyz[2], wxyz[3], wxyz[0])
+        tool[n] = d.site_xpos[site] if site >= 0 else np.nan
+    return pos, quat, tool
+
+
+def _time_index(t: np.ndarray) -> list:
+    return [rr.TimeColumn("time", duration=np.rint(np.asarray(t) * 1e9).astype("timedelta64[ns]"))]
+
+
+def log_arm(rec: rr.RecordingStream, model: Any, results: Mapping[str, LearningResult],
+            tool_path: Callable[[np.ndarray], np.ndarray]) -> str:
+    """The 3D arm of the first approach's last trial, the tool paths and the per-joint errors (module
+    docstring); `tool_path(q)` maps joint angles (N, n) to tool positions (N, 3). Returns the approach shown."""
+    name, res = next(iter(results.items()))
+    ep = res.episodes[-1]
+    x = ep.as_2d("x")
+    index = _time_index(ep.t)
+    pos, quat, tool = geom_poses(model, x)
+    for g in range(model.ngeom):
+        prim = _geom_primitive(model, g)
+        if prim is None:
+            continue
+        entity = f"arm/geoms/g{g}"
+        rec.log(entity, prim, static=True)
+        rec.send_columns(entity, indexes=index,
+                         columns=rr.Transform3D.columns(translation=pos[:, g], quaternion=quat[:, g]))
+    rec.log("arm/tool", rr.Points3D([tool[0]], radii=0.015, colors=[(255, 102, 0)]), static=True)
+    rec.send_columns("arm/tool", indexes=index, columns=rr.Points3D.columns(positions=tool))
+    rec.log("arm/tool_path/reference", rr.LineStrips3D([tool_path(ep.as_2d("r"))], radii=0.003,
+                                                       colors=[TRUE_COLOR]), static=True)
+    for i, (other, r) in enumerate(results.items()):
+        last = r.episodes[-1]
+        rec.log(f"arm/tool_path/{part(other)}", rr.LineStrips3D([tool_path(last.as_2d("x"))], radii=0.002,
+                                                                colors=[PALETTE[i % len(PALETTE)]]), static=True)
+        err = last.as_2d("r") - last.as_2d("x")
+        for j in range(err.shape[1]):
+            entity = f"joint_errors/{part(other)}/e{j + 1}"
+            rec.log(entity, rr.SeriesLines(names=f"{other} e{j + 1}", colors=PALETTE[j % len(PALETTE)]), static=True)
+            rec.send_columns(entity, indexes=_time_index(last.t), columns=rr.Scalars.columns(scalars=err[:, j]))
+    return name
+
+
+def arm_blueprint(results: Mapping[str, LearningResult], shown: str) -> rrb.Blueprint:
+    """The 3D arm and tool paths (large), beside the per-joint errors and the error norms; the file opens on the
+    `time` timeline, so the arm, the paths and the errors all show data."""
+    k = results[shown].iterations_done - 1
+    return rrb.Blueprint(
+        rrb.Horizontal(
+            rrb.Spatial3DView(origin="arm", name=f"PUMA arm: {shown}, trial {k}; tool path: reference (grey) and actual"),
+            rrb.Vertical(
+                rrb.TimeSeriesView(origin="joint_errors", name="Per-joint error r - x [rad], last trial (timeline: time)"),
+                rrb.Tabs(
+                    rrb.TimeSeriesView(origin="error_norms", name="||r - x_k|| [rad] (timeline: iteration)"),
+                    rrb.TextDocumentView(origin="config", name="Configuration"),
+                ),
+                row_shares=[3, 2],
+            ),
+            column_shares=[3, 2],
+        ),
+        rrb.TimePanel(timeline="time"),
+    )
+
+
+def write_arm_recording(path: str | os.PathLike, results: Mapping[str, LearningResult], params: Any, *,
+                        config: Mapping[str, Any], plant: Any, application_id: str = "mjilc",
+                        recording_id: str | None = None) -> Path:
+    """An arm run as an `.rrd` file (module docstring), atomically: `params` the arm's `ArmParams` (tool path by
+    forward kinematics), `plant` a `MujocoArm` whose `.model` supplies the geoms."""
+    from .arm_control import tool_path
+
+    require(len(results) > 0, "write_arm_recording needs at least one LearningResult, got an empty mapping")
+    for name, res in results.items():
+        require(res.iterations_done > 0, f"approach {name!r} has no iterations to record")
+    model = getattr(plant, "model", None)
+    require(model is not None and hasattr(model, "ngeom"), "plant must be a MujocoArm (its .model has the geoms)")
+
+    def write(tmp: str) -> None:
+        rec = rr.RecordingStream(application_id, recording_id=recording_id or str(uuid.uuid4()),
+                                 send_properties=False)
+        try:
+            rec.set_log_time_enabled(False)
+            rec.set_log_tick_enabled(False)
+            shown = next(iter(results))
+            rec.save(tmp, default_blueprint=arm_blueprint(results, shown))
+            log_config(rec, config)
+            log_error_norms(rec, results)
+            log_arm(rec, model, results, lambda q: tool_path(params, q)[0])
             rec.flush()
         finally:
             rec.disconnect()

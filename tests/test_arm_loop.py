@@ -2,8 +2,11 @@
 computation, the inverse-dynamics feed-forward against Pinocchio's RNEA, the arm references and the tool path
 error by hand, MuJoCo against the reference arm in closed loop, determinism and bad input."""
 
+import csv
+import json
 import math
 import sys
+from pathlib import Path
 
 import numpy as np
 import pytest
@@ -245,3 +248,72 @@ def test_crosscheck_without_pinocchio_names_the_extra(monkeypatch, capsys):
     assert main(["crosscheck", "--robot", "puma560"]) == 2
     err = capsys.readouterr().err
     assert err.count("\n") == 1 and "pip install 'mjilc[reference]'" in err
+
+
+# --- experiment files ----------------------------------------------------------------------------------------
+
+EXAMPLE = Path(__file__).resolve().parents[1] / "examples" / "puma560-pid.toml"
+
+
+def test_example_runs_on_both_plants_and_writes_its_outputs(tmp_path, capsys):
+    from mjilc.cli import main
+    from mjilc.record import read_entity_paths, read_scalars
+
+    out = tmp_path / "run"
+    assert main(["run", str(EXAMPLE), "--out", str(out), "--plant", "both", "--quiet"]) == 0
+    for name in ("error_norms.csv", "error_norms_per_joint.csv", "error_norms_per_joint_analytic.csv",
+                 "tool_path_error.csv", "tool_path_error_analytic.csv", "summary.json", "fig4.png",
+                 "joint_errors.png", "tool_path.png", "puma560-pid.rrd"):
+        assert (out / name).is_file(), name
+    rows = list(csv.DictReader(open(out / "error_norms_per_joint.csv")))
+    assert [r["joint"] for r in rows] == [str(j) for j in range(1, 7)] and {r["approach"] for r in rows} == {"pid"}
+    summary = json.loads((out / "summary.json").read_text())
+    norms = np.array([float(r["error_norm"]) for r in rows])
+    # the per-joint norms make up the Frobenius norm of error_norms.csv (to rounding)
+    assert math.hypot(*norms) == pytest.approx(summary["results"]["mujoco"]["pid"]["norm_0"], rel=1e-12)
+    # the same noise on both plants: the curves agree to the closed-loop gap (0.24 % measured, the runner's 2 %)
+    assert summary["plant_agreement"]["max_relative_difference"] <= 0.02
+    assert summary["arm"]["pid"]["kp"][0] == pytest.approx(3 * 20.0 ** 2 * summary["arm"]["pid"]["inertia"][0])
+    tool = summary["results"]["mujoco"]["pid"]["tool_path_error_last"]
+    assert 0 < tool["rms_position_m"] <= tool["max_position_m"] < 0.05  # ~1 cm with the paper's noise, measured
+    paths = read_entity_paths(out / "puma560-pid.rrd")
+    assert {"arm/tool_path/reference", "arm/tool_path/pid", "arm/tool", "joint_errors/pid/e6"} <= paths
+    assert sum(p.startswith("arm/geoms/") for p in paths) >= 8  # base, six links' capsules and spheres
+    tool_t = read_scalars(out / "puma560-pid.rrd")["joint_errors/pid/e1"]["time"]
+    assert tool_t.size == 400 and tool_t[-1] == pytest.approx(3.99)
+
+
+def _write(tmp_path, text):
+    p = tmp_path / "arm.toml"
+    p.write_text(text)
+    return str(p)
+
+
+@pytest.mark.parametrize("text, needle", [
+    ('[plant]\nrobot = "puma"\n', 'plant.robot = "puma" must be one of'),
+    ('[plant]\nrobot = "puma560"\nJ = 0.01\n', "plant.J is for the single joint"),
+    ('[controller]\nbandwidth = [10.0]\n', "controller.bandwidth is for an arm"),
+    ('[plant]\nrobot = "puma560"\n[controller]\nmass_scale = [20.0]\n', "mass_scale[0] = 20.0 is outside (0, 10]"),
+    ('[plant]\nrobot = "puma560"\n[controller]\nbandwidth = [60.0]\n', "unstable (spectral radius"),
+    ('[plant]\nrobot = "two_link"\n[controller]\nkp = 1e4\n', "unstable (spectral radius"),
+    ('[plant]\nrobot = "puma560"\n[reference]\namplitudes = [0.5, 3.5, 0.4, 0.8, 0.6, 1.0]\n', "outside its limits"),
+    ('[plant]\nrobot = "puma560"\n[reference]\nkind = "csv"\n', 'reference.kind = "csv" is for the single joint'),
+    ('[plant]\nrobot = "two_link"\n[[approach]]\nkind = "none"\ngamma = 1.0\n', "not used by a 'none' approach"),
+])
+def test_bad_arm_experiment_files_are_one_line_exit_2(tmp_path, capsys, text, needle):
+    from mjilc.cli import main
+
+    assert main(["run", _write(tmp_path, text), "--out", str(tmp_path / "o")]) == 2
+    err = capsys.readouterr().err
+    assert err.count("\n") == 1 and needle in err, err
+
+
+def test_arm_experiment_with_an_mjcf_without_the_joints_is_one_line(tmp_path, capsys):
+    from mjilc.cli import main
+
+    (tmp_path / "one.xml").write_text('<mujoco><worldbody><body><joint name="hinge" type="hinge"/>'
+                                      '<inertial pos="0 0 0" mass="1" diaginertia="1 1 1"/></body></worldbody></mujoco>')
+    assert main(["run", _write(tmp_path, '[plant]\nrobot = "two_link"\nmjcf = "one.xml"\n'), "--out",
+                 str(tmp_path / "o")]) == 2
+    err = capsys.readouterr().err
+    assert err.count("\n") == 1 and "must have exactly the hinge joints ['joint1', 'joint2']" in err

@@ -28,7 +28,17 @@ PLANTS = ("mujoco", "analytic")
 
 def make_plant(exp: Experiment, kind: str) -> Plant:
     """"analytic": the exact `AnalyticJoint` for Coulomb friction, else the `IntegratedJoint` reference;
-    "mujoco": `MujocoJoint` with the same friction."""
+    "mujoco": `MujocoJoint` with the same friction. For an arm (`exp.arm`): `MujocoArm` with the
+    [plant.mujoco] settings, or the reference arm `ReferenceArm` (Pinocchio + exact stick-slip)."""
+    if exp.arm is not None:
+        from ..plants.arm import MujocoArm
+        from ..plants.reference_arm import ReferenceArm
+
+        if kind == "analytic":
+            return ReferenceArm(exp.arm.robot)
+        if kind == "mujoco":
+            return MujocoArm(exp.arm.robot, mjcf=exp.mjcf, settings=exp.mujoco)
+        raise ConfigError(f"plant must be one of {PLANTS}, got {kind!r}")
     if kind == "analytic":
         return analytic_plant(exp.joint, exp.friction)
     if kind == "mujoco":
@@ -38,6 +48,11 @@ def make_plant(exp: Experiment, kind: str) -> Plant:
 
 def plant_friction_of(exp: Experiment):
     """The plant's friction model (Coulomb from `exp.joint` unless the file chose another)."""
+    if exp.arm is not None:
+        from ..plants.stickslip import ArmFriction
+
+        p = exp.arm.params
+        return ArmFriction(tuple(p.damping), tuple(p.fc_pos), tuple(p.fc_neg))
     return exp.friction if exp.friction is not None else Coulomb.from_joint(exp.joint)
 
 
@@ -67,12 +82,44 @@ def norms_csv_name(plant: str, primary: str) -> str:
     return "error_norms.csv" if plant == primary else f"error_norms_{plant}.csv"
 
 
+def per_joint_csv_name(plant: str, primary: str, stem: str = "error_norms_per_joint") -> str:
+    return f"{stem}.csv" if plant == primary else f"{stem}_{plant}.csv"
+
+
+def _write_per_joint(path: Path, learners: list[Learner], n: int) -> None:
+    """error_norms_per_joint.csv: iteration, approach, joint (1-based), ||r_j - x_j||_2 [rad]."""
+    rows = []
+    for k in range(n):
+        for L in learners:
+            for j, v in enumerate(L.episodes[k].error_norms_per_joint):
+                rows.append([k, L.approach.name, j + 1, float(v)])
+    write_csv(path, ["iteration", "approach", "joint", "error_norm"], rows)
+
+
+TOOL_PATH_COLUMNS = ("max_position_m", "rms_position_m", "max_angle_rad", "rms_angle_rad")
+
+
+def _tool_path_rows(exp: Experiment, learners: list[Learner], n: int, cache: dict) -> list[list]:
+    """tool_path_error.csv rows: iteration, approach, the four summary values of `ToolPathError`."""
+    from ..arm_control import tool_path_error
+
+    rows = []
+    for k in range(n):
+        for L in learners:
+            key = (L.approach.name, k)
+            if key not in cache:
+                ep = L.episodes[k]
+                cache[key] = tool_path_error(exp.arm.params, ep.r, ep.x).summary()
+            rows.append([k, L.approach.name, *(cache[key][c] for c in TOOL_PATH_COLUMNS)])
+    return rows
+
+
 def _write_norms(path: Path, learners: list[Learner], n: int) -> None:
     header = ["iteration", *(L.approach.name for L in learners)]
     write_csv(path, header, [[k, *(L.norms[k] for L in learners)] for k in range(n)])
 
 
-def approach_summary(res: LearningResult) -> dict[str, Any]:
+def approach_summary(res: LearningResult, exp: Experiment | None = None) -> dict[str, Any]:
     n = res.error_norms
     at = lambda k: float(n[k]) if k < n.size else None  # noqa: E731
     out: dict[str, Any] = {
@@ -82,6 +129,12 @@ def approach_summary(res: LearningResult) -> dict[str, Any]:
         "final_definition": "mean of ||r - x_k||_2 over the last 10 iterations (or all, if fewer)",
         "approach": res.approach.describe(),
     }
+    if exp is not None and exp.arm is not None and res.episodes:
+        from ..arm_control import tool_path_error
+
+        last = res.episodes[-1]
+        out["error_norms_per_joint_last"] = res.error_norms_per_joint[-1].tolist()
+        out["tool_path_error_last"] = tool_path_error(exp.arm.params, last.r, last.x).summary()
     if res.approach.learns_friction:
         out["theta_per_estimation"] = [t.tolist() for t in res.estimates]
         if res.approach.basis.describe()["kind"] in ("coulomb", "coulomb_viscous"):
@@ -107,6 +160,8 @@ def check_convergence(exp: Experiment) -> list[tuple[str, float]]:
 
     out = []
     cache: dict[tuple, float] = {}
+    if exp.arm is not None:  # the lifted single-joint model does not describe an arm
+        return out
     for a in exp.approaches:
         if a.ilc_kind != "conventional":
             continue
@@ -119,7 +174,13 @@ def check_convergence(exp: Experiment) -> list[tuple[str, float]]:
 
 
 def learners_for(exp: Experiment, plant_kind: str) -> list[Learner]:
-    """One `Learner` per approach of `exp` on a fresh plant of `plant_kind`."""
+    """One `Learner` per approach of `exp` on a fresh plant of `plant_kind` (for an arm: the design-rule PID,
+    the inverse-dynamics feed-forward and the nominal model of `exp.arm`)."""
+    if exp.arm is not None:
+        arm = exp.arm
+        return [Learner(a, plant=make_plant(exp, plant_kind), reference=exp.reference, seed=exp.seed,
+                        controller=arm.controller(), feedforward=arm.feedforward(), model=arm.nominal,
+                        noise_variance=exp.noise_variance) for a in exp.approaches]
     return [Learner(a, plant=make_plant(exp, plant_kind), reference=exp.reference, seed=exp.seed,
                     controller=exp.controller, noise_variance=exp.noise_variance) for a in exp.approaches]
 
@@ -143,6 +204,29 @@ def fig5_pair(names: list[str], approaches) -> tuple[str, str]:
     if ilc_only and both:
         return ilc_only[0], both[0]
     return names[0], names[-1]
+
+
+def _arm_figures(exp: Experiment, results: dict[str, dict[str, LearningResult]], plants: tuple[str, ...],
+                 folder: Path) -> None:
+    """fig4.png (||r - x_k|| per iteration), joint_errors.png (per joint) and tool_path.png (the last trial's
+    tool path of every approach on every plant against the reference's)."""
+    from .. import plots
+    from ..arm_control import tool_path, tool_path_error
+
+    primary = results[plants[0]]
+    plots.fig4({n: r.error_norms for n, r in primary.items()}, folder / "fig4.png",
+               title=f"{exp.name}: {plants[0]} plant")
+    plots.arm_joint_errors(primary, folder / "joint_errors.png", title=f"{exp.name}: per-joint error, {plants[0]} plant")
+    p_ref = tool_path(exp.arm.params, exp.reference.r)[0]
+    paths, errors = {}, {}
+    for plant, res in results.items():
+        for name, r in res.items():
+            ep = r.episodes[-1]
+            label = f"{plant} {name} k = {r.iterations_done - 1}"
+            paths[label] = tool_path(exp.arm.params, ep.x)[0]
+            errors[label] = tool_path_error(exp.arm.params, ep.r, ep.x).position
+    plots.tool_path(p_ref, paths, folder / "tool_path.png", errors=errors, t=exp.reference.t,
+                    title=f"{exp.name}: tool path")
 
 
 def run_experiment(exp: Experiment, out: str | Path, *, force: bool = False, plants: tuple[str, ...] | None = None,
@@ -173,9 +257,17 @@ def run_experiment(exp: Experiment, out: str | Path, *, force: bool = False, pla
             steps += 1
             progress.update(steps, total, f"{plant_kind} {L.approach.name} it {k}")
 
-        def on_round(k: int, learners: list[Learner] = learners, csv_path: Path = csv_path) -> None:
+        tool_cache: dict = {}
+
+        def on_round(k: int, learners: list[Learner] = learners, csv_path: Path = csv_path,
+                     plant_kind: str = plant_kind, tool_cache: dict = tool_cache) -> None:
             if exp.outputs["csv"]:
                 _write_norms(csv_path, learners, k + 1)
+                if exp.arm is not None:
+                    _write_per_joint(folder / per_joint_csv_name(plant_kind, plants[0]), learners, k + 1)
+                    write_csv(folder / per_joint_csv_name(plant_kind, plants[0], "tool_path_error"),
+                              ["iteration", "approach", *TOOL_PATH_COLUMNS],
+                              _tool_path_rows(exp, learners, k + 1, tool_cache))
 
         outcome = drive(learners, exp.iterations, on_trial=on_trial, on_round=on_round,
                         what=f"on the {plant_kind} plant")
@@ -196,11 +288,14 @@ def run_experiment(exp: Experiment, out: str | Path, *, force: bool = False, pla
         "config": exp.config,
         "plant_friction": plant_friction_of(exp).describe(),
         "plant_settings": {"mujoco": {"version": versions()["mujoco"], **exp.mujoco.as_dict(),
-                                      "mjcf": str(exp.mjcf) if exp.mjcf else "bundled:assets/robot_joint.xml"}},
-        "results": {p: {name: approach_summary(r) for name, r in res.items()} for p, res in results.items()},
+                                      "mjcf": str(exp.mjcf) if exp.mjcf else
+                                      f"bundled:assets/{exp.robot or 'robot_joint'}.xml"}},
+        "results": {p: {name: approach_summary(r, exp) for name, r in res.items()} for p, res in results.items()},
         "versions": versions(),
         "wall_time_s": {**wall, "total": time.perf_counter() - start},
     }
+    if exp.arm is not None:
+        summary["arm"] = exp.arm.describe()
     if len(results) == 2:
         a, b = results[plants[0]], results[plants[1]]
         summary["plant_agreement"] = {"plants": list(plants), **plant_agreement(a, b)}
@@ -208,7 +303,9 @@ def run_experiment(exp: Experiment, out: str | Path, *, force: bool = False, pla
         write_json(folder / "summary.json", summary)
     if status == "completed":
         primary = results[plants[0]]
-        if exp.outputs["figures"]:
+        if exp.outputs["figures"] and exp.arm is not None:
+            _arm_figures(exp, results, plants, folder)
+        elif exp.outputs["figures"]:
             from .. import plots
 
             plots.fig3(exp.reference, folder / "fig3.png")
@@ -218,7 +315,13 @@ def run_experiment(exp: Experiment, out: str | Path, *, force: bool = False, pla
             learned = {n: r.friction_model.torque for n, r in primary.items() if r.friction_model is not None}
             if learned:
                 plots.friction_curves(learned, true_friction(exp), folder / "friction.png")
-        if exp.outputs["rerun"]:
+        if exp.outputs["rerun"] and exp.arm is not None:
+            from .. import record
+
+            record.write_arm_recording(folder / (rrd_name or f"{exp.name}.rrd"), primary, exp.arm.params,
+                                       config={**exp.config, "plant_run": plants[0]},
+                                       recording_id=f"{exp.name}-seed{exp.seed}", plant=make_plant(exp, "mujoco"))
+        elif exp.outputs["rerun"]:
             from .. import record
 
             record.write_recording(folder / (rrd_name or f"{exp.name}.rrd"), primary, true_friction=true_friction(exp),
