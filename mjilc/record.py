@@ -18,7 +18,8 @@ An arm's recording (`write_arm_recording`) adds a 3D view:
   geom's frame), moved by a `Transform3D` per sample on the ``time`` timeline (the first approach's last trial);
 - ``arm/tool``: the tool frame's origin on the ``time`` timeline;
 - ``arm/tool_path/reference`` and ``arm/tool_path/{approach}``: the reference and actual tool paths [m] as
-  static line strips; ``joint_errors/{approach}/e{j}``: r_j - x_j [rad] of the last trial on ``time``.
+  static line strips; ``joint_errors/{approach}/e{j}``: r_j - x_j [rad] and ``tool_path_error/{approach}``:
+  ||p_ref - p|| [m] of the last trial on ``time``.
 
 Files carry no wall-clock time: log_time and log_tick are off and the recording properties (which hold a
 start time) are not sent. Files of the same data still differ byte-wise (chunk and row ids); compare them
@@ -256,9 +257,11 @@ def _time_index(t: np.ndarray) -> list:
 
 
 def log_arm(rec: rr.RecordingStream, model: Any, results: Mapping[str, LearningResult],
-            tool_path: Callable[[np.ndarray], np.ndarray]) -> str:
+            tool_path: Callable[[np.ndarray], np.ndarray],
+            tool_error: Callable[[np.ndarray, np.ndarray], np.ndarray] | None = None) -> str:
     """The 3D arm of the first approach's last trial, the tool paths and the per-joint errors (module
-    docstring); `tool_path(q)` maps joint angles (N, n) to tool positions (N, 3). Returns the approach shown."""
+    docstring); `tool_path(q)` maps joint angles (N, n) to tool positions (N, 3), `tool_error(r, x)` gives
+    ||p_ref - p|| (N,) [m] (logged as ``tool_path_error/{approach}``). Returns the approach shown."""
     name, res = next(iter(results.items()))
     ep = res.episodes[-1]
     x = ep.as_2d("x")
@@ -274,12 +277,18 @@ def log_arm(rec: rr.RecordingStream, model: Any, results: Mapping[str, LearningR
                          columns=rr.Transform3D.columns(translation=pos[:, g], quaternion=quat[:, g]))
     rec.log("arm/tool", rr.Points3D([tool[0]], radii=0.015, colors=[(255, 102, 0)]), static=True)
     rec.send_columns("arm/tool", indexes=index, columns=rr.Points3D.columns(positions=tool))
-    rec.log("arm/tool_path/reference", rr.LineStrips3D([tool_path(ep.as_2d("r"))], radii=0.003,
+    rec.log("arm/tool_path/reference", rr.LineStrips3D([tool_path(ep.as_2d("r"))], radii=0.005,
                                                        colors=[TRUE_COLOR]), static=True)
     for i, (other, r) in enumerate(results.items()):
         last = r.episodes[-1]
-        rec.log(f"arm/tool_path/{part(other)}", rr.LineStrips3D([tool_path(last.as_2d("x"))], radii=0.002,
-                                                                colors=[PALETTE[i % len(PALETTE)]]), static=True)
+        color = PALETTE[i % len(PALETTE)]
+        rec.log(f"arm/tool_path/{part(other)}", rr.LineStrips3D([tool_path(last.as_2d("x"))], radii=0.0015,
+                                                                colors=[color]), static=True)
+        if tool_error is not None:
+            entity = f"tool_path_error/{part(other)}"
+            rec.log(entity, rr.SeriesLines(names=f"{other} ||p_ref - p|| [m]", colors=color), static=True)
+            rec.send_columns(entity, indexes=_time_index(last.t),
+                             columns=rr.Scalars.columns(scalars=tool_error(last.as_2d("r"), last.as_2d("x"))))
         err = last.as_2d("r") - last.as_2d("x")
         for j in range(err.shape[1]):
             entity = f"joint_errors/{part(other)}/e{j + 1}"
@@ -288,16 +297,18 @@ def log_arm(rec: rr.RecordingStream, model: Any, results: Mapping[str, LearningR
     return name
 
 
-def arm_blueprint(results: Mapping[str, LearningResult], shown: str) -> rrb.Blueprint:
-    """The 3D arm and tool paths (large), beside the per-joint errors and the error norms; the file opens on the
-    `time` timeline, so the arm, the paths and the errors all show data."""
+def arm_blueprint(results: Mapping[str, LearningResult], shown: str, robot: str = "arm") -> rrb.Blueprint:
+    """The 3D arm and tool paths (large), beside the per-joint errors and the tool path error (the error norms
+    per iteration in a second tab); the file opens on the `time` timeline, so every view on top shows data."""
     k = results[shown].iterations_done - 1
     return rrb.Blueprint(
         rrb.Horizontal(
-            rrb.Spatial3DView(origin="arm", name=f"PUMA arm: {shown}, trial {k}; tool path: reference (grey) and actual"),
+            rrb.Spatial3DView(origin="arm", name=f"{robot}: {shown}, trial {k}; tool path: reference (grey), actual"),
             rrb.Vertical(
                 rrb.TimeSeriesView(origin="joint_errors", name="Per-joint error r - x [rad], last trial (timeline: time)"),
                 rrb.Tabs(
+                    rrb.TimeSeriesView(origin="tool_path_error",
+                                       name="Tool path error ||p_ref - p|| [m], last trial (timeline: time)"),
                     rrb.TimeSeriesView(origin="error_norms", name="||r - x_k|| [rad] (timeline: iteration)"),
                     rrb.TextDocumentView(origin="config", name="Configuration"),
                 ),
@@ -314,7 +325,7 @@ def write_arm_recording(path: str | os.PathLike, results: Mapping[str, LearningR
                         recording_id: str | None = None) -> Path:
     """An arm run as an `.rrd` file (module docstring), atomically: `params` the arm's `ArmParams` (tool path by
     forward kinematics), `plant` a `MujocoArm` whose `.model` supplies the geoms."""
-    from .arm_control import tool_path
+    from .arm_control import tool_path, tool_path_error
 
     require(len(results) > 0, "write_arm_recording needs at least one LearningResult, got an empty mapping")
     for name, res in results.items():
@@ -329,10 +340,11 @@ def write_arm_recording(path: str | os.PathLike, results: Mapping[str, LearningR
             rec.set_log_time_enabled(False)
             rec.set_log_tick_enabled(False)
             shown = next(iter(results))
-            rec.save(tmp, default_blueprint=arm_blueprint(results, shown))
+            rec.save(tmp, default_blueprint=arm_blueprint(results, shown, getattr(params, "name", "arm")))
             log_config(rec, config)
             log_error_norms(rec, results)
-            log_arm(rec, model, results, lambda q: tool_path(params, q)[0])
+            log_arm(rec, model, results, lambda q: tool_path(params, q)[0],
+                    lambda r, x: tool_path_error(params, r, x).position)
             rec.flush()
         finally:
             rec.disconnect()
