@@ -29,6 +29,14 @@ warm-up, wall time by `time.perf_counter`):
   started by fork + exec inherits its parent's ru_maxrss (so RUSAGE_CHILDREN or the child's RUSAGE_SELF
   would report the bench's own peak); ru_maxrss is the fallback where /proc is absent.
 
+* **The arm** (PUMA 560, `MujocoArm` at its default timestep): the closed loop of `mjilc crosscheck --robot`
+  (design-rule PID + inverse-dynamics feed-forward, the table's friction, 4 s of the cosine out-and-back,
+  no noise) against raw `mj_step(m, d, nstep)` x N on the same model at a constant control (the gravity
+  torque of the start pose) and against the closed loop's torques replayed open loop, interleaved;
+  ``arm_mujoco_closed_loop_ratio`` = closed / raw samples/s per repeat; and the same episode on the
+  reference arm (`ReferenceArm`: Pinocchio + exact stick-slip), ``arm_reference_over_mujoco_ratio`` =
+  its episode time / MuJoCo's (medians). Reported under "arm" and in "figures".
+
 `--quick` uses fewer repeats and 5 protocol iterations instead of 50 (the physics reference then is
 5 x 5 = 25 episodes); the JSON says so in "settings". No figure is asserted anywhere: they are machine
 facts, recorded with the machine (CPU model, cores) and the versions.
@@ -278,6 +286,82 @@ def bench_plants(settings: dict[str, Any]) -> dict[str, Any]:
     return out
 
 
+def bench_arm(settings: dict[str, Any]) -> dict[str, Any]:
+    """Raw / replay / closed-loop MuJoCo arm episodes and the reference arm's episode (module docstring)."""
+    import mujoco
+
+    from .arm_control import InverseDynamicsFeedForward, cosine_reference, design_pid, start_pose
+    from .loop import run_episode
+    from .plants.arm import MujocoArm
+    from .plants.reference_arm import ReferenceArm
+    from .robots import arm_params
+
+    params = arm_params("puma560")
+    q0 = start_pose(params)
+    ref = cosine_reference(params, q0, T=settings["T"])
+    design = design_pid(params, q0, T=settings["T"])
+    ff = InverseDynamicsFeedForward(params)
+    N = ref.N
+    arm = MujocoArm("puma560")
+    model, data = arm.model, mujoco.MjData(arm.model)
+    nstep = arm.substeps(ref.T)
+    hold = arm.gravity_torque(q0)
+    offset = -arm.friction.offset
+
+    def episode(plant) -> Any:
+        return run_episode(plant, ref, controller=design.controller(), feedforward=ff, noise_variance=0.0)
+
+    torque = episode(arm).u
+
+    def open_loop(controls) -> float:
+        mujoco.mj_resetData(model, data)
+        data.qpos[:] = q0
+        data.qfrc_applied[:] = offset
+        t0 = time.perf_counter()
+        for u_n in controls:
+            data.ctrl[:] = u_n
+            mujoco.mj_step(model, data, nstep)
+        return time.perf_counter() - t0
+
+    def raw() -> float:
+        return open_loop([hold] * N)
+
+    def replay() -> float:
+        return open_loop(torque)
+
+    def closed() -> float:
+        t0 = time.perf_counter()
+        episode(arm)
+        return time.perf_counter() - t0
+
+    reference_arm = ReferenceArm("puma560")
+
+    def reference() -> float:
+        t0 = time.perf_counter()
+        episode(reference_arm)
+        return time.perf_counter() - t0
+
+    for _ in range(settings["warmup"]):
+        raw(), replay(), closed()
+    times: dict[str, list[float]] = {"raw": [], "replay": [], "closed": []}
+    for _ in range(settings["repeats"]):
+        for name, fn in (("raw", raw), ("replay", replay), ("closed", closed)):
+            times[name].append(fn())
+    ref_times = [reference() for _ in range(1 if settings["quick"] else 3)]
+    out = {
+        "arm_mujoco_raw_episode": _stats(times["raw"], "s", f"PUMA 560: mj_step(m, d, {nstep}) x {N}, gravity torque"),
+        "arm_mujoco_replay_episode": _stats(times["replay"], "s", "the closed loop's torques replayed open loop"),
+        "arm_mujoco_closed_episode": _stats(times["closed"], "s", "run_episode: PID + inverse-dynamics FF, friction"),
+        "arm_mujoco_closed_loop_ratio": _stats([r / c for r, c in zip(times["raw"], times["closed"])], "",
+                                               "closed-loop samples/s / raw samples/s, per repeat"),
+        "arm_reference_closed_episode": _stats(ref_times, "s", "the same episode on ReferenceArm (Pinocchio, "
+                                                               "exact stick-slip)"),
+    }
+    out["arm_mujoco_closed_samples_per_s"] = _invert(out["arm_mujoco_closed_episode"], N, "samples/s")
+    out["arm_reference_samples_per_s"] = _invert(out["arm_reference_closed_episode"], N, "samples/s")
+    return out
+
+
 # --- the paper protocol ----------------------------------------------------------------------------------
 
 
@@ -473,6 +557,16 @@ def run_bench(*, quick: bool = False) -> dict[str, Any]:
     mujoco_difference = protocol.pop("_protocol_mujoco_difference")
     figures.update(protocol)
     figures.update(bench_memory(settings))
+    arm = bench_arm(settings)
+    figures.update(arm)
+    result["arm"] = {
+        "closed_loop_ratio": arm["arm_mujoco_closed_loop_ratio"]["median"],
+        "closed_over_replay_ratio": arm["arm_mujoco_replay_episode"]["median"] / arm["arm_mujoco_closed_episode"]["median"],
+        "mujoco_closed_episode_s": arm["arm_mujoco_closed_episode"]["median"],
+        "reference_episode_s": arm["arm_reference_closed_episode"]["median"],
+        "reference_over_mujoco_ratio": arm["arm_reference_closed_episode"]["median"]
+        / arm["arm_mujoco_closed_episode"]["median"],
+    }
     N_max = max(settings["N_values"])
     summary = {
         "mujoco_closed_loop_ratio": figures["mujoco_closed_loop_ratio_default"]["median"],

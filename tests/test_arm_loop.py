@@ -317,3 +317,14 @@ def test_arm_experiment_with_an_mjcf_without_the_joints_is_one_line(tmp_path, ca
                  str(tmp_path / "o")]) == 2
     err = capsys.readouterr().err
     assert err.count("\n") == 1 and "must have exactly the hinge joints ['joint1', 'joint2']" in err
+
+
+def test_bench_arm_section_reports_positive_figures():
+    from mjilc.bench import _settings, bench_arm
+
+    settings = {**_settings(True), "repeats": 1}
+    out = bench_arm(settings)
+    assert {"arm_mujoco_raw_episode", "arm_mujoco_replay_episode", "arm_mujoco_closed_episode",
+            "arm_mujoco_closed_loop_ratio", "arm_reference_closed_episode"} <= set(out)
+    for name, f in out.items():  # machine facts: only their form is asserted, never a timing
+        assert f["min"] <= f["median"] <= f["max"] and f["min"] > 0 and f["unit"] in ("s", "", "samples/s"), name
