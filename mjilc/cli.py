@@ -116,7 +116,8 @@ def _print_table(summary: dict) -> None:
         print(f"  {'approach':<{w}} {'k=0':>8} {'k=1':>8} {'k=5':>8} {'final':>8}  estimated f_c")
         for name, r in res.items():
             cells = [f"{r[k]:8.4f}" if r[k] is not None else f"{'-':>8}" for k in ("norm_0", "norm_1", "norm_5", "final")]
-            fc = ", ".join(f"{v:.4f}" for v in r.get("fc_per_estimation", []))
+            fc = ", ".join(f"{v:.4f}" if not isinstance(v, list) else "(" + ", ".join(f"{x:.3g}" for x in v) + ")"
+                           for v in r.get("fc_per_estimation", []))
             print(f"  {name:<{w}} {' '.join(cells)}  {fc}")
     if "plant_agreement" in summary:
         pa = summary["plant_agreement"]

@@ -255,14 +255,13 @@ def test_crosscheck_without_pinocchio_names_the_extra(monkeypatch, capsys):
 EXAMPLE = Path(__file__).resolve().parents[1] / "examples" / "puma560-pid.toml"
 
 
-def test_example_runs_on_both_plants_and_writes_its_outputs(tmp_path, capsys):
+def test_example_runs_and_writes_its_outputs(tmp_path):
     from mjilc.cli import main
     from mjilc.record import read_entity_paths, read_scalars
 
     out = tmp_path / "run"
-    assert main(["run", str(EXAMPLE), "--out", str(out), "--plant", "both", "--quiet"]) == 0
-    for name in ("error_norms.csv", "error_norms_per_joint.csv", "error_norms_per_joint_analytic.csv",
-                 "tool_path_error.csv", "tool_path_error_analytic.csv", "summary.json", "fig4.png",
+    assert main(["run", str(EXAMPLE), "--out", str(out), "--quiet"]) == 0
+    for name in ("error_norms.csv", "error_norms_per_joint.csv", "tool_path_error.csv", "summary.json", "fig4.png",
                  "joint_errors.png", "tool_path.png", "puma560-pid.rrd"):
         assert (out / name).is_file(), name
     rows = list(csv.DictReader(open(out / "error_norms_per_joint.csv")))
@@ -271,16 +270,33 @@ def test_example_runs_on_both_plants_and_writes_its_outputs(tmp_path, capsys):
     norms = np.array([float(r["error_norm"]) for r in rows])
     # the per-joint norms make up the Frobenius norm of error_norms.csv (to rounding)
     assert math.hypot(*norms) == pytest.approx(summary["results"]["mujoco"]["pid"]["norm_0"], rel=1e-12)
-    # the same noise on both plants: the curves agree to the closed-loop gap (0.24 % measured, the runner's 2 %)
-    assert summary["plant_agreement"]["max_relative_difference"] <= 0.02
     assert summary["arm"]["pid"]["kp"][0] == pytest.approx(3 * 20.0 ** 2 * summary["arm"]["pid"]["inertia"][0])
     tool = summary["results"]["mujoco"]["pid"]["tool_path_error_last"]
-    assert 0 < tool["rms_position_m"] <= tool["max_position_m"] < 0.05  # ~1 cm with the paper's noise, measured
+    assert 0 < tool["rms_position_m"] <= tool["max_position_m"] < 0.05  # 11 mm with the paper's noise, measured
+    tool_rows = list(csv.DictReader(open(out / "tool_path_error.csv")))
+    assert float(tool_rows[0]["max_position_m"]) == pytest.approx(tool["max_position_m"], rel=1e-15)
     paths = read_entity_paths(out / "puma560-pid.rrd")
-    assert {"arm/tool_path/reference", "arm/tool_path/pid", "arm/tool", "joint_errors/pid/e6"} <= paths
+    assert {"arm/tool_path/reference", "arm/tool_path/pid", "arm/tool", "joint_errors/pid/e6",
+            "tool_path_error/pid"} <= paths
     assert sum(p.startswith("arm/geoms/") for p in paths) >= 8  # base, six links' capsules and spheres
-    tool_t = read_scalars(out / "puma560-pid.rrd")["joint_errors/pid/e1"]["time"]
-    assert tool_t.size == 400 and tool_t[-1] == pytest.approx(3.99)
+    t = read_scalars(out / "puma560-pid.rrd")["joint_errors/pid/e1"]["time"]
+    assert t.size == 400 and t[-1] == pytest.approx(3.99)
+
+
+def test_an_arm_file_runs_on_both_plants(tmp_path):
+    """`--plant both`: MuJoCo, then the reference arm, with the same (here zero) noise; the per-plant files."""
+    from mjilc.cli import main
+
+    path = _write(tmp_path, '[experiment]\nname = "two"\niterations = 1\n[plant]\nrobot = "two_link"\n'
+                            '[noise]\nvariance = 0.0\n[reference]\nduration = 2.0\n[[approach]]\nkind = "none"\n')
+    out = tmp_path / "run"
+    assert main(["run", path, "--out", str(out), "--plant", "both", "--quiet", "--no-rerun"]) == 0
+    for name in ("error_norms_per_joint_analytic.csv", "tool_path_error_analytic.csv", "error_norms_analytic.csv"):
+        assert (out / name).is_file(), name
+    summary = json.loads((out / "summary.json").read_text())
+    # the closed-loop gap (4e-6 rad on a trajectory error of ~0.1 rad, measured) as a relative norm difference
+    assert summary["plant_agreement"]["max_relative_difference"] <= 1e-3
+    assert summary["plant_settings"]["mujoco"]["mjcf"] == "bundled:assets/two_link.xml"
 
 
 def _write(tmp_path, text):
@@ -328,3 +344,17 @@ def test_bench_arm_section_reports_positive_figures():
             "arm_mujoco_closed_loop_ratio", "arm_reference_closed_episode"} <= set(out)
     for name, f in out.items():  # machine facts: only their form is asserted, never a timing
         assert f["min"] <= f["median"] <= f["max"] and f["min"] > 0 and f["unit"] in ("s", "", "samples/s"), name
+
+
+def test_learning_approaches_run_on_an_arm_from_a_file(tmp_path):
+    """The presets are n-joint: conventional ILC and the friction learner on the two-link arm, 3 trials."""
+    from mjilc.config import load
+    from mjilc.experiments.runner import run_experiment
+
+    path = _write(tmp_path, '[experiment]\niterations = 3\n[plant]\nrobot = "two_link"\n[noise]\nvariance = 0.0\n'
+                            '[[approach]]\nkind = "conventional"\n[[approach]]\nkind = "combined"\n')
+    summary = run_experiment(load(path), tmp_path / "out", quiet=True)
+    res = summary["results"]["mujoco"]
+    # measured 0.529 -> 0.266 rad after one ILC update (noise-free); any learning at all must lower it
+    assert res["conventional"]["norm_1"] < 0.8 * res["conventional"]["norm_0"]
+    assert len(res["combined-1"]["fc_per_estimation"][0]) == 2  # one Coulomb level per joint

@@ -136,9 +136,12 @@ def approach_summary(res: LearningResult, exp: Experiment | None = None) -> dict
         out["error_norms_per_joint_last"] = res.error_norms_per_joint[-1].tolist()
         out["tool_path_error_last"] = tool_path_error(exp.arm.params, last.r, last.x).summary()
     if res.approach.learns_friction:
-        out["theta_per_estimation"] = [t.tolist() for t in res.estimates]
+        # theta: one array for one joint, a tuple of one per joint for n joints
+        per_joint = bool(res.estimates) and isinstance(res.estimates[0], tuple)
+        out["theta_per_estimation"] = [[np.asarray(x).tolist() for x in t] if per_joint else np.asarray(t).tolist()
+                                       for t in res.estimates]
         if res.approach.basis.describe()["kind"] in ("coulomb", "coulomb_viscous"):
-            out["fc_per_estimation"] = [float(t[0]) for t in res.estimates]
+            out["fc_per_estimation"] = [[float(x[0]) for x in t] if per_joint else float(t[0]) for t in res.estimates]
     return out
 
 
