@@ -98,6 +98,8 @@ SCHEMA: dict[str, dict[str, Key]] = {
     },
     "noise": {
         "variance": _f(PAPER_NOISE_VARIANCE, "rad^2", "measurement-noise variance (eq. 30)", low=0),
+        "per_joint": Key("floats", [], "rad^2", "arm: one variance per joint instead of `variance` for all; "
+                         "empty = `variance` on every joint"),
     },
     "reference": {
         "kind": Key("choice", "paper", doc="paper: (A/2)(1 - cos 2 pi t/P); point_to_point: quintic out and back "
@@ -259,7 +261,7 @@ class Experiment:
     mujoco: MujocoSettings
     mjcf: Path | None
     controller: ControllerParams
-    noise_variance: float
+    noise_variance: Any  # [rad^2]: a float, or one per joint (an arm with noise.per_joint)
     reference: refs.Reference
     approaches: tuple[Approach, ...]
     outputs: dict[str, bool]
@@ -605,12 +607,22 @@ def build(raw: dict[str, Any], *, base: Path | None = None) -> Experiment:
         if n == "iteration" or "," in n or "/" in n:
             raise ConfigError(f"approach name {n!r} cannot be 'iteration' or contain ',' or '/'")
     cfg["approach"] = resolved
+    noise_variance: Any = cfg["noise"]["variance"]
+    per_joint = cfg["noise"]["per_joint"]
+    if per_joint:
+        if arm is None:
+            raise ConfigError("noise.per_joint is for an arm; set plant.robot, or give noise.variance")
+        n = arm.params.n_joints
+        if len(per_joint) != n or min(per_joint) < 0:
+            raise ConfigError(f"noise.per_joint = {per_joint!r} rad^2 must be {n} variances >= 0 (one per joint of "
+                              f"{arm.robot})")
+        noise_variance = tuple(per_joint)
     if cfg["controller"]["J_ff"] is None:
         cfg["controller"]["J_ff"] = "plant J" if arm is None else "inverse dynamics"
     return Experiment(
         name=cfg["experiment"]["name"], iterations=cfg["experiment"]["iterations"], seed=cfg["experiment"]["seed"],
         plant_kind=cfg["plant"]["kind"], joint=joint, friction=friction, mujoco=mujoco_settings, mjcf=mjcf, controller=controller,
-        noise_variance=cfg["noise"]["variance"], reference=reference, approaches=tuple(approaches),
+        noise_variance=noise_variance, reference=reference, approaches=tuple(approaches),
         outputs=dict(cfg["outputs"]), config=cfg, arm=arm,
     )
 

@@ -358,3 +358,34 @@ def test_learning_approaches_run_on_an_arm_from_a_file(tmp_path):
     # measured 0.529 -> 0.266 rad after one ILC update (noise-free); any learning at all must lower it
     assert res["conventional"]["norm_1"] < 0.8 * res["conventional"]["norm_0"]
     assert len(res["combined-1"]["fc_per_estimation"][0]) == 2  # one Coulomb level per joint
+
+
+def test_arm_file_options_reach_the_loop(tmp_path):
+    """Per-joint noise, a quintic reference and a model error with gravity in the feed-forward, from a file."""
+    from mjilc.config import load
+    from mjilc.experiments.runner import learners_for
+
+    exp = load(_write(tmp_path, '[plant]\nrobot = "two_link"\n[noise]\nper_joint = [1e-6, 0.0]\n'
+                                '[controller]\nmass_scale = [1.2, 0.9]\npayload = 0.3\ngravity_in_feedforward = true\n'
+                                'bandwidth = [8.0, 6.0]\n'
+                                '[reference]\nkind = "point_to_point"\namplitudes = [0.3, -0.2]\nmove_time = 0.5\n'
+                                'dwell = 0.25\n[[approach]]\nkind = "none"\n'))
+    assert exp.noise_variance == (1e-6, 0.0) and exp.reference.name == "arm_quintic" and exp.reference.N == 175
+    assert exp.arm.design.bandwidth == (8.0, 6.0)
+    assert exp.arm.nominal.links[0].mass == pytest.approx(1.2 * TWO.links[0].mass)
+    learner = learners_for(exp, "mujoco")[0]
+    ep = learner.run_iteration()
+    assert np.all(ep.y[:, 1] == ep.x[:, 1]) and np.any(ep.y[:, 0] != ep.x[:, 0])  # joint 2 has no noise
+    assert learner.feedforward.integral_preload(exp.reference, None) is None  # gravity is in the feed-forward
+    with pytest.raises(ConfigError, match=r"noise.per_joint = \[1e-06\] rad\^2 must be 2 variances"):
+        load(_write(tmp_path, '[plant]\nrobot = "two_link"\n[noise]\nper_joint = [1e-6]\n'))
+
+
+def test_analytic_arm_run_without_pinocchio_names_the_extra(tmp_path, monkeypatch, capsys):
+    from mjilc.cli import main
+
+    monkeypatch.setitem(sys.modules, "pinocchio", None)
+    path = _write(tmp_path, '[plant]\nrobot = "two_link"\nkind = "analytic"\n[[approach]]\nkind = "none"\n')
+    assert main(["run", path, "--out", str(tmp_path / "o")]) == 2
+    err = capsys.readouterr().err
+    assert err.count("\n") == 1 and "pip install 'mjilc[reference]'" in err
