@@ -68,8 +68,12 @@ def positive_int(text: str) -> int:
 
 
 def _guard_convergence(exp, allow: bool) -> None:
+    from .config import LIFTED_MAX_N
     from .experiments.runner import check_convergence
 
+    if exp.reference.N > LIFTED_MAX_N:
+        _guard_convergence_frequency(exp)
+        return
     for name, rho in check_convergence(exp):
         if rho >= 1:
             text = (f"approach {name!r}: the lifted criterion predicts divergence (rho(Q(I - L T_u)) = {rho:.4f} >= 1 "
@@ -77,6 +81,27 @@ def _guard_convergence(exp, allow: bool) -> None:
             if not allow:
                 raise ConfigError(f"{text}; lower gamma, retune delta or Q, or pass --allow-divergent to run it anyway")
             print(f"mjilc: warning: {text}; running anyway (--allow-divergent)", file=sys.stderr)
+
+
+def _guard_convergence_frequency(exp) -> None:
+    """Long trials: the lifted check would need dense N x N matrices, so eq. 4's sufficient frequency criterion
+    is evaluated instead (memory independent of N); a value >= 1 cannot show convergence and is reported."""
+    import numpy as np
+
+    from .analysis import frequency_criterion, loop_model
+    from .config import LIFTED_MAX_N
+
+    T = exp.controller.T
+    w = np.linspace(np.pi / T / 2000, np.pi / T, 2000)
+    for a in exp.approaches:
+        if a.ilc_kind != "conventional":
+            continue
+        crit = float(frequency_criterion(a.conventional(T), loop_model(exp.joint, exp.controller, a.injection), w)[2].max())
+        if crit >= 1:
+            print(f"mjilc: warning: approach {a.name!r}: N = {exp.reference.N} samples is past the lifted check's "
+                  f"bound ({LIFTED_MAX_N}); the frequency criterion max |Q||1 - L T_u| = {crit:.4f} >= 1 cannot show "
+                  "convergence (it is sufficient only); a divergence stops the run at 10x the initial error",
+                  file=sys.stderr)
 
 
 def _run(exp, args, plants=None, rrd_name=None) -> int:
@@ -136,7 +161,14 @@ def cutoff_arg(text: str) -> float | None:
 
 
 def _analyze(args: argparse.Namespace) -> int:
+    from .config import LIFTED_MAX_N
     from .experiments.analyze import analyze, format_result
+
+    N = round(4.0 / args.T)  # the paper reference lasts 4 s
+    if N > LIFTED_MAX_N:
+        raise ConfigError(f"--T {args.T!r} s gives N = {N} samples of the 4 s paper reference; the lifted analysis "
+                          f"forms dense N x N matrices and is bounded to N <= {LIFTED_MAX_N}; use --T >= "
+                          f"{4.0 / LIFTED_MAX_N:.4g}")
 
     result = analyze(injection=args.injection, T=args.T, gamma=args.gamma, delta=args.delta, cutoff=args.cutoff,
                      order=args.order, out=args.out, force=args.force)
@@ -184,11 +216,12 @@ def _sweep(args: argparse.Namespace) -> int:
 def _bench(args: argparse.Namespace) -> int:
     from .bench import format_bench, run_bench, write_bench
 
-    out = Path(args.out)
-    if out.is_dir() or not out.parent.is_dir():
-        raise ConfigError(f"--out {args.out!r} must be a file in an existing folder, e.g. bench.json")
+    from .outputs import check_output_file
+
+    out = check_output_file(args.out)  # a regular file or a new name: never a device, a folder or a symlink
     result = run_bench(quick=args.quick)
     print(format_bench(result))
+    check_output_file(out)  # again: the path may have changed while the benchmarks ran
     write_bench(out, result)
     print(f"wrote {out}")
     return 0

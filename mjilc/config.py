@@ -17,13 +17,23 @@ from typing import Any
 from . import friction as fr
 from . import reference as refs
 from .errors import ConfigError
+from .outputs import check_name
 from .learn import KINDS, Approach
 from .loop import INJECTIONS, PAPER_NOISE_VARIANCE
 from .params import ControllerParams, JointParams
 from .plants.friction import PlantFriction, plant_friction
 from .plants.mujoco import DEFAULT_TIMESTEP, INTEGRATORS, MujocoSettings
+from .stability import check_loop
 
 _A = Approach("conventional")  # defaults of the learner options
+
+# Resource bounds, checked before anything is allocated (docs/faults.md): a run keeps every trial's Episode
+# (memory linear in N times the iterations); only the dense norm-optimal fallback is quadratic in N.
+MAX_RUN_BYTES = 4 << 30  # the trials and regressors a run keeps in memory
+MAX_DENSE_BYTES = 2 << 30  # the N x N float64 matrices of the dense norm-optimal solver together
+DENSE_MATRICES = 8  # G, G'Q, G'QG + R2, M, its factor, and the pseudo-inverse's stacked X, U, V' (ilc.py)
+MAX_FILE_BYTES = 16 << 20  # an experiment file; a larger one is not an experiment file
+LIFTED_MAX_N = 4096  # the lifted analysis (T_u, T_r, Q, L, M, ... ~10 dense N x N float64: 1.3 GiB) up to here
 
 
 @dataclass(frozen=True)
@@ -297,6 +307,67 @@ def _approach(path: str, a: dict[str, Any], N: int) -> Approach:
     )
 
 
+def _check_approaches_run(approaches, T: float, N: int) -> None:
+    """Options that are valid alone but fail once run with this T and N: checked here, naming the key."""
+    import numpy as np
+
+    for i, a in enumerate(approaches):
+        if a.learns_friction:
+            try:
+                fr.estimate_velocity(np.zeros(N), T, window=a.velocity_window)
+            except ConfigError as exc:
+                raise ConfigError(f"approach[{i}].velocity_window = {a.velocity_window!r} s at controller.T = {T!r} s: "
+                                  f"{exc}") from None
+
+
+def _gib(n_bytes: float) -> str:
+    return f"{n_bytes / (1 << 30):.3g} GiB"
+
+
+def episode_arrays() -> int:
+    """How many (N,) float arrays one trial's `Episode` holds."""
+    import dataclasses
+
+    from .loop import Episode
+
+    return sum(1 for f in dataclasses.fields(Episode) if "ndarray" in str(f.type)) or 12
+
+
+def check_resources(N: int, iterations: int, approaches, *, plants: int = 1,
+                    controller: ControllerParams | None = None, joint: JointParams | None = None) -> int:
+    """Estimated bytes a run keeps in memory, or `ConfigError` past MAX_RUN_BYTES / MAX_DENSE_BYTES naming the key.
+
+    Trials: plants x approaches x iterations x N x (arrays per Episode) x 8 B; friction regressors: 3 N n x 8 B
+    per learning approach (n basis functions); the dense norm-optimal fallback: DENSE_MATRICES x 8 N^2 B."""
+    per_trial = episode_arrays() * 8 * N
+    trials = plants * len(approaches) * iterations * per_trial
+    regressors = sum(3 * 8 * N * a.basis.n + 8 * a.basis.n ** 2 for a in approaches if a.learns_friction)
+    total = trials + regressors
+    if total > MAX_RUN_BYTES:
+        worst = max(range(len(approaches)), key=lambda i: approaches[i].basis.n if approaches[i].learns_friction else 0)
+        hint = (f"; or fewer basis functions (approach[{worst}].n_breakpoints / breakpoints: "
+                f"{approaches[worst].basis.n} now)" if regressors > trials else "")
+        raise ConfigError(f"this run would keep about {_gib(total)} in memory (N = {N} samples x experiment.iterations "
+                          f"= {iterations} x {len(approaches)} approaches), above the bound of {_gib(MAX_RUN_BYTES)}; "
+                          f"shorten reference.duration or lower experiment.iterations{hint}")
+    dense = DENSE_MATRICES * 8 * N * N
+    if dense > MAX_DENSE_BYTES:
+        from .ilc import NormOptimalILC
+
+        for i, a in enumerate(approaches):
+            if a.ilc_kind != "norm-optimal" or controller is None:
+                continue
+            try:  # the O(N) solver the learner uses when it can; otherwise it falls back to the dense one
+                NormOptimalILC.from_loop(N, params=joint, controller=controller, injection=a.injection, Q=a.q,
+                                         R1=a.r1, R2=a.r2, solver="riccati")
+            except ConfigError:
+                raise ConfigError(f"approach[{i}] (norm-optimal, r1 = {a.r1!r}, r2 = {a.r2!r}) needs the dense solver: "
+                                  f"{DENSE_MATRICES} N x N matrices = {_gib(dense)} at N = {N}, above the bound of "
+                                  f"{_gib(MAX_DENSE_BYTES)}; set approach[{i}].r2 > 0 (the O(N) solver) or shorten "
+                                  "reference.duration") from None
+    return total
+
+
 def _relative(base: Path | None, name: str) -> Path:
     p = Path(name).expanduser()
     return p if p.is_absolute() or base is None else base / p
@@ -314,6 +385,7 @@ def build(raw: dict[str, Any], *, base: Path | None = None) -> Experiment:
             raise ConfigError(f"unknown table [{name}]{_suggest(name, sorted(known))}")
     cfg: dict[str, Any] = {}
     cfg["experiment"] = _table("experiment", raw.get("experiment", {}), SCHEMA["experiment"])
+    check_name(cfg["experiment"]["name"], "experiment.name")
     plant_raw = raw.get("plant", {})
     cfg["plant"] = _table("plant", plant_raw, SCHEMA["plant"], nested=("mujoco",))
     cfg["plant.mujoco"] = _table("plant.mujoco", plant_raw.get("mujoco", {}) if isinstance(plant_raw, dict) else {},
@@ -333,6 +405,7 @@ def build(raw: dict[str, Any], *, base: Path | None = None) -> Experiment:
         raise ConfigError(f"plant.{exc}") from None
     c = cfg["controller"]
     controller = ControllerParams(c["kp"], c["kd"], c["T"], c["J_ff"])
+    check_loop(joint, controller)  # closed-loop poles inside the unit circle, before anything is simulated
     T = controller.T
     m = cfg["plant.mujoco"]
     ts = m["timestep"]
@@ -351,22 +424,34 @@ def build(raw: dict[str, Any], *, base: Path | None = None) -> Experiment:
     mjcf = None
     if cfg["plant"]["mjcf"]:
         mjcf = _relative(base, cfg["plant"]["mjcf"])
+        where = f"plant.mjcf = \"{cfg['plant']['mjcf']}\""
         if not mjcf.is_file():
-            raise ConfigError(f"plant.mjcf = \"{cfg['plant']['mjcf']}\": no such file {str(mjcf)!r}")
+            raise ConfigError(f"{where}: no such file {str(mjcf)!r}")
+        from .plants.mjcf_checks import check_spec, load_spec
         from .plants.mujoco import build_model
 
-        build_model(joint, mujoco_settings, mjcf)  # loads, and checks the hinge, the motor and the inertia
+        try:
+            check_spec(load_spec(mjcf), mjcf)  # parses, and refuses what is not the joint of eq. 28-29
+            build_model(joint, mujoco_settings, mjcf)  # compiles, and checks the motor and the inertia
+        except ConfigError as exc:
+            raise ConfigError(f"{where}: {exc}") from None
 
     r = cfg["reference"]
-    if r["kind"] == "paper":
-        reference = refs.paper(T, amplitude=r["amplitude"], period=r["period"], duration=r["duration"])
-    elif r["kind"] == "point_to_point":
-        reference = refs.point_to_point(T, distance=r["distance"], move_time=r["move_time"], dwell=r["dwell"],
-                                        start=r["start"])
-    else:
+    try:
+        if r["kind"] == "paper":
+            reference = refs.paper(T, amplitude=r["amplitude"], period=r["period"], duration=r["duration"])
+        elif r["kind"] == "point_to_point":
+            reference = refs.point_to_point(T, distance=r["distance"], move_time=r["move_time"], dwell=r["dwell"],
+                                            start=r["start"])
+    except ConfigError as exc:  # the messages start with the parameter's name: give it its table
+        raise ConfigError(f"reference.{exc}") from None
+    if r["kind"] == "csv":
         if not r["file"]:
             raise ConfigError('reference.file is required when reference.kind = "csv"; give a CSV with columns t, r')
-        reference = refs.load_csv(str(_relative(base, r["file"])), T)
+        try:
+            reference = refs.load_csv(str(_relative(base, r["file"])), T)
+        except ConfigError as exc:
+            raise ConfigError(f"reference.file = \"{r['file']}\": {exc}") from None
 
     approaches_raw = raw.get("approach", list(PAPER_APPROACHES))
     if not isinstance(approaches_raw, list) or not approaches_raw:
@@ -390,8 +475,10 @@ def build(raw: dict[str, Any], *, base: Path | None = None) -> Experiment:
         if n == "iteration" or "," in n or "/" in n:
             raise ConfigError(f"approach name {n!r} cannot be 'iteration' or contain ',' or '/'")
     cfg["approach"] = resolved
+    _check_approaches_run(approaches, T, reference.N)
     if cfg["controller"]["J_ff"] is None:
         cfg["controller"]["J_ff"] = "plant J"
+    check_resources(reference.N, cfg["experiment"]["iterations"], approaches, controller=controller, joint=joint)
     return Experiment(
         name=cfg["experiment"]["name"], iterations=cfg["experiment"]["iterations"], seed=cfg["experiment"]["seed"],
         plant_kind=cfg["plant"]["kind"], joint=joint, friction=friction, mujoco=mujoco_settings, mjcf=mjcf, controller=controller,
@@ -403,15 +490,34 @@ def build(raw: dict[str, Any], *, base: Path | None = None) -> Experiment:
 def load(path: str | Path) -> Experiment:
     """Read and validate an experiment file."""
     p = Path(path)
+    if p.exists() and not p.is_file():
+        raise ConfigError(f"experiment file {str(p)!r} is not a regular file; give the path of a .toml file")
     try:
-        text = p.read_text()
+        if p.is_file() and p.stat().st_size > MAX_FILE_BYTES:
+            raise ConfigError(f"experiment file {str(p)!r} has {p.stat().st_size} bytes, more than an experiment "
+                              f"file needs ({MAX_FILE_BYTES} at most); check the path")
+        data = p.read_bytes()
     except OSError as exc:
         raise ConfigError(f"experiment file {str(p)!r} cannot be read: {exc.strerror}; check the path") from None
+    text = decode_utf8(data, f"experiment file {str(p)!r}")
     try:
         raw = tomllib.loads(text)
     except tomllib.TOMLDecodeError as exc:
-        raise ConfigError(f"{p.name}: malformed TOML: {exc}") from None
+        raise ConfigError(f"{p.name}: malformed TOML: {' '.join(str(exc).split())}") from None
+    except RecursionError:
+        raise ConfigError(f"{p.name}: TOML nested too deeply for Python's parser; an experiment file needs at most "
+                          "3 levels of tables") from None
     return build(raw, base=p.resolve().parent)
+
+
+def decode_utf8(data: bytes, what: str) -> str:
+    """`data` decoded as UTF-8 (TOML and the CSV files are UTF-8), or `ConfigError` naming the line and byte."""
+    try:
+        return data.decode("utf-8")
+    except UnicodeDecodeError as exc:
+        line = data.count(b"\n", 0, exc.start) + 1
+        raise ConfigError(f"{what} is not UTF-8 text: byte 0x{data[exc.start]:02x} at line {line} (offset "
+                          f"{exc.start}); save it as UTF-8") from None
 
 
 def paper_experiment(*, plant: str = "mujoco", iterations: int = 50, seed: int = 0) -> Experiment:

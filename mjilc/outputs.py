@@ -1,8 +1,15 @@
 """Writing results so that nothing is ever half-written or silently overwritten.
 
-Every file goes to a temporary name in its folder and is renamed into place (`os.replace` is atomic on one
-file system), so a reader sees the old file or the new one, never a mix. An output folder that exists
-and is not empty is refused unless the caller forces it.
+Every file goes to a temporary name in its folder (`.NAME.XXXXXXXX.tmp`) and is renamed into place
+(`os.replace` is atomic on one file system), so a reader sees the old file or the new one, never a mix.
+The temporary file is removed on every exit Python sees (an exception, Ctrl-C, SIGTERM turned into an
+exception); after a kill -9 it may stay behind, and `prepare_output_dir` removes such leftovers when the
+folder is reused. An output folder that exists and is not empty is refused unless the caller forces it;
+it is checked to be writable, with `MIN_FREE_BYTES` free, before anything is simulated.
+
+Paths stay inside the output folder: `check_name` accepts a file-name component only (names are
+validated, never silently rewritten) and `output_path` resolves a name inside a folder and refuses
+anything that lands elsewhere. `check_output_file` guards a single output file (`mjilc bench --out`).
 """
 
 from __future__ import annotations
@@ -12,6 +19,8 @@ import io
 import json
 import math
 import os
+import re
+import stat
 import tempfile
 from collections.abc import Callable, Sequence
 from pathlib import Path
@@ -20,26 +29,165 @@ from typing import Any
 from .errors import ConfigError
 
 
-def prepare_output_dir(path: str | Path, *, force: bool = False) -> Path:
-    """Create `path` (and parents). Refuse an existing non-empty folder unless `force` (files are then
-    replaced one by one as they are rewritten; nothing else in it is touched)."""
+__all__ = ["MAX_NAME_LENGTH", "MIN_FREE_BYTES", "atomic_write", "check_name", "check_output_file",
+           "check_writable", "csv_text", "output_path", "prepare_output_dir", "remove_stale_temporaries",
+           "write_csv", "write_json", "write_text"]
+
+MAX_NAME_LENGTH = 100  # characters; leaves room for suffixes and the temporary prefix under NAME_MAX = 255 bytes
+MIN_FREE_BYTES = 1 << 20  # the small outputs (CSV, JSON, one figure) fit in 1 MiB (docs/faults.md, measured)
+_TEMPORARY = re.compile(r"^\..+\.[A-Za-z0-9_]{8}\.tmp$")  # what atomic_write's mkstemp names look like
+
+
+def check_name(name: str, key: str = "experiment.name") -> str:
+    """`name` if it is a safe file-name component, else `ConfigError` naming `key`.
+
+    Safe: not empty, at most MAX_NAME_LENGTH characters, no '/', '\\' or control characters, not '.' or
+    '..', and not hidden (no leading '.'), so `folder / (name + suffix)` stays in `folder` and is visible."""
+    if not isinstance(name, str):
+        raise ConfigError(f"{key} = {name!r} must be a string")
+    problem = None
+    if not name.strip():
+        problem = "is empty"
+    elif len(name) > MAX_NAME_LENGTH:
+        problem = f"has {len(name)} characters (at most {MAX_NAME_LENGTH})"
+    elif "/" in name or "\\" in name:
+        problem = "contains a path separator"
+    elif any(ord(c) < 32 or ord(c) == 127 for c in name):
+        problem = "contains a control character"
+    elif name.startswith("."):
+        problem = "starts with '.' (a hidden file, or a parent folder)"
+    elif name != name.strip():
+        problem = "starts or ends with a space"
+    if problem:
+        shown = name if len(name) <= 40 else name[:37] + "..."
+        raise ConfigError(f"{key} = {shown!r} {problem}; it names output files, so use letters, digits, '-', "
+                          "'_' and '.', e.g. \"paper\"")
+    return name
+
+
+def output_path(folder: str | Path, name: str) -> Path:
+    """`folder / name`, resolved, if it lies directly inside `folder` (symlinks followed), else `ConfigError`."""
+    base = Path(folder).resolve()
+    target = (base / name).resolve()
+    if target.parent != base:
+        raise ConfigError(f"output {name!r} resolves to {str(target)!r}, outside the output folder {str(base)!r}; "
+                          "use a plain file name")
+    return target
+
+
+def check_output_file(path: str | Path, key: str = "--out") -> Path:
+    """A path that one output file may be written to: a regular file or a new name in an existing, writable
+    folder; never a directory, a device, a FIFO or socket, or a symlink (it would be replaced, not followed)."""
+    p = Path(path)
+    try:
+        st = os.lstat(p)
+    except FileNotFoundError:
+        st = None
+    except OSError as exc:
+        raise ConfigError(f"{key} {str(p)!r} cannot be inspected: {exc.strerror}; choose another path") from None
+    if st is not None:
+        if stat.S_ISLNK(st.st_mode):
+            raise ConfigError(f"{key} {str(p)!r} is a symlink (to {os.readlink(p)!r}); give the real file's path")
+        if stat.S_ISDIR(st.st_mode):
+            raise ConfigError(f"{key} {str(p)!r} is a folder; it must be a file in an existing folder, e.g. bench.json")
+        if not stat.S_ISREG(st.st_mode):
+            raise ConfigError(f"{key} {str(p)!r} is not a regular file (a device, FIFO or socket); "
+                              "choose a file in an existing folder, e.g. bench.json")
+    parent = p.parent if str(p.parent) else Path(".")
+    if not parent.is_dir():
+        raise ConfigError(f"{key} {str(p)!r} must be a file in an existing folder, e.g. bench.json")
+    check_writable(parent, key=key)
+    return p
+
+
+def check_writable(folder: str | Path, *, need_bytes: int = MIN_FREE_BYTES, key: str = "--out") -> None:
+    """`ConfigError` unless a file can be created in `folder` and `need_bytes` are free there.
+
+    A probe file is created and removed (this catches a read-only folder or file system, and permissions
+    that root would bypass only with CAP_DAC_OVERRIDE); the free space is `statvfs`'s f_bavail blocks."""
+    folder = Path(folder)
+    try:
+        fd, probe = tempfile.mkstemp(prefix=".mjilc-probe.", suffix=".tmp", dir=folder)
+    except OSError as exc:
+        raise ConfigError(f"output folder {str(folder)!r} is not writable: {exc.strerror}; "
+                          f"choose another {key} or fix its permissions") from None
+    try:
+        try:
+            os.write(fd, b"\0" * 4096)
+            os.fsync(fd)
+        except OSError as exc:
+            raise ConfigError(f"output folder {str(folder)!r} cannot be written: {exc.strerror}; "
+                              f"free space or choose another {key}") from None
+    finally:
+        os.close(fd)
+        os.unlink(probe)
+    try:
+        vfs = os.statvfs(folder)
+    except OSError:
+        return
+    free = vfs.f_bavail * vfs.f_frsize
+    if free < need_bytes:
+        raise ConfigError(f"output folder {str(folder)!r} has {free / 1024:.0f} KiB free, outputs need at least "
+                          f"{need_bytes / 1024:.0f} KiB; free space or choose another {key}")
+
+
+def remove_stale_temporaries(folder: str | Path) -> list[Path]:
+    """Remove the `.NAME.XXXXXXXX.tmp` files a killed writer left in `folder`; return what was removed."""
+    removed = []
+    for entry in Path(folder).iterdir():
+        if _TEMPORARY.match(entry.name) and entry.is_file() and not entry.is_symlink():
+            try:
+                entry.unlink()
+                removed.append(entry)
+            except FileNotFoundError:
+                pass
+    return removed
+
+
+def prepare_output_dir(path: str | Path, *, force: bool = False, need_bytes: int = MIN_FREE_BYTES) -> Path:
+    """Create `path` (and parents) and check that it is writable with `need_bytes` free (`check_writable`),
+    so a bad folder is refused before anything is simulated. Refuse an existing non-empty folder unless
+    `force` (files are then replaced one by one as they are rewritten; the temporary files a killed run
+    left behind are removed; nothing else in it is touched)."""
     out = Path(path)
     if out.exists() and not out.is_dir():
         raise ConfigError(f"output {str(out)!r} exists and is not a folder; choose another --out")
-    if out.is_dir() and any(out.iterdir()) and not force:
-        raise ConfigError(f"output folder {str(out)!r} is not empty; choose another --out or pass --force to overwrite")
+    if out.is_dir():
+        try:
+            leftovers = [e for e in out.iterdir() if not _TEMPORARY.match(e.name)]
+            stale = len(leftovers) != sum(1 for _ in out.iterdir())
+        except OSError as exc:
+            raise ConfigError(f"output folder {str(out)!r} cannot be listed: {exc.strerror}; choose another --out") \
+                from None
+        if leftovers and not force:
+            raise ConfigError(f"output folder {str(out)!r} is not empty; choose another --out or pass --force to "
+                              "overwrite")
+        if stale:
+            try:
+                remove_stale_temporaries(out)
+            except OSError as exc:
+                raise ConfigError(f"output folder {str(out)!r}: cannot remove a leftover temporary file: "
+                                  f"{exc.strerror}; choose another --out") from None
     try:
         out.mkdir(parents=True, exist_ok=True)
     except OSError as exc:
-        raise ConfigError(f"cannot create output folder {str(out)!r}: {exc.strerror}") from None
+        raise ConfigError(f"cannot create output folder {str(out)!r}: {exc.strerror}; choose another --out") from None
+    check_writable(out, need_bytes=need_bytes)
     return out
 
 
 def atomic_write(path: str | Path, write: Callable[[str], None], *, suffix: str = "") -> None:
     """Call `write(tmp_path)` on a temporary file beside `path`, then rename it to `path`.
 
-    If `write` raises, the temporary file is removed and `path` is untouched."""
+    If `write` raises (or Ctrl-C arrives), the temporary file is removed and `path` is untouched. A `path`
+    that exists and is not a regular file or a symlink (a folder, a device) is refused, never replaced."""
     path = Path(path)
+    try:
+        st = os.lstat(path)
+    except FileNotFoundError:
+        st = None
+    if st is not None and not (stat.S_ISREG(st.st_mode) or stat.S_ISLNK(st.st_mode)):
+        raise ConfigError(f"output {str(path)!r} exists and is not a regular file; it is not replaced")
     fd, tmp = tempfile.mkstemp(prefix=f".{path.name}.", suffix=suffix or ".tmp", dir=path.parent)
     os.close(fd)
     try:

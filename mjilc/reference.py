@@ -21,9 +21,16 @@ def _readonly(a: np.ndarray) -> np.ndarray:
     return a
 
 
+MAX_SAMPLES = 10_000_000  # samples in one trial: 27.8 h at T = 10 ms; one (N,) array is then 80 MB
+
+
 def samples_in(duration: float, T: float, what: str = "duration") -> int:
-    """duration / T as a whole number >= 2, or `ConfigError`."""
-    n = round(duration / T)
+    """duration / T as a whole number >= 2 and <= MAX_SAMPLES, or `ConfigError`."""
+    ratio = duration / T
+    require(math.isfinite(ratio) and ratio <= MAX_SAMPLES + 0.5,
+            f"{what} = {duration!r} s is {ratio:.3g} samples of T = {T!r} s, more than MAX_SAMPLES = {MAX_SAMPLES}; "
+            "shorten it or lengthen T")
+    n = round(ratio)
     require(
         n >= 2 and abs(n * T - duration) <= 1e-9 * max(duration, T),
         f"{what} = {duration!r} s is not a whole number (>= 2) of samples T = {T!r} s; choose a multiple of T",
@@ -125,30 +132,57 @@ def from_samples(r: np.ndarray, T: float, *, velocity: np.ndarray | None = None,
 
 
 def load_csv(path: str, T: float | None = None) -> Reference:
-    """A reference from a CSV file with a header: columns `t` and `r` (and optionally `velocity`).
+    """A reference from a UTF-8 CSV file with a header: columns `t` and `r` (and optionally `velocity`).
 
     t must start at 0 and be uniformly spaced; its spacing is the sample time (it must equal `T` if given).
+    The file is read row by row into float arrays (memory 8 bytes per number) and refused past MAX_SAMPLES rows.
     """
+    import array
     import csv
+    import os
 
     try:
-        with open(path, newline="") as fh:
-            rows = list(csv.reader(fh))
+        if os.path.exists(path) and not os.path.isfile(path):
+            raise ConfigError(f"reference file {path!r} is not a regular file; check the path")
+        fh = open(path, "rb")
     except OSError as exc:
         raise ConfigError(f"reference file {path!r} cannot be read: {exc.strerror}; check the path") from None
-    require(len(rows) >= 3, f"reference file {path!r} needs a header and >= 2 rows, has {len(rows)} line(s)")
-    header = [h.strip() for h in rows[0]]
-    require("t" in header and "r" in header, f"reference file {path!r} needs columns 't' and 'r', has {header}")
-    cols: dict[str, list[float]] = {h: [] for h in header}
-    for i, row in enumerate(rows[1:], start=2):
-        require(len(row) == len(header), f"reference file {path!r} line {i}: {len(row)} fields, expected {len(header)}")
-        for h, cell in zip(header, row):
+
+    def lines():  # decoded one line at a time (a UTF-8 sequence never contains b"\n"), so errors have a line
+        for number, raw in enumerate(fh, start=1):
             try:
-                cols[h].append(float(cell))
-            except ValueError:
-                raise ConfigError(f"reference file {path!r} line {i}: {h} = {cell!r} is not a number") from None
-    t = np.array(cols["t"])
-    require(bool(np.all(np.isfinite(t))) and bool(np.all(np.isfinite(cols["r"]))),
+                yield raw.decode("utf-8")
+            except UnicodeDecodeError as exc:
+                raise ConfigError(f"reference file {path!r} is not UTF-8 text: byte 0x{raw[exc.start]:02x} at line "
+                                  f"{number}, column {exc.start + 1}; save it as UTF-8") from None
+
+    line = 1
+    with fh:
+        reader = csv.reader(lines())
+        try:
+            try:
+                header = [h.strip().lstrip("\ufeff") for h in next(reader)]
+            except StopIteration:
+                header = []
+            require("t" in header and "r" in header, f"reference file {path!r} needs columns 't' and 'r', has {header}")
+            cols: dict[str, array.array] = {h: array.array("d") for h in header}
+            for line, row in enumerate(reader, start=2):
+                require(line - 1 <= MAX_SAMPLES, f"reference file {path!r} has more than MAX_SAMPLES = {MAX_SAMPLES} "
+                        "rows; shorten it or sample it more coarsely")
+                require(len(row) == len(header), f"reference file {path!r} line {line}: {len(row)} fields, expected "
+                        f"{len(header)}")
+                for h, cell in zip(header, row):
+                    try:
+                        cols[h].append(float(cell))
+                    except ValueError:
+                        raise ConfigError(f"reference file {path!r} line {line}: {h} = {cell[:40]!r} is not a number") \
+                            from None
+        except csv.Error as exc:
+            raise ConfigError(f"reference file {path!r} line {line + 1}: not CSV ({exc}); give columns t, r") from None
+    rows = len(cols["t"])
+    require(rows >= 2, f"reference file {path!r} needs a header and >= 2 rows, has {rows + 1} line(s)")
+    t = np.frombuffer(cols["t"], dtype=float)
+    require(bool(np.all(np.isfinite(t))) and bool(np.all(np.isfinite(np.frombuffer(cols["r"], dtype=float)))),
             f"reference file {path!r} has non-finite values")
     dt = np.diff(t)
     require(abs(t[0]) <= 1e-12 and bool(np.all(dt > 0)), f"reference file {path!r}: t must start at 0 and increase")
@@ -157,5 +191,5 @@ def load_csv(path: str, T: float | None = None) -> Reference:
     if T is not None:
         require(abs(spacing - T) <= 1e-6 * T, f"reference file {path!r}: sample spacing {spacing!r} s differs from T = {T!r} s")
         spacing = T
-    vel = np.array(cols["velocity"]) if "velocity" in cols else None
-    return from_samples(np.array(cols["r"]), spacing, velocity=vel, name=f"csv:{path}")
+    vel = np.frombuffer(cols["velocity"], dtype=float) if "velocity" in cols else None
+    return from_samples(np.frombuffer(cols["r"], dtype=float), spacing, velocity=vel, name=f"csv:{path}")

@@ -32,6 +32,7 @@ from ..errors import ConfigError, finite, require
 from .checks import check_duration, check_state, check_torque
 from ..params import JointParams
 from .friction import AsymmetricCoulomb, PlantFriction, Stribeck, as_plant_friction
+from .mjcf_checks import check_spec
 
 DEFAULT_TIMESTEP = 1e-4  # [s]; T/100 at the paper's T = 10 ms (see assets/robot_joint.xml)
 INTEGRATORS = {
@@ -117,6 +118,7 @@ def build_model(
     except Exception as exc:  # mujoco raises ValueError with a multi-line message
         first = str(exc).strip().splitlines()[0] if str(exc).strip() else type(exc).__name__
         raise ConfigError(f"MJCF {str(path)!r} does not load: {first}") from None
+    check_spec(spec, path)  # refuse what is not the joint of eq. 28-29 (gear, limits, extra parts)
     hinges = [j for j in spec.joints if j.type == mujoco.mjtJoint.mjJNT_HINGE]
     require(
         len(hinges) == 1 and len(spec.joints) == 1,

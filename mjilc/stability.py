@@ -1,0 +1,128 @@
+"""Stability of the feedback loop before anything is simulated.
+
+Without friction and noise the PD loop of `mjilc.loop` (eq. 31) on the joint J x'' = u - f_v x' (eq. 28
+with f_c = 0) is the linear system z[n+1] = A z[n] + B v[n] of `mjilc.analysis.loop_model`, with state
+z = (x, x', q) (q = e_c[n-1], the PD's memory). Its closed-loop poles are the eigenvalues of A; the loop is
+stable iff every pole lies inside the unit circle. The feed-forward (eq. 32), the ILC input and the noise
+enter as inputs and cannot change the poles; Coulomb friction is a bounded, dissipative torque, so a loop
+that is unstable without it diverges from any small error, and one that is stable with f_c = 0 is the
+loop the paper tunes (docs/faults.md).
+
+With an integral gain K_I (the PID of `mjilc.controllers`, u_I[n] = u_I[n-1] + K_I T e_c[n]) the state
+gains u_I[n-1]; `closed_loop_matrix` builds that case from the same ZOH plant.
+"""
+
+from __future__ import annotations
+
+import math
+from dataclasses import dataclass
+
+import numpy as np
+
+from .errors import ConfigError
+from .params import ControllerParams, JointParams
+
+__all__ = ["LoopPoles", "closed_loop_matrix", "loop_poles", "check_loop"]
+
+MARGIN = 1e-9  # |z| <= 1 + MARGIN counts as on the circle: a PD with K_P = 0 has an exact pole at z = 1
+
+
+@dataclass(frozen=True)
+class LoopPoles:
+    """The closed-loop poles of the friction-free loop and the largest modulus among them."""
+
+    poles: np.ndarray
+    radius: float
+
+    @property
+    def stable(self) -> bool:
+        return self.radius <= 1.0 + MARGIN
+
+
+def closed_loop_matrix(params: JointParams, controller: ControllerParams, ki: float = 0.0) -> np.ndarray:
+    """A of the regulation loop (no input): `loop_model(...).A` for K_I = 0, else with the state u_I[n-1] added.
+
+    Raises `FloatingPointError` if the discretisation of the plant is not finite (e.g. J = 1e-300)."""
+    from .analysis import loop_model
+
+    with np.errstate(all="raise"):
+        try:
+            A = loop_model(params, controller).A
+        except (np.linalg.LinAlgError, ValueError) as exc:
+            raise FloatingPointError(str(exc)) from None
+    if not np.all(np.isfinite(A)):
+        raise FloatingPointError("non-finite closed-loop matrix")
+    if ki == 0.0:
+        return A
+    # u = (K_P + K_D/T + K_I T) e - (K_D/T) q + u_I[n-1], e = -x; u_I[n] = u_I[n-1] + K_I T e
+    T = controller.T
+    from .analysis import plant_zoh
+
+    Ap, Bp = plant_zoh(params, T)
+    kit = ki * T
+    A4 = np.zeros((4, 4))
+    A4[:3, :3] = A
+    A4[:2, 0] -= Bp * kit
+    A4[:2, 3] = Bp
+    A4[3, 0] = -kit
+    A4[3, 3] = 1.0
+    return A4
+
+
+def loop_poles(params: JointParams, controller: ControllerParams, ki: float = 0.0) -> LoopPoles:
+    """Eigenvalues of `closed_loop_matrix` and their largest modulus."""
+    poles = np.linalg.eigvals(closed_loop_matrix(params, controller, ki))
+    return LoopPoles(poles, float(np.max(np.abs(poles))))
+
+
+def _stable_kp_bound(params: JointParams, controller: ControllerParams, ki: float) -> float | None:
+    """The largest K_P below controller.kp at which the loop is stable (same K_D, T), or None if none is."""
+    from dataclasses import replace
+
+    def stable(kp: float) -> bool:
+        try:
+            return loop_poles(params, replace(controller, kp=kp), ki).stable
+        except FloatingPointError:
+            return False
+
+    hi = controller.kp
+    lo = None
+    for i in range(1, 80):
+        trial = hi * 2.0**-i
+        if stable(trial):
+            lo = trial
+            break
+    if lo is None:
+        return None
+    for _ in range(60):
+        mid = 0.5 * (lo + hi)
+        lo, hi = (mid, hi) if stable(mid) else (lo, mid)
+    return lo
+
+
+def check_loop(params: JointParams, controller: ControllerParams, *, ki: float = 0.0,
+               keys: dict[str, str] | None = None) -> LoopPoles:
+    """The closed-loop poles, or `ConfigError` (one line naming the keys) if the loop is unstable or degenerate.
+
+    `keys` maps J, fv, kp, kd, T, ki to the names used in the message (default: the experiment file's keys)."""
+    k = {"J": "plant.J", "fv": "plant.fv", "kp": "controller.kp", "kd": "controller.kd", "T": "controller.T",
+         "ki": "controller.ki", **(keys or {})}
+    gains = f"{k['kp']} = {controller.kp!r} N m/rad, {k['kd']} = {controller.kd!r} N m s/rad"
+    if ki:
+        gains += f", {k['ki']} = {ki!r} N m/(rad s)"
+    plant = f"{k['J']} = {params.J!r} kg m^2, {k['fv']} = {params.fv!r} N m s/rad"
+    try:
+        result = loop_poles(params, controller, ki)
+    except FloatingPointError:
+        ratio = params.fv * controller.T / params.J if params.J > 0 else math.inf
+        raise ConfigError(
+            f"{plant} at {k['T']} = {controller.T!r} s is degenerate: the plant's discretisation overflows "
+            f"(f_v T / J = {ratio:.3g}); give {k['J']} the joint's physical inertia about its axis") from None
+    if not result.stable:
+        bound = _stable_kp_bound(params, controller, ki) if controller.kp > 0 else None
+        fix = (f"lower {k['kp']} (stable up to about {bound:.4g} at this {k['kd']} and {k['T']})" if bound is not None
+               else f"retune {k['kp']} and {k['kd']}")
+        raise ConfigError(
+            f"{gains} on {plant} at {k['T']} = {controller.T!r} s give an unstable loop (closed-loop pole "
+            f"|z| = {result.radius:.4g} > 1); {fix}, or shorten {k['T']}")
+    return result
