@@ -107,8 +107,11 @@ def _guard_convergence_frequency(exp) -> None:
 def _run(exp, args, plants=None, rrd_name=None) -> int:
     from .experiments.runner import run_experiment
 
+    from .outputs import check_output_dir
+
     if getattr(args, "no_rerun", False):
         exp = exp.with_overrides(outputs={**exp.outputs, "rerun": False})
+    check_output_dir(args.out, force=args.force)  # before the convergence check: a bad --out is found first
     _guard_convergence(exp, args.allow_divergent)
     summary = run_experiment(exp, args.out, force=args.force, plants=plants, quiet=args.quiet, rrd_name=rrd_name)
     if summary["status"] == "interrupted":

@@ -29,11 +29,11 @@ from typing import Any
 from .errors import ConfigError
 
 
-__all__ = ["MAX_NAME_LENGTH", "MIN_FREE_BYTES", "atomic_write", "check_name", "check_output_file",
+__all__ = ["MAX_NAME_LENGTH", "MIN_FREE_BYTES", "atomic_write", "check_name", "check_output_dir", "check_output_file",
            "check_writable", "csv_text", "output_path", "prepare_output_dir", "remove_stale_temporaries",
            "write_csv", "write_json", "write_text"]
 
-MAX_NAME_LENGTH = 100  # characters; leaves room for suffixes and the temporary prefix under NAME_MAX = 255 bytes
+MAX_NAME_LENGTH = 100  # bytes of UTF-8; leaves room for suffixes and the temporary prefix under NAME_MAX = 255 bytes
 MIN_FREE_BYTES = 1 << 20  # the small outputs (CSV, JSON, one figure) fit in 1 MiB (docs/faults.md, measured)
 _TEMPORARY = re.compile(r"^\..+\.[A-Za-z0-9_]{8}\.tmp$")  # what atomic_write's mkstemp names look like
 
@@ -41,15 +41,15 @@ _TEMPORARY = re.compile(r"^\..+\.[A-Za-z0-9_]{8}\.tmp$")  # what atomic_write's 
 def check_name(name: str, key: str = "experiment.name") -> str:
     """`name` if it is a safe file-name component, else `ConfigError` naming `key`.
 
-    Safe: not empty, at most MAX_NAME_LENGTH characters, no '/', '\\' or control characters, not '.' or
+    Safe: not empty, at most MAX_NAME_LENGTH bytes of UTF-8, no '/', '\\' or control characters, not '.' or
     '..', and not hidden (no leading '.'), so `folder / (name + suffix)` stays in `folder` and is visible."""
     if not isinstance(name, str):
         raise ConfigError(f"{key} = {name!r} must be a string")
     problem = None
     if not name.strip():
         problem = "is empty"
-    elif len(name) > MAX_NAME_LENGTH:
-        problem = f"has {len(name)} characters (at most {MAX_NAME_LENGTH})"
+    elif len(name.encode("utf-8", "surrogatepass")) > MAX_NAME_LENGTH:
+        problem = f"has {len(name.encode('utf-8', 'surrogatepass'))} bytes in UTF-8 (at most {MAX_NAME_LENGTH})"
     elif "/" in name or "\\" in name:
         problem = "contains a path separator"
     elif any(ord(c) < 32 or ord(c) == 127 for c in name):
@@ -144,30 +144,51 @@ def remove_stale_temporaries(folder: str | Path) -> list[Path]:
     return removed
 
 
-def prepare_output_dir(path: str | Path, *, force: bool = False, need_bytes: int = MIN_FREE_BYTES) -> Path:
-    """Create `path` (and parents) and check that it is writable with `need_bytes` free (`check_writable`),
-    so a bad folder is refused before anything is simulated. Refuse an existing non-empty folder unless
-    `force` (files are then replaced one by one as they are rewritten; the temporary files a killed run
-    left behind are removed; nothing else in it is touched)."""
+def check_output_dir(path: str | Path, *, force: bool = False, need_bytes: int = MIN_FREE_BYTES) -> None:
+    """Everything `prepare_output_dir` checks, creating nothing: `path` is a folder (or can be made in its
+    nearest existing parent), empty unless `force` (leftover temporaries do not count), writable with
+    `need_bytes` free. The CLI calls it before any costly check, so a bad --out is refused first."""
     out = Path(path)
     if out.exists() and not out.is_dir():
         raise ConfigError(f"output {str(out)!r} exists and is not a folder; choose another --out")
     if out.is_dir():
         try:
             leftovers = [e for e in out.iterdir() if not _TEMPORARY.match(e.name)]
-            stale = len(leftovers) != sum(1 for _ in out.iterdir())
         except OSError as exc:
             raise ConfigError(f"output folder {str(out)!r} cannot be listed: {exc.strerror}; choose another --out") \
                 from None
         if leftovers and not force:
             raise ConfigError(f"output folder {str(out)!r} is not empty; choose another --out or pass --force to "
                               "overwrite")
-        if stale:
-            try:
-                remove_stale_temporaries(out)
-            except OSError as exc:
-                raise ConfigError(f"output folder {str(out)!r}: cannot remove a leftover temporary file: "
-                                  f"{exc.strerror}; choose another --out") from None
+        check_writable(out, need_bytes=need_bytes)
+        return
+    parent = out.absolute().parent
+    while not parent.exists() and parent != parent.parent:
+        parent = parent.parent
+    if not parent.is_dir():
+        raise ConfigError(f"cannot create output folder {str(out)!r}: {str(parent)!r} is not a folder; "
+                          "choose another --out")
+    try:
+        check_writable(parent, need_bytes=need_bytes)
+    except ConfigError as exc:
+        raise ConfigError(f"cannot create output folder {str(out)!r}: {exc}") from None
+
+
+def prepare_output_dir(path: str | Path, *, force: bool = False, need_bytes: int = MIN_FREE_BYTES) -> Path:
+    """Create `path` (and parents) and check that it is writable with `need_bytes` free (`check_writable`),
+    so a bad folder is refused before anything is simulated. Refuse an existing non-empty folder unless
+    `force` (files are then replaced one by one as they are rewritten; nothing else in it is touched). The
+    temporary files a killed run left behind are removed."""
+    out = Path(path)
+    if out.exists() and not out.is_dir():
+        raise ConfigError(f"output {str(out)!r} exists and is not a folder; choose another --out")
+    if out.is_dir():
+        check_output_dir(out, force=force, need_bytes=0)
+        try:
+            remove_stale_temporaries(out)
+        except OSError as exc:
+            raise ConfigError(f"output folder {str(out)!r}: cannot remove a leftover temporary file: "
+                              f"{exc.strerror}; choose another --out") from None
     try:
         out.mkdir(parents=True, exist_ok=True)
     except OSError as exc:

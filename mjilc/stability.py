@@ -45,7 +45,7 @@ def closed_loop_matrix(params: JointParams, controller: ControllerParams, ki: fl
     Raises `FloatingPointError` if the discretisation of the plant is not finite (e.g. J = 1e-300)."""
     from .analysis import loop_model
 
-    with np.errstate(all="raise"):
+    with np.errstate(over="raise", invalid="raise", divide="raise"):  # underflow to 0 is exact enough
         try:
             A = loop_model(params, controller).A
         except (np.linalg.LinAlgError, ValueError) as exc:
@@ -94,7 +94,7 @@ def _stable_kp_bound(params: JointParams, controller: ControllerParams, ki: floa
             break
     if lo is None:
         return None
-    for _ in range(60):
+    for _ in range(30):  # 2^-30 of the bracket: far finer than the 4 digits the message shows
         mid = 0.5 * (lo + hi)
         lo, hi = (mid, hi) if stable(mid) else (lo, mid)
     return lo
