@@ -165,9 +165,11 @@ def _setpriv_works(tmp_path) -> bool:
     ro = tmp_path / "probe_ro"
     ro.mkdir()
     ro.chmod(0o555)
+    if shutil.which("setpriv") is None or subprocess.run([*NO_DAC, "true"], capture_output=True).returncode != 0:
+        return False  # setpriv missing, or not allowed to change the capability sets (not root)
     r = subprocess.run([*NO_DAC, "sh", "-c", f"touch {ro}/x"], capture_output=True)
     ro.chmod(0o755)
-    return shutil.which("setpriv") is not None and r.returncode != 0
+    return r.returncode != 0
 
 
 def _cli_lines(cases) -> str:
