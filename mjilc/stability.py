@@ -100,11 +100,14 @@ def _stable_kp_bound(params: JointParams, controller: ControllerParams, ki: floa
     return lo
 
 
-def check_loop(params: JointParams, controller: ControllerParams, *, ki: float = 0.0,
+def check_loop(params: JointParams, controller: ControllerParams, *, ki: float | None = None,
                keys: dict[str, str] | None = None) -> LoopPoles:
     """The closed-loop poles, or `ConfigError` (one line naming the keys) if the loop is unstable or degenerate.
 
-    `keys` maps J, fv, kp, kd, T, ki to the names used in the message (default: the experiment file's keys)."""
+    `ki`: the integral gain K_I (default `controller.ki`, 0 for the paper's PD). `keys` maps J, fv, kp, kd, T,
+    ki to the names used in the message (default: the experiment file's keys)."""
+    if ki is None:
+        ki = float(getattr(controller, "ki", 0.0))
     k = {"J": "plant.J", "fv": "plant.fv", "kp": "controller.kp", "kd": "controller.kd", "T": "controller.T",
          "ki": "controller.ki", **(keys or {})}
     gains = f"{k['kp']} = {controller.kp!r} N m/rad, {k['kd']} = {controller.kd!r} N m s/rad"

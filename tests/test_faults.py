@@ -334,6 +334,7 @@ def test_unstable_gain_diverges_in_the_simulated_loop_and_stable_one_does_not():
     ("[controller]\nkp = -1.0\n", ("controller.kp", "unstable")),
     ("[controller]\nT = 0.025\n", ("controller.T", "unstable")),
     ("[plant]\nJ = 1e-300\n", ("plant.J", "degenerate")),
+    ("[controller]\nki = 1e5\n", ("controller.ki = 100000.0", "unstable")),  # the PID's integral state
 ])
 def test_unstable_or_degenerate_loop_refused_naming_the_keys(tmp_path, capsys, toml, needles):
     out = tmp_path / "out"
@@ -423,7 +424,7 @@ def test_analyze_refuses_a_lifted_model_past_the_bound(capsys, tmp_path):
 
 def test_long_reference_runs_in_memory_linear_in_n():
     from mjilc.config import check_resources, episode_arrays
-    from mjilc.learn import Approach
+    from mjilc.approach import Approach
 
     exp = build({})  # the paper's five approaches
     approaches = (*exp.approaches, Approach("norm-optimal"))  # r2 = 10: the O(N) Riccati solver, never dense

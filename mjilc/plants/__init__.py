@@ -4,10 +4,10 @@ integration with stick/slip events (`IntegratedJoint`)."""
 
 from __future__ import annotations
 
-from typing import Protocol, runtime_checkable
-
+from ..core import Plant
 from ..params import JointParams
 from .analytic import AnalyticJoint
+from .arm import MujocoArm
 from .friction import (
     AsymmetricCoulomb,
     Coulomb,
@@ -18,24 +18,7 @@ from .friction import (
 )
 from .integrated import IntegratedJoint
 from .mujoco import MujocoJoint
-
-
-@runtime_checkable
-class Plant(Protocol):
-    """A joint driven by a torque held constant (zero-order hold) over each call to `step`.
-
-    Units: position [rad], velocity [rad/s], torque [N m], duration [s].
-    """
-
-    def reset(self, position: float = 0.0, velocity: float = 0.0) -> None: ...
-
-    def step(self, torque: float, duration: float) -> tuple[float, float]: ...
-
-    @property
-    def position(self) -> float: ...
-
-    @property
-    def velocity(self) -> float: ...
+from .stickslip import StickSlipArm
 
 
 def analytic_plant(params: JointParams = JointParams(), friction: PlantFriction | None = None
@@ -51,5 +34,5 @@ def analytic_plant(params: JointParams = JointParams(), friction: PlantFriction 
     return IntegratedJoint(params, fr)
 
 
-__all__ = ["AnalyticJoint", "AsymmetricCoulomb", "Coulomb", "IntegratedJoint", "MujocoJoint", "Plant",
-           "PlantFriction", "Stribeck", "analytic_plant", "plant_friction"]
+__all__ = ["AnalyticJoint", "AsymmetricCoulomb", "Coulomb", "IntegratedJoint", "MujocoArm", "MujocoJoint", "Plant",
+           "PlantFriction", "StickSlipArm", "Stribeck", "analytic_plant", "plant_friction"]
