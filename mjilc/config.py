@@ -32,6 +32,8 @@ _A = {**preset_options("combined"), **preset_options("norm-optimal")}  # the lea
 MAX_RUN_BYTES = 4 << 30  # the trials and regressors a run keeps in memory
 MAX_DENSE_BYTES = 2 << 30  # the N x N float64 matrices of the dense norm-optimal solver together
 DENSE_MATRICES = 8  # G, G'Q, G'QG + R2, M, its factor, and the pseudo-inverse's stacked X, U, V' (ilc.py)
+MAX_ANGLE = 1e6  # rad: a reference beyond 160 000 turns is a unit mistake; it keeps every loop signal far from overflow
+MAX_TORQUE = 1e9  # N m: the inertia feed-forward's peak; no joint is driven harder (the loop's torques then stay finite)
 MAX_FILE_BYTES = 16 << 20  # an experiment file; a larger one is not an experiment file
 LIFTED_MAX_N = 4096  # the lifted analysis (T_u, T_r, Q, L, M, ... ~10 dense N x N float64: 1.3 GiB) up to here
 
@@ -389,6 +391,27 @@ def _check_approaches_run(approaches, T: float, N: int) -> None:
                                   f"{exc}") from None
 
 
+def _check_magnitudes(reference, controller: ControllerParams, joint: JointParams, kind: str) -> None:
+    """The reference and the inertia feed-forward (eq. 32) within MAX_ANGLE and MAX_TORQUE: past them the loop's
+    torques overflow to inf mid-run ("torque must be finite", naming no key)."""
+    import numpy as np
+
+    keys = {"paper": "reference.amplitude", "point_to_point": "reference.distance / reference.start",
+            "csv": "reference.file"}[kind]
+    r = np.asarray(reference.r, dtype=float)
+    peak = float(np.max(np.abs(r)))
+    if peak > MAX_ANGLE:
+        raise ConfigError(f"the reference reaches |r| = {peak:.3g} rad, above the bound of {MAX_ANGLE:g} rad; "
+                          f"check {keys} (radians)")
+    J_ff = controller.feedforward_inertia(joint)
+    with np.errstate(over="ignore", invalid="ignore"):
+        ff = float(np.max(np.abs(J_ff * np.diff(r, 2)))) / controller.T**2 if r.size >= 3 else 0.0
+    if not ff <= MAX_TORQUE:
+        who = "controller.J_ff" if controller.J_ff is not None else "plant.J (the feed-forward's J*)"
+        raise ConfigError(f"the inertia feed-forward J* r'' peaks at {ff:.3g} N m, above the bound of {MAX_TORQUE:g} "
+                          f"N m; check {who} = {J_ff!r} kg m^2 and {keys}")
+
+
 def _basis_size(a) -> int:
     """Basis functions of an approach's friction learner (summed over joints); 0 if it has none we can count."""
     basis = getattr(a.friction, "basis", None)
@@ -551,6 +574,7 @@ def build(raw: dict[str, Any], *, base: Path | None = None) -> Experiment:
             raise ConfigError(f"approach name {n!r} cannot be 'iteration' or contain ',' or '/'")
     cfg["approach"] = resolved
     _check_approaches_run(approaches, T, reference.N)
+    _check_magnitudes(reference, controller, joint, r["kind"])
     if cfg["controller"]["J_ff"] is None:
         cfg["controller"]["J_ff"] = "plant J"
     check_resources(reference.N, cfg["experiment"]["iterations"], approaches, controller=controller, joint=joint)

@@ -335,8 +335,10 @@ def test_unstable_gain_diverges_in_the_simulated_loop_and_stable_one_does_not():
     ("[controller]\nT = 0.025\n", ("controller.T", "unstable")),
     ("[plant]\nJ = 1e-300\n", ("plant.J", "degenerate")),
     ("[controller]\nki = 1e5\n", ("controller.ki = 100000.0", "unstable")),  # the PID's integral state
+    ("[controller]\nJ_ff = 1e306\n", ("controller.J_ff = 1e+306", "feed-forward")),  # overflowed mid-run before
+    ("[reference]\namplitude = 1e307\n", ("reference.amplitude", "|r| = 1e+307")),  # gave ||r - x|| = inf
 ])
-def test_unstable_or_degenerate_loop_refused_naming_the_keys(tmp_path, capsys, toml, needles):
+def test_unstable_degenerate_or_overflowing_input_refused_naming_the_keys(tmp_path, capsys, toml, needles):
     out = tmp_path / "out"
     one_line_exit_2(["run", str(experiment(tmp_path, toml)), "--out", str(out)], capsys, *needles)
     assert not out.exists()

@@ -215,51 +215,73 @@ def test_bad_sweep_input_is_one_line_before_anything_is_written(tmp_path, text, 
 
 FAILING = """
     [experiment]
-    name = "unstable"
+    name = "failing"
     iterations = 3
     [plant]
     kind = "analytic"
+    [[approach]]
+    kind = "boom.py:Boom"
     [sweep]
     seed_count = 2
     [sweep.grid]
-    # 1e4 N m/rad passes validation but the sampled PD loop is unstable: the torque overflows in trial 0
-    "controller.kp" = [12.7, 1e4]
+    # boom.py (written beside this file by write_failing) raises in trial 0 when N = 300: a task that passes
+    # validation and fails while it runs (an unstable gain, which used to do that, is now refused up front)
+    "reference.duration" = [4.0, 3.0]
     """
 
+BOOM = """
+import numpy as np
 
-def _whole_tasks(rows: list[list[str]]) -> dict[tuple[str, str], list[list[str]]]:
+
+class Boom:
+    def __init__(self, *, T, N, n_joints, model):
+        self.N = N
+
+    def update(self, u, e):
+        if self.N == 300:
+            raise RuntimeError(f"boom at N = {self.N}")
+        return np.asarray(u) + 0.5 * np.asarray(e)
+"""
+
+
+def write_failing(tmp_path: Path, text: str = FAILING, name: str = "sweep.toml") -> Path:
+    (tmp_path / "boom.py").write_text(BOOM)
+    return write(tmp_path, text, name)
+
+
+def _whole_tasks(rows: list[list[str]], approaches=APPROACHES) -> dict[tuple[str, str], list[list[str]]]:
     tasks = defaultdict(list)
     for r in rows:
         tasks[(r[0], r[2])].append(r)
     for rs in tasks.values():  # each kept task is complete: every approach, every iteration
-        assert [(r[3], r[4]) for r in rs] == [(a, str(k)) for a in APPROACHES for k in range(3)]
+        assert [(r[3], r[4]) for r in rs] == [(a, str(k)) for a in approaches for k in range(3)]
     return tasks
 
 
 def test_a_failing_task_fails_the_sweep_and_keeps_what_finished(tmp_path):
-    path = write(tmp_path, FAILING)
+    path = write_failing(tmp_path)
     with pytest.raises(SweepError) as info:
         run_sweep(path, tmp_path / "out", workers=1, progress=False)
     msg = str(info.value)
     assert "\n" not in msg and isinstance(info.value, RuntimeError)
-    assert "grid point 1 (controller.kp = 10000.0), seed 0: ConfigError: torque must be finite" in msg
+    assert "grid point 1 (reference.duration = 3.0), seed 0: RuntimeError: boom at N = 300" in msg
     s = json.loads((tmp_path / "out" / "sweep.json").read_text())
     assert s["status"] == "failed" and s["message"] == msg
     assert s["failure"]["grid_index"] == 1 and s["failure"]["seed"] == 0 and "Traceback" in s["failure"]["traceback"]
     assert s["counts"]["finished"] == 2 and s["counts"]["failed"] == 1 and s["counts"]["unfinished"] == 1
     assert not (tmp_path / "out" / "sweep_summary.csv").exists()
     # serially, the finished tasks are exactly grid point 0: the same bytes as a sweep of that point alone
-    write(tmp_path, FAILING.replace("[12.7, 1e4]", "[12.7]"), "good.toml")
+    write_failing(tmp_path, FAILING.replace("[4.0, 3.0]", "[4.0]"), "good.toml")
     run_sweep(tmp_path / "good.toml", tmp_path / "good", workers=1, progress=False)
     assert (tmp_path / "out" / "sweep.csv").read_bytes() == (tmp_path / "good" / "sweep.csv").read_bytes()
 
 
 def test_a_failing_task_on_the_pool_names_it_and_keeps_whole_tasks(tmp_path):
-    path = write(tmp_path, FAILING)
-    with pytest.raises(SweepError, match=r"grid point 1 \(controller\.kp = 10000\.0\), seed [01]: ConfigError"):
+    path = write_failing(tmp_path)
+    with pytest.raises(SweepError, match=r"grid point 1 \(reference\.duration = 3\.0\), seed [01]: RuntimeError"):
         run_sweep(path, tmp_path / "out", workers=2, progress=False)
     _, rows = read_csv(tmp_path / "out" / "sweep.csv")
-    tasks = _whole_tasks(rows)
+    tasks = _whole_tasks(rows, ("Boom",))
     assert set(tasks) <= {("0", "0"), ("0", "1")} and list(tasks) == sorted(tasks)  # fixed order, no failed point
     assert json.loads((tmp_path / "out" / "sweep.json").read_text())["status"] == "failed"
 
@@ -341,7 +363,7 @@ def test_output_folder_rules_and_progress(serial, tmp_path, capsys):
     with pytest.raises(ConfigError, match="is not empty; choose another --out or pass --force"):
         run_sweep(EXAMPLE, out, workers=1, quick=True, progress=False)
     (out / "keep.txt").write_text("not the sweep's")
-    failing = write(tmp_path, FAILING)
+    failing = write_failing(tmp_path)
     with pytest.raises(SweepError):
         run_sweep(failing, out, workers=1, force=True, progress=True)
     # the previous sweep's summary and figure are gone (they would describe other data); other files stay
