@@ -303,10 +303,10 @@ def test_poles_match_the_characteristic_polynomial(J, fv, kp, kd, T, ki):
     poles = loop_poles(JointParams(J=J, fv=fv), ControllerParams(kp=kp, kd=kd, T=T), ki).poles
     roots = _characteristic_roots(J, fv, kp, kd, T, ki)
     assert poles.size == roots.size  # 3 for the PD (x, x', q), 4 with the integral state
-    # eigenvalues and polynomial roots of a cubic or quartic agree to ~1e-10 relative here (measured ~1e-13);
-    # 1e-7 leaves room for the ill-conditioned double pole of the paper loop (|z| = 0.73, a complex pair)
+    # measured: the two computations agree to <= 4.3e-14 relative over these cases (the kp = 1e6 loop is the
+    # worst); 1e-9 is rounding of two different cubic/quartic solvers with margin, and far below any pole gap here
     for z in poles:
-        assert np.min(np.abs(roots - z)) <= 1e-7 * max(1.0, abs(z)), (z, roots)
+        assert np.min(np.abs(roots - z)) <= 1e-9 * max(1.0, abs(z)), (z, roots)
 
 
 def test_unstable_gain_diverges_in_the_simulated_loop_and_stable_one_does_not():
@@ -322,6 +322,8 @@ def test_unstable_gain_diverges_in_the_simulated_loop_and_stable_one_does_not():
     with pytest.raises(ConfigError) as info:
         check_loop(joint, ControllerParams(kp=1e6))
     bound = float(str(info.value).split("stable up to about ")[1].split(" ")[0])
+    # 10 % either side of the boundary: largest poles |z| = 0.977 and 1.022 (loop_poles), so the 200 samples
+    # between the windows shrink the error ~100-fold or grow it ~70-fold, far beyond the step's own transient
     for kp, grows in ((0.9 * bound, False), (1.1 * bound, True)):
         ep = run_episode(AnalyticJoint(joint), ref, controller=ControllerParams(kp=kp), noise_variance=0.0)
         early, late = np.max(np.abs(ep.e[50:100])), np.max(np.abs(ep.e[250:]))
