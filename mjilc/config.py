@@ -381,11 +381,13 @@ def _check_approaches_run(approaches, T: float, N: int) -> None:
     """Options that are valid alone but fail once run with this T and N: checked here, naming the key."""
     import numpy as np
 
+    checked = set()
     for i, a in enumerate(approaches):
         window = getattr(a.friction, "velocity_window", None)  # None: a user's learner, or no friction learned
-        if window is not None:
-            try:
-                fr.estimate_velocity(np.zeros(N), T, window=window)
+        if window is not None and window not in checked:
+            checked.add(window)
+            try:  # 16 samples suffice: a longer window only shrinks to fit, a too short one fails at any length
+                fr.estimate_velocity(np.zeros(min(N, 16)), T, window=window)
             except ConfigError as exc:
                 raise ConfigError(f"approach[{i}].velocity_window = {window!r} s at controller.T = {T!r} s: "
                                   f"{exc}") from None

@@ -210,8 +210,8 @@ def atomic_write(path: str | Path, write: Callable[[str], None], *, suffix: str 
     if st is not None and not (stat.S_ISREG(st.st_mode) or stat.S_ISLNK(st.st_mode)):
         raise ConfigError(f"output {str(path)!r} exists and is not a regular file; it is not replaced")
     fd, tmp = tempfile.mkstemp(prefix=f".{path.name}.", suffix=suffix or ".tmp", dir=path.parent)
-    os.close(fd)
-    try:
+    try:  # from right after mkstemp: a Ctrl-C between the two would otherwise leave the temporary behind
+        os.close(fd)
         os.chmod(tmp, 0o666 & ~_umask())  # mkstemp makes 0600; give the file the mode open() would
         write(tmp)
         os.replace(tmp, path)
