@@ -34,6 +34,7 @@ MAX_DENSE_BYTES = 2 << 30  # the N x N float64 matrices of the dense norm-optima
 DENSE_MATRICES = 8  # G, G'Q, G'QG + R2, M, its factor, and the pseudo-inverse's stacked X, U, V' (ilc.py)
 MAX_ANGLE = 1e6  # rad: a reference beyond 160 000 turns is a unit mistake; it keeps every loop signal far from overflow
 MAX_TORQUE = 1e9  # N m: the inertia feed-forward's peak; no joint is driven harder (the loop's torques then stay finite)
+MAX_SUBSTEPS = 10_000  # MuJoCo steps per sample: 100x the default; 1e-9 s at T = 10 ms would take days per run
 MAX_FILE_BYTES = 16 << 20  # an experiment file; a larger one is not an experiment file
 LIFTED_MAX_N = 4096  # the lifted analysis (T_u, T_r, Q, L, M, ... ~10 dense N x N float64: 1.3 GiB) up to here
 
@@ -393,11 +394,17 @@ def _check_approaches_run(approaches, T: float, N: int) -> None:
                                   f"{exc}") from None
 
 
-def _check_magnitudes(reference, controller: ControllerParams, joint: JointParams, kind: str) -> None:
-    """The reference and the inertia feed-forward (eq. 32) within MAX_ANGLE and MAX_TORQUE: past them the loop's
-    torques overflow to inf mid-run ("torque must be finite", naming no key)."""
+def _check_magnitudes(reference, controller: ControllerParams, joint: JointParams, kind: str,
+                      noise_variance: float, plant: dict[str, Any]) -> None:
+    """The reference, the friction levels, the PD's answer to the noise and the inertia feed-forward (eq. 32)
+    within MAX_ANGLE and MAX_TORQUE: past them the loop's torques overflow to inf mid-run ("torque must be
+    finite", naming no key), or MuJoCo meets a control past its 1e10 limit and resets the simulation."""
     import numpy as np
 
+    for key in ("fc", "fs", "fc_pos", "fc_neg"):
+        if plant[key] > MAX_TORQUE:
+            raise ConfigError(f"plant.{key} = {plant[key]!r} N m is above the bound of {MAX_TORQUE:g} N m on torques "
+                              "(MuJoCo treats values past 1e10 as an instability and resets the simulation)")
     keys = {"paper": "reference.amplitude", "point_to_point": "reference.distance / reference.start",
             "csv": "reference.file"}[kind]
     r = np.asarray(reference.r, dtype=float)
@@ -405,6 +412,12 @@ def _check_magnitudes(reference, controller: ControllerParams, joint: JointParam
     if peak > MAX_ANGLE:
         raise ConfigError(f"the reference reaches |r| = {peak:.3g} rad, above the bound of {MAX_ANGLE:g} rad; "
                           f"check {keys} (radians)")
+    # the PD's answer to the measurement noise: (|K_P| + 2 |K_D|/T) times 5 standard deviations
+    noise_torque = (abs(controller.kp) + 2 * abs(controller.kd) / controller.T) * 5 * math.sqrt(noise_variance)
+    if not noise_torque <= MAX_TORQUE:
+        raise ConfigError(f"noise.variance = {noise_variance!r} rad^2 makes the PD's torque reach ~{noise_torque:.3g} N m "
+                          f"(5 standard deviations), above the bound of {MAX_TORQUE:g} N m; the paper's is "
+                          f"{PAPER_NOISE_VARIANCE!r}")
     J_ff = controller.feedforward_inertia(joint)
     with np.errstate(over="ignore", invalid="ignore"):
         ff = float(np.max(np.abs(J_ff * np.diff(r, 2)))) / controller.T**2 if r.size >= 3 else 0.0
@@ -512,6 +525,10 @@ def build(raw: dict[str, Any], *, base: Path | None = None) -> Experiment:
     T = controller.T
     m = cfg["plant.mujoco"]
     ts = m["timestep"]
+    if not T / ts <= MAX_SUBSTEPS + 0.5:
+        raise ConfigError(f"plant.mujoco.timestep = {ts!r} s is {T / ts:.3g} MuJoCo steps per sample of controller.T = "
+                          f"{T!r} s, above the bound of {MAX_SUBSTEPS}; choose a timestep >= T/{MAX_SUBSTEPS}, "
+                          f"e.g. {T / 100:.6g}")
     n_sub = round(T / ts)
     if n_sub < 1 or abs(n_sub * ts - T) > 1e-9 * T:
         suggestion = T / max(1, round(T / ts))
@@ -576,7 +593,7 @@ def build(raw: dict[str, Any], *, base: Path | None = None) -> Experiment:
             raise ConfigError(f"approach name {n!r} cannot be 'iteration' or contain ',' or '/'")
     cfg["approach"] = resolved
     _check_approaches_run(approaches, T, reference.N)
-    _check_magnitudes(reference, controller, joint, r["kind"])
+    _check_magnitudes(reference, controller, joint, r["kind"], cfg["noise"]["variance"], cfg["plant"])
     if cfg["controller"]["J_ff"] is None:
         cfg["controller"]["J_ff"] = "plant J"
     check_resources(reference.N, cfg["experiment"]["iterations"], approaches, controller=controller, joint=joint)

@@ -339,6 +339,9 @@ def test_unstable_gain_diverges_in_the_simulated_loop_and_stable_one_does_not():
     ("[controller]\nki = 1e5\n", ("controller.ki = 100000.0", "unstable")),  # the PID's integral state
     ("[controller]\nJ_ff = 1e306\n", ("controller.J_ff = 1e+306", "feed-forward")),  # overflowed mid-run before
     ("[reference]\namplitude = 1e307\n", ("reference.amplitude", "|r| = 1e+307")),  # gave ||r - x|| = inf
+    ("[noise]\nvariance = 1e300\n", ("noise.variance", "5 standard deviations")),  # MuJoCo reset, exit 0 before
+    ("[plant]\nfc = 1e300\n", ("plant.fc", "1e+09 N m")),
+    ("[plant.mujoco]\ntimestep = 1e-9\n", ("plant.mujoco.timestep", "1e+07 MuJoCo steps")),  # ran for hours before
 ])
 def test_unstable_degenerate_or_overflowing_input_refused_naming_the_keys(tmp_path, capsys, toml, needles):
     out = tmp_path / "out"
