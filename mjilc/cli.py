@@ -89,8 +89,11 @@ def _guard_convergence(exp, allow: bool) -> list:
 def _run(exp, args, plants=None, rrd_name=None) -> int:
     from .experiments.runner import run_experiment
 
+    from .outputs import check_output_dir
+
     if getattr(args, "no_rerun", False):
         exp = exp.with_overrides(outputs={**exp.outputs, "rerun": False})
+    check_output_dir(args.out, force=args.force)  # before the convergence check: a bad --out is found first
     guard = _guard_convergence(exp, args.allow_divergent)
     summary = run_experiment(exp, args.out, force=args.force, plants=plants, quiet=args.quiet, rrd_name=rrd_name,
                              guard=guard)
@@ -144,7 +147,14 @@ def cutoff_arg(text: str) -> float | None:
 
 
 def _analyze(args: argparse.Namespace) -> int:
+    from .config import LIFTED_MAX_N
     from .experiments.analyze import analyze, format_result
+
+    N = round(4.0 / args.T)  # the paper reference lasts 4 s
+    if N > LIFTED_MAX_N:
+        raise ConfigError(f"--T {args.T!r} s gives N = {N} samples of the 4 s paper reference; the lifted analysis "
+                          f"forms dense N x N matrices and is bounded to N <= {LIFTED_MAX_N}; use --T >= "
+                          f"{4.0 / LIFTED_MAX_N:.4g}")
 
     result = analyze(injection=args.injection, T=args.T, gamma=args.gamma, delta=args.delta, cutoff=args.cutoff,
                      order=args.order, out=args.out, force=args.force)
@@ -192,11 +202,12 @@ def _sweep(args: argparse.Namespace) -> int:
 def _bench(args: argparse.Namespace) -> int:
     from .bench import format_bench, run_bench, write_bench
 
-    out = Path(args.out)
-    if out.is_dir() or not out.parent.is_dir():
-        raise ConfigError(f"--out {args.out!r} must be a file in an existing folder, e.g. bench.json")
+    from .outputs import check_output_file
+
+    out = check_output_file(args.out)  # a regular file or a new name: never a device, a folder or a symlink
     result = run_bench(quick=args.quick)
     print(format_bench(result))
+    check_output_file(out)  # again: the path may have changed while the benchmarks ran
     write_bench(out, result)
     print(f"wrote {out}")
     return 0

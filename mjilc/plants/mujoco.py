@@ -38,6 +38,7 @@ from .checks import check_duration, check_state, check_torque
 from ..params import JointParams
 from .friction import AsymmetricCoulomb, Coulomb, LuGre, PlantFriction, Stribeck, as_plant_friction
 from .lugre import lugre_torque
+from .mjcf_checks import check_spec
 
 # the plant frictions this plant models exactly (module docstring); any other PlantFriction is refused
 REPRESENTABLE: tuple[type[PlantFriction], ...] = (Coulomb, Stribeck, AsymmetricCoulomb, LuGre)
@@ -158,6 +159,7 @@ def build_model(
     except Exception as exc:  # mujoco raises ValueError with a multi-line message
         first = str(exc).strip().splitlines()[0] if str(exc).strip() else type(exc).__name__
         raise ConfigError(f"MJCF {str(path)!r} does not load: {first}") from None
+    check_spec(spec, path)  # refuse what is not the joint of eq. 28-29 (gear, limits, extra parts)
     hinges = [j for j in spec.joints if j.type == mujoco.mjtJoint.mjJNT_HINGE]
     require(
         len(hinges) == 1 and len(spec.joints) == 1,
