@@ -12,6 +12,8 @@ from __future__ import annotations
 import math
 from dataclasses import dataclass, field
 
+from typing import Literal
+
 import numpy as np
 from scipy.linalg import cho_factor, cho_solve, lstsq
 from scipy.signal import butter, sosfilt
@@ -22,6 +24,9 @@ from .lifted import require_dense_size as _require_dense_size
 from .lifted import state_space as _state_space
 from .loop import signal
 from .params import ControllerParams, JointParams
+
+__all__ = ["ConventionalILC", "DENSE_MAX_N", "NormOptimalILC", "SOLVERS", "Solver", "lifted_matrix", "loop_model",
+           "markov_parameters"]
 
 
 def _pair(u: np.ndarray, e: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
@@ -42,7 +47,7 @@ class ConventionalILC:
     forward, then backward, each pass starting from a zero state (`sosfilt`, second-order sections). As a
     matrix Q = H' H with H the causal lower-triangular Toeplitz of the filter, so Q is symmetric, zero
     phase, and ||Q||_2 <= max|H|^2 = 1 (no padding: the padded `sosfiltfilt`/`filtfilt` is not H'H and has
-    ||Q||_2 ~ 2, NOTES §4). Its frequency response is |H(e^{iwT})|^2. `cutoff=None` means Q = 1.
+    ||Q||_2 ~ 2, docs/lifted-model.md). Its frequency response is |H(e^{iwT})|^2. `cutoff=None` means Q = 1.
     Convergence (friction-free): rho(Q(I - L T_u)) < 1; eq. 4: |Q||1 - L T_u| < 1 for all w.
     """
 
@@ -132,7 +137,8 @@ def _weight(name: str, W, N: int) -> np.ndarray | float:
     return W
 
 
-SOLVERS = ("auto", "dense", "riccati")
+Solver = Literal["auto", "dense", "riccati"]
+SOLVERS: tuple[Solver, ...] = ("auto", "dense", "riccati")
 
 
 _GEMM_SIZE = 1 << 18  # m k n of the largest matrix product `_BlockLTI` issues: OpenBLAS runs up to 2^18 on one thread

@@ -137,7 +137,7 @@ _REF = {}
 @given(st.lists(st.floats(0.0, 1.0), min_size=12, max_size=12))
 def test_mujoco_and_pinocchio_agree_anywhere_within_the_limits(u):
     """Property: at any pose within the limits and any |qd| <= 3 rad/s, M is symmetric positive definite and
-    MuJoCo and Pinocchio agree on M, g and the bias to the issue's 1e-9 (rounding ~1e-15 measured)."""
+    MuJoCo and Pinocchio agree on M, g and the bias to 1e-9, a million times the rounding (~1e-15 measured; docs/arm.md)."""
     lo, hi = _PUMA_LIMITS[:, 0], _PUMA_LIMITS[:, 1]
     q = lo + (hi - lo) * np.array(u[:6])
     qd = 6.0 * np.array(u[6:]) - 3.0
