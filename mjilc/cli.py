@@ -1,7 +1,15 @@
 """The `mjilc` command: argument parsing only; every subcommand calls the library.
 
-Bad input (arguments, files, values) ends in one line on stderr, `mjilc: error: ...`, and exit status 2;
-`--debug` shows the traceback instead.
+Exit statuses, the same for every command (README, "Promises"):
+
+    0    completed: every output written, summary.json (where the command writes one) says "completed"
+    1    the run ended early but truthfully: "diverged" (a learner exceeded 10x its initial error), "failed" (an
+         output could not be written: disk full, permission; the message names the path), or a failing
+         cross-check row; the completed iterations are on disk and summary.json says which
+    2    bad input (arguments, files, values), refused before anything runs: one line on stderr,
+         `mjilc: error: ...` (`--debug` shows the traceback instead); nothing is written
+    130  interrupted by SIGINT (Ctrl-C) or SIGTERM, also during the output phase and by a second signal; the
+         completed iterations and a summary.json saying "interrupted" (and what is missing) are on disk
 """
 
 from __future__ import annotations
@@ -100,6 +108,9 @@ def _run(exp, args, plants=None, rrd_name=None) -> int:
     if summary["status"] == "interrupted":
         print(f"mjilc: {summary['message']}; the completed iterations are in {args.out}", file=sys.stderr)
         return 130
+    if summary["status"] == "failed":
+        print(f"mjilc: failed: {summary['message']}; the completed iterations are in {args.out}", file=sys.stderr)
+        return 1
     if summary["status"] == "diverged":
         print(f"mjilc: diverged: {summary['message']}; the completed iterations are in {args.out}", file=sys.stderr)
         return 1

@@ -33,7 +33,8 @@ from .loop import PAPER_NOISE_VARIANCE, Episode, run_episode
 from .params import ControllerParams, JointParams
 from .reference import Reference
 
-__all__ = ["DriveOutcome", "Learner", "LearningResult", "Terminated", "drive", "interrupts", "learn", "rounds"]
+__all__ = ["DriveOutcome", "HeldSignals", "Learner", "LearningResult", "Terminated", "drive", "held_signals", "interrupts",
+           "learn", "rounds"]
 
 Status = Literal["running", "completed", "diverged", "interrupted"]
 
@@ -65,6 +66,42 @@ def interrupts():
         yield
     finally:
         signal.signal(signal.SIGTERM, previous)
+
+
+class HeldSignals:
+    """`held_signals()`'s report: `pending()` names the first SIGINT/SIGTERM that arrived while held (or None)."""
+
+    def __init__(self) -> None:
+        self.got: list[int] = []
+
+    def pending(self) -> str | None:
+        return None if not self.got else ("SIGTERM" if self.got[0] == signal.SIGTERM else "SIGINT")
+
+
+@contextmanager
+def held_signals():
+    """Hold SIGINT and SIGTERM while the block runs (e.g. while the summary is written, so that a second Ctrl-C
+    cannot leave none): their handlers only note them, and on leaving the first one noted raises
+    KeyboardInterrupt (`Terminated` for SIGTERM). Python runs a signal's handler at its next check, so a signal
+    that arrived just before the block is held too. `pending()` tells, inside the block, whether one is waiting.
+    Outside the main thread signals are left alone."""
+    held = HeldSignals()
+
+    def note(signum, frame):
+        held.got.append(signum)
+
+    try:
+        previous = {s: signal.signal(s, note) for s in (signal.SIGINT, signal.SIGTERM)}
+    except ValueError:  # not the main thread
+        yield held
+        return
+    try:
+        yield held
+    finally:
+        for s, h in previous.items():
+            signal.signal(s, h)
+    if held.got:
+        raise Terminated() if held.got[0] == signal.SIGTERM else KeyboardInterrupt()
 
 
 @dataclass(frozen=True)

@@ -24,6 +24,7 @@ with `read_scalars`.
 
 from __future__ import annotations
 
+import errno
 import json
 import os
 import uuid
@@ -32,8 +33,12 @@ from pathlib import Path
 from typing import TYPE_CHECKING, Any
 
 import numpy as np
-import rerun as rr
-import rerun.blueprint as rrb
+
+# Rerun's Rust side logs a failed file write to stderr itself; the failure is detected here (`_check_complete`) and
+# reported once, in the run's one-line message, so its own log is off unless the user sets RUST_LOG
+os.environ.setdefault("RUST_LOG", "off")
+import rerun as rr  # noqa: E402
+import rerun.blueprint as rrb  # noqa: E402
 from rerun.chunk import RrdReader
 
 from .errors import ConfigError, require
@@ -215,9 +220,27 @@ def write_recording(path: str | os.PathLike, results: Mapping[str, LearningResul
             rec.flush()
         finally:
             rec.disconnect()
+        _check_complete(tmp, path)
 
     atomic_write(path, write)
     return Path(path)
+
+
+RRD_FOOTER = b"RRF2FOOT"  # the last bytes of a complete .rrd file (rerun-sdk 0.41's file format)
+
+
+def _check_complete(tmp: str, path: str | os.PathLike) -> None:
+    """Rerun's file sink writes in a background thread and reports a failed write (a full disk) only in its log:
+    a recording is complete only if it ends with the format's footer. An incomplete one raises OSError naming
+    `path`, so atomic_write removes the temporary and the run says what is missing."""
+    with open(tmp, "rb") as f:
+        f.seek(0, os.SEEK_END)
+        size = f.tell()
+        f.seek(max(0, size - 64))
+        tail = f.read()
+    if RRD_FOOTER not in tail:
+        raise OSError(errno.EIO, "the recording was not completely written (Rerun's file sink failed; disk full?)",
+                      str(path))
 
 
 def read_entity_paths(path: str | os.PathLike) -> set[str]:

@@ -18,8 +18,8 @@ import numpy as np
 from .. import __version__
 from ..config import Experiment
 from ..errors import ConfigError
-from ..driver import Learner, LearningResult, Terminated, drive, interrupts  # noqa: F401 (Terminated: sweeps import it here)
-from ..outputs import prepare_output_dir, write_csv, write_json
+from ..driver import Learner, LearningResult, Terminated, drive, held_signals, interrupts
+from ..outputs import output_path, prepare_output_dir, write_csv, write_json
 from ..plants import Coulomb, MujocoJoint, Plant, analytic_plant
 from ..progress import Progress
 
@@ -171,36 +171,123 @@ def run_experiment(exp: Experiment, out: str | Path, *, force: bool = False, pla
     status, message, done = "completed", "", 0
     total = len(plants) * exp.iterations * len(exp.approaches)
     steps = 0
-    for plant_kind in plants:
-        t_plant = time.perf_counter()
-        learners = learners_for(exp, plant_kind)
-        csv_path = folder / norms_csv_name(plant_kind, plants[0])
+    written: list[str] = []
+    missing: list[str] = []
+    in_outputs = False
+    try:
+        for plant_kind in plants:
+            t_plant = time.perf_counter()
+            learners = learners_for(exp, plant_kind)
+            csv_path = folder / norms_csv_name(plant_kind, plants[0])
 
-        def on_trial(L: Learner, k: int, plant_kind: str = plant_kind) -> None:
-            nonlocal steps
-            steps += 1
-            progress.update(steps, total, f"{plant_kind} {L.approach.name} it {k}")
+            def on_trial(L: Learner, k: int, plant_kind: str = plant_kind) -> None:
+                nonlocal steps
+                steps += 1
+                progress.update(steps, total, f"{plant_kind} {L.approach.name} it {k}")
 
-        def on_round(k: int, learners: list[Learner] = learners, csv_path: Path = csv_path) -> None:
-            if exp.outputs["csv"]:
-                _write_norms(csv_path, learners, k + 1)
+            def on_round(k: int, learners: list[Learner] = learners, csv_path: Path = csv_path) -> None:
+                if exp.outputs["csv"]:
+                    _write_norms(csv_path, learners, k + 1)
 
-        outcome = drive(learners, exp.iterations, on_trial=on_trial, on_round=on_round,
-                        what=f"on the {plant_kind} plant")
-        done = outcome.done
-        if outcome.status != "completed":
-            status, message = outcome.status, outcome.message
-        results[plant_kind] = {L.approach.name: L.result(done) for L in learners}
-        wall[plant_kind] = time.perf_counter() - t_plant
-        if status != "completed":
-            break
-    progress.close()
+            outcome = drive(learners, exp.iterations, on_trial=on_trial, on_round=on_round,
+                            what=f"on the {plant_kind} plant")
+            done = outcome.done
+            if outcome.status != "completed":
+                status, message = outcome.status, outcome.message
+            results[plant_kind] = {L.approach.name: L.result(done) for L in learners}
+            wall[plant_kind] = time.perf_counter() - t_plant
+            if exp.outputs["csv"] and done:
+                written.append(csv_path.name)
+            if status != "completed":
+                break
+        progress.close()
+        if status == "completed":
+            in_outputs = True
+            with interrupts():
+                _write_outputs(exp, folder, results, plants, rrd_name, written, missing)
+    except KeyboardInterrupt as exc:  # the output phase, or a second signal just after the trials' own one
+        sig = "SIGTERM" if isinstance(exc, Terminated) else "SIGINT"
+        if in_outputs:
+            status, message = "interrupted", f"{sig} while writing the outputs; missing: {', '.join(missing) or 'none'}"
+        elif status != "interrupted":
+            status, message = "interrupted", f"{sig} after the trials; {done} iterations complete"
+    except OSError as exc:  # disk full, permission, ...: the completed iterations are kept
+        status = "failed"
+        where = exc.filename or folder
+        message = f"writing {where}: {exc.strerror or exc}; missing: {', '.join(missing) or 'none'}"
+    finally:
+        progress.close()
+    with held_signals() as held:  # a second signal cannot stop the summary from being written
+        late = held.pending()
+        if late and status == "completed":
+            status, message = "interrupted", f"{late} after every output was written"
+        summary = _summary(exp, plants, results, status, message, done, guard, wall, start, written, missing)
+        if exp.outputs["summary"]:
+            try:
+                write_json(folder / "summary.json", summary)
+            except OSError as exc:
+                summary["status"] = "failed"
+                summary["message"] = f"writing {exc.filename or folder / 'summary.json'}: {exc.strerror or exc}"
+    return summary
+
+
+def _planned_outputs(exp: Experiment, primary: dict[str, LearningResult], rrd_name: str) -> list[str]:
+    names = []
+    if exp.outputs["figures"]:
+        names += ["fig3.png", "fig4.png", "fig5.png"]
+        if any(r.friction_model is not None for r in primary.values()):
+            names.append("friction.png")
+    if exp.outputs["rerun"]:
+        names.append(rrd_name)
+    return names
+
+
+def _write_outputs(exp: Experiment, folder: Path, results: dict[str, dict[str, LearningResult]],
+                   plants: tuple[str, ...], rrd_name: str | None, written: list[str], missing: list[str]) -> None:
+    """Figures and the recording of the first plant, in order; `missing` holds what is not yet written, so an
+    interrupt or an error can say what is missing."""
+    primary = results[plants[0]]
+    rrd = rrd_name or f"{exp.name}.rrd"
+    missing[:] = _planned_outputs(exp, primary, rrd)
+
+    def done(name: str) -> None:
+        missing.remove(name)
+        written.append(name)
+
+    if exp.outputs["figures"]:
+        from .. import plots
+
+        plots.fig3(exp.reference, output_path(folder, "fig3.png"))
+        done("fig3.png")
+        plots.fig4({n: r.error_norms for n, r in primary.items()}, output_path(folder, "fig4.png"),
+                   title=f"{exp.name}: {plants[0]} plant")
+        done("fig4.png")
+        plots.fig5(primary, output_path(folder, "fig5.png"), approaches=fig5_pair(list(primary), exp.approaches))
+        done("fig5.png")
+        learned = {n: r.friction_model.torque for n, r in primary.items() if r.friction_model is not None}
+        if learned:
+            plots.friction_curves(learned, true_friction(exp), output_path(folder, "friction.png"))
+            done("friction.png")
+    if exp.outputs["rerun"]:
+        from .. import record
+
+        record.write_recording(output_path(folder, rrd), primary, true_friction=true_friction(exp),
+                               config={**exp.config, "plant_run": plants[0]},
+                               recording_id=f"{exp.name}-seed{exp.seed}")
+        done(rrd)
+
+
+def _summary(exp: Experiment, plants: tuple[str, ...], results: dict[str, dict[str, LearningResult]], status: str,
+             message: str, done: int, guard, wall: dict[str, float], start: float, written: list[str],
+             missing: list[str]) -> dict[str, Any]:
     summary: dict[str, Any] = {
         "status": status,
         "message": message or f"{exp.iterations} iterations on {', '.join(plants)}",
         "iterations_done": done if status != "completed" else exp.iterations,
         "iterations_requested": exp.iterations,
         "plants": list(results),
+        "outputs": {"written": [*written, "summary.json"] if exp.outputs["summary"] else list(written),
+                    "missing": list(missing)},
         "config": exp.config,
         "plant_friction": plant_friction_of(exp).describe(),
         "plant_settings": {"mujoco": {"version": versions()["mujoco"], **exp.mujoco.as_dict(),
@@ -214,24 +301,4 @@ def run_experiment(exp: Experiment, out: str | Path, *, force: bool = False, pla
     if len(results) == 2:
         a, b = results[plants[0]], results[plants[1]]
         summary["plant_agreement"] = {"plants": list(plants), **plant_agreement(a, b)}
-    if exp.outputs["summary"]:
-        write_json(folder / "summary.json", summary)
-    if status == "completed":
-        primary = results[plants[0]]
-        if exp.outputs["figures"]:
-            from .. import plots
-
-            plots.fig3(exp.reference, folder / "fig3.png")
-            plots.fig4({n: r.error_norms for n, r in primary.items()}, folder / "fig4.png",
-                       title=f"{exp.name}: {plants[0]} plant")
-            plots.fig5(primary, folder / "fig5.png", approaches=fig5_pair(list(primary), exp.approaches))
-            learned = {n: r.friction_model.torque for n, r in primary.items() if r.friction_model is not None}
-            if learned:
-                plots.friction_curves(learned, true_friction(exp), folder / "friction.png")
-        if exp.outputs["rerun"]:
-            from .. import record
-
-            record.write_recording(folder / (rrd_name or f"{exp.name}.rrd"), primary, true_friction=true_friction(exp),
-                                   config={**exp.config, "plant_run": plants[0]},
-                                   recording_id=f"{exp.name}-seed{exp.seed}")
     return summary
