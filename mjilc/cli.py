@@ -43,7 +43,7 @@ def _crosscheck(args: argparse.Namespace) -> int:
     from .experiments.crosscheck import format_table, run_crosscheck
     from .params import JointParams
 
-    cases = run_crosscheck(JointParams(), args.timestep)
+    cases = run_crosscheck(JointParams(), args.timestep, figure=args.figure)
     print(format_table(cases))
     failed = [c for c in cases if not c.passed]
     print(f"{len(cases) - len(failed)} passed, {len(failed)} failed")
@@ -67,53 +67,35 @@ def positive_int(text: str) -> int:
     return value
 
 
-def _guard_convergence(exp, allow: bool) -> None:
-    from .config import LIFTED_MAX_N
+def _guard_convergence(exp, allow: bool) -> list:
+    """The divergence guard of every conventional approach: refuse "diverges" (unless `allow`), warn on
+    "inconclusive"; returns the reports for the summary."""
     from .experiments.runner import check_convergence
 
-    if exp.reference.N > LIFTED_MAX_N:
-        _guard_convergence_frequency(exp)
-        return
-    for name, rho in check_convergence(exp):
-        if rho >= 1:
-            text = (f"approach {name!r}: the lifted criterion predicts divergence (rho(Q(I - L T_u)) = {rho:.4f} >= 1 "
-                    "on the friction-free loop)")
+    reports = check_convergence(exp)
+    for name, report in reports:
+        if report.decision == "diverges":
+            text = (f"approach {name!r}: the guard predicts divergence on the friction-free loop ({report.criterion} "
+                    f"= {report.value:.4f} > 1)")
             if not allow:
                 raise ConfigError(f"{text}; lower gamma, retune delta or Q, or pass --allow-divergent to run it anyway")
             print(f"mjilc: warning: {text}; running anyway (--allow-divergent)", file=sys.stderr)
-
-
-def _guard_convergence_frequency(exp) -> None:
-    """Long trials: the lifted check would need dense N x N matrices, so eq. 4's sufficient frequency criterion
-    is evaluated instead (memory independent of N); a value >= 1 cannot show convergence and is reported."""
-    import numpy as np
-
-    from .analysis import frequency_criterion, loop_model
-    from .config import LIFTED_MAX_N
-
-    T = exp.controller.T
-    w = np.linspace(np.pi / T / 2000, np.pi / T, 2000)
-    for a in exp.approaches:
-        if a.ilc_kind != "conventional":
-            continue
-        crit = float(frequency_criterion(a.conventional(T), loop_model(exp.joint, exp.controller, a.injection), w)[2].max())
-        if crit >= 1:
-            print(f"mjilc: warning: approach {a.name!r}: N = {exp.reference.N} samples is past the lifted check's "
-                  f"bound ({LIFTED_MAX_N}); the frequency criterion max |Q||1 - L T_u| = {crit:.4f} >= 1 cannot show "
-                  "convergence (it is sufficient only); a divergence stops the run at 10x the initial error",
-                  file=sys.stderr)
+        elif report.decision == "inconclusive":
+            print(f"mjilc: warning: approach {name!r}: convergence not shown ({report.message}); running it, it stops "
+                  "by itself at 10x its initial error", file=sys.stderr)
+    return reports
 
 
 def _run(exp, args, plants=None, rrd_name=None) -> int:
     from .experiments.runner import run_experiment
-
     from .outputs import check_output_dir
 
     if getattr(args, "no_rerun", False):
         exp = exp.with_overrides(outputs={**exp.outputs, "rerun": False})
-    check_output_dir(args.out, force=args.force)  # before the convergence check: a bad --out is found first
-    _guard_convergence(exp, args.allow_divergent)
-    summary = run_experiment(exp, args.out, force=args.force, plants=plants, quiet=args.quiet, rrd_name=rrd_name)
+    check_output_dir(args.out, force=args.force)  # before the convergence guard: a bad --out is found first
+    guard = _guard_convergence(exp, args.allow_divergent)
+    summary = run_experiment(exp, args.out, force=args.force, plants=plants, quiet=args.quiet, rrd_name=rrd_name,
+                             guard=guard)
     if summary["status"] == "interrupted":
         print(f"mjilc: {summary['message']}; the completed iterations are in {args.out}", file=sys.stderr)
         return 130
@@ -256,6 +238,7 @@ def build_parser() -> argparse.ArgumentParser:
 
     p = sub.add_parser("crosscheck", help="MuJoCo against the exact plant: table of gaps; exit 1 on a failure")
     p.add_argument("--timestep", type=positive_float, default=DEFAULT_TIMESTEP, help="MuJoCo timestep [s]")
+    p.add_argument("--figure", default=None, help="write the LuGre breakaway and hysteresis figure (PNG) here")
     p.set_defaults(func=_crosscheck)
 
     p = sub.add_parser("paper", help="reproduce the paper's Section 6 (Figs. 3-5): CSV, JSON, PNG and .rrd")

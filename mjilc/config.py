@@ -22,7 +22,7 @@ from .approach import KINDS, PRESETS, Approach, LearningContext, imported_spec, 
 from .loop import INJECTIONS, PAPER_NOISE_VARIANCE
 from .params import ControllerParams, JointParams
 from .plants.friction import PlantFriction, plant_friction
-from .plants.mujoco import DEFAULT_TIMESTEP, INTEGRATORS, MujocoSettings
+from .plants.mujoco import DEFAULT_TIMESTEP, INTEGRATORS, LUGRE_SETTINGS, MujocoSettings
 from .stability import check_loop
 
 _A = {**preset_options("combined"), **preset_options("norm-optimal")}  # the learners' defaults (one place)
@@ -36,7 +36,7 @@ MAX_ANGLE = 1e6  # rad: a reference beyond 160 000 turns is a unit mistake; it k
 MAX_TORQUE = 1e9  # N m: the inertia feed-forward's peak; no joint is driven harder (the loop's torques then stay finite)
 MAX_SUBSTEPS = 10_000  # MuJoCo steps per sample: 100x the default; 1e-9 s at T = 10 ms would take days per run
 MAX_FILE_BYTES = 16 << 20  # an experiment file; a larger one is not an experiment file
-LIFTED_MAX_N = 4096  # the lifted analysis (T_u, T_r, Q, L, M, ... ~10 dense N x N float64: 1.3 GiB) up to here
+LIFTED_MAX_N = 4096  # mjilc analyze's lifted matrices (T_u, T_r, Q, L, M, ... ~10 dense N x N float64: 1.3 GiB)
 
 
 @dataclass(frozen=True)
@@ -69,17 +69,25 @@ SCHEMA: dict[str, dict[str, Key]] = {
         "fc": _f(0.2, "N m", "Coulomb friction f_c (MuJoCo frictionloss)", low=0),
         "fv": _f(0.01, "N m s/rad", "viscous friction f_v (MuJoCo damping)", low=0),
         "friction": Key("choice", "coulomb", doc="plant friction: coulomb (eq. 28: fc, fv); stribeck (eq. 6: fc, fs, "
-                        "vs, fv); asymmetric (fc_pos, fc_neg, fv)", choices=("coulomb", "stribeck", "asymmetric")),
-        "fs": _f(0.3, "N m", "stribeck: static (breakaway) friction f_s >= fc", low=0),
-        "vs": _f(0.1, "rad/s", "stribeck: Stribeck velocity v_s", above=0),
+                        "vs, fv); asymmetric (fc_pos, fc_neg, fv); lugre (dynamic, docs/lugre.md: fc, fs, vs, "
+                        "sigma0, sigma1, sigma2)", choices=("coulomb", "stribeck", "asymmetric", "lugre")),
+        "fs": _f(0.3, "N m", "stribeck, lugre: static (breakaway) friction f_s >= fc", low=0),
+        "vs": _f(0.1, "rad/s", "stribeck, lugre: Stribeck velocity v_s", above=0),
+        "sigma0": _f(2000.0, "N m/rad", "lugre: bristle stiffness sigma_0 (fc/sigma0 = pre-sliding deflection)",
+                     above=0),
+        "sigma1": _f(8.66, "N m s/rad", "lugre: bristle damping sigma_1 (critical near rest: 2 sqrt(J sigma0) - "
+                     "sigma2)", low=0),
+        "sigma2": _f(0.01, "N m s/rad", "lugre: viscous friction sigma_2 (replaces fv)", low=0),
         "fc_pos": _f(0.25, "N m", "asymmetric: Coulomb level moving positive f_c+", low=0),
         "fc_neg": _f(0.15, "N m", "asymmetric: Coulomb level moving negative f_c-", low=0),
         "mjcf": Key("str", "", doc="another MJCF file (one hinge joint and a motor), relative to this file; "
                                     "empty = the bundled assets/robot_joint.xml"),
     },
     "plant.mujoco": {
-        "timestep": _f(DEFAULT_TIMESTEP, "s", "MuJoCo timestep; must divide controller.T", above=0),
-        "integrator": Key("choice", "implicitfast", doc="MuJoCo integrator", choices=tuple(sorted(INTEGRATORS))),
+        "timestep": _f(DEFAULT_TIMESTEP, "s", "MuJoCo timestep; must divide controller.T (absent with lugre "
+                       "friction: 5e-05)", above=0),
+        "integrator": Key("choice", "implicitfast", doc="MuJoCo integrator (absent with lugre friction: euler)",
+                          choices=tuple(sorted(INTEGRATORS))),
         "solref_friction": Key("floats", [], "s, -", "friction constraint (timeconst, dampratio); "
                                                       "empty = (2 timestep, 1)", length=2),
         "solimp_friction": Key("floats", [0.9999, 0.9999, 0.001, 0.5, 2.0], doc="friction constraint impedance "
@@ -517,6 +525,9 @@ def build(raw: dict[str, Any], *, base: Path | None = None) -> Experiment:
             friction = plant_friction("stribeck", fc=pl["fc"], fs=pl["fs"], vs=pl["vs"], fv=pl["fv"])
         elif pl["friction"] == "asymmetric":
             friction = plant_friction("asymmetric", fc_pos=pl["fc_pos"], fc_neg=pl["fc_neg"], fv=pl["fv"])
+        elif pl["friction"] == "lugre":
+            friction = plant_friction("lugre", fc=pl["fc"], fs=pl["fs"], vs=pl["vs"], sigma0=pl["sigma0"],
+                                      sigma1=pl["sigma1"], sigma2=pl["sigma2"])
     except ConfigError as exc:
         raise ConfigError(f"plant.{exc}") from None
     c = cfg["controller"]
@@ -524,6 +535,11 @@ def build(raw: dict[str, Any], *, base: Path | None = None) -> Experiment:
     check_loop(joint, controller)  # closed-loop poles inside the unit circle (PD or PID), before simulating
     T = controller.T
     m = cfg["plant.mujoco"]
+    if pl["friction"] == "lugre":  # the LuGre element's integrator unless the file chooses (docs/lugre.md)
+        given = plant_raw.get("mujoco", {}) if isinstance(plant_raw, dict) else {}
+        for key in ("timestep", "integrator"):
+            if key not in given:
+                m[key] = getattr(LUGRE_SETTINGS, key)
     ts = m["timestep"]
     if not T / ts <= MAX_SUBSTEPS + 0.5:
         raise ConfigError(f"plant.mujoco.timestep = {ts!r} s is {T / ts:.3g} MuJoCo steps per sample of controller.T = "

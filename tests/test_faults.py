@@ -349,8 +349,8 @@ def test_unstable_degenerate_or_overflowing_input_refused_naming_the_keys(tmp_pa
     assert not out.exists()
 
 
-def test_closed_loop_matrix_without_ki_is_the_analysis_loop_model():
-    from mjilc.analysis import loop_model
+def test_closed_loop_matrix_without_ki_is_the_lifted_loop_model():
+    from mjilc.lifted import loop_model
 
     assert np.array_equal(closed_loop_matrix(JointParams(), ControllerParams()), loop_model().A)
 
