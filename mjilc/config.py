@@ -36,7 +36,7 @@ MAX_ANGLE = 1e6  # rad: a reference beyond 160 000 turns is a unit mistake; it k
 MAX_TORQUE = 1e9  # N m: the inertia feed-forward's peak; no joint is driven harder (the loop's torques then stay finite)
 MAX_SUBSTEPS = 10_000  # MuJoCo steps per sample: 100x the default; 1e-9 s at T = 10 ms would take days per run
 MAX_FILE_BYTES = 16 << 20  # an experiment file; a larger one is not an experiment file
-LIFTED_MAX_N = 4096  # the lifted analysis (T_u, T_r, Q, L, M, ... ~10 dense N x N float64: 1.3 GiB) up to here
+LIFTED_MAX_N = 4096  # mjilc analyze's lifted matrices (T_u, T_r, Q, L, M, ... ~10 dense N x N float64: 1.3 GiB)
 
 
 @dataclass(frozen=True)

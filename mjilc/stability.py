@@ -1,7 +1,7 @@
 """Stability of the feedback loop before anything is simulated.
 
 Without friction and noise the PD loop of `mjilc.loop` (eq. 31) on the joint J x'' = u - f_v x' (eq. 28
-with f_c = 0) is the linear system z[n+1] = A z[n] + B v[n] of `mjilc.analysis.loop_model`, with state
+with f_c = 0) is the linear system z[n+1] = A z[n] + B v[n] of `mjilc.lifted.loop_model`, with state
 z = (x, x', q) (q = e_c[n-1], the PD's memory). Its closed-loop poles are the eigenvalues of A; the loop is
 stable iff every pole lies inside the unit circle. The feed-forward (eq. 32), the ILC input and the noise
 enter as inputs and cannot change the poles; Coulomb friction is a bounded, dissipative torque, so a loop
@@ -43,7 +43,7 @@ def closed_loop_matrix(params: JointParams, controller: ControllerParams, ki: fl
     """A of the regulation loop (no input): `loop_model(...).A` for K_I = 0, else with the state u_I[n-1] added.
 
     Raises `FloatingPointError` if the discretisation of the plant is not finite (e.g. J = 1e-300)."""
-    from .analysis import loop_model
+    from .lifted import loop_model
 
     with np.errstate(over="raise", invalid="raise", divide="raise"):  # underflow to 0 is exact enough
         try:
@@ -56,7 +56,7 @@ def closed_loop_matrix(params: JointParams, controller: ControllerParams, ki: fl
         return A
     # u = (K_P + K_D/T + K_I T) e - (K_D/T) q + u_I[n-1], e = -x; u_I[n] = u_I[n-1] + K_I T e
     T = controller.T
-    from .analysis import plant_zoh
+    from .lifted import plant_zoh
 
     Ap, Bp = plant_zoh(params, T)
     kit = ki * T
