@@ -36,6 +36,7 @@ MAX_ANGLE = 1e6  # rad: a reference beyond 160 000 turns is a unit mistake; it k
 MAX_TORQUE = 1e9  # N m: the inertia feed-forward's peak; no joint is driven harder (the loop's torques then stay finite)
 MAX_SUBSTEPS = 10_000  # MuJoCo steps per sample: 100x the default; 1e-9 s at T = 10 ms would take days per run
 MAX_FILE_BYTES = 16 << 20  # an experiment file; a larger one is not an experiment file
+MAX_BREAKPOINTS = 1000  # a friction basis's breakpoints: ~100x the defaults (4 signed, 11 plain), p x p stays small
 LIFTED_MAX_N = 4096  # mjilc analyze's lifted matrices (T_u, T_r, Q, L, M, ... ~10 dense N x N float64: 1.3 GiB)
 
 
@@ -291,6 +292,11 @@ def _basis(path: str, a: dict[str, Any]):
         return fr.AsymmetricCoulombBasis()
     bp = a["breakpoints"]
     signed = kind == "signed_bspline"
+    count = len(bp) if bp else a["n_breakpoints"]
+    if count is not None and count > MAX_BREAKPOINTS:
+        key = "breakpoints" if bp else "n_breakpoints"
+        raise ConfigError(f"{path}.{key} asks for {count} breakpoints; at most {MAX_BREAKPOINTS} (the regressors are "
+                          f"an N x p matrix and eq. 19 a p x p system; the defaults use 4 to 11)")
     if bp:
         if len(bp) < 2 or any(b >= c for b, c in zip(bp, bp[1:])):
             raise ConfigError(f"{path}.breakpoints = {bp!r} rad/s must be >= 2 strictly increasing numbers")

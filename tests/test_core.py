@@ -260,6 +260,7 @@ BAD_APPROACHES = [
                                                     "with basis 'coulomb'"),
     ('kind = "conventional"\n[approach.options]\ngamma = 1', "approach[0].options is not used"),
     ('kind = "conventionl"', "did you mean 'conventional'"),
+    ('kind = "parametric"\nbasis = "bspline"\nn_breakpoints = 100000001', "n_breakpoints asks for 100000001"),
 ]
 
 
