@@ -170,7 +170,7 @@ class NormOptimalSpec:
 
 def _conventional(ctx: LearningContext, options: dict) -> ConventionalILC:
     ilc = ConventionalILC(T=ctx.T, **options)
-    require(ilc.delta < ctx.N, f"delta = {ilc.delta} must be < N = {ctx.N} samples of the reference")
+    ilc.check_length(ctx.N)
     return ilc
 
 

@@ -262,11 +262,17 @@ def build_parser() -> argparse.ArgumentParser:
     p = sub.add_parser("analyze", help="convergence of a conventional ILC design: eq. 4-5, lifted criteria, "
                                         "predicted against measured")
     p.add_argument("--injection", choices=("reference", "torque"), default="reference", help="ILC input point")
-    p.add_argument("--T", type=positive_float, default=0.01, help="sample time [s] (default 0.01)")
-    p.add_argument("--gamma", type=finite_float, default=0.5, help="L = gamma q^delta: gain (default 0.5)")
-    p.add_argument("--delta", type=nonnegative_int, default=2, help="L = gamma q^delta: lead [samples] (default 2)")
-    p.add_argument("--cutoff", type=cutoff_arg, default=15.0, help="Q cut-off [rad/s], or 'none' (default 15)")
-    p.add_argument("--order", type=positive_int, default=2, help="Q's Butterworth order (default 2)")
+    from .ilc import ConventionalILC as C  # the defaults live in the dataclasses that own them
+    from .params import ControllerParams
+
+    p.add_argument("--T", type=positive_float, default=ControllerParams.T,
+                   help=f"sample time [s] (default {ControllerParams.T:g})")
+    p.add_argument("--gamma", type=finite_float, default=C.gamma, help=f"L = gamma q^delta: gain (default {C.gamma:g})")
+    p.add_argument("--delta", type=nonnegative_int, default=C.delta,
+                   help=f"L = gamma q^delta: lead [samples] (default {C.delta})")
+    p.add_argument("--cutoff", type=cutoff_arg, default=C.cutoff,
+                   help=f"Q cut-off [rad/s], or 'none' (default {C.cutoff:g})")
+    p.add_argument("--order", type=positive_int, default=C.order, help=f"Q's Butterworth order (default {C.order})")
     _add_output_options(p, "results/analysis")
     p.set_defaults(func=_analyze)
 

@@ -373,17 +373,14 @@ def _approach(path: str, a_raw: Any, N: int, T: float, base: Path | None,
         spec.build(replace(context, injection=a["injection"]))  # the class accepts its options: checked up front
         ap = Approach(name=a["name"] or kind.rpartition(":")[2], ilc=spec, injection=a["injection"])
         return ap, {"name": ap.name, "kind": kind, "injection": a["injection"], "options": dict(options)}
-    if "delta" in uses and a["delta"] >= N:
-        raise ConfigError(f"{path}.delta = {a['delta']} samples must be < N = {N} samples of the reference")
-    if "cutoff" in uses and a["cutoff"] is not None and a["cutoff"] >= math.pi / T:
-        raise ConfigError(f"{path}.cutoff = {a['cutoff']!r} rad/s must be below the Nyquist frequency "
-                          f"pi/T = {math.pi / T:.6g} rad/s; or \"none\" for Q = 1")
     options = {k: a[k] for k in uses if k not in ("name", "kind", "injection") and k in _A}
     if "basis" in uses:
         options["basis"] = _basis(path, a)
     try:
         ap = Approach(kind, a["name"] or None, injection=a["injection"], **options)
-    except ConfigError as exc:
+        if ap.ilc_kind == "conventional":
+            ap.build_ilc(replace(context, injection=a["injection"]))  # cut-off below Nyquist at T, delta < N
+    except ConfigError as exc:  # the owners validate; the message gets the key's path
         raise ConfigError(f"{path}.{exc}") from None
     resolved = {k: a[k] for k in uses}
     resolved["name"] = ap.name
@@ -551,18 +548,12 @@ def build(raw: dict[str, Any], *, base: Path | None = None) -> Experiment:
         raise ConfigError(f"plant.mujoco.timestep = {ts!r} s is {T / ts:.3g} MuJoCo steps per sample of controller.T = "
                           f"{T!r} s, above the bound of {MAX_SUBSTEPS}; choose a timestep >= T/{MAX_SUBSTEPS}, "
                           f"e.g. {T / 100:.6g}")
-    n_sub = round(T / ts)
-    if n_sub < 1 or abs(n_sub * ts - T) > 1e-9 * T:
-        suggestion = T / max(1, round(T / ts))
-        raise ConfigError(f"plant.mujoco.timestep = {ts!r} s does not divide controller.T = {T!r} s; "
-                          f"choose T/n, e.g. {suggestion:.6g}")
-    if m["solref_friction"] and m["solref_friction"][0] <= 0:
-        raise ConfigError(f"plant.mujoco.solref_friction = {m['solref_friction']!r} needs a time constant > 0 s")
-    imp = m["solimp_friction"]
-    if not (0 < imp[0] < 1 and 0 < imp[1] < 1 and imp[2] > 0):
-        raise ConfigError(f"plant.mujoco.solimp_friction = {imp!r} needs 0 < d0, dwidth < 1 and width > 0")
-    mujoco_settings = MujocoSettings(ts, m["integrator"], tuple(m["solref_friction"]) or None, tuple(imp),
-                                     m["noslip_iterations"])
+    try:  # MujocoSettings validates its fields and the timestep against T; the message gets the table's path
+        mujoco_settings = MujocoSettings(ts, m["integrator"], tuple(m["solref_friction"]) or None,
+                                         tuple(m["solimp_friction"]), m["noslip_iterations"])
+        mujoco_settings.substeps(T, "controller.T")
+    except ConfigError as exc:
+        raise ConfigError(f"plant.mujoco.{exc}") from None
     mjcf = None
     if cfg["plant"]["mjcf"]:
         mjcf = _relative(base, cfg["plant"]["mjcf"])

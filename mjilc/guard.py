@@ -158,7 +158,7 @@ def conventional_map(ilc, model: LoopModel, N: int) -> IterationMap:
     Q' = Q); L = gamma q^delta by `ilc.l_apply` and L' = J L J (a shift is Toeplitz). Frozen: the last delta
     samples when Q = 1 (`cutoff=None`), none otherwise."""
     require(isinstance(N, (int, np.integer)) and N >= 1, f"N must be an integer >= 1, got {N!r}")
-    require(ilc.delta < N, f"delta = {ilc.delta} must be < N = {N} samples")
+    ilc.check_length(N)
     frozen = np.zeros(N, dtype=bool)
     reason = ""
     if ilc.sos is None and ilc.delta > 0:

@@ -74,10 +74,15 @@ class ConventionalILC:
         if self.cutoff is not None:
             c = finite("cutoff", self.cutoff, "rad/s")
             nyquist = math.pi / T
-            require(0 < c < nyquist, f"cutoff must be in (0, pi/T = {nyquist:.6g}) rad/s, got {c!r} rad/s; "
-                                     "or None (\"none\" in the CLI and TOML) for Q = 1")
+            require(0 < c < nyquist, f"cutoff = {c!r} rad/s must be below the Nyquist frequency pi/T = {nyquist:.6g} "
+                                     "rad/s and > 0; or None (\"none\" in the CLI and TOML) for Q = 1")
             object.__setattr__(self, "cutoff", c)
             object.__setattr__(self, "sos", butter(self.order, c / nyquist, output="sos"))
+
+    def check_length(self, N: int) -> None:
+        """`ConfigError` unless delta < N: L needs an error delta samples ahead inside the trial (the one check of
+        delta against the trial length; the config layer prefixes the key)."""
+        require(self.delta < N, f"delta = {self.delta} must be < N = {N} samples of the reference")
 
     def q_filter(self, x: np.ndarray) -> np.ndarray:
         """Q x along axis 0: forward then backward pass of the Butterworth filter, zero initial states."""
@@ -98,7 +103,7 @@ class ConventionalILC:
     def update(self, u_k: np.ndarray, e_k: np.ndarray) -> np.ndarray:
         """u_{k+1} = Q(u_k + L e_k) for arrays of shape (N,), or (N, n): Q and L act on each joint's column."""
         u, e = _pair(u_k, e_k)
-        require(self.delta < u.shape[0], f"delta = {self.delta} must be < N = {u.shape[0]} samples")
+        self.check_length(u.shape[0])
         return self.q_filter(u + self.l_apply(e))
 
     def q_matrix(self, N: int) -> np.ndarray:

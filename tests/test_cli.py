@@ -25,7 +25,7 @@ def test_crosscheck_passes_and_prints_table():
     [
         (["crosscheck", "--timestep", "abc"], "--timestep: expected a number, got 'abc'"),
         (["crosscheck", "--timestep", "-1"], "expected a finite number > 0, got '-1'"),
-        (["crosscheck", "--timestep", "0.003"], "not a whole number of MuJoCo timesteps"),
+        (["crosscheck", "--timestep", "0.003"], "does not divide duration = 0.01 s"),
         (["nosuch"], "invalid choice: 'nosuch'"),
         ([], "the following arguments are required: command"),
     ],
@@ -60,7 +60,7 @@ def test_analyze_writes_convergence_files(tmp_path, capsys, injection, expected)
         (["analyze", "--T", "0"], "--T: expected a finite number > 0, got '0'"),
         (["analyze", "--gamma", "nan"], "--gamma: expected a finite number, got 'nan'"),
         (["analyze", "--delta", "-1"], "--delta: expected an integer >= 0, got '-1'"),
-        (["analyze", "--cutoff", "400"], "cutoff must be in (0, pi/T = 314.159) rad/s, got 400.0"),
+        (["analyze", "--cutoff", "400"], "cutoff = 400.0 rad/s must be below the Nyquist frequency pi/T = 314.159"),
         (["analyze", "--cutoff", "abc"], "--cutoff: expected a number, got 'abc'"),
         (["analyze", "--delta", "400"], "delta = 400 must be < N = 400"),
         (["run"], "the following arguments are required: experiment"),

@@ -57,7 +57,7 @@ BAD = [
     ("[experiment]\niterations = 2.5", "experiment.iterations = 2.5", "must be an integer"),
     ("[experiment]\nseed = -3", "experiment.seed = -3", ">= 0"),
     ("[experiment]\nseed = true", "experiment.seed = True", "must be an integer"),
-    ("[[approach]]\nkind = \"conventional\"\ndelta = 400", "approach[0].delta = 400 samples must be < N = 400", ""),
+    ("[[approach]]\nkind = \"conventional\"\ndelta = 400", "approach[0].delta = 400 must be < N = 400", ""),
     ("[[approach]]\nkind = \"conventional\"\ncutoff = 400.0", "approach[0].cutoff = 400.0 rad/s", "Nyquist"),
     ("[[approach]]\nkind = \"conventional\"\ncutoff = \"off\"", "approach[0].cutoff = \"off\"", "\"none\""),
     ("[[approach]]\nkind = \"magic\"", "approach[0].kind = \"magic\"", "must be one of"),

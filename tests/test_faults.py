@@ -417,7 +417,7 @@ def test_velocity_window_too_short_names_the_key(tmp_path, capsys):
     ("[reference]\nduration = 20000\n[experiment]\niterations = 50\n", ("GiB", "reference.duration",
                                                                         "experiment.iterations")),
     ('[reference]\nduration = 400\n[[approach]]\nkind = "parametric"\nbasis = "bspline"\nn_breakpoints = 20001\n',
-     ("GiB", "approach[0].n_breakpoints")),
+     ("approach[0].n_breakpoints", "at most 1000")),
 ])
 def test_resource_requests_past_the_bound_are_refused_up_front(tmp_path, capsys, toml, needles):
     one_line_exit_2(["run", str(experiment(tmp_path, toml)), "--out", str(tmp_path / "out")], capsys, *needles)

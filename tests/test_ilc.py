@@ -44,8 +44,8 @@ def test_update_equals_lifted_matrices():
 @pytest.mark.parametrize(
     "kwargs, match",
     [
-        ({"cutoff": 400.0}, r"cutoff must be in \(0, pi/T = 314.159\) rad/s, got 400.0"),
-        ({"cutoff": -1.0}, "cutoff must be in"),
+        ({"cutoff": 400.0}, r"cutoff = 400.0 rad/s must be below the Nyquist frequency pi/T = 314.159"),
+        ({"cutoff": -1.0}, "cutoff = -1.0 rad/s must be below the Nyquist frequency .* and > 0"),
         ({"delta": -1}, "delta must be an integer >= 0"),
         ({"delta": 1.5}, "delta must be an integer >= 0"),
         ({"order": 0}, "order must be an integer in 1..12"),

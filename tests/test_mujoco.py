@@ -87,7 +87,7 @@ def test_closed_loop_gap_and_first_order():
 
 def test_duration_must_be_whole_number_of_timesteps():
     j = MujocoJoint(timestep=0.003)
-    with pytest.raises(ConfigError, match=r"duration 0.01 s is not a whole number of MuJoCo timesteps \(0.003 s\)"):
+    with pytest.raises(ConfigError, match=r"timestep = 0.003 s does not divide duration = 0.01 s"):
         j.step(0.0, 0.01)
 
 

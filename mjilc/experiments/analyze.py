@@ -52,8 +52,9 @@ def norm_optimal_contraction(reference, *, params: JointParams = JointParams(),
             "predicted_rate": analysis.measured_rate(np.array(norms), 1, iterations)}
 
 
-def analyze(*, injection: str = "reference", T: float = 0.01, gamma: float = 0.5, delta: int = 2,
-            cutoff: float | None = 15.0, order: int = 2, out: str | Path | None = None, force: bool = False,
+def analyze(*, injection: str = "reference", T: float = ControllerParams.T, gamma: float = ConventionalILC.gamma,
+            delta: int = ConventionalILC.delta, cutoff: float | None = ConventionalILC.cutoff,
+            order: int = ConventionalILC.order, out: str | Path | None = None, force: bool = False,
             params: JointParams = JointParams()) -> dict[str, Any]:
     controller = ControllerParams(T=T)
     ilc = ConventionalILC(T=T, cutoff=cutoff, order=order, gamma=gamma, delta=delta)

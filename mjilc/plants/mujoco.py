@@ -88,12 +88,14 @@ class MujocoSettings:
         )
         if self.solref_friction is not None:
             ref = tuple(finite("solref_friction", v) for v in self.solref_friction)
-            require(len(ref) == 2 and ref[0] > 0, f"solref_friction must be (timeconst > 0, dampratio), got {ref}")
+            require(len(ref) == 2 and ref[0] > 0,
+                    f"solref_friction = {list(ref)!r} needs two numbers, a time constant > 0 s and a damping ratio")
             object.__setattr__(self, "solref_friction", ref)
         imp = tuple(finite("solimp_friction", v) for v in self.solimp_friction)
         require(
             len(imp) == 5 and 0 < imp[0] < 1 and 0 < imp[1] < 1 and imp[2] > 0,
-            f"solimp_friction must be (d0, dwidth, width, midpoint, power) with 0 < d < 1, width > 0; got {imp}",
+            f"solimp_friction = {list(imp)!r} needs (d0, dwidth, width, midpoint, power) with 0 < d0, dwidth < 1 "
+            "and width > 0",
         )
         object.__setattr__(self, "solimp_friction", imp)
         require(
@@ -101,6 +103,15 @@ class MujocoSettings:
             and self.noslip_iterations >= 0,
             f"noslip_iterations must be an integer >= 0, got {self.noslip_iterations!r}",
         )
+
+    def substeps(self, duration: float, what: str = "duration") -> int:
+        """duration / timestep as a whole number >= 1, or `ConfigError` naming `what` (the one check of the
+        timestep against a sample time)."""
+        n = round(duration / self.timestep)
+        if n < 1 or abs(n * self.timestep - duration) > 1e-9 * duration:
+            raise ConfigError(f"timestep = {self.timestep!r} s does not divide {what} = {duration!r} s; choose "
+                              f"{what}/n, e.g. {duration / max(1, n):.6g}")
+        return n
 
     def resolved_solref(self) -> tuple[float, float]:
         return self.solref_friction if self.solref_friction is not None else (2.0 * self.timestep, 1.0)
@@ -348,12 +359,7 @@ class MujocoJoint:
         if duration == cached_duration:
             return cached_n
         check_duration(duration)
-        n = round(duration / self.settings.timestep)
-        if n < 1 or abs(n * self.settings.timestep - duration) > 1e-9 * duration:
-            raise ConfigError(
-                f"duration {duration!r} s is not a whole number of MuJoCo timesteps ({self.settings.timestep!r} s); "
-                f"choose a timestep that divides it, e.g. {duration / max(1, round(duration / self.settings.timestep)):.6g} s"
-            )
+        n = self.settings.substeps(duration)
         self._nstep_cache = (duration, n)
         return n
 
