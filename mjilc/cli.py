@@ -1,7 +1,15 @@
 """The `mjilc` command: argument parsing only; every subcommand calls the library.
 
-Bad input (arguments, files, values) ends in one line on stderr, `mjilc: error: ...`, and exit status 2;
-`--debug` shows the traceback instead.
+Exit statuses, the same for every command (README, "Promises"):
+
+    0    completed: every output written, summary.json (where the command writes one) says "completed"
+    1    the run ended early but truthfully: "diverged" (a learner exceeded 10x its initial error), "failed" (an
+         output could not be written: disk full, permission; the message names the path), or a failing
+         cross-check row; the completed iterations are on disk and summary.json says which
+    2    bad input (arguments, files, values), refused before anything runs: one line on stderr,
+         `mjilc: error: ...` (`--debug` shows the traceback instead); nothing is written
+    130  interrupted by SIGINT (Ctrl-C) or SIGTERM, also during the output phase and by a second signal; the
+         completed iterations and a summary.json saying "interrupted" (and what is missing) are on disk
 """
 
 from __future__ import annotations
@@ -100,18 +108,20 @@ def _guard_convergence(exp, allow: bool) -> list:
 
 def _run(exp, args, plants=None, rrd_name=None) -> int:
     from .experiments.runner import run_experiment
-
     from .outputs import check_output_dir
 
     if getattr(args, "no_rerun", False):
         exp = exp.with_overrides(outputs={**exp.outputs, "rerun": False})
-    check_output_dir(args.out, force=args.force)  # before the convergence check: a bad --out is found first
+    check_output_dir(args.out, force=args.force)  # before the convergence guard: a bad --out is found first
     guard = _guard_convergence(exp, args.allow_divergent)
     summary = run_experiment(exp, args.out, force=args.force, plants=plants, quiet=args.quiet, rrd_name=rrd_name,
                              guard=guard)
     if summary["status"] == "interrupted":
         print(f"mjilc: {summary['message']}; the completed iterations are in {args.out}", file=sys.stderr)
         return 130
+    if summary["status"] == "failed":
+        print(f"mjilc: failed: {summary['message']}; the completed iterations are in {args.out}", file=sys.stderr)
+        return 1
     if summary["status"] == "diverged":
         print(f"mjilc: diverged: {summary['message']}; the completed iterations are in {args.out}", file=sys.stderr)
         return 1
@@ -271,11 +281,17 @@ def build_parser() -> argparse.ArgumentParser:
     p = sub.add_parser("analyze", help="convergence of a conventional ILC design: eq. 4-5, lifted criteria, "
                                         "predicted against measured")
     p.add_argument("--injection", choices=("reference", "torque"), default="reference", help="ILC input point")
-    p.add_argument("--T", type=positive_float, default=0.01, help="sample time [s] (default 0.01)")
-    p.add_argument("--gamma", type=finite_float, default=0.5, help="L = gamma q^delta: gain (default 0.5)")
-    p.add_argument("--delta", type=nonnegative_int, default=2, help="L = gamma q^delta: lead [samples] (default 2)")
-    p.add_argument("--cutoff", type=cutoff_arg, default=15.0, help="Q cut-off [rad/s], or 'none' (default 15)")
-    p.add_argument("--order", type=positive_int, default=2, help="Q's Butterworth order (default 2)")
+    from .ilc import ConventionalILC as C  # the defaults live in the dataclasses that own them
+    from .params import ControllerParams
+
+    p.add_argument("--T", type=positive_float, default=ControllerParams.T,
+                   help=f"sample time [s] (default {ControllerParams.T:g})")
+    p.add_argument("--gamma", type=finite_float, default=C.gamma, help=f"L = gamma q^delta: gain (default {C.gamma:g})")
+    p.add_argument("--delta", type=nonnegative_int, default=C.delta,
+                   help=f"L = gamma q^delta: lead [samples] (default {C.delta})")
+    p.add_argument("--cutoff", type=cutoff_arg, default=C.cutoff,
+                   help=f"Q cut-off [rad/s], or 'none' (default {C.cutoff:g})")
+    p.add_argument("--order", type=positive_int, default=C.order, help=f"Q's Butterworth order (default {C.order})")
     _add_output_options(p, "results/analysis")
     p.set_defaults(func=_analyze)
 

@@ -349,8 +349,8 @@ def test_unstable_degenerate_or_overflowing_input_refused_naming_the_keys(tmp_pa
     assert not out.exists()
 
 
-def test_closed_loop_matrix_without_ki_is_the_analysis_loop_model():
-    from mjilc.analysis import loop_model
+def test_closed_loop_matrix_without_ki_is_the_lifted_loop_model():
+    from mjilc.lifted import loop_model
 
     assert np.array_equal(closed_loop_matrix(JointParams(), ControllerParams()), loop_model().A)
 
@@ -417,7 +417,7 @@ def test_velocity_window_too_short_names_the_key(tmp_path, capsys):
     ("[reference]\nduration = 20000\n[experiment]\niterations = 50\n", ("GiB", "reference.duration",
                                                                         "experiment.iterations")),
     ('[reference]\nduration = 400\n[[approach]]\nkind = "parametric"\nbasis = "bspline"\nn_breakpoints = 20001\n',
-     ("GiB", "approach[0].n_breakpoints")),
+     ("approach[0].n_breakpoints", "at most 1000")),
 ])
 def test_resource_requests_past_the_bound_are_refused_up_front(tmp_path, capsys, toml, needles):
     one_line_exit_2(["run", str(experiment(tmp_path, toml)), "--out", str(tmp_path / "out")], capsys, *needles)
