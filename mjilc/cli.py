@@ -210,7 +210,7 @@ def _sweep(args: argparse.Namespace) -> int:
 
 
 def _bench(args: argparse.Namespace) -> int:
-    from .bench import format_bench, run_bench, write_bench
+    from .experiments.bench import format_bench, run_bench, write_bench
 
     from .outputs import check_output_file
 

@@ -21,7 +21,7 @@ from .outputs import check_name
 from .approach import KINDS, PRESETS, Approach, LearningContext, imported_spec, is_import_path, preset_options
 from .loop import INJECTIONS, PAPER_NOISE_VARIANCE
 from .params import ControllerParams, JointParams
-from .plants.friction import PlantFriction, plant_friction
+from .plants.joint_friction import PlantFriction, plant_friction
 from .plants.mujoco import DEFAULT_TIMESTEP, INTEGRATORS, LUGRE_SETTINGS, MujocoSettings
 from .stability import check_loop
 

@@ -9,7 +9,7 @@ import math
 
 import pytest
 
-from mjilc.bench import fitted_exponent, format_bench, run_bench, write_bench
+from mjilc.experiments.bench import fitted_exponent, format_bench, run_bench, write_bench
 
 SUMMARY_KEYS = {
     "mujoco_closed_loop_ratio", "mujoco_closed_loop_ratio_T_over_10", "mujoco_closed_over_replay_ratio",

@@ -17,6 +17,8 @@ def test_wheel_contains_asset_and_entry_point(tmp_path):
         assert "mjilc/assets/robot_joint.xml" in names
         assert z.read("mjilc/assets/robot_joint.xml") == (ROOT / "assets" / "robot_joint.xml").read_bytes()
         assert "mjilc/plants/mujoco.py" in names
+        assert "mjilc/py.typed" in names  # PEP 561: the package ships its type hints
+        assert {"mjilc/assets/puma560.xml", "mjilc/assets/two_link.xml"} <= names
         entry = next(n for n in names if n.endswith("entry_points.txt"))
         assert "mjilc = mjilc.cli:main" in z.read(entry).decode()
 

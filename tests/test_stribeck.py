@@ -25,7 +25,7 @@ from mjilc.experiments.crosscheck import (
     stick_slip_torques,
 )
 from mjilc.plants import IntegratedJoint, analytic_plant
-from mjilc.plants.friction import AsymmetricCoulomb, Coulomb, Stribeck, plant_friction
+from mjilc.plants.joint_friction import AsymmetricCoulomb, Coulomb, Stribeck, plant_friction
 from mjilc.reference import paper
 
 P = JointParams()

@@ -27,7 +27,7 @@ import numpy as np
 from ..loop import run_episode
 from ..params import ControllerParams, JointParams
 from ..plants import AnalyticJoint, MujocoJoint, Plant
-from ..plants.friction import AsymmetricCoulomb, LuGre, PlantFriction, Stribeck
+from ..plants.joint_friction import AsymmetricCoulomb, LuGre, PlantFriction, Stribeck
 from ..plants.integrated import IntegratedJoint
 from ..plants.lugre import LuGreJoint, lugre_torque
 from ..plants.mujoco import DEFAULT_TIMESTEP, LUGRE_SETTINGS

@@ -1,5 +1,5 @@
 """Plants: what produces the data. One protocol; the exact eq. 28-29 (`AnalyticJoint`), MuJoCo (`MujocoJoint`)
-and, for richer plant friction (`mjilc.plants.friction`: Stribeck, asymmetric Coulomb), an accurate numerical
+and, for richer plant friction (`mjilc.plants.joint_friction`: Stribeck, asymmetric Coulomb), an accurate numerical
 integration with stick/slip events (`IntegratedJoint`); for LuGre friction (a bristle state) a stiff
 integration (`LuGreJoint`)."""
 
@@ -9,7 +9,7 @@ from ..core import Plant
 from ..params import JointParams
 from .analytic import AnalyticJoint
 from .arm import MujocoArm
-from .friction import (
+from .joint_friction import (
     AsymmetricCoulomb,
     Coulomb,
     LuGre,

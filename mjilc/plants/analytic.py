@@ -24,7 +24,7 @@ import math
 from ..errors import ConfigError
 from .checks import StateJoint, check_duration, check_torque
 from ..params import JointParams
-from .friction import Coulomb
+from .joint_friction import Coulomb
 
 _SERIES = tuple((1.0 / math.factorial(k + 1), 1.0 / math.factorial(k + 2)) for k in range(9, -1, -1))
 
@@ -57,7 +57,7 @@ class AnalyticJoint(StateJoint):
 
     @property
     def friction(self) -> Coulomb:
-        """The plant friction, Coulomb(params.fc, params.fv) (see `mjilc.plants.friction`)."""
+        """The plant friction, Coulomb(params.fc, params.fv) (see `mjilc.plants.joint_friction`)."""
         return Coulomb.from_joint(self.params)
 
     def step(self, torque: float, duration: float) -> tuple[float, float]:

@@ -4,7 +4,7 @@ f_c is the joint's `frictionloss` (a soft constraint; see the asset for the solv
 behave as ideal Coulomb stick-slip), f_v its `damping`, J the body inertia about the hinge axis. The torque
 is held over a sample by `mujoco.mj_step(m, d, nstep)`, which runs the nstep substeps in C.
 
-Richer plant friction (`mjilc.plants.friction`, the `friction=` argument of `MujocoJoint`):
+Richer plant friction (`mjilc.plants.joint_friction`, the `friction=` argument of `MujocoJoint`):
 
   * Stribeck (eq. 6): frictionloss is a symmetric friction *limit*, so before every substep it is set to the
     level at the current velocity, f_c + (f_s - f_c) e^{-(v/v_s)^2} (f_s at rest: the breakaway level);
@@ -36,7 +36,7 @@ import numpy as np
 from ..errors import ConfigError, finite, require
 from .checks import check_duration, check_state, check_torque
 from ..params import JointParams
-from .friction import AsymmetricCoulomb, Coulomb, LuGre, PlantFriction, Stribeck, as_plant_friction
+from .joint_friction import AsymmetricCoulomb, Coulomb, LuGre, PlantFriction, Stribeck, as_plant_friction
 from .lugre import lugre_torque
 from .mjcf_checks import check_spec
 

@@ -137,7 +137,7 @@ def machine() -> dict[str, Any]:
 
 
 def versions() -> dict[str, str]:
-    from .experiments.runner import versions as package_versions
+    from .runner import versions as package_versions
 
     return package_versions()
 
@@ -158,7 +158,7 @@ def raw_mujoco_episode(timestep: float | None = None, T: float = 0.01, N: int = 
     model `MujocoJoint` builds (default timestep); each call returns its wall time [s]."""
     import mujoco
 
-    from .plants import MujocoJoint
+    from ..plants import MujocoJoint
 
     model = (MujocoJoint() if timestep is None else MujocoJoint(timestep=timestep)).model
     data = mujoco.MjData(model)
@@ -181,7 +181,7 @@ class _NullPlant:
     """A plant whose step costs (almost) nothing: run_episode on it times the closed loop's own Python."""
 
     def __init__(self) -> None:
-        from .params import JointParams
+        from ..params import JointParams
 
         self.params = JointParams()
         self.position = self.velocity = 0.0
@@ -197,11 +197,11 @@ def bench_plants(settings: dict[str, Any]) -> dict[str, Any]:
     """Raw / replay / closed-loop MuJoCo at the default timestep and at T/10, and the analytic plant."""
     import mujoco
 
-    from .loop import run_episode
-    from .params import ControllerParams
-    from .plants import AnalyticJoint, MujocoJoint
-    from .plants.mujoco import DEFAULT_TIMESTEP
-    from .reference import paper
+    from ..loop import run_episode
+    from ..params import ControllerParams
+    from ..plants import AnalyticJoint, MujocoJoint
+    from ..plants.mujoco import DEFAULT_TIMESTEP
+    from ..reference import paper
 
     T = settings["T"]
     ref = paper(T)
@@ -291,11 +291,11 @@ def bench_plants(settings: dict[str, Any]) -> dict[str, Any]:
 def bench_stribeck(settings: dict[str, Any]) -> dict[str, Any]:
     """One closed-loop episode (the paper reference, PD + FF + noise) on `IntegratedJoint` with Stribeck
     friction (f_c 0.2, f_s 0.3 N m, v_s 0.1 rad/s, f_v 0.01 N m s/rad): solve_ivp's DOP853 with stop events."""
-    from .loop import run_episode
-    from .params import JointParams
-    from .plants import IntegratedJoint
-    from .plants.friction import Stribeck
-    from .reference import paper
+    from ..loop import run_episode
+    from ..params import JointParams
+    from ..plants import IntegratedJoint
+    from ..plants.joint_friction import Stribeck
+    from ..reference import paper
 
     ref = paper(settings["T"])
     plant = IntegratedJoint(JointParams(), Stribeck(fc=0.2, fs=0.3, vs=0.1, fv=0.01))
@@ -322,8 +322,8 @@ def bench_protocol(settings: dict[str, Any]) -> dict[str, Any]:
     The physics reference (iterations x 5 approaches x one raw MuJoCo episode) is re-measured right before
     each run (median of 5 raw episodes), so that a change of machine load between sections does not skew
     the ratios."""
-    from .config import paper_experiment
-    from .experiments.runner import run_experiment, simulate
+    from ..config import paper_experiment
+    from .runner import run_experiment, simulate
 
     it = settings["protocol_iterations"]
     episodes = it * APPROACHES_PER_ITERATION
@@ -429,8 +429,8 @@ def bench_memory(settings: dict[str, Any], plant: str = "mujoco") -> dict[str, A
 
 def bench_ilc(settings: dict[str, Any]) -> dict[str, Any]:
     """ILC update (and norm-optimal construction) time against N, with fitted exponents."""
-    from .ilc import ConventionalILC, NormOptimalILC
-    from .params import ControllerParams
+    from ..ilc import ConventionalILC, NormOptimalILC
+    from ..params import ControllerParams
 
     rng = np.random.default_rng(0)
     rep, min_t = settings["ilc_repeats"], settings["ilc_min_measurement_s"]
@@ -494,10 +494,10 @@ def bench_guard(settings: dict[str, Any]) -> dict[str, Any]:
     """`mjilc.guard.guard_conventional` time against N (T = 4 / N, delta = 20 ms / T): the paper's design
     (Q 15 rad/s, gamma 0.5; settled by sigma_max) and Q = 1 (dense rho at N = 400; above DENSE_MAX the whole
     budget of Lanczos and Arnoldi steps, inconclusive; full mode only at the largest N)."""
-    from .guard import guard_conventional
-    from .ilc import ConventionalILC
-    from .lifted import loop_model
-    from .params import ControllerParams
+    from ..guard import guard_conventional
+    from ..ilc import ConventionalILC
+    from ..lifted import loop_model
+    from ..params import ControllerParams
 
     rep = settings["guard_repeats"]
     figures: dict[str, Any] = {}
@@ -643,7 +643,7 @@ def format_bench(result: dict[str, Any]) -> str:
 
 def write_bench(path: str | Path, result: dict[str, Any]) -> None:
     """Write the result as JSON, atomically (`mjilc.outputs.write_json`)."""
-    from .outputs import write_json
+    from ..outputs import write_json
 
     write_json(path, result)
 
