@@ -51,6 +51,18 @@ def _crosscheck(args: argparse.Namespace) -> int:
     from .experiments.crosscheck import format_table, run_crosscheck
     from .params import JointParams
 
+    if args.robot is not None:
+        from .experiments.crosscheck_arm import format_table as arm_table, run_crosscheck_arm
+        from .plants.pinocchio_arm import import_pinocchio
+        from .robots import arm_params
+
+        arm_params(args.robot)  # an unknown name is a one-line error before anything runs
+        import_pinocchio()  # the reference needs the extra: one line naming it, exit 2
+        cases = run_crosscheck_arm(args.robot, args.timestep)
+        print(arm_table(cases))
+        failed = [c for c in cases if not c.passed]
+        print(f"{len(cases) - len(failed)} passed, {len(failed)} failed")
+        return 1 if failed else 0
     cases = run_crosscheck(JointParams(), args.timestep, figure=args.figure)
     print(format_table(cases))
     failed = [c for c in cases if not c.passed]
@@ -125,7 +137,8 @@ def _print_table(summary: dict) -> None:
         print(f"  {'approach':<{w}} {'k=0':>8} {'k=1':>8} {'k=5':>8} {'final':>8}  estimated f_c")
         for name, r in res.items():
             cells = [f"{r[k]:8.4f}" if r[k] is not None else f"{'-':>8}" for k in ("norm_0", "norm_1", "norm_5", "final")]
-            fc = ", ".join(f"{v:.4f}" for v in r.get("fc_per_estimation", []))
+            fc = ", ".join(f"{v:.4f}" if not isinstance(v, list) else "(" + ", ".join(f"{x:.3g}" for x in v) + ")"
+                           for v in r.get("fc_per_estimation", []))
             print(f"  {name:<{w}} {' '.join(cells)}  {fc}")
     if "plant_agreement" in summary:
         pa = summary["plant_agreement"]
@@ -147,7 +160,11 @@ def _run_file(args: argparse.Namespace) -> int:
     exp = load(args.experiment)
     if args.out is None:
         args.out = str(Path("results") / exp.name)
-    return _run(exp, args)
+    plants = None
+    if args.plant is not None:
+        plants = ("mujoco", "analytic") if args.plant == "both" else (args.plant,)
+        exp = exp.with_overrides(plant_kind=plants[0])
+    return _run(exp, args, plants=plants)
 
 
 def cutoff_arg(text: str) -> float | None:
@@ -249,6 +266,8 @@ def build_parser() -> argparse.ArgumentParser:
 
     p = sub.add_parser("crosscheck", help="MuJoCo against the exact plant: table of gaps; exit 1 on a failure")
     p.add_argument("--timestep", type=positive_float, default=DEFAULT_TIMESTEP, help="MuJoCo timestep [s]")
+    p.add_argument("--robot", default=None, metavar="ROBOT",
+                   help="check an arm instead of the single joint: puma560 or two_link (needs mjilc[reference])")
     p.add_argument("--figure", default=None, help="write the LuGre breakaway and hysteresis figure (PNG) here")
     p.set_defaults(func=_crosscheck)
 
@@ -303,6 +322,8 @@ def build_parser() -> argparse.ArgumentParser:
 
     p = sub.add_parser("run", help="run an experiment file (TOML); see the README for the schema")
     p.add_argument("experiment", help="EXPERIMENT.toml")
+    p.add_argument("--plant", choices=("mujoco", "analytic", "both"), default=None,
+                   help="plant (default: the file's plant.kind); both = MuJoCo, then the analytic reference")
     _add_run_options(p, None)
     p.set_defaults(func=_run_file)
     return parser

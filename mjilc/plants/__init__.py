@@ -21,6 +21,7 @@ from .joint_friction import (
 from .integrated import IntegratedJoint
 from .lugre import LuGreJoint
 from .mujoco import MujocoJoint
+from .reference_arm import ReferenceArm
 from .stickslip import StickSlipArm
 
 
@@ -41,4 +42,5 @@ def analytic_plant(params: JointParams = JointParams(), friction: PlantFriction 
 
 
 __all__ = ["AnalyticJoint", "AsymmetricCoulomb", "Coulomb", "IntegratedJoint", "LuGre", "LuGreJoint", "MujocoArm",
-           "MujocoJoint", "Plant", "PlantFriction", "StickSlipArm", "Stribeck", "analytic_plant", "plant_friction"]
+           "MujocoJoint", "Plant", "PlantFriction", "ReferenceArm", "StickSlipArm", "Stribeck", "analytic_plant",
+           "plant_friction"]
