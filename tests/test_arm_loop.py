@@ -343,7 +343,7 @@ def test_arm_experiment_with_an_mjcf_without_the_joints_is_one_line(tmp_path, ca
 
 
 def test_bench_arm_section_reports_positive_figures():
-    from mjilc.bench import _settings, bench_arm
+    from mjilc.experiments.bench import _settings, bench_arm
 
     settings = {**_settings(True), "repeats": 1}
     out = bench_arm(settings)
