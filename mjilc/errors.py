@@ -37,3 +37,6 @@ def finite(name: str, value: Any, unit: str = "") -> float:
     if not math.isfinite(value):
         raise ConfigError(f"{name} must be finite, got {value!r}{suffix}")
     return value
+
+
+__all__ = ["ConfigError", "finite", "require"]

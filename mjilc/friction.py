@@ -402,3 +402,8 @@ def estimate_velocity(y: ArrayLike, T: float, *, method: str = "savgol", window:
     require(length > polyorder, f"y has {y.size} samples; method='savgol' with polyorder = {polyorder} needs "
             f"at least {polyorder + 1 + polyorder % 2}")
     return savgol_filter(y, length, polyorder, deriv=1, delta=T, mode="interp")
+
+
+__all__ = ["AsymmetricCoulombBasis", "BSplineBasis", "Basis", "CoulombBasis", "CoulombViscousBasis",
+           "FrictionModel", "SignedBSplineBasis", "estimate", "estimate_update", "estimate_velocity",
+           "speed_breakpoints", "symmetric_breakpoints", "update_matrices"]

@@ -60,3 +60,6 @@ class ControllerParams:
     def feedforward_inertia(self, joint: JointParams) -> float:
         """J* of eq. 32: `J_ff`, or the plant's J when `J_ff` is None."""
         return joint.J if self.J_ff is None else self.J_ff
+
+
+__all__ = ["ControllerParams", "JointParams"]

@@ -36,3 +36,6 @@ class Progress:
             self.stream.write("\n")
             self.stream.flush()
             self._shown = False
+
+
+__all__ = ["Progress"]

@@ -199,3 +199,6 @@ def load_csv(path: str, T: float | None = None) -> Reference:
         spacing = T
     vel = np.frombuffer(cols["velocity"], dtype=float) if "velocity" in cols else None
     return from_samples(np.frombuffer(cols["r"], dtype=float), spacing, velocity=vel, name=f"csv:{path}")
+
+
+__all__ = ["MAX_SAMPLES", "Reference", "from_samples", "load_csv", "paper", "point_to_point", "samples_in"]

@@ -98,3 +98,6 @@ def format_rows(rows) -> str:
     for r in rows:
         out.append(f"{r[0]:<{w}}  {r[1]:8.4f}  {r[2]:10.4f}  {r[3]:11.4f}")
     return "\n".join(out)
+
+
+__all__ = ["TRANSFER_SEEDS", "evaluate", "format_rows", "resample", "run_transfer", "unseen_references"]

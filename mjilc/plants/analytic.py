@@ -92,3 +92,6 @@ class AnalyticJoint(StateJoint):
             rest -= t_stop
         self._x, self._v = x, v
         return x, v
+
+
+__all__ = ["AnalyticJoint"]

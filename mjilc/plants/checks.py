@@ -60,3 +60,6 @@ class StateJoint:
     def velocity(self) -> float:
         """Joint velocity x' [rad/s]."""
         return self._v
+
+
+__all__ = ["StateJoint", "check_duration", "check_state", "check_torque"]
