@@ -1,7 +1,15 @@
 """The `mjilc` command: argument parsing only; every subcommand calls the library.
 
-Bad input (arguments, files, values) ends in one line on stderr, `mjilc: error: ...`, and exit status 2;
-`--debug` shows the traceback instead.
+Exit statuses, the same for every command (README, "Promises"):
+
+    0    completed: every output written, summary.json (where the command writes one) says "completed"
+    1    the run ended early but truthfully: "diverged" (a learner exceeded 10x its initial error), "failed" (an
+         output could not be written: disk full, permission; the message names the path), or a failing
+         cross-check row; the completed iterations are on disk and summary.json says which
+    2    bad input (arguments, files, values), refused before anything runs: one line on stderr,
+         `mjilc: error: ...` (`--debug` shows the traceback instead); nothing is written
+    130  interrupted by SIGINT (Ctrl-C) or SIGTERM, also during the output phase and by a second signal; the
+         completed iterations and a summary.json saying "interrupted" (and what is missing) are on disk
 """
 
 from __future__ import annotations
@@ -43,6 +51,18 @@ def _crosscheck(args: argparse.Namespace) -> int:
     from .experiments.crosscheck import format_table, run_crosscheck
     from .params import JointParams
 
+    if args.robot is not None:
+        from .experiments.crosscheck_arm import format_table as arm_table, run_crosscheck_arm
+        from .plants.pinocchio_arm import import_pinocchio
+        from .robots import arm_params
+
+        arm_params(args.robot)  # an unknown name is a one-line error before anything runs
+        import_pinocchio()  # the reference needs the extra: one line naming it, exit 2
+        cases = run_crosscheck_arm(args.robot, args.timestep)
+        print(arm_table(cases))
+        failed = [c for c in cases if not c.passed]
+        print(f"{len(cases) - len(failed)} passed, {len(failed)} failed")
+        return 1 if failed else 0
     cases = run_crosscheck(JointParams(), args.timestep, figure=args.figure)
     print(format_table(cases))
     failed = [c for c in cases if not c.passed]
@@ -88,15 +108,20 @@ def _guard_convergence(exp, allow: bool) -> list:
 
 def _run(exp, args, plants=None, rrd_name=None) -> int:
     from .experiments.runner import run_experiment
+    from .outputs import check_output_dir
 
     if getattr(args, "no_rerun", False):
         exp = exp.with_overrides(outputs={**exp.outputs, "rerun": False})
+    check_output_dir(args.out, force=args.force)  # before the convergence guard: a bad --out is found first
     guard = _guard_convergence(exp, args.allow_divergent)
     summary = run_experiment(exp, args.out, force=args.force, plants=plants, quiet=args.quiet, rrd_name=rrd_name,
                              guard=guard, threads=getattr(args, "threads", None))
     if summary["status"] == "interrupted":
         print(f"mjilc: {summary['message']}; the completed iterations are in {args.out}", file=sys.stderr)
         return 130
+    if summary["status"] == "failed":
+        print(f"mjilc: failed: {summary['message']}; the completed iterations are in {args.out}", file=sys.stderr)
+        return 1
     if summary["status"] == "diverged":
         print(f"mjilc: diverged: {summary['message']}; the completed iterations are in {args.out}", file=sys.stderr)
         return 1
@@ -112,7 +137,8 @@ def _print_table(summary: dict) -> None:
         print(f"  {'approach':<{w}} {'k=0':>8} {'k=1':>8} {'k=5':>8} {'final':>8}  estimated f_c")
         for name, r in res.items():
             cells = [f"{r[k]:8.4f}" if r[k] is not None else f"{'-':>8}" for k in ("norm_0", "norm_1", "norm_5", "final")]
-            fc = ", ".join(f"{v:.4f}" for v in r.get("fc_per_estimation", []))
+            fc = ", ".join(f"{v:.4f}" if not isinstance(v, list) else "(" + ", ".join(f"{x:.3g}" for x in v) + ")"
+                           for v in r.get("fc_per_estimation", []))
             print(f"  {name:<{w}} {' '.join(cells)}  {fc}")
     if "plant_agreement" in summary:
         pa = summary["plant_agreement"]
@@ -134,7 +160,11 @@ def _run_file(args: argparse.Namespace) -> int:
     exp = load(args.experiment)
     if args.out is None:
         args.out = str(Path("results") / exp.name)
-    return _run(exp, args)
+    plants = None
+    if args.plant is not None:
+        plants = ("mujoco", "analytic") if args.plant == "both" else (args.plant,)
+        exp = exp.with_overrides(plant_kind=plants[0])
+    return _run(exp, args, plants=plants)
 
 
 def cutoff_arg(text: str) -> float | None:
@@ -144,7 +174,14 @@ def cutoff_arg(text: str) -> float | None:
 
 
 def _analyze(args: argparse.Namespace) -> int:
+    from .config import LIFTED_MAX_N
     from .experiments.analyze import analyze, format_result
+
+    N = round(4.0 / args.T)  # the paper reference lasts 4 s
+    if N > LIFTED_MAX_N:
+        raise ConfigError(f"--T {args.T!r} s gives N = {N} samples of the 4 s paper reference; the lifted analysis "
+                          f"forms dense N x N matrices and is bounded to N <= {LIFTED_MAX_N}; use --T >= "
+                          f"{4.0 / LIFTED_MAX_N:.4g}")
 
     result = analyze(injection=args.injection, T=args.T, gamma=args.gamma, delta=args.delta, cutoff=args.cutoff,
                      order=args.order, out=args.out, force=args.force)
@@ -190,13 +227,14 @@ def _sweep(args: argparse.Namespace) -> int:
 
 
 def _bench(args: argparse.Namespace) -> int:
-    from .bench import format_bench, run_bench, write_bench
+    from .experiments.bench import format_bench, run_bench, write_bench
 
-    out = Path(args.out)
-    if out.is_dir() or not out.parent.is_dir():
-        raise ConfigError(f"--out {args.out!r} must be a file in an existing folder, e.g. bench.json")
+    from .outputs import check_output_file
+
+    out = check_output_file(args.out)  # a regular file or a new name: never a device, a folder or a symlink
     result = run_bench(quick=args.quick)
     print(format_bench(result))
+    check_output_file(out)  # again: the path may have changed while the benchmarks ran
     write_bench(out, result)
     print(f"wrote {out}")
     return 0
@@ -234,6 +272,8 @@ def build_parser() -> argparse.ArgumentParser:
 
     p = sub.add_parser("crosscheck", help="MuJoCo against the exact plant: table of gaps; exit 1 on a failure")
     p.add_argument("--timestep", type=positive_float, default=DEFAULT_TIMESTEP, help="MuJoCo timestep [s]")
+    p.add_argument("--robot", default=None, metavar="ROBOT",
+                   help="check an arm instead of the single joint: puma560 or two_link (needs mjilc[reference])")
     p.add_argument("--figure", default=None, help="write the LuGre breakaway and hysteresis figure (PNG) here")
     p.set_defaults(func=_crosscheck)
 
@@ -247,11 +287,17 @@ def build_parser() -> argparse.ArgumentParser:
     p = sub.add_parser("analyze", help="convergence of a conventional ILC design: eq. 4-5, lifted criteria, "
                                         "predicted against measured")
     p.add_argument("--injection", choices=("reference", "torque"), default="reference", help="ILC input point")
-    p.add_argument("--T", type=positive_float, default=0.01, help="sample time [s] (default 0.01)")
-    p.add_argument("--gamma", type=finite_float, default=0.5, help="L = gamma q^delta: gain (default 0.5)")
-    p.add_argument("--delta", type=nonnegative_int, default=2, help="L = gamma q^delta: lead [samples] (default 2)")
-    p.add_argument("--cutoff", type=cutoff_arg, default=15.0, help="Q cut-off [rad/s], or 'none' (default 15)")
-    p.add_argument("--order", type=positive_int, default=2, help="Q's Butterworth order (default 2)")
+    from .ilc import ConventionalILC as C  # the defaults live in the dataclasses that own them
+    from .params import ControllerParams
+
+    p.add_argument("--T", type=positive_float, default=ControllerParams.T,
+                   help=f"sample time [s] (default {ControllerParams.T:g})")
+    p.add_argument("--gamma", type=finite_float, default=C.gamma, help=f"L = gamma q^delta: gain (default {C.gamma:g})")
+    p.add_argument("--delta", type=nonnegative_int, default=C.delta,
+                   help=f"L = gamma q^delta: lead [samples] (default {C.delta})")
+    p.add_argument("--cutoff", type=cutoff_arg, default=C.cutoff,
+                   help=f"Q cut-off [rad/s], or 'none' (default {C.cutoff:g})")
+    p.add_argument("--order", type=positive_int, default=C.order, help=f"Q's Butterworth order (default {C.order})")
     _add_output_options(p, "results/analysis")
     p.set_defaults(func=_analyze)
 
@@ -283,6 +329,8 @@ def build_parser() -> argparse.ArgumentParser:
 
     p = sub.add_parser("run", help="run an experiment file (TOML); see the README for the schema")
     p.add_argument("experiment", help="EXPERIMENT.toml")
+    p.add_argument("--plant", choices=("mujoco", "analytic", "both"), default=None,
+                   help="plant (default: the file's plant.kind); both = MuJoCo, then the analytic reference")
     _add_run_options(p, None)
     p.set_defaults(func=_run_file)
     return parser

@@ -18,8 +18,8 @@ import numpy as np
 from .. import __version__
 from ..config import Experiment
 from ..errors import ConfigError
-from ..driver import Learner, LearningResult, Terminated, drive, interrupts  # noqa: F401 (Terminated: sweeps import it here)
-from ..outputs import prepare_output_dir, write_csv, write_json
+from ..driver import Learner, LearningResult, Terminated, drive, held_signals, interrupts
+from ..outputs import output_path, prepare_output_dir, write_csv, write_json
 from ..plants import Coulomb, MujocoJoint, Plant, analytic_plant
 from ..progress import Progress
 
@@ -28,7 +28,17 @@ PLANTS = ("mujoco", "analytic")
 
 def make_plant(exp: Experiment, kind: str) -> Plant:
     """"analytic": the exact `AnalyticJoint` for Coulomb friction, else the `IntegratedJoint` reference;
-    "mujoco": `MujocoJoint` with the same friction."""
+    "mujoco": `MujocoJoint` with the same friction. For an arm (`exp.arm`): `MujocoArm` with the
+    [plant.mujoco] settings, or the reference arm `ReferenceArm` (Pinocchio + exact stick-slip)."""
+    if exp.arm is not None:
+        from ..plants.arm import MujocoArm
+        from ..plants.reference_arm import ReferenceArm
+
+        if kind == "analytic":
+            return ReferenceArm(exp.arm.robot)
+        if kind == "mujoco":
+            return MujocoArm(exp.arm.robot, mjcf=exp.mjcf, settings=exp.mujoco)
+        raise ConfigError(f"plant must be one of {PLANTS}, got {kind!r}")
     if kind == "analytic":
         return analytic_plant(exp.joint, exp.friction)
     if kind == "mujoco":
@@ -38,6 +48,11 @@ def make_plant(exp: Experiment, kind: str) -> Plant:
 
 def plant_friction_of(exp: Experiment):
     """The plant's friction model (Coulomb from `exp.joint` unless the file chose another)."""
+    if exp.arm is not None:
+        from ..plants.stickslip import ArmFriction
+
+        p = exp.arm.params
+        return ArmFriction(tuple(p.damping), tuple(p.fc_pos), tuple(p.fc_neg))
     return exp.friction if exp.friction is not None else Coulomb.from_joint(exp.joint)
 
 
@@ -67,12 +82,44 @@ def norms_csv_name(plant: str, primary: str) -> str:
     return "error_norms.csv" if plant == primary else f"error_norms_{plant}.csv"
 
 
+def per_joint_csv_name(plant: str, primary: str, stem: str = "error_norms_per_joint") -> str:
+    return f"{stem}.csv" if plant == primary else f"{stem}_{plant}.csv"
+
+
+def _write_per_joint(path: Path, learners: list[Learner], n: int) -> None:
+    """error_norms_per_joint.csv: iteration, approach, joint (1-based), ||r_j - x_j||_2 [rad]."""
+    rows = []
+    for k in range(n):
+        for L in learners:
+            for j, v in enumerate(L.episodes[k].error_norms_per_joint):
+                rows.append([k, L.approach.name, j + 1, float(v)])
+    write_csv(path, ["iteration", "approach", "joint", "error_norm"], rows)
+
+
+TOOL_PATH_COLUMNS = ("max_position_m", "rms_position_m", "max_angle_rad", "rms_angle_rad")
+
+
+def _tool_path_rows(exp: Experiment, learners: list[Learner], n: int, cache: dict) -> list[list]:
+    """tool_path_error.csv rows: iteration, approach, the four summary values of `ToolPathError`."""
+    from ..arm_control import tool_path_error
+
+    rows = []
+    for k in range(n):
+        for L in learners:
+            key = (L.approach.name, k)
+            if key not in cache:
+                ep = L.episodes[k]
+                cache[key] = tool_path_error(exp.arm.params, ep.r, ep.x).summary()
+            rows.append([k, L.approach.name, *(cache[key][c] for c in TOOL_PATH_COLUMNS)])
+    return rows
+
+
 def _write_norms(path: Path, learners: list[Learner], n: int) -> None:
     header = ["iteration", *(L.approach.name for L in learners)]
     write_csv(path, header, [[k, *(L.norms[k] for L in learners)] for k in range(n)])
 
 
-def approach_summary(res: LearningResult) -> dict[str, Any]:
+def approach_summary(res: LearningResult, exp: Experiment | None = None) -> dict[str, Any]:
     n = res.error_norms
     at = lambda k: float(n[k]) if k < n.size else None  # noqa: E731
     out: dict[str, Any] = {
@@ -82,10 +129,19 @@ def approach_summary(res: LearningResult) -> dict[str, Any]:
         "final_definition": "mean of ||r - x_k||_2 over the last 10 iterations (or all, if fewer)",
         "approach": res.approach.describe(),
     }
+    if exp is not None and exp.arm is not None and res.episodes:
+        from ..arm_control import tool_path_error
+
+        last = res.episodes[-1]
+        out["error_norms_per_joint_last"] = res.error_norms_per_joint[-1].tolist()
+        out["tool_path_error_last"] = tool_path_error(exp.arm.params, last.r, last.x).summary()
     if res.approach.learns_friction:
-        out["theta_per_estimation"] = [t.tolist() for t in res.estimates]
+        # theta: one array for one joint, a tuple of one per joint for n joints
+        per_joint = bool(res.estimates) and isinstance(res.estimates[0], tuple)
+        out["theta_per_estimation"] = [[np.asarray(x).tolist() for x in t] if per_joint else np.asarray(t).tolist()
+                                       for t in res.estimates]
         if res.approach.basis.describe()["kind"] in ("coulomb", "coulomb_viscous"):
-            out["fc_per_estimation"] = [float(t[0]) for t in res.estimates]
+            out["fc_per_estimation"] = [[float(x[0]) for x in t] if per_joint else float(t[0]) for t in res.estimates]
     return out
 
 
@@ -109,6 +165,8 @@ def check_convergence(exp: Experiment) -> list[tuple[str, Any]]:
 
     out = []
     cache: dict[tuple, Any] = {}
+    if exp.arm is not None:  # the lifted single-joint model does not describe an arm
+        return out
     for a in exp.approaches:
         if a.ilc_kind != "conventional":
             continue
@@ -121,7 +179,13 @@ def check_convergence(exp: Experiment) -> list[tuple[str, Any]]:
 
 
 def learners_for(exp: Experiment, plant_kind: str) -> list[Learner]:
-    """One `Learner` per approach of `exp` on a fresh plant of `plant_kind`."""
+    """One `Learner` per approach of `exp` on a fresh plant of `plant_kind` (for an arm: the design-rule PID,
+    the inverse-dynamics feed-forward and the nominal model of `exp.arm`)."""
+    if exp.arm is not None:
+        arm = exp.arm
+        return [Learner(a, plant=make_plant(exp, plant_kind), reference=exp.reference, seed=exp.seed,
+                        controller=arm.controller(), feedforward=arm.feedforward(), model=arm.nominal,
+                        noise_variance=exp.noise_variance) for a in exp.approaches]
     return [Learner(a, plant=make_plant(exp, plant_kind), reference=exp.reference, seed=exp.seed,
                     controller=exp.controller, noise_variance=exp.noise_variance) for a in exp.approaches]
 
@@ -147,6 +211,36 @@ def fig5_pair(names: list[str], approaches) -> tuple[str, str]:
     if ilc_only and both:
         return ilc_only[0], both[0]
     return names[0], names[-1]
+
+
+ARM_FIGURES = ("fig4.png", "joint_errors.png", "tool_path.png")
+
+
+def _arm_figures(exp: Experiment, results: dict[str, dict[str, LearningResult]], plants: tuple[str, ...],
+                 folder: Path, done) -> None:
+    """fig4.png (||r - x_k|| per iteration), joint_errors.png (per joint) and tool_path.png (the last trial's
+    tool path of every approach on every plant against the reference's); `done(name)` after each."""
+    from .. import plots
+    from ..arm_control import tool_path, tool_path_error
+
+    primary = results[plants[0]]
+    plots.fig4({n: r.error_norms for n, r in primary.items()}, output_path(folder, "fig4.png"),
+               title=f"{exp.name}: {plants[0]} plant")
+    done("fig4.png")
+    plots.arm_joint_errors(primary, output_path(folder, "joint_errors.png"),
+                           title=f"{exp.name}: per-joint error, {plants[0]} plant")
+    done("joint_errors.png")
+    p_ref = tool_path(exp.arm.params, exp.reference.r)[0]
+    paths, errors = {}, {}
+    for plant, res in results.items():
+        for name, r in res.items():
+            ep = r.episodes[-1]
+            label = f"{plant} {name} k = {r.iterations_done - 1}"
+            paths[label] = tool_path(exp.arm.params, ep.x)[0]
+            errors[label] = tool_path_error(exp.arm.params, ep.r, ep.x).position
+    plots.tool_path(p_ref, paths, output_path(folder, "tool_path.png"), errors=errors, t=exp.reference.t,
+                    title=f"{exp.name}: tool path")
+    done("tool_path.png")
 
 
 def run_experiment(exp: Experiment, out: str | Path, *, force: bool = False, plants: tuple[str, ...] | None = None,
@@ -176,67 +270,162 @@ def run_experiment(exp: Experiment, out: str | Path, *, force: bool = False, pla
     status, message, done = "completed", "", 0
     total = len(plants) * exp.iterations * len(exp.approaches)
     steps = 0
-    for plant_kind in plants:
-        t_plant = time.perf_counter()
-        learners = learners_for(exp, plant_kind)
-        csv_path = folder / norms_csv_name(plant_kind, plants[0])
+    written: list[str] = []
+    missing: list[str] = []
+    in_outputs = False
+    try:
+        for plant_kind in plants:
+            t_plant = time.perf_counter()
+            learners = learners_for(exp, plant_kind)
+            csv_path = folder / norms_csv_name(plant_kind, plants[0])
 
-        def on_trial(L: Learner, k: int, plant_kind: str = plant_kind) -> None:
-            nonlocal steps
-            steps += 1
-            progress.update(steps, total, f"{plant_kind} {L.approach.name} it {k}")
+            def on_trial(L: Learner, k: int, plant_kind: str = plant_kind) -> None:
+                nonlocal steps
+                steps += 1
+                progress.update(steps, total, f"{plant_kind} {L.approach.name} it {k}")
 
-        def on_round(k: int, learners: list[Learner] = learners, csv_path: Path = csv_path) -> None:
-            if exp.outputs["csv"]:
-                _write_norms(csv_path, learners, k + 1)
+            tool_cache: dict = {}
 
-        outcome = drive(learners, exp.iterations, on_trial=on_trial, on_round=on_round,
-                        what=f"on the {plant_kind} plant", batch=batch, threads=threads)
-        done = outcome.done
-        if outcome.status != "completed":
-            status, message = outcome.status, outcome.message
-        results[plant_kind] = {L.approach.name: L.result(done) for L in learners}
-        wall[plant_kind] = time.perf_counter() - t_plant
-        if status != "completed":
-            break
-    progress.close()
+            def on_round(k: int, learners: list[Learner] = learners, csv_path: Path = csv_path,
+                         plant_kind: str = plant_kind, tool_cache: dict = tool_cache) -> None:
+                if exp.outputs["csv"]:
+                    _write_norms(csv_path, learners, k + 1)
+                    if exp.arm is not None:
+                        _write_per_joint(output_path(folder, per_joint_csv_name(plant_kind, plants[0])), learners,
+                                         k + 1)
+                        write_csv(output_path(folder, per_joint_csv_name(plant_kind, plants[0], "tool_path_error")),
+                                  ["iteration", "approach", *TOOL_PATH_COLUMNS],
+                                  _tool_path_rows(exp, learners, k + 1, tool_cache))
+
+            outcome = drive(learners, exp.iterations, on_trial=on_trial, on_round=on_round,
+                            what=f"on the {plant_kind} plant", batch=batch, threads=threads)
+            done = outcome.done
+            if outcome.status != "completed":
+                status, message = outcome.status, outcome.message
+            results[plant_kind] = {L.approach.name: L.result(done) for L in learners}
+            wall[plant_kind] = time.perf_counter() - t_plant
+            if exp.outputs["csv"] and done:
+                written.append(csv_path.name)
+                if exp.arm is not None:
+                    written += [per_joint_csv_name(plant_kind, plants[0], stem)
+                                for stem in ("error_norms_per_joint", "tool_path_error")]
+            if status != "completed":
+                break
+        progress.close()
+        if status == "completed":
+            in_outputs = True
+            with interrupts():
+                _write_outputs(exp, folder, results, plants, rrd_name, written, missing)
+    except KeyboardInterrupt as exc:  # the output phase, or a second signal just after the trials' own one
+        sig = "SIGTERM" if isinstance(exc, Terminated) else "SIGINT"
+        if in_outputs:
+            status, message = "interrupted", f"{sig} while writing the outputs; missing: {', '.join(missing) or 'none'}"
+        elif status != "interrupted":
+            status, message = "interrupted", f"{sig} after the trials; {done} iterations complete"
+    except OSError as exc:  # disk full, permission, ...: the completed iterations are kept
+        status = "failed"
+        where = exc.filename or folder
+        message = f"writing {where}: {exc.strerror or exc}; missing: {', '.join(missing) or 'none'}"
+    finally:
+        progress.close()
+    with held_signals() as held:  # a second signal cannot stop the summary from being written
+        late = held.pending()
+        if late and status == "completed":
+            status, message = "interrupted", f"{late} after every output was written"
+        summary = _summary(exp, plants, results, status, message, done, guard, wall, start, written, missing)
+        if exp.outputs["summary"]:
+            try:
+                write_json(folder / "summary.json", summary)
+            except OSError as exc:
+                summary["status"] = "failed"
+                summary["message"] = f"writing {exc.filename or folder / 'summary.json'}: {exc.strerror or exc}"
+    return summary
+
+
+def _planned_outputs(exp: Experiment, primary: dict[str, LearningResult], rrd_name: str) -> list[str]:
+    names = []
+    if exp.outputs["figures"] and exp.arm is not None:
+        names += list(ARM_FIGURES)
+    elif exp.outputs["figures"]:
+        names += ["fig3.png", "fig4.png", "fig5.png"]
+        if any(r.friction_model is not None for r in primary.values()):
+            names.append("friction.png")
+    if exp.outputs["rerun"]:
+        names.append(rrd_name)
+    return names
+
+
+def _write_outputs(exp: Experiment, folder: Path, results: dict[str, dict[str, LearningResult]],
+                   plants: tuple[str, ...], rrd_name: str | None, written: list[str], missing: list[str]) -> None:
+    """Figures and the recording of the first plant, in order; `missing` holds what is not yet written, so an
+    interrupt or an error can say what is missing."""
+    primary = results[plants[0]]
+    rrd = rrd_name or f"{exp.name}.rrd"
+    missing[:] = _planned_outputs(exp, primary, rrd)
+
+    def done(name: str) -> None:
+        missing.remove(name)
+        written.append(name)
+
+    if exp.arm is not None:
+        if exp.outputs["figures"]:
+            _arm_figures(exp, results, plants, folder, done)
+        if exp.outputs["rerun"]:
+            from .. import record
+
+            record.write_arm_recording(output_path(folder, rrd), primary, exp.arm.params,
+                                       config={**exp.config, "plant_run": plants[0]},
+                                       recording_id=f"{exp.name}-seed{exp.seed}", plant=make_plant(exp, "mujoco"))
+            done(rrd)
+        return
+    if exp.outputs["figures"]:
+        from .. import plots
+
+        plots.fig3(exp.reference, output_path(folder, "fig3.png"))
+        done("fig3.png")
+        plots.fig4({n: r.error_norms for n, r in primary.items()}, output_path(folder, "fig4.png"),
+                   title=f"{exp.name}: {plants[0]} plant")
+        done("fig4.png")
+        plots.fig5(primary, output_path(folder, "fig5.png"), approaches=fig5_pair(list(primary), exp.approaches))
+        done("fig5.png")
+        learned = {n: r.friction_model.torque for n, r in primary.items() if r.friction_model is not None}
+        if learned:
+            plots.friction_curves(learned, true_friction(exp), output_path(folder, "friction.png"))
+            done("friction.png")
+    if exp.outputs["rerun"]:
+        from .. import record
+
+        record.write_recording(output_path(folder, rrd), primary, true_friction=true_friction(exp),
+                               config={**exp.config, "plant_run": plants[0]},
+                               recording_id=f"{exp.name}-seed{exp.seed}")
+        done(rrd)
+
+
+def _summary(exp: Experiment, plants: tuple[str, ...], results: dict[str, dict[str, LearningResult]], status: str,
+             message: str, done: int, guard, wall: dict[str, float], start: float, written: list[str],
+             missing: list[str]) -> dict[str, Any]:
     summary: dict[str, Any] = {
         "status": status,
         "message": message or f"{exp.iterations} iterations on {', '.join(plants)}",
         "iterations_done": done if status != "completed" else exp.iterations,
         "iterations_requested": exp.iterations,
         "plants": list(results),
+        "outputs": {"written": [*written, "summary.json"] if exp.outputs["summary"] else list(written),
+                    "missing": list(missing)},
         "config": exp.config,
         "plant_friction": plant_friction_of(exp).describe(),
         "plant_settings": {"mujoco": {"version": versions()["mujoco"], **exp.mujoco.as_dict(),
-                                      "mjcf": str(exp.mjcf) if exp.mjcf else "bundled:assets/robot_joint.xml"}},
-        "results": {p: {name: approach_summary(r) for name, r in res.items()} for p, res in results.items()},
+                                      "mjcf": str(exp.mjcf) if exp.mjcf else
+                                      f"bundled:assets/{exp.robot or 'robot_joint'}.xml"}},
+        "results": {p: {name: approach_summary(r, exp) for name, r in res.items()} for p, res in results.items()},
         "convergence_guard": {name: report.as_dict(timing=False) for name, report in guard},
         "versions": versions(),
         "wall_time_s": {**wall, "total": time.perf_counter() - start,
                         "convergence_guard": sum(r.wall_time_s for r in {id(r): r for _, r in guard}.values())},
     }
+    if exp.arm is not None:
+        summary["arm"] = exp.arm.describe()
     if len(results) == 2:
         a, b = results[plants[0]], results[plants[1]]
         summary["plant_agreement"] = {"plants": list(plants), **plant_agreement(a, b)}
-    if exp.outputs["summary"]:
-        write_json(folder / "summary.json", summary)
-    if status == "completed":
-        primary = results[plants[0]]
-        if exp.outputs["figures"]:
-            from .. import plots
-
-            plots.fig3(exp.reference, folder / "fig3.png")
-            plots.fig4({n: r.error_norms for n, r in primary.items()}, folder / "fig4.png",
-                       title=f"{exp.name}: {plants[0]} plant")
-            plots.fig5(primary, folder / "fig5.png", approaches=fig5_pair(list(primary), exp.approaches))
-            learned = {n: r.friction_model.torque for n, r in primary.items() if r.friction_model is not None}
-            if learned:
-                plots.friction_curves(learned, true_friction(exp), folder / "friction.png")
-        if exp.outputs["rerun"]:
-            from .. import record
-
-            record.write_recording(folder / (rrd_name or f"{exp.name}.rrd"), primary, true_friction=true_friction(exp),
-                                   config={**exp.config, "plant_run": plants[0]},
-                                   recording_id=f"{exp.name}-seed{exp.seed}")
     return summary

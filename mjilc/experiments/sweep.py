@@ -370,6 +370,19 @@ def run_tasks(tasks: Sequence[Task], threads: int | None = None) -> list[dict[st
     its iterations, or after the round in which one of its approaches diverged). Returns, per task, what
     `run_task` returns, or the exception its trial raised (that task stops; the others go on). Top level, so
     process pools pickle it by reference."""
+    try:
+        return _run_tasks(tasks, threads)
+    except Exception:  # noqa: BLE001 -- not one task's own: run them one by one, each failing for itself
+        out: list[dict[str, Any] | BaseException] = []
+        for task in tasks:
+            try:
+                out.append(run_task(task))
+            except Exception as exc:  # noqa: BLE001
+                out.append(exc)
+        return out
+
+
+def _run_tasks(tasks: Sequence[Task], threads: int | None) -> list[dict[str, Any] | BaseException]:
     from ..batch import run_trials
 
     exps = [task_experiment(t) for t in tasks]
@@ -390,7 +403,10 @@ def run_tasks(tasks: Sequence[Task], threads: int | None = None) -> list[dict[st
                     errors[g] = exc
         for (g, L), ep in zip(running, episodes):
             if errors[g] is None:
-                L.learn_from(ep)
+                try:
+                    L.learn_from(ep)
+                except Exception as exc:  # noqa: BLE001 -- e.g. a user's ILC update: that task's failure
+                    errors[g] = exc
     out: list[dict[str, Any] | BaseException] = []
     for task, Ls, err in zip(tasks, groups, errors):
         done = min(L.k for L in Ls)

@@ -4,7 +4,7 @@ f_c is the joint's `frictionloss` (a soft constraint; see the asset for the solv
 behave as ideal Coulomb stick-slip), f_v its `damping`, J the body inertia about the hinge axis. The torque
 is held over a sample by `mujoco.mj_step(m, d, nstep)`, which runs the nstep substeps in C.
 
-Richer plant friction (`mjilc.plants.friction`, the `friction=` argument of `MujocoJoint`):
+Richer plant friction (`mjilc.plants.joint_friction`, the `friction=` argument of `MujocoJoint`):
 
   * Stribeck (eq. 6): frictionloss is a symmetric friction *limit*, so before every substep it is set to the
     level at the current velocity, f_c + (f_s - f_c) e^{-(v/v_s)^2} (f_s at rest: the breakaway level);
@@ -36,8 +36,9 @@ import numpy as np
 from ..errors import ConfigError, finite, require
 from .checks import check_duration, check_state, check_torque
 from ..params import JointParams
-from .friction import AsymmetricCoulomb, Coulomb, LuGre, PlantFriction, Stribeck, as_plant_friction
+from .joint_friction import AsymmetricCoulomb, Coulomb, LuGre, PlantFriction, Stribeck, as_plant_friction
 from .lugre import lugre_torque
+from .mjcf_checks import check_spec
 
 # the plant frictions this plant models exactly (module docstring); any other PlantFriction is refused
 REPRESENTABLE: tuple[type[PlantFriction], ...] = (Coulomb, Stribeck, AsymmetricCoulomb, LuGre)
@@ -87,12 +88,14 @@ class MujocoSettings:
         )
         if self.solref_friction is not None:
             ref = tuple(finite("solref_friction", v) for v in self.solref_friction)
-            require(len(ref) == 2 and ref[0] > 0, f"solref_friction must be (timeconst > 0, dampratio), got {ref}")
+            require(len(ref) == 2 and ref[0] > 0,
+                    f"solref_friction = {list(ref)!r} needs two numbers, a time constant > 0 s and a damping ratio")
             object.__setattr__(self, "solref_friction", ref)
         imp = tuple(finite("solimp_friction", v) for v in self.solimp_friction)
         require(
             len(imp) == 5 and 0 < imp[0] < 1 and 0 < imp[1] < 1 and imp[2] > 0,
-            f"solimp_friction must be (d0, dwidth, width, midpoint, power) with 0 < d < 1, width > 0; got {imp}",
+            f"solimp_friction = {list(imp)!r} needs (d0, dwidth, width, midpoint, power) with 0 < d0, dwidth < 1 "
+            "and width > 0",
         )
         object.__setattr__(self, "solimp_friction", imp)
         require(
@@ -100,6 +103,15 @@ class MujocoSettings:
             and self.noslip_iterations >= 0,
             f"noslip_iterations must be an integer >= 0, got {self.noslip_iterations!r}",
         )
+
+    def substeps(self, duration: float, what: str = "duration") -> int:
+        """duration / timestep as a whole number >= 1, or `ConfigError` naming `what` (the one check of the
+        timestep against a sample time)."""
+        n = round(duration / self.timestep)
+        if n < 1 or abs(n * self.timestep - duration) > 1e-9 * duration:
+            raise ConfigError(f"timestep = {self.timestep!r} s does not divide {what} = {duration!r} s; choose "
+                              f"{what}/n, e.g. {duration / max(1, n):.6g}")
+        return n
 
     def resolved_solref(self) -> tuple[float, float]:
         return self.solref_friction if self.solref_friction is not None else (2.0 * self.timestep, 1.0)
@@ -158,6 +170,7 @@ def build_model(
     except Exception as exc:  # mujoco raises ValueError with a multi-line message
         first = str(exc).strip().splitlines()[0] if str(exc).strip() else type(exc).__name__
         raise ConfigError(f"MJCF {str(path)!r} does not load: {first}") from None
+    check_spec(spec, path)  # refuse what is not the joint of eq. 28-29 (gear, limits, extra parts)
     hinges = [j for j in spec.joints if j.type == mujoco.mjtJoint.mjJNT_HINGE]
     require(
         len(hinges) == 1 and len(spec.joints) == 1,
@@ -349,12 +362,7 @@ class MujocoJoint:
         if duration == cached_duration:
             return cached_n
         check_duration(duration)
-        n = round(duration / self.settings.timestep)
-        if n < 1 or abs(n * self.settings.timestep - duration) > 1e-9 * duration:
-            raise ConfigError(
-                f"duration {duration!r} s is not a whole number of MuJoCo timesteps ({self.settings.timestep!r} s); "
-                f"choose a timestep that divides it, e.g. {duration / max(1, round(duration / self.settings.timestep)):.6g} s"
-            )
+        n = self.settings.substeps(duration)
         self._nstep_cache = (duration, n)
         return n
 

@@ -43,6 +43,14 @@ warm-up, wall time by `time.perf_counter`):
   started by fork + exec inherits its parent's ru_maxrss (so RUSAGE_CHILDREN or the child's RUSAGE_SELF
   would report the bench's own peak); ru_maxrss is the fallback where /proc is absent.
 
+* **The arm** (PUMA 560, `MujocoArm` at its default timestep): the closed loop of `mjilc crosscheck --robot`
+  (design-rule PID + inverse-dynamics feed-forward, the table's friction, 4 s of the cosine out-and-back,
+  no noise) against raw `mj_step(m, d, nstep)` x N on the same model at a constant control (the gravity
+  torque of the start pose) and against the closed loop's torques replayed open loop, interleaved;
+  ``arm_mujoco_closed_loop_ratio`` = closed / raw samples/s per repeat; and the same episode on the
+  reference arm (`ReferenceArm`: Pinocchio + exact stick-slip), ``arm_reference_over_mujoco_ratio`` =
+  its episode time / MuJoCo's (medians). Reported under "arm" and in "figures".
+
 `--quick` uses fewer repeats and 5 protocol iterations instead of 50 (the physics reference then is
 5 x 5 = 25 episodes); the JSON says so in "settings". No figure is asserted anywhere: they are machine
 facts, recorded with the machine (CPU model, cores) and the versions.
@@ -152,7 +160,7 @@ def machine() -> dict[str, Any]:
 
 
 def versions() -> dict[str, str]:
-    from .experiments.runner import versions as package_versions
+    from .runner import versions as package_versions
 
     return package_versions()
 
@@ -173,7 +181,7 @@ def raw_mujoco_episode(timestep: float | None = None, T: float = 0.01, N: int = 
     model `MujocoJoint` builds (default timestep); each call returns its wall time [s]."""
     import mujoco
 
-    from .plants import MujocoJoint
+    from ..plants import MujocoJoint
 
     model = (MujocoJoint() if timestep is None else MujocoJoint(timestep=timestep)).model
     data = mujoco.MjData(model)
@@ -196,7 +204,7 @@ class _NullPlant:
     """A plant whose step costs (almost) nothing: run_episode on it times the closed loop's own Python."""
 
     def __init__(self) -> None:
-        from .params import JointParams
+        from ..params import JointParams
 
         self.params = JointParams()
         self.position = self.velocity = 0.0
@@ -212,11 +220,11 @@ def bench_plants(settings: dict[str, Any]) -> dict[str, Any]:
     """Raw / replay / closed-loop MuJoCo at the default timestep and at T/10, and the analytic plant."""
     import mujoco
 
-    from .loop import run_episode
-    from .params import ControllerParams
-    from .plants import AnalyticJoint, MujocoJoint
-    from .plants.mujoco import DEFAULT_TIMESTEP
-    from .reference import paper
+    from ..loop import run_episode
+    from ..params import ControllerParams
+    from ..plants import AnalyticJoint, MujocoJoint
+    from ..plants.mujoco import DEFAULT_TIMESTEP
+    from ..reference import paper
 
     T = settings["T"]
     ref = paper(T)
@@ -300,17 +308,93 @@ def bench_plants(settings: dict[str, Any]) -> dict[str, Any]:
     return out
 
 
+def bench_arm(settings: dict[str, Any]) -> dict[str, Any]:
+    """Raw / replay / closed-loop MuJoCo arm episodes and the reference arm's episode (module docstring)."""
+    import mujoco
+
+    from ..arm_control import InverseDynamicsFeedForward, cosine_reference, design_pid, start_pose
+    from ..loop import run_episode
+    from ..plants.arm import MujocoArm
+    from ..plants.reference_arm import ReferenceArm
+    from ..robots import arm_params
+
+    params = arm_params("puma560")
+    q0 = start_pose(params)
+    ref = cosine_reference(params, q0, T=settings["T"])
+    design = design_pid(params, q0, T=settings["T"])
+    ff = InverseDynamicsFeedForward(params)
+    N = ref.N
+    arm = MujocoArm("puma560")
+    model, data = arm.model, mujoco.MjData(arm.model)
+    nstep = arm.substeps(ref.T)
+    hold = arm.gravity_torque(q0)
+    offset = -arm.friction.offset
+
+    def episode(plant) -> Any:
+        return run_episode(plant, ref, controller=design.controller(), feedforward=ff, noise_variance=0.0)
+
+    torque = episode(arm).u
+
+    def open_loop(controls) -> float:
+        mujoco.mj_resetData(model, data)
+        data.qpos[:] = q0
+        data.qfrc_applied[:] = offset
+        t0 = time.perf_counter()
+        for u_n in controls:
+            data.ctrl[:] = u_n
+            mujoco.mj_step(model, data, nstep)
+        return time.perf_counter() - t0
+
+    def raw() -> float:
+        return open_loop([hold] * N)
+
+    def replay() -> float:
+        return open_loop(torque)
+
+    def closed() -> float:
+        t0 = time.perf_counter()
+        episode(arm)
+        return time.perf_counter() - t0
+
+    reference_arm = ReferenceArm("puma560")
+
+    def reference() -> float:
+        t0 = time.perf_counter()
+        episode(reference_arm)
+        return time.perf_counter() - t0
+
+    for _ in range(settings["warmup"]):
+        raw(), replay(), closed()
+    times: dict[str, list[float]] = {"raw": [], "replay": [], "closed": []}
+    for _ in range(settings["repeats"]):
+        for name, fn in (("raw", raw), ("replay", replay), ("closed", closed)):
+            times[name].append(fn())
+    ref_times = [reference() for _ in range(1 if settings["quick"] else 3)]
+    out = {
+        "arm_mujoco_raw_episode": _stats(times["raw"], "s", f"PUMA 560: mj_step(m, d, {nstep}) x {N}, gravity torque"),
+        "arm_mujoco_replay_episode": _stats(times["replay"], "s", "the closed loop's torques replayed open loop"),
+        "arm_mujoco_closed_episode": _stats(times["closed"], "s", "run_episode: PID + inverse-dynamics FF, friction"),
+        "arm_mujoco_closed_loop_ratio": _stats([r / c for r, c in zip(times["raw"], times["closed"])], "",
+                                               "closed-loop samples/s / raw samples/s, per repeat"),
+        "arm_reference_closed_episode": _stats(ref_times, "s", "the same episode on ReferenceArm (Pinocchio, "
+                                                               "exact stick-slip)"),
+    }
+    out["arm_mujoco_closed_samples_per_s"] = _invert(out["arm_mujoco_closed_episode"], N, "samples/s")
+    out["arm_reference_samples_per_s"] = _invert(out["arm_reference_closed_episode"], N, "samples/s")
+    return out
+
+
 # --- the Stribeck reference integration -----------------------------------------------------------------
 
 
 def bench_stribeck(settings: dict[str, Any]) -> dict[str, Any]:
     """One closed-loop episode (the paper reference, PD + FF + noise) on `IntegratedJoint` with Stribeck
     friction (f_c 0.2, f_s 0.3 N m, v_s 0.1 rad/s, f_v 0.01 N m s/rad): solve_ivp's DOP853 with stop events."""
-    from .loop import run_episode
-    from .params import JointParams
-    from .plants import IntegratedJoint
-    from .plants.friction import Stribeck
-    from .reference import paper
+    from ..loop import run_episode
+    from ..params import JointParams
+    from ..plants import IntegratedJoint
+    from ..plants.joint_friction import Stribeck
+    from ..reference import paper
 
     ref = paper(settings["T"])
     plant = IntegratedJoint(JointParams(), Stribeck(fc=0.2, fs=0.3, vs=0.1, fv=0.01))
@@ -337,8 +421,8 @@ def bench_protocol(settings: dict[str, Any]) -> dict[str, Any]:
     The physics reference (iterations x 5 approaches x one raw MuJoCo episode) is re-measured right before
     each run (median of 5 raw episodes), so that a change of machine load between sections does not skew
     the ratios."""
-    from .config import paper_experiment
-    from .experiments.runner import run_experiment, simulate
+    from ..config import paper_experiment
+    from .runner import run_experiment, simulate
 
     it = settings["protocol_iterations"]
     episodes = it * APPROACHES_PER_ITERATION
@@ -393,13 +477,13 @@ def bench_batch(settings: dict[str, Any]) -> dict[str, Any]:
     * the exact plant at B = 64: `run_episodes` against 64 `run_episode` calls, samples/s, controller included;
     * batched throughput (member-samples/s) against B and threads on MuJoCo, and against B on the exact plant.
     The machine load (1-minute average) is recorded before and after."""
-    from .batch import run_episodes
-    from .config import paper_experiment
-    from .driver import Learner, drive
-    from .experiments.runner import simulate
-    from .loop import run_episode
-    from .plants import AnalyticJoint, MujocoJoint
-    from .reference import paper
+    from ..batch import run_episodes
+    from ..config import paper_experiment
+    from ..driver import Learner, drive
+    from .runner import simulate
+    from ..loop import run_episode
+    from ..plants import AnalyticJoint, MujocoJoint
+    from ..reference import paper
 
     load = [os.getloadavg()[0]] if hasattr(os, "getloadavg") else []
     out: dict[str, Any] = {}
@@ -567,8 +651,8 @@ def bench_memory(settings: dict[str, Any], plant: str = "mujoco") -> dict[str, A
 
 def bench_ilc(settings: dict[str, Any]) -> dict[str, Any]:
     """ILC update (and norm-optimal construction) time against N, with fitted exponents."""
-    from .ilc import ConventionalILC, NormOptimalILC
-    from .params import ControllerParams
+    from ..ilc import ConventionalILC, NormOptimalILC
+    from ..params import ControllerParams
 
     rng = np.random.default_rng(0)
     rep, min_t = settings["ilc_repeats"], settings["ilc_min_measurement_s"]
@@ -632,10 +716,10 @@ def bench_guard(settings: dict[str, Any]) -> dict[str, Any]:
     """`mjilc.guard.guard_conventional` time against N (T = 4 / N, delta = 20 ms / T): the paper's design
     (Q 15 rad/s, gamma 0.5; settled by sigma_max) and Q = 1 (dense rho at N = 400; above DENSE_MAX the whole
     budget of Lanczos and Arnoldi steps, inconclusive; full mode only at the largest N)."""
-    from .guard import guard_conventional
-    from .ilc import ConventionalILC
-    from .lifted import loop_model
-    from .params import ControllerParams
+    from ..guard import guard_conventional
+    from ..ilc import ConventionalILC
+    from ..lifted import loop_model
+    from ..params import ControllerParams
 
     rep = settings["guard_repeats"]
     figures: dict[str, Any] = {}
@@ -690,6 +774,16 @@ def run_bench(*, quick: bool = False) -> dict[str, Any]:
     figures.update(bench_memory(settings))
     batch = bench_batch(settings)
     figures.update(batch["figures"])
+    arm = bench_arm(settings)
+    figures.update(arm)
+    result["arm"] = {
+        "closed_loop_ratio": arm["arm_mujoco_closed_loop_ratio"]["median"],
+        "closed_over_replay_ratio": arm["arm_mujoco_replay_episode"]["median"] / arm["arm_mujoco_closed_episode"]["median"],
+        "mujoco_closed_episode_s": arm["arm_mujoco_closed_episode"]["median"],
+        "reference_episode_s": arm["arm_reference_closed_episode"]["median"],
+        "reference_over_mujoco_ratio": arm["arm_reference_closed_episode"]["median"]
+        / arm["arm_mujoco_closed_episode"]["median"],
+    }
     N_max = max(settings["N_values"])
     summary = {
         "mujoco_closed_loop_ratio": figures["mujoco_closed_loop_ratio_default"]["median"],
@@ -789,7 +883,7 @@ def format_bench(result: dict[str, Any]) -> str:
 
 def write_bench(path: str | Path, result: dict[str, Any]) -> None:
     """Write the result as JSON, atomically (`mjilc.outputs.write_json`)."""
-    from .outputs import write_json
+    from ..outputs import write_json
 
     write_json(path, result)
 
