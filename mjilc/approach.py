@@ -81,6 +81,12 @@ class FrictionLearner:
     Savitzky-Golay derivative over `velocity_window` [s]). The model is inverted at the reference velocity:
     u_fric = phi(r')' theta. For n joints every joint has its own theta (a tuple of n arrays), with `basis` the
     same for all joints or a tuple of n bases.
+
+    Tracking (`W2_scale` given, typically with `estimations` as large as the run): W2 of each estimate is
+    W2_scale x trace(Phi' V Phi)/p, Phi that trial's regressors and p the number of parameters, so that one
+    number weighs the previous estimate the same for every basis and trial length (W2_scale = 1: the previous
+    estimate counts like one average parameter's worth of the trial's data); the first estimate uses W2 = 0.
+    W2_scale = 0 is each trial's own estimate, W2_scale -> inf the first (frozen) one. `W2` must then be 0.
     """
 
     basis: Any = field(default_factory=fr.CoulombBasis)
@@ -89,9 +95,16 @@ class FrictionLearner:
     W1: float = 0.0
     W2: float = 0.0
     velocity_window: float = 0.4  # [s]
+    W2_scale: float | None = None
 
     def __post_init__(self) -> None:
         _int("estimations", self.estimations, 1)
+        if self.W2_scale is not None:
+            scale = finite("W2_scale", self.W2_scale)
+            require(scale >= 0, f"W2_scale must be >= 0, got {scale!r}")
+            require(self.W2 == 0, f"give W2 = {self.W2!r} or W2_scale = {scale!r}, not both; W2_scale sets W2 "
+                                  "per trial")
+            object.__setattr__(self, "W2_scale", scale)
         for key in ("V", "W1", "W2"):
             value = finite(key, getattr(self, key))
             require(value >= 0, f"{key} must be >= 0, got {value!r}")
@@ -113,7 +126,10 @@ class FrictionLearner:
         return k < self.estimations
 
     def initial_theta(self, n_joints: int):
-        """Zeros: no friction feed-forward before the first estimation."""
+        """Zeros: no friction feed-forward before the first estimation (None with `W2_scale`: no previous
+        estimate, so the first uses W2 = 0)."""
+        if self.W2_scale is not None:
+            return None
         zeros = tuple(np.zeros(b.n) for b in self.bases(n_joints))
         return zeros[0] if n_joints == 1 else zeros
 
@@ -123,13 +139,26 @@ class FrictionLearner:
         T = episode.T
         if n == 1:
             v_hat = fr.estimate_velocity(episode.y, T, window=self.velocity_window)
-            return fr.estimate(self.basis.regressors(v_hat), episode.u_p, theta_prev, V=self.V, W1=self.W1, W2=self.W2)
+            return self._estimate(self.basis.regressors(v_hat), episode.u_p, theta_prev)
         y, u_p = episode.as_2d("y"), episode.as_2d("u_p")
         out = []
         for j, b in enumerate(self.bases(n)):
             v_hat = fr.estimate_velocity(y[:, j], T, window=self.velocity_window)
-            out.append(fr.estimate(b.regressors(v_hat), u_p[:, j], theta_prev[j], V=self.V, W1=self.W1, W2=self.W2))
+            out.append(self._estimate(b.regressors(v_hat), u_p[:, j], None if theta_prev is None else theta_prev[j]))
         return tuple(out)
+
+    def W2_of(self, Phi: np.ndarray, first: bool) -> float:
+        """The W2 of one estimate: `W2`, or with `W2_scale` 0 for the first and W2_scale trace(Phi'V Phi)/p."""
+        if self.W2_scale is None:
+            return self.W2
+        if first:
+            return 0.0
+        return self.W2_scale * self.V * float(np.einsum("ij,ij->", Phi, Phi)) / Phi.shape[1]
+
+    def _estimate(self, Phi: np.ndarray, u_p: np.ndarray, theta_prev) -> np.ndarray:
+        first = theta_prev is None
+        prev = np.zeros(Phi.shape[1]) if first else theta_prev
+        return fr.estimate(Phi, u_p, prev, V=self.V, W1=self.W1, W2=self.W2_of(Phi, first))
 
     def feedforward(self, reference, theta) -> np.ndarray:
         """u_fric = phi(r')' theta per joint [N m]."""
@@ -146,8 +175,11 @@ class FrictionLearner:
 
     def describe(self) -> dict:
         basis = [b.describe() for b in self.basis] if isinstance(self.basis, tuple) else self.basis.describe()
-        return {"estimations": self.estimations, "basis": basis, "V": self.V, "W1": self.W1, "W2": self.W2,
-                "velocity_window": self.velocity_window}
+        out = {"estimations": self.estimations, "basis": basis, "V": self.V, "W1": self.W1, "W2": self.W2,
+               "velocity_window": self.velocity_window}
+        if self.W2_scale is not None:
+            out["W2_scale"] = self.W2_scale
+        return out
 
 
 @dataclass(frozen=True)

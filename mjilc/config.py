@@ -81,6 +81,25 @@ SCHEMA: dict[str, dict[str, Key]] = {
                                "(d0, dwidth, width, midpoint, power)", length=5),
         "noslip_iterations": Key("int", 0, doc="MuJoCo noslip iterations (0 = off)", low=0),
     },
+    "plant.drift": {
+        "kind": Key("choice", "none", doc="friction that drifts over trials (docs/drift.md; coulomb and stribeck "
+                    "plants): none; schedule (f_c(k), f_v(k), the same for every approach); thermal (a temperature "
+                    "carried across trials, each approach heating its own plant)", choices=("none", "schedule", "thermal")),
+        "fc": Key("floats", [], "N m", "schedule: f_c of trials 0, 1, ... (the last held); empty = plant.fc or the "
+                  "ramp below"),
+        "fv": Key("floats", [], "N m s/rad", "schedule: f_v of trials 0, 1, ... (the last held); empty = plant.fv or "
+                  "the ramp below"),
+        "fc_end": _f(None, "N m", "schedule: ramp f_c linearly from plant.fc (trial 0) to fc_end (trial trials - 1)"),
+        "fv_end": _f(None, "N m s/rad", "schedule: ramp f_v linearly from plant.fv to fv_end"),
+        "trials": Key("int", None, doc="schedule: length of the ramp (absent: experiment.iterations)"),
+        "C": _f(1.0, "J/K", "thermal: heat capacity C"),
+        "R": _f(200.0, "K/W", "thermal: thermal resistance R to ambient"),
+        "theta_amb": _f(20.0, "deg C", "thermal: ambient and initial temperature"),
+        "rest": _f(1.0, "s", "thermal: rest (cooling) time between trials"),
+        "alpha_c": _f(0.02, "1/K", "thermal: f_c = plant.fc exp(-alpha_c (Theta - theta_amb)); the defaults make "
+                      "f_c fall ~30 % over 50 paper trials"),
+        "alpha_v": _f(0.02, "1/K", "thermal: f_v = plant.fv exp(-alpha_v (Theta - theta_amb))"),
+    },
     "controller": {
         "kp": _f(12.7, "N m/rad", "PD proportional gain K_P (eq. 31)"),
         "kd": _f(0.4, "N m s/rad", "PD derivative gain K_D (eq. 31)"),
@@ -129,6 +148,8 @@ SCHEMA: dict[str, dict[str, Key]] = {
         "W1": _f(_A["W1"], "", "eq. 19 weight on ||theta|| (forgetting)", low=0),
         "W2": _f(_A["W2"], "", "eq. 19 weight on ||theta - theta_prev|| (slowness)", low=0),
         "velocity_window": _f(_A["velocity_window"], "s", "Savitzky-Golay window of the velocity estimate", above=0),
+        "W2_scale": _f(None, "", "tracking: W2 of every estimate after the first = W2_scale x trace(Phi'V Phi)/p "
+                       "(the first: W2 = 0); use with a large estimations and W2 = 0", low=0),
         "cutoff": Key("cutoff", _A["cutoff"], "rad/s", "Q's Butterworth cut-off; \"none\" = Q = 1"),
         "order": Key("int", _A["order"], doc="Q's Butterworth order", low=1),
         "gamma": _f(_A["gamma"], "", "L = gamma q^delta: learning gain"),
@@ -252,6 +273,7 @@ class Experiment:
     approaches: tuple[Approach, ...]
     outputs: dict[str, bool]
     config: dict[str, Any] = field(repr=False)
+    drift: Any = None  # a `mjilc.drift` law (ScheduleDrift, ThermalDrift) or None: friction that drifts
 
     def with_overrides(self, **changes: Any) -> "Experiment":
         """A copy with experiment/plant/output fields replaced (e.g. by CLI options), `config` kept in step."""
@@ -299,7 +321,7 @@ def _basis(path: str, a: dict[str, Any]):
     return fr.BSplineBasis(bp, degree=a["degree"])
 
 
-_FRICTION_KEYS = ("estimations", "basis", "V", "W1", "W2", "velocity_window")
+_FRICTION_KEYS = ("estimations", "basis", "V", "W1", "W2", "velocity_window", "W2_scale")
 _BASIS_KEYS = {"coulomb": (), "coulomb_viscous": (), "asymmetric": (),
                "bspline": ("breakpoints", "v_max", "n_breakpoints", "concentration", "degree"),
                "signed_bspline": ("breakpoints", "v_max", "n_breakpoints", "v_min", "symmetric", "degree")}
@@ -373,6 +395,42 @@ def _approach(path: str, a_raw: Any, N: int, T: float, base: Path | None,
     return ap, resolved
 
 
+_DRIFT_KEYS = {"none": (), "schedule": ("fc", "fv", "fc_end", "fv_end", "trials"),
+               "thermal": ("C", "R", "theta_amb", "rest", "alpha_c", "alpha_v")}
+
+
+def _drift(d: dict[str, Any], given: Any, plant: dict[str, Any], iterations: int):
+    """[plant.drift] -> a `mjilc.drift` law, or None; a key its kind does not use is an error."""
+    from . import drift as dr
+
+    kind = d["kind"]
+    uses = _DRIFT_KEYS[kind]
+    for key in given:
+        if key != "kind" and key not in uses:
+            raise ConfigError(f"plant.drift.{key} is not used by drift kind {kind!r}; remove it (it uses: "
+                              f"{', '.join(uses) or 'nothing'})")
+    if kind == "none":
+        return None
+    if plant["friction"] not in ("coulomb", "stribeck"):
+        raise ConfigError(f"plant.drift needs plant.friction = \"coulomb\" or \"stribeck\", got "
+                          f"\"{plant['friction']}\"; remove [plant.drift] or change the friction")
+    try:
+        if kind == "thermal":
+            return dr.ThermalDrift(**{k: d[k] for k in uses})
+        for level, end in (("fc", "fc_end"), ("fv", "fv_end")):
+            if d[level] and d[end] is not None:
+                raise ConfigError(f"drift.{level} and drift.{end} both given; a schedule is a list or a ramp")
+        trials = d["trials"] if d["trials"] is not None else iterations
+        if d["fc_end"] is not None or d["fv_end"] is not None:
+            ramp = dr.ScheduleDrift.ramp(fc=(plant["fc"], d["fc_end"]) if d["fc_end"] is not None else None,
+                                         fv=(plant["fv"], d["fv_end"]) if d["fv_end"] is not None else None,
+                                         trials=trials)
+            return dr.ScheduleDrift(fc=d["fc"] or ramp.fc, fv=d["fv"] or ramp.fv)
+        return dr.ScheduleDrift(fc=d["fc"], fv=d["fv"])
+    except ConfigError as exc:
+        raise ConfigError(f"plant.{exc}") from None
+
+
 def _relative(base: Path | None, name: str) -> Path:
     p = Path(name).expanduser()
     return p if p.is_absolute() or base is None else base / p
@@ -391,9 +449,11 @@ def build(raw: dict[str, Any], *, base: Path | None = None) -> Experiment:
     cfg: dict[str, Any] = {}
     cfg["experiment"] = _table("experiment", raw.get("experiment", {}), SCHEMA["experiment"])
     plant_raw = raw.get("plant", {})
-    cfg["plant"] = _table("plant", plant_raw, SCHEMA["plant"], nested=("mujoco",))
+    cfg["plant"] = _table("plant", plant_raw, SCHEMA["plant"], nested=("mujoco", "drift"))
     cfg["plant.mujoco"] = _table("plant.mujoco", plant_raw.get("mujoco", {}) if isinstance(plant_raw, dict) else {},
                                  SCHEMA["plant.mujoco"])
+    drift_raw = plant_raw.get("drift", {}) if isinstance(plant_raw, dict) else {}
+    cfg["plant.drift"] = _table("plant.drift", drift_raw, SCHEMA["plant.drift"])
     for name in ("controller", "noise", "reference", "outputs"):
         cfg[name] = _table(name, raw.get(name, {}), SCHEMA[name])
 
@@ -410,6 +470,7 @@ def build(raw: dict[str, Any], *, base: Path | None = None) -> Experiment:
                                       sigma1=pl["sigma1"], sigma2=pl["sigma2"])
     except ConfigError as exc:
         raise ConfigError(f"plant.{exc}") from None
+    drift = _drift(cfg["plant.drift"], drift_raw, pl, cfg["experiment"]["iterations"])
     c = cfg["controller"]
     controller = ControllerParams(c["kp"], c["kd"], c["T"], c["J_ff"], c["ki"])
     T = controller.T
@@ -477,7 +538,7 @@ def build(raw: dict[str, Any], *, base: Path | None = None) -> Experiment:
         name=cfg["experiment"]["name"], iterations=cfg["experiment"]["iterations"], seed=cfg["experiment"]["seed"],
         plant_kind=cfg["plant"]["kind"], joint=joint, friction=friction, mujoco=mujoco_settings, mjcf=mjcf, controller=controller,
         noise_variance=cfg["noise"]["variance"], reference=reference, approaches=tuple(approaches),
-        outputs=dict(cfg["outputs"]), config=cfg,
+        outputs=dict(cfg["outputs"]), config=cfg, drift=drift,
     )
 
 

@@ -150,6 +150,9 @@ class Learner:
         `divergence_factor` x its iteration-0 value."""
         require(self.status == "running", f"learner {self.approach.name!r} has stopped ({self.status})")
         a, k = self.approach, self.k
+        begin_trial = getattr(self.plant, "begin_trial", None)  # the optional hook of mjilc.core.Plant
+        if begin_trial is not None:
+            begin_trial(k)
         ep = run_episode(self.plant, self.reference, controller=self.controller, feedforward=self.feedforward,
                          ilc_input=self.u_ilc, injection=a.injection, friction_feedforward=self.u_fric,
                          noise_variance=self.noise_variance, seed=(self.seed, k))

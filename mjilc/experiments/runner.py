@@ -29,11 +29,35 @@ PLANTS = ("mujoco", "analytic")
 def make_plant(exp: Experiment, kind: str) -> Plant:
     """"analytic": the exact `AnalyticJoint` for Coulomb friction, else the `IntegratedJoint` reference;
     "mujoco": `MujocoJoint` with the same friction."""
+    if kind not in PLANTS:
+        raise ConfigError(f"plant must be one of {PLANTS}, got {kind!r}")
+    if exp.drift is not None:
+        return drifting_plant(exp, kind)
     if kind == "analytic":
         return analytic_plant(exp.joint, exp.friction)
-    if kind == "mujoco":
-        return MujocoJoint(exp.joint, settings=exp.mujoco, mjcf=exp.mjcf, friction=exp.friction)
-    raise ConfigError(f"plant must be one of {PLANTS}, got {kind!r}")
+    return MujocoJoint(exp.joint, settings=exp.mujoco, mjcf=exp.mjcf, friction=exp.friction)
+
+
+def drifting_plant(exp: Experiment, kind: str):
+    """`mjilc.drift.DriftingPlant` around the plant of `kind`, its friction following `exp.drift`."""
+    from ..drift import DriftingPlant
+
+    if kind == "analytic":
+        build = lambda f: analytic_plant(exp.joint, f)  # noqa: E731
+    else:
+        build = lambda f: MujocoJoint(exp.joint, settings=exp.mujoco, mjcf=exp.mjcf, friction=f)  # noqa: E731
+    return DriftingPlant(build, plant_friction_of(exp), exp.drift)
+
+
+def drift_log(learners: list[Learner], n: int) -> dict[str, list[dict]]:
+    """Approach name -> the per-trial records of its drifting plant (trials 0 .. n - 1); {} without drift."""
+    return {L.approach.name: L.plant.records()[:n] for L in learners if hasattr(L.plant, "records")}
+
+
+def write_drift_csv(path: Path, log: dict[str, list[dict]]) -> None:
+    """drift.csv: approach, trial, the true f_c and f_v of that trial, temperature at its start and end, heat."""
+    cols = ["trial", "fc", "fv", "temperature_start", "temperature_end", "heat"]
+    write_csv(path, ["approach", *cols], [[name, *(r[c] for c in cols)] for name, recs in log.items() for r in recs])
 
 
 def plant_friction_of(exp: Experiment):
@@ -168,6 +192,7 @@ def run_experiment(exp: Experiment, out: str | Path, *, force: bool = False, pla
     start = time.perf_counter()
     results: dict[str, dict[str, LearningResult]] = {}
     wall: dict[str, float] = {}
+    drift_logs: dict[str, dict[str, list[dict]]] = {}
     status, message, done = "completed", "", 0
     total = len(plants) * exp.iterations * len(exp.approaches)
     steps = 0
@@ -191,6 +216,7 @@ def run_experiment(exp: Experiment, out: str | Path, *, force: bool = False, pla
         if outcome.status != "completed":
             status, message = outcome.status, outcome.message
         results[plant_kind] = {L.approach.name: L.result(done) for L in learners}
+        drift_logs[plant_kind] = drift_log(learners, done)
         wall[plant_kind] = time.perf_counter() - t_plant
         if status != "completed":
             break
@@ -211,6 +237,11 @@ def run_experiment(exp: Experiment, out: str | Path, *, force: bool = False, pla
         "wall_time_s": {**wall, "total": time.perf_counter() - start,
                         "convergence_guard": sum(r.wall_time_s for r in {id(r): r for _, r in guard}.values())},
     }
+    if exp.drift is not None:
+        summary["plant_drift"] = {"law": exp.drift.describe(), "per_trial": drift_logs}
+        if exp.outputs["csv"]:
+            for p, log in drift_logs.items():
+                write_drift_csv(folder / ("drift.csv" if p == plants[0] else f"drift_{p}.csv"), log)
     if len(results) == 2:
         a, b = results[plants[0]], results[plants[1]]
         summary["plant_agreement"] = {"plants": list(plants), **plant_agreement(a, b)}
