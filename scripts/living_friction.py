@@ -68,7 +68,7 @@ def drift(args) -> None:
                  ylabel="f_c [N m]")
     for name, r in runs[plant, "schedule"].items():
         ax[1, 0].semilogy(k, r["norms"], label=name)
-    ax[1, 0].set(title=f"schedule f_c 0.2 -> 0.14 N m ({plant}): ||r - x_k||", xlabel="trial k", ylabel="[rad]")
+    ax[1, 0].set(title=f"schedule f_c 0.2 -> 0.14 N m ({plant})", xlabel="trial k", ylabel="||r - x_k|| [rad]")
     if args.sweep:
         rows = list(csv.DictReader(open(args.sweep)))
         table = {}
@@ -83,7 +83,7 @@ def drift(args) -> None:
         x = [max(s, 0.1) for s in scales]
         ax[1, 1].semilogx(x, [np.mean(table[0.14, s]) for s in scales], "o-", label="schedule 0.2 -> 0.14")
         ax[1, 1].semilogx(x, [np.mean(table[0.2, s]) for s in scales], "s-", label="constant f_c = 0.2")
-        ax[1, 1].set(title="tracking learner: final error against W2_scale (8 seeds, exact plant; 0 drawn at 0.1)",
+        ax[1, 1].set(title="tracking: final error vs W2_scale (8 seeds, exact; 0 at 0.1)",
                      xlabel="W2_scale (1e6 = frozen II-1)", ylabel="mean ||r - x_k||, k = 40-49 [rad]")
     for a in ax.flat:
         a.grid(True, alpha=0.3)
@@ -116,11 +116,14 @@ def lugre(args) -> None:
     raw["plant"]["kind"] = args.plant
     raw["experiment"]["iterations"] = args.iterations
     raw["approach"] = LUGRE_APPROACHES
+    raw["noise"] = {"variance": args.noise}
+    if args.friction == "stribeck":  # the LuGre model's steady curve as a static plant: the dynamic part removed
+        raw["plant"].update(friction="stribeck", fv=raw["plant"]["sigma2"])
     exp = build(raw, base=ROOT / "examples")
     learners = learners_for(exp, args.plant)
     drive(learners, exp.iterations)
     masks = {w: reversal_mask(exp.reference, w) for w in (0.05, 0.1)}
-    print(f"LuGre plant ({args.plant}), {exp.iterations} trials; window fractions: "
+    print(f"{args.friction} plant ({args.plant}), noise variance {args.noise:g} rad^2, {exp.iterations} trials; window fractions: "
           + ", ".join(f"+-{w:g} s: {m.mean():.3f}" for w, m in masks.items()))
     print("| approach | final ||r-x|| (mean last 10) | share at reversals +-0.05 s | +-0.1 s | "
           "||r-x|| inside +-0.1 s | outside |")
@@ -146,11 +149,13 @@ def lugre(args) -> None:
         a.set(ylabel="r - x at the last trial [rad]")
         a.grid(True, alpha=0.3)
         a.legend(fontsize=7, ncol=5)
-    ax[0].set(title=f"LuGre plant ({args.plant}): static friction models leave their error at the reversals")
+    ax[0].set(title=f"LuGre plant ({args.plant}), noise variance {args.noise:g} rad^2: the last trial's error")
     ax[1].set(xlabel="t [s]")
     fig.tight_layout()
-    fig.savefig(ROOT / "docs" / "lugre_reversals.png", dpi=110)
-    print("wrote docs/lugre_reversals.png")
+    name = "lugre_reversals.png" if args.figure else None
+    if name:
+        fig.savefig(ROOT / "docs" / name, dpi=110)
+        print(f"wrote docs/{name}")
 
 
 def main() -> None:
@@ -162,6 +167,9 @@ def main() -> None:
     g = sub.add_parser("lugre")
     g.add_argument("--plant", default="analytic", choices=("analytic", "mujoco"))
     g.add_argument("--iterations", type=int, default=50)
+    g.add_argument("--noise", type=float, default=2.5e-5, help="measurement-noise variance [rad^2]")
+    g.add_argument("--friction", default="lugre", choices=("lugre", "stribeck"))
+    g.add_argument("--figure", action="store_true", help="write docs/lugre_reversals.png")
     args = p.parse_args()
     drift(args) if args.what == "drift" else lugre(args)
 

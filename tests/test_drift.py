@@ -190,3 +190,19 @@ def test_drift_table_builds_the_law():
     exp = build({"plant": {"drift": {"kind": "thermal", "alpha_c": 0.01}}})
     assert exp.drift == ThermalDrift(alpha_c=0.01)
     assert build({}).drift is None
+
+
+def test_reversal_windows_of_the_paper_reference():
+    from types import SimpleNamespace
+
+    from mjilc.experiments.living import reversal_crossings, reversal_mask, reversal_share
+
+    ref = paper()
+    # r' = (A pi/P) sin(2 pi t/P) changes sign at t = 1, 2, 3 s (P = 2 s, 4 s long); the sample there is ~1e-16
+    np.testing.assert_allclose(reversal_crossings(ref), [1.0, 2.0, 3.0], atol=1e-12)
+    mask = reversal_mask(ref, 0.1)
+    assert mask.sum() == 3 * 21  # 10 samples either side of each crossing and the crossing's own (T = 0.01 s)
+    ep = SimpleNamespace(r=ref.r, x=ref.r - 0.01)  # the same error everywhere: the share is the window's fraction
+    assert reversal_share(ep, mask) == pytest.approx(mask.mean(), rel=1e-12)
+    ep = SimpleNamespace(r=ref.r, x=ref.r - 0.01 * mask)  # all error inside the windows
+    assert reversal_share(ep, mask) == 1.0

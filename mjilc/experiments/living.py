@@ -42,7 +42,7 @@ def reversal_mask(reference, half_width: float) -> np.ndarray:
     t = np.asarray(reference.t, dtype=float)
     mask = np.zeros(t.size, dtype=bool)
     for tc in reversal_crossings(reference):
-        mask |= np.abs(t - tc) <= w
+        mask |= np.abs(t - tc) <= w + 1e-9  # 1e-9 s of slack: a window of k T holds its 2k + 1 samples
     return mask
 
 
