@@ -1,4 +1,4 @@
-"""Living friction (issue 18 items 2-4): the studies behind the README section of that name.
+"""Living friction: the studies behind the README section of that name.
 
 - `drift_study(exp, plant_kind)`: every approach of `exp` on its own drifting plant; per approach the error norms,
   the true f_c, f_v and temperature per trial (`mjilc.drift.DriftingPlant.records`) and the learned f_c.
