@@ -112,7 +112,10 @@ def _print_table(summary: dict) -> None:
         print(f"  {'approach':<{w}} {'k=0':>8} {'k=1':>8} {'k=5':>8} {'final':>8}  estimated f_c")
         for name, r in res.items():
             cells = [f"{r[k]:8.4f}" if r[k] is not None else f"{'-':>8}" for k in ("norm_0", "norm_1", "norm_5", "final")]
-            fc = ", ".join(f"{v:.4f}" for v in r.get("fc_per_estimation", []))
+            shown = [f"{v:.4f}" for v in r.get("fc_per_estimation", [])]
+            if len(shown) > 4:  # a tracking learner estimates after every trial: the first two and the last
+                shown = [*shown[:2], "...", f"{shown[-1]} ({len(shown)} estimates)"]
+            fc = ", ".join(shown)
             print(f"  {name:<{w}} {' '.join(cells)}  {fc}")
     if "plant_agreement" in summary:
         pa = summary["plant_agreement"]
