@@ -206,3 +206,33 @@ def test_reversal_windows_of_the_paper_reference():
     assert reversal_share(ep, mask) == pytest.approx(mask.mean(), rel=1e-12)
     ep = SimpleNamespace(r=ref.r, x=ref.r - 0.01 * mask)  # all error inside the windows
     assert reversal_share(ep, mask) == 1.0
+
+
+def test_stribeck_drift_on_mujoco_carries_the_level_into_the_model():
+    p = DriftingPlant(BUILDS["mujoco"], Stribeck(0.2, 0.3, 0.1, 0.01), ScheduleDrift(fc=(0.2, 0.1)))
+    L = Learner("conventional", plant=p, reference=paper(duration=1.0))
+    drive([L], 2)
+    assert p.inner.friction == Stribeck(0.1, 0.15, 0.1, 0.01)  # f_s / f_c kept
+    assert p.inner.model.dof_damping[0] == 0.01
+
+
+def test_run_writes_each_approachs_drift_per_trial(tmp_path):
+    import csv
+    import json
+
+    f = tmp_path / "d.toml"
+    f.write_text('[experiment]\niterations = 3\n[plant]\nkind = "analytic"\n[plant.drift]\nkind = "thermal"\n'
+                 '[reference]\nduration = 1.0\n[[approach]]\nkind = "conventional"\n[[approach]]\nkind = "parametric"\n'
+                 'estimations = 3\nW2_scale = 1.0\n[outputs]\nfigures = false\nrerun = false\n')
+    assert main(["run", str(f), "--out", str(tmp_path / "o"), "--quiet"]) == 0
+    rows = list(csv.DictReader(open(tmp_path / "o" / "drift.csv")))
+    assert [(r["approach"], r["trial"]) for r in rows] == [(a, str(k)) for a in ("conventional", "parametric-3")
+                                                          for k in range(3)]
+    summary = json.loads((tmp_path / "o" / "summary.json").read_text())
+    per_trial = summary["plant_drift"]["per_trial"]["analytic"]
+    assert summary["plant_drift"]["law"] == ThermalDrift().describe()
+    for name, recs in per_trial.items():
+        assert recs[0]["fc"] == 0.2 and recs[2]["fc"] < recs[1]["fc"] < 0.2  # warming: f_c falls every trial
+        assert [float(r["temperature_end"]) for r in rows if r["approach"] == name] == \
+            [r["temperature_end"] for r in recs]  # the CSV and the summary hold the same floats (repr)
+    assert len(summary["results"]["analytic"]["parametric-3"]["fc_per_estimation"]) == 3
