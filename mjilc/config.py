@@ -17,13 +17,27 @@ from typing import Any
 from . import friction as fr
 from . import reference as refs
 from .errors import ConfigError
-from .approach import KINDS, PRESETS, Approach, LearningContext, imported_spec, is_import_path, preset_options
+from .outputs import check_name
+from .approach import KINDS, PRESETS, Approach, ILCSpec, LearningContext, imported_spec, is_import_path, preset_options
 from .loop import INJECTIONS, PAPER_NOISE_VARIANCE
 from .params import ControllerParams, JointParams
-from .plants.friction import PlantFriction, plant_friction
+from .plants.joint_friction import PlantFriction, plant_friction
 from .plants.mujoco import DEFAULT_TIMESTEP, INTEGRATORS, LUGRE_SETTINGS, MujocoSettings
+from .stability import check_loop
 
 _A = {**preset_options("combined"), **preset_options("norm-optimal")}  # the learners' defaults (one place)
+
+# Resource bounds, checked before anything is allocated (docs/faults.md): a run keeps every trial's Episode
+# (memory linear in N times the iterations); only the dense norm-optimal fallback is quadratic in N.
+MAX_RUN_BYTES = 4 << 30  # the trials and regressors a run keeps in memory
+MAX_DENSE_BYTES = 2 << 30  # the N x N float64 matrices of the dense norm-optimal solver together
+DENSE_MATRICES = 8  # G, G'Q, G'QG + R2, M, its factor, and the pseudo-inverse's stacked X, U, V' (ilc.py)
+MAX_ANGLE = 1e6  # rad: a reference beyond 160 000 turns is a unit mistake; it keeps every loop signal far from overflow
+MAX_TORQUE = 1e9  # N m: the inertia feed-forward's peak; no joint is driven harder (the loop's torques then stay finite)
+MAX_SUBSTEPS = 10_000  # MuJoCo steps per sample: 100x the default; 1e-9 s at T = 10 ms would take days per run
+MAX_FILE_BYTES = 16 << 20  # an experiment file; a larger one is not an experiment file
+MAX_BREAKPOINTS = 1000  # a friction basis's breakpoints: ~100x the defaults (4 signed, 11 plain), p x p stays small
+LIFTED_MAX_N = 4096  # mjilc analyze's lifted matrices (T_u, T_r, Q, L, M, ... ~10 dense N x N float64: 1.3 GiB)
 
 
 @dataclass(frozen=True)
@@ -51,7 +65,11 @@ SCHEMA: dict[str, dict[str, Key]] = {
         "seed": Key("int", 0, doc="noise seed; trial k of every approach uses the noise of (seed, k)", low=0),
     },
     "plant": {
-        "kind": Key("choice", "mujoco", doc="the plant that produces the data", choices=("mujoco", "analytic")),
+        "kind": Key("choice", "mujoco", doc="the plant that produces the data; for an arm, analytic = the reference "
+                    "arm (Pinocchio + exact stick-slip)", choices=("mujoco", "analytic")),
+        "robot": Key("choice", "", doc="an arm instead of the single joint: puma560 or two_link (its table's masses, "
+                     "gears and friction; the single-joint keys J, fc, fv, friction, ... are then errors)",
+                     choices=("", "puma560", "two_link")),
         "J": _f(0.0094, "kg m^2", "inertia about the axis", above=0),
         "fc": _f(0.2, "N m", "Coulomb friction f_c (MuJoCo frictionloss)", low=0),
         "fv": _f(0.01, "N m s/rad", "viscous friction f_v (MuJoCo damping)", low=0),
@@ -107,9 +125,22 @@ SCHEMA: dict[str, dict[str, Key]] = {
         "J_ff": _f(None, "kg m^2", "J* of the feed-forward (eq. 32); absent = the plant's J", low=0),
         "ki": _f(0.0, "N m/(rad s)", "integral gain K_I: 0 = the paper's PD; > 0 a PID whose integral part u_I is "
                  "recorded and left out of the friction measurement u_p = u_fb - u_I + u_fric", low=0),
+        "bandwidth": Key("floats", [], "rad/s", "arm: PID bandwidth w per joint (one number for all, or one per "
+                         "joint); empty = 20 (puma560), 10 (two_link); gains kd = (1 + 2 zeta) m w, kp = (1 + 2 zeta) "
+                         "m w^2, ki = m w^3 with m = M(q0)_jj (docs/arm.md); kp, kd, ki given replace the rule's"),
+        "damping_ratio": Key("floats", [1.0], "", "arm: PID damping ratio zeta per joint (one for all, or one per "
+                             "joint)"),
+        "gravity_in_feedforward": Key("bool", False, doc="arm: add the learner's gravity torque to the inverse-"
+                                      "dynamics feed-forward (default: gravity is left to the integral part, "
+                                      "preloaded with g(r[0]))"),
+        "mass_scale": Key("floats", [1.0], "", "arm: the learner's model error, each link's mass and inertia times "
+                          "this (one for all, or one per link), in (0, 10]"),
+        "payload": _f(0.0, "kg", "arm: the learner's model error, a point mass at the tool frame", low=0),
     },
     "noise": {
         "variance": _f(PAPER_NOISE_VARIANCE, "rad^2", "measurement-noise variance (eq. 30)", low=0),
+        "per_joint": Key("floats", [], "rad^2", "arm: one variance per joint instead of `variance` for all; "
+                         "empty = `variance` on every joint"),
     },
     "reference": {
         "kind": Key("choice", "paper", doc="paper: (A/2)(1 - cos 2 pi t/P); point_to_point: quintic out and back "
@@ -121,12 +152,17 @@ SCHEMA: dict[str, dict[str, Key]] = {
         "move_time": _f(1.0, "s", "point_to_point: duration of each move", above=0),
         "dwell": _f(0.5, "s", "point_to_point: rest before, between and after the moves", low=0),
         "start": _f(0.0, "rad", "point_to_point: rest angle"),
+        "amplitudes": Key("floats", [], "rad", "arm (paper, point_to_point): per-joint amplitude A_j (or the move); "
+                          "empty = 0.5, 0.4, 0.4, 0.8, 0.6, 1.0 (the first n)"),
+        "start_pose": Key("str", "", doc="arm: the named start pose (puma560: qz, qr, qs, qn; two_link: down, "
+                          "horizontal, up); empty = qn (puma560), down (two_link)"),
         "file": Key("str", "", doc="csv: path (relative to this file) with columns t, r [, velocity]; "
                                     "t uniformly spaced by T from 0"),
     },
     "approach": {
         "name": Key("str", "", doc="column name in outputs; default: the kind (and estimations)"),
-        "kind": Key("str", "conventional", doc="the learner: " + ", ".join(KINDS) + "; or your own ILC update, "
+        "kind": Key("str", "conventional", doc="the learner: " + ", ".join(KINDS) + "; none (no learning: the "
+                    "feedback and feed-forward alone); or your own ILC update, "
                     "\"package.module:ClassName\" (from sys.path) or \"file.py:ClassName\" (relative to this file), "
                     "built as ClassName(**options, T=, N=, n_joints=, model=) from the table [approach.options]"),
         "injection": Key("choice", "reference", doc="where the ILC input enters", choices=INJECTIONS),
@@ -268,12 +304,18 @@ class Experiment:
     mujoco: MujocoSettings
     mjcf: Path | None
     controller: ControllerParams
-    noise_variance: float
+    noise_variance: Any  # [rad^2]: a float, or one per joint (an arm with noise.per_joint)
     reference: refs.Reference
     approaches: tuple[Approach, ...]
     outputs: dict[str, bool]
     config: dict[str, Any] = field(repr=False)
     drift: Any = None  # a `mjilc.drift` law (ScheduleDrift, ThermalDrift) or None: friction that drifts
+    arm: "ArmSetup | None" = None  # plant.robot set: the arm, its learner's model and its controller
+
+    @property
+    def robot(self) -> str:
+        """The arm's name, "" for the single joint."""
+        return self.arm.robot if self.arm is not None else ""
 
     def with_overrides(self, **changes: Any) -> "Experiment":
         """A copy with experiment/plant/output fields replaced (e.g. by CLI options), `config` kept in step."""
@@ -300,6 +342,11 @@ def _basis(path: str, a: dict[str, Any]):
         return fr.AsymmetricCoulombBasis()
     bp = a["breakpoints"]
     signed = kind == "signed_bspline"
+    count = len(bp) if bp else a["n_breakpoints"]
+    if count is not None and count > MAX_BREAKPOINTS:
+        key = "breakpoints" if bp else "n_breakpoints"
+        raise ConfigError(f"{path}.{key} asks for {count} breakpoints; at most {MAX_BREAKPOINTS} (the regressors are "
+                          f"an N x p matrix and eq. 19 a p x p system; the defaults use 4 to 11)")
     if bp:
         if len(bp) < 2 or any(b >= c for b, c in zip(bp, bp[1:])):
             raise ConfigError(f"{path}.breakpoints = {bp!r} rad/s must be >= 2 strictly increasing numbers")
@@ -326,6 +373,107 @@ _BASIS_KEYS = {"coulomb": (), "coulomb_viscous": (), "asymmetric": (),
                "bspline": ("breakpoints", "v_max", "n_breakpoints", "concentration", "degree"),
                "signed_bspline": ("breakpoints", "v_max", "n_breakpoints", "v_min", "symmetric", "degree")}
 _ILC_KEYS = {"conventional": ("cutoff", "order", "gamma", "delta"), "norm-optimal": ("q", "r1", "r2")}
+@dataclass(frozen=True)
+class ArmSetup:
+    """An arm experiment's plant table, the learner's nominal model and the controller built from them.
+
+    robot: "puma560" or "two_link"; params: the plant's table; nominal: the learner's (with its model error);
+    start: the start pose [rad]; design: the PID of the design rule (`mjilc.arm_control.design_pid`) on the
+    nominal model at the start pose; gravity_in_feedforward: whether ĝ(r) is in the feed-forward."""
+
+    robot: str
+    params: Any
+    nominal: Any
+    start: tuple[float, ...]
+    design: Any
+    gravity_in_feedforward: bool
+
+    def controller(self):
+        """A fresh PID (its own filter memory) with the design's gains."""
+        return self.design.controller()
+
+    def feedforward(self):
+        from .arm_control import InverseDynamicsFeedForward
+
+        return InverseDynamicsFeedForward(self.nominal, gravity_in_feedforward=self.gravity_in_feedforward)
+
+    def describe(self) -> dict:
+        return {"robot": self.robot, "start": list(self.start), "pid": self.design.describe(),
+                "feedforward": self.feedforward().describe()}
+
+
+_SINGLE_JOINT_PLANT = ("J", "fc", "fv", "friction", "fs", "vs", "fc_pos", "fc_neg", "sigma0", "sigma1", "sigma2")
+_ARM_CONTROLLER = ("bandwidth", "damping_ratio", "gravity_in_feedforward", "mass_scale", "payload")
+_ARM_REFERENCE = ("amplitudes", "start_pose")
+
+
+def _given(raw: dict, table: str) -> dict:
+    t = raw.get(table, {})
+    return t if isinstance(t, dict) else {}
+
+
+def _one_or_many(values: list[float]) -> Any:
+    """A floats key: one number for every joint, or the list."""
+    return values[0] if len(values) == 1 else values
+
+
+def _arm_setup(raw: dict, cfg: dict, T: float) -> tuple[ArmSetup, refs.Reference]:
+    """The arm of `plant.robot`: its tables, the PID by the design rule, the reference; every key the single
+    joint uses is an error here."""
+    from .arm_control import cosine_reference, design_pid, quintic_reference, start_pose
+    from .robots import arm_params
+
+    robot = cfg["plant"]["robot"]
+    for key in _SINGLE_JOINT_PLANT:
+        if key in _given(raw, "plant"):
+            raise ConfigError(f"plant.{key} is for the single joint; an arm (plant.robot = \"{robot}\") takes its "
+                              "masses, gears and friction from its table; remove it")
+    c_raw, r_raw = _given(raw, "controller"), _given(raw, "reference")
+    if "J_ff" in c_raw:
+        raise ConfigError("controller.J_ff is the single joint's eq. 32; an arm's feed-forward is the inverse "
+                          "dynamics of its nominal model (controller.mass_scale, payload); remove it")
+    c, r = cfg["controller"], cfg["reference"]
+    params = arm_params(robot)
+    n = params.n_joints
+    try:
+        nominal = params.with_model_error(_one_or_many(c["mass_scale"]) if c["mass_scale"] else 1.0, c["payload"])
+    except ConfigError as exc:
+        raise ConfigError(f"controller.{exc}") from None
+    q0 = start_pose(params, r["start_pose"] or None)
+    overrides = {k: c[k] for k in ("kp", "kd", "ki") if k in c_raw}
+    design = design_pid(nominal, q0, bandwidth=_one_or_many(c["bandwidth"]) if c["bandwidth"] else None,
+                        damping_ratio=_one_or_many(c["damping_ratio"]) if c["damping_ratio"] else 1.0, T=T,
+                        **overrides)
+    amps = _one_or_many(r["amplitudes"]) if r["amplitudes"] else None
+    if r["kind"] == "paper":
+        if "amplitude" in r_raw:
+            raise ConfigError(f"reference.amplitude is the single joint's; an arm takes reference.amplitudes "
+                              f"(one per joint, {n} for {robot})")
+        reference = cosine_reference(params, q0, amplitude=amps, period=r["period"], duration=r["duration"], T=T)
+    elif r["kind"] == "point_to_point":
+        for key in ("distance", "start"):
+            if key in r_raw:
+                raise ConfigError(f"reference.{key} is the single joint's; an arm moves by reference.amplitudes "
+                                  "from reference.start_pose")
+        reference = quintic_reference(params, q0, amplitude=amps, move_time=r["move_time"], dwell=r["dwell"], T=T)
+    else:
+        raise ConfigError('reference.kind = "csv" is for the single joint; an arm takes "paper" (cosine per joint) '
+                          'or "point_to_point" (quintic per joint)')
+    setup = ArmSetup(robot, params, nominal, tuple(float(v) for v in q0), design, c["gravity_in_feedforward"])
+    return setup, reference
+
+
+def _no_learning(context: LearningContext, options: dict):
+    return _Hold()
+
+
+class _Hold:
+    """The ILC update of `kind = "none"`: u_{k+1} = u_k (zero from the start), so nothing is ever learned."""
+
+    def update(self, u_k, e_k):
+        return u_k
+
+
 def approach_keys(kind: str, basis: str = "coulomb") -> tuple[str, ...]:
     """The [[approach]] keys an approach of `kind` (and friction `basis`) uses; every other key is an error."""
     if is_import_path(kind):
@@ -357,6 +505,12 @@ def _approach(path: str, a_raw: Any, N: int, T: float, base: Path | None,
     """One [[approach]] table -> (Approach, its resolved entry: the keys it uses, defaults filled in)."""
     if not isinstance(a_raw, dict):
         raise ConfigError(f"{path} must be a table ([[approach]]), got {_show(a_raw)}")
+    if a_raw.get("kind") == "none":
+        extra = [k for k in a_raw if k not in ("name", "kind")]
+        if extra:
+            raise ConfigError(f"{path}.{extra[0]} is not used by a 'none' approach (no learning); remove it")
+        name = check_value(f"{path}.name", SCHEMA["approach"]["name"], a_raw.get("name", "")) or "none"
+        return Approach(name=name, ilc=ILCSpec("none", {}, _no_learning)), {"name": name, "kind": "none"}
     kind = _approach_kind(path, a_raw)
     a = _table(path, a_raw, SCHEMA["approach"], nested=("options",))
     basis = a["basis"]
@@ -376,17 +530,14 @@ def _approach(path: str, a_raw: Any, N: int, T: float, base: Path | None,
         spec.build(replace(context, injection=a["injection"]))  # the class accepts its options: checked up front
         ap = Approach(name=a["name"] or kind.rpartition(":")[2], ilc=spec, injection=a["injection"])
         return ap, {"name": ap.name, "kind": kind, "injection": a["injection"], "options": dict(options)}
-    if "delta" in uses and a["delta"] >= N:
-        raise ConfigError(f"{path}.delta = {a['delta']} samples must be < N = {N} samples of the reference")
-    if "cutoff" in uses and a["cutoff"] is not None and a["cutoff"] >= math.pi / T:
-        raise ConfigError(f"{path}.cutoff = {a['cutoff']!r} rad/s must be below the Nyquist frequency "
-                          f"pi/T = {math.pi / T:.6g} rad/s; or \"none\" for Q = 1")
     options = {k: a[k] for k in uses if k not in ("name", "kind", "injection") and k in _A}
     if "basis" in uses:
         options["basis"] = _basis(path, a)
     try:
         ap = Approach(kind, a["name"] or None, injection=a["injection"], **options)
-    except ConfigError as exc:
+        if ap.ilc_kind == "conventional":
+            ap.build_ilc(replace(context, injection=a["injection"]))  # cut-off below Nyquist at T, delta < N
+    except ConfigError as exc:  # the owners validate; the message gets the key's path
         raise ConfigError(f"{path}.{exc}") from None
     resolved = {k: a[k] for k in uses}
     resolved["name"] = ap.name
@@ -411,6 +562,9 @@ def _drift(d: dict[str, Any], given: Any, plant: dict[str, Any], iterations: int
                               f"{', '.join(uses) or 'nothing'})")
     if kind == "none":
         return None
+    if plant.get("robot"):
+        raise ConfigError(f"plant.drift is for the single joint; remove [plant.drift] or plant.robot = "
+                          f"\"{plant['robot']}\"")
     if plant["friction"] not in ("coulomb", "stribeck"):
         raise ConfigError(f"plant.drift needs plant.friction = \"coulomb\" or \"stribeck\", got "
                           f"\"{plant['friction']}\"; remove [plant.drift] or change the friction")
@@ -431,6 +585,112 @@ def _drift(d: dict[str, Any], given: Any, plant: dict[str, Any], iterations: int
         raise ConfigError(f"plant.{exc}") from None
 
 
+def _check_approaches_run(approaches, T: float, N: int) -> None:
+    """Options that are valid alone but fail once run with this T and N: checked here, naming the key."""
+    import numpy as np
+
+    checked = set()
+    for i, a in enumerate(approaches):
+        window = getattr(a.friction, "velocity_window", None)  # None: a user's learner, or no friction learned
+        if window is not None and window not in checked:
+            checked.add(window)
+            try:  # 16 samples suffice: a longer window only shrinks to fit, a too short one fails at any length
+                fr.estimate_velocity(np.zeros(min(N, 16)), T, window=window)
+            except ConfigError as exc:
+                raise ConfigError(f"approach[{i}].velocity_window = {window!r} s at controller.T = {T!r} s: "
+                                  f"{exc}") from None
+
+
+def _check_magnitudes(reference, controller: ControllerParams, joint: JointParams, kind: str,
+                      noise_variance: float, plant: dict[str, Any]) -> None:
+    """The reference, the friction levels, the PD's answer to the noise and the inertia feed-forward (eq. 32)
+    within MAX_ANGLE and MAX_TORQUE: past them the loop's torques overflow to inf mid-run ("torque must be
+    finite", naming no key), or MuJoCo meets a control past its 1e10 limit and resets the simulation."""
+    import numpy as np
+
+    for key in ("fc", "fs", "fc_pos", "fc_neg"):
+        if plant[key] > MAX_TORQUE:
+            raise ConfigError(f"plant.{key} = {plant[key]!r} N m is above the bound of {MAX_TORQUE:g} N m on torques "
+                              "(MuJoCo treats values past 1e10 as an instability and resets the simulation)")
+    keys = {"paper": "reference.amplitude", "point_to_point": "reference.distance / reference.start",
+            "csv": "reference.file"}[kind]
+    r = np.asarray(reference.r, dtype=float)
+    peak = float(np.max(np.abs(r)))
+    if peak > MAX_ANGLE:
+        raise ConfigError(f"the reference reaches |r| = {peak:.3g} rad, above the bound of {MAX_ANGLE:g} rad; "
+                          f"check {keys} (radians)")
+    # the PD's answer to the measurement noise: (|K_P| + 2 |K_D|/T) times 5 standard deviations
+    noise_torque = (abs(controller.kp) + 2 * abs(controller.kd) / controller.T) * 5 * math.sqrt(noise_variance)
+    if not noise_torque <= MAX_TORQUE:
+        raise ConfigError(f"noise.variance = {noise_variance!r} rad^2 makes the PD's torque reach ~{noise_torque:.3g} N m "
+                          f"(5 standard deviations), above the bound of {MAX_TORQUE:g} N m; the paper's is "
+                          f"{PAPER_NOISE_VARIANCE!r}")
+    J_ff = controller.feedforward_inertia(joint)
+    with np.errstate(over="ignore", invalid="ignore"):
+        ff = float(np.max(np.abs(J_ff * np.diff(r, 2)))) / controller.T**2 if r.size >= 3 else 0.0
+    if not ff <= MAX_TORQUE:
+        who = "controller.J_ff" if controller.J_ff is not None else "plant.J (the feed-forward's J*)"
+        raise ConfigError(f"the inertia feed-forward J* r'' peaks at {ff:.3g} N m, above the bound of {MAX_TORQUE:g} "
+                          f"N m; check {who} = {J_ff!r} kg m^2 and {keys}")
+
+
+def _basis_size(a) -> int:
+    """Basis functions of an approach's friction learner (summed over joints); 0 if it has none we can count."""
+    basis = getattr(a.friction, "basis", None)
+    bases = basis if isinstance(basis, tuple) else (basis,)
+    return sum(int(getattr(b, "n", 0)) for b in bases if b is not None)
+
+
+def _gib(n_bytes: float) -> str:
+    return f"{n_bytes / (1 << 30):.3g} GiB"
+
+
+def episode_arrays() -> int:
+    """How many (N,) float arrays one trial's `Episode` holds."""
+    import dataclasses
+
+    from .loop import Episode
+
+    return sum(1 for f in dataclasses.fields(Episode) if "ndarray" in str(f.type)) or 12
+
+
+def check_resources(N: int, iterations: int, approaches, *, plants: int = 1,
+                    controller: ControllerParams | None = None, joint: JointParams | None = None) -> int:
+    """Estimated bytes a run keeps in memory, or `ConfigError` past MAX_RUN_BYTES / MAX_DENSE_BYTES naming the key.
+
+    Trials: plants x approaches x iterations x N x (arrays per Episode) x 8 B; friction regressors: 3 N n x 8 B
+    per learning approach (n basis functions); the dense norm-optimal fallback: DENSE_MATRICES x 8 N^2 B."""
+    per_trial = episode_arrays() * 8 * N
+    trials = plants * len(approaches) * iterations * per_trial
+    sizes = [_basis_size(a) for a in approaches]
+    regressors = sum(3 * 8 * N * n + 8 * n ** 2 for n in sizes)
+    total = trials + regressors
+    if total > MAX_RUN_BYTES:
+        worst = max(range(len(approaches)), key=lambda i: sizes[i])
+        hint = (f"; or fewer basis functions (approach[{worst}].n_breakpoints / breakpoints: "
+                f"{sizes[worst]} now)" if regressors > trials else "")
+        raise ConfigError(f"this run would keep about {_gib(total)} in memory (N = {N} samples x experiment.iterations "
+                          f"= {iterations} x {len(approaches)} approaches), above the bound of {_gib(MAX_RUN_BYTES)}; "
+                          f"shorten reference.duration or lower experiment.iterations{hint}")
+    dense = DENSE_MATRICES * 8 * N * N
+    if dense > MAX_DENSE_BYTES:
+        from .ilc import NormOptimalILC
+
+        for i, a in enumerate(approaches):
+            w = getattr(a.ilc, "options", None)
+            if getattr(a.ilc, "kind", None) != "norm-optimal" or controller is None or w is None:
+                continue
+            try:  # the O(N) solver the learner uses when it can; otherwise it falls back to the dense one
+                NormOptimalILC.from_loop(N, params=joint, controller=controller, injection=a.injection, Q=w["q"],
+                                         R1=w["r1"], R2=w["r2"], solver="riccati")
+            except ConfigError:
+                raise ConfigError(f"approach[{i}] (norm-optimal, r1 = {w['r1']!r}, r2 = {w['r2']!r}) needs the dense solver: "
+                                  f"{DENSE_MATRICES} N x N matrices = {_gib(dense)} at N = {N}, above the bound of "
+                                  f"{_gib(MAX_DENSE_BYTES)}; set approach[{i}].r2 > 0 (the O(N) solver) or shorten "
+                                  "reference.duration") from None
+    return total
+
+
 def _relative(base: Path | None, name: str) -> Path:
     p = Path(name).expanduser()
     return p if p.is_absolute() or base is None else base / p
@@ -448,6 +708,7 @@ def build(raw: dict[str, Any], *, base: Path | None = None) -> Experiment:
             raise ConfigError(f"unknown table [{name}]{_suggest(name, sorted(known))}")
     cfg: dict[str, Any] = {}
     cfg["experiment"] = _table("experiment", raw.get("experiment", {}), SCHEMA["experiment"])
+    check_name(cfg["experiment"]["name"], "experiment.name")
     plant_raw = raw.get("plant", {})
     cfg["plant"] = _table("plant", plant_raw, SCHEMA["plant"], nested=("mujoco", "drift"))
     cfg["plant.mujoco"] = _table("plant.mujoco", plant_raw.get("mujoco", {}) if isinstance(plant_raw, dict) else {},
@@ -457,6 +718,13 @@ def build(raw: dict[str, Any], *, base: Path | None = None) -> Experiment:
     for name in ("controller", "noise", "reference", "outputs"):
         cfg[name] = _table(name, raw.get(name, {}), SCHEMA[name])
 
+    robot = cfg["plant"]["robot"]
+    if not robot:
+        for table, keys in (("controller", _ARM_CONTROLLER), ("reference", _ARM_REFERENCE)):
+            for key in keys:
+                if key in _given(raw, table):
+                    raise ConfigError(f"{table}.{key} is for an arm; set plant.robot = \"puma560\" or \"two_link\", "
+                                      "or remove it")
     joint = JointParams(cfg["plant"]["J"], cfg["plant"]["fc"], cfg["plant"]["fv"])
     pl = cfg["plant"]
     friction = None
@@ -473,6 +741,8 @@ def build(raw: dict[str, Any], *, base: Path | None = None) -> Experiment:
     drift = _drift(cfg["plant.drift"], drift_raw, pl, cfg["experiment"]["iterations"])
     c = cfg["controller"]
     controller = ControllerParams(c["kp"], c["kd"], c["T"], c["J_ff"], c["ki"])
+    if not robot:  # an arm's sampled loop is checked by its design rule (`mjilc.arm_control.design_pid`)
+        check_loop(joint, controller)  # closed-loop poles inside the unit circle (PD or PID), before simulating
     T = controller.T
     m = cfg["plant.mujoco"]
     if pl["friction"] == "lugre":  # the LuGre element's integrator unless the file chooses (docs/lugre.md)
@@ -481,44 +751,68 @@ def build(raw: dict[str, Any], *, base: Path | None = None) -> Experiment:
             if key not in given:
                 m[key] = getattr(LUGRE_SETTINGS, key)
     ts = m["timestep"]
-    n_sub = round(T / ts)
-    if n_sub < 1 or abs(n_sub * ts - T) > 1e-9 * T:
-        suggestion = T / max(1, round(T / ts))
-        raise ConfigError(f"plant.mujoco.timestep = {ts!r} s does not divide controller.T = {T!r} s; "
-                          f"choose T/n, e.g. {suggestion:.6g}")
-    if m["solref_friction"] and m["solref_friction"][0] <= 0:
-        raise ConfigError(f"plant.mujoco.solref_friction = {m['solref_friction']!r} needs a time constant > 0 s")
-    imp = m["solimp_friction"]
-    if not (0 < imp[0] < 1 and 0 < imp[1] < 1 and imp[2] > 0):
-        raise ConfigError(f"plant.mujoco.solimp_friction = {imp!r} needs 0 < d0, dwidth < 1 and width > 0")
-    mujoco_settings = MujocoSettings(ts, m["integrator"], tuple(m["solref_friction"]) or None, tuple(imp),
-                                     m["noslip_iterations"])
+    if not T / ts <= MAX_SUBSTEPS + 0.5:
+        raise ConfigError(f"plant.mujoco.timestep = {ts!r} s is {T / ts:.3g} MuJoCo steps per sample of controller.T = "
+                          f"{T!r} s, above the bound of {MAX_SUBSTEPS}; choose a timestep >= T/{MAX_SUBSTEPS}, "
+                          f"e.g. {T / 100:.6g}")
+    try:  # MujocoSettings validates its fields and the timestep against T; the message gets the table's path
+        mujoco_settings = MujocoSettings(ts, m["integrator"], tuple(m["solref_friction"]) or None,
+                                         tuple(m["solimp_friction"]), m["noslip_iterations"])
+        mujoco_settings.substeps(T, "controller.T")
+    except ConfigError as exc:
+        raise ConfigError(f"plant.mujoco.{exc}") from None
     mjcf = None
     if cfg["plant"]["mjcf"]:
         mjcf = _relative(base, cfg["plant"]["mjcf"])
+        where = f"plant.mjcf = \"{cfg['plant']['mjcf']}\""
         if not mjcf.is_file():
-            raise ConfigError(f"plant.mjcf = \"{cfg['plant']['mjcf']}\": no such file {str(mjcf)!r}")
-        from .plants.mujoco import build_model
+            raise ConfigError(f"{where}: no such file {str(mjcf)!r}")
+        if robot:
+            from .plants.arm import MujocoArm
 
-        build_model(joint, mujoco_settings, mjcf)  # loads, and checks the hinge, the motor and the inertia
+            try:  # loads, checks the joints, motors and tool site
+                MujocoArm(robot, mjcf=mjcf, settings=mujoco_settings)
+            except ConfigError as exc:
+                raise ConfigError(f"{where}: {exc}") from None
+        else:
+            from .plants.mjcf_checks import check_spec, load_spec
+            from .plants.mujoco import build_model
+
+            try:
+                check_spec(load_spec(mjcf), mjcf)  # parses, and refuses what is not the joint of eq. 28-29
+                build_model(joint, mujoco_settings, mjcf)  # compiles, and checks the motor and the inertia
+            except ConfigError as exc:
+                raise ConfigError(f"{where}: {exc}") from None
 
     r = cfg["reference"]
-    if r["kind"] == "paper":
-        reference = refs.paper(T, amplitude=r["amplitude"], period=r["period"], duration=r["duration"])
-    elif r["kind"] == "point_to_point":
-        reference = refs.point_to_point(T, distance=r["distance"], move_time=r["move_time"], dwell=r["dwell"],
-                                        start=r["start"])
+    arm = None
+    if robot:
+        arm, reference = _arm_setup(raw, cfg, T)
     else:
+        try:
+            if r["kind"] == "paper":
+                reference = refs.paper(T, amplitude=r["amplitude"], period=r["period"], duration=r["duration"])
+            elif r["kind"] == "point_to_point":
+                reference = refs.point_to_point(T, distance=r["distance"], move_time=r["move_time"],
+                                                dwell=r["dwell"], start=r["start"])
+        except ConfigError as exc:  # the messages start with the parameter's name: give it its table
+            raise ConfigError(f"reference.{exc}") from None
+    if r["kind"] == "csv" and arm is None:
         if not r["file"]:
             raise ConfigError('reference.file is required when reference.kind = "csv"; give a CSV with columns t, r')
-        reference = refs.load_csv(str(_relative(base, r["file"])), T)
+        try:
+            reference = refs.load_csv(str(_relative(base, r["file"])), T)
+        except ConfigError as exc:
+            raise ConfigError(f"reference.file = \"{r['file']}\": {exc}") from None
 
     approaches_raw = raw.get("approach", list(PAPER_APPROACHES))
     if not isinstance(approaches_raw, list) or not approaches_raw:
         raise ConfigError("approach must be one or more [[approach]] tables")
     approaches, resolved = [], []
     context = LearningContext(T=T, N=reference.N, n_joints=1, model=joint, controller=controller,
-                              injection="reference")
+                              injection="reference") if arm is None else \
+        LearningContext(T=T, N=reference.N, n_joints=arm.params.n_joints, model=arm.nominal,
+                        controller=arm.controller(), injection="reference")
     for i, a_raw in enumerate(approaches_raw):
         ap, entry = _approach(f"approach[{i}]", a_raw, reference.N, T, base, context)
         approaches.append(ap)
@@ -532,28 +826,61 @@ def build(raw: dict[str, Any], *, base: Path | None = None) -> Experiment:
         if n == "iteration" or "," in n or "/" in n:
             raise ConfigError(f"approach name {n!r} cannot be 'iteration' or contain ',' or '/'")
     cfg["approach"] = resolved
+    noise_variance: Any = cfg["noise"]["variance"]
+    per_joint = cfg["noise"]["per_joint"]
+    if per_joint:
+        if arm is None:
+            raise ConfigError("noise.per_joint is for an arm; set plant.robot, or give noise.variance")
+        n = arm.params.n_joints
+        if len(per_joint) != n or min(per_joint) < 0:
+            raise ConfigError(f"noise.per_joint = {per_joint!r} rad^2 must be {n} variances >= 0 (one per joint of "
+                              f"{arm.robot})")
+        noise_variance = tuple(per_joint)
+    _check_approaches_run(approaches, T, reference.N)
+    if arm is None:  # the single joint's PD and eq. 32; an arm's gains are checked by its design rule
+        _check_magnitudes(reference, controller, joint, r["kind"], cfg["noise"]["variance"], cfg["plant"])
     if cfg["controller"]["J_ff"] is None:
-        cfg["controller"]["J_ff"] = "plant J"
+        cfg["controller"]["J_ff"] = "plant J" if arm is None else "inverse dynamics"
+    check_resources(reference.N, cfg["experiment"]["iterations"], approaches, controller=controller, joint=joint)
     return Experiment(
         name=cfg["experiment"]["name"], iterations=cfg["experiment"]["iterations"], seed=cfg["experiment"]["seed"],
         plant_kind=cfg["plant"]["kind"], joint=joint, friction=friction, mujoco=mujoco_settings, mjcf=mjcf, controller=controller,
-        noise_variance=cfg["noise"]["variance"], reference=reference, approaches=tuple(approaches),
-        outputs=dict(cfg["outputs"]), config=cfg, drift=drift,
+        noise_variance=noise_variance, reference=reference, approaches=tuple(approaches),
+        outputs=dict(cfg["outputs"]), config=cfg, arm=arm, drift=drift,
     )
 
 
 def load(path: str | Path) -> Experiment:
     """Read and validate an experiment file."""
     p = Path(path)
+    if p.exists() and not p.is_file():
+        raise ConfigError(f"experiment file {str(p)!r} is not a regular file; give the path of a .toml file")
     try:
-        text = p.read_text()
+        if p.is_file() and p.stat().st_size > MAX_FILE_BYTES:
+            raise ConfigError(f"experiment file {str(p)!r} has {p.stat().st_size} bytes, more than an experiment "
+                              f"file needs ({MAX_FILE_BYTES} at most); check the path")
+        data = p.read_bytes()
     except OSError as exc:
         raise ConfigError(f"experiment file {str(p)!r} cannot be read: {exc.strerror}; check the path") from None
+    text = decode_utf8(data, f"experiment file {str(p)!r}")
     try:
         raw = tomllib.loads(text)
     except tomllib.TOMLDecodeError as exc:
-        raise ConfigError(f"{p.name}: malformed TOML: {exc}") from None
+        raise ConfigError(f"{p.name}: malformed TOML: {' '.join(str(exc).split())}") from None
+    except RecursionError:
+        raise ConfigError(f"{p.name}: TOML nested too deeply for Python's parser; an experiment file needs at most "
+                          "3 levels of tables") from None
     return build(raw, base=p.resolve().parent)
+
+
+def decode_utf8(data: bytes, what: str) -> str:
+    """`data` decoded as UTF-8 (TOML and the CSV files are UTF-8), or `ConfigError` naming the line and byte."""
+    try:
+        return data.decode("utf-8")
+    except UnicodeDecodeError as exc:
+        line = data.count(b"\n", 0, exc.start) + 1
+        raise ConfigError(f"{what} is not UTF-8 text: byte 0x{data[exc.start]:02x} at line {line} (offset "
+                          f"{exc.start}); save it as UTF-8") from None
 
 
 def paper_experiment(*, plant: str = "mujoco", iterations: int = 50, seed: int = 0) -> Experiment:

@@ -236,3 +236,8 @@ def test_run_writes_each_approachs_drift_per_trial(tmp_path):
         assert [float(r["temperature_end"]) for r in rows if r["approach"] == name] == \
             [r["temperature_end"] for r in recs]  # the CSV and the summary hold the same floats (repr)
     assert len(summary["results"]["analytic"]["parametric-3"]["fc_per_estimation"]) == 3
+
+
+def test_drift_is_for_the_single_joint():
+    with pytest.raises(ConfigError, match="plant.drift is for the single joint"):
+        build({"plant": {"robot": "two_link", "drift": {"kind": "thermal"}}})

@@ -1,5 +1,5 @@
 """Plants: what produces the data. One protocol; the exact eq. 28-29 (`AnalyticJoint`), MuJoCo (`MujocoJoint`)
-and, for richer plant friction (`mjilc.plants.friction`: Stribeck, asymmetric Coulomb), an accurate numerical
+and, for richer plant friction (`mjilc.plants.joint_friction`: Stribeck, asymmetric Coulomb), an accurate numerical
 integration with stick/slip events (`IntegratedJoint`); for LuGre friction (a bristle state) a stiff
 integration (`LuGreJoint`)."""
 
@@ -9,7 +9,7 @@ from ..core import Plant
 from ..params import JointParams
 from .analytic import AnalyticJoint
 from .arm import MujocoArm
-from .friction import (
+from .joint_friction import (
     AsymmetricCoulomb,
     Coulomb,
     LuGre,
@@ -21,6 +21,7 @@ from .friction import (
 from .integrated import IntegratedJoint
 from .lugre import LuGreJoint
 from .mujoco import MujocoJoint
+from .reference_arm import ReferenceArm
 from .stickslip import StickSlipArm
 
 
@@ -41,4 +42,5 @@ def analytic_plant(params: JointParams = JointParams(), friction: PlantFriction 
 
 
 __all__ = ["AnalyticJoint", "AsymmetricCoulomb", "Coulomb", "IntegratedJoint", "LuGre", "LuGreJoint", "MujocoArm",
-           "MujocoJoint", "Plant", "PlantFriction", "StickSlipArm", "Stribeck", "analytic_plant", "plant_friction"]
+           "MujocoJoint", "Plant", "PlantFriction", "ReferenceArm", "StickSlipArm", "Stribeck", "analytic_plant",
+           "plant_friction"]
