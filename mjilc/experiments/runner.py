@@ -39,11 +39,35 @@ def make_plant(exp: Experiment, kind: str) -> Plant:
         if kind == "mujoco":
             return MujocoArm(exp.arm.robot, mjcf=exp.mjcf, settings=exp.mujoco)
         raise ConfigError(f"plant must be one of {PLANTS}, got {kind!r}")
+    if kind not in PLANTS:
+        raise ConfigError(f"plant must be one of {PLANTS}, got {kind!r}")
+    if exp.drift is not None:
+        return drifting_plant(exp, kind)
     if kind == "analytic":
         return analytic_plant(exp.joint, exp.friction)
-    if kind == "mujoco":
-        return MujocoJoint(exp.joint, settings=exp.mujoco, mjcf=exp.mjcf, friction=exp.friction)
-    raise ConfigError(f"plant must be one of {PLANTS}, got {kind!r}")
+    return MujocoJoint(exp.joint, settings=exp.mujoco, mjcf=exp.mjcf, friction=exp.friction)
+
+
+def drifting_plant(exp: Experiment, kind: str):
+    """`mjilc.drift.DriftingPlant` around the plant of `kind`, its friction following `exp.drift`."""
+    from ..drift import DriftingPlant
+
+    if kind == "analytic":
+        build = lambda f: analytic_plant(exp.joint, f)  # noqa: E731
+    else:
+        build = lambda f: MujocoJoint(exp.joint, settings=exp.mujoco, mjcf=exp.mjcf, friction=f)  # noqa: E731
+    return DriftingPlant(build, plant_friction_of(exp), exp.drift)
+
+
+def drift_log(learners: list[Learner], n: int) -> dict[str, list[dict]]:
+    """Approach name -> the per-trial records of its drifting plant (trials 0 .. n - 1); {} without drift."""
+    return {L.approach.name: L.plant.records()[:n] for L in learners if hasattr(L.plant, "records")}
+
+
+def write_drift_csv(path: Path, log: dict[str, list[dict]]) -> None:
+    """drift.csv: approach, trial, the true f_c and f_v of that trial, temperature at its start and end, heat."""
+    cols = ["trial", "fc", "fv", "temperature_start", "temperature_end", "heat"]
+    write_csv(path, ["approach", *cols], [[name, *(r[c] for c in cols)] for name, recs in log.items() for r in recs])
 
 
 def plant_friction_of(exp: Experiment):
@@ -262,6 +286,7 @@ def run_experiment(exp: Experiment, out: str | Path, *, force: bool = False, pla
     start = time.perf_counter()
     results: dict[str, dict[str, LearningResult]] = {}
     wall: dict[str, float] = {}
+    drift_logs: dict[str, dict[str, list[dict]]] = {}
     status, message, done = "completed", "", 0
     total = len(plants) * exp.iterations * len(exp.approaches)
     steps = 0
@@ -298,6 +323,11 @@ def run_experiment(exp: Experiment, out: str | Path, *, force: bool = False, pla
             if outcome.status != "completed":
                 status, message = outcome.status, outcome.message
             results[plant_kind] = {L.approach.name: L.result(done) for L in learners}
+            drift_logs[plant_kind] = drift_log(learners, done)
+            if exp.drift is not None and exp.outputs["csv"] and done:
+                name = "drift.csv" if plant_kind == plants[0] else f"drift_{plant_kind}.csv"
+                write_drift_csv(folder / name, drift_logs[plant_kind])
+                written.append(name)
             wall[plant_kind] = time.perf_counter() - t_plant
             if exp.outputs["csv"] and done:
                 written.append(csv_path.name)
@@ -328,6 +358,8 @@ def run_experiment(exp: Experiment, out: str | Path, *, force: bool = False, pla
         if late and status == "completed":
             status, message = "interrupted", f"{late} after every output was written"
         summary = _summary(exp, plants, results, status, message, done, guard, wall, start, written, missing)
+        if exp.drift is not None:  # each approach's true friction and temperature per trial
+            summary["plant_drift"] = {"law": exp.drift.describe(), "per_trial": drift_logs}
         if exp.outputs["summary"]:
             try:
                 write_json(folder / "summary.json", summary)
