@@ -181,7 +181,11 @@ class Learner:
         return len(self.episodes)
 
     def trial(self) -> dict[str, Any]:
-        """The arguments of `run_episode` for trial k (the current inputs; the noise of (seed, k))."""
+        """The arguments of `run_episode` for trial k (the current inputs; the noise of (seed, k)), after the
+        plant's optional `begin_trial(k)` hook (`mjilc.core.Plant`): call it once per trial, serial or batched."""
+        begin_trial = getattr(self.plant, "begin_trial", None)
+        if begin_trial is not None:
+            begin_trial(self.k)
         return {"plant": self.plant, "reference": self.reference, "controller": self.controller,
                 "feedforward": self.feedforward, "ilc_input": self.u_ilc, "injection": self.approach.injection,
                 "friction_feedforward": self.u_fric, "noise_variance": self.noise_variance,
