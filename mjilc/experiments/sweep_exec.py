@@ -1,0 +1,319 @@
+"""Sweep execution: running tasks (one grid point and seed each) in lock-step batches, in this process, on a process
+pool (spawn) or on a Dask cluster, gathering results by task index (format and rules: `mjilc.experiments.sweep`)."""
+
+from __future__ import annotations
+
+import copy
+import math
+import multiprocessing
+import os
+import platform
+import signal
+from collections.abc import Callable, Sequence
+from pathlib import Path
+from typing import Any
+
+import numpy as np
+
+from .. import __version__
+from ..config import Experiment, build
+from ..errors import ConfigError
+from .runner import learners_for, simulate
+from .sweep_plan import Task
+
+
+START_METHOD = "spawn"
+
+
+# ------------------------------------------------------------------------------------------------- one task
+
+def _task_versions() -> dict[str, str]:
+    import mujoco
+    import scipy
+
+    return {"mjilc": __version__, "python": platform.python_version(), "numpy": np.__version__,
+            "scipy": scipy.__version__, "mujoco": mujoco.__version__}
+
+
+def task_experiment(task: Task) -> Experiment:
+    """The Experiment a task runs: its grid point's file with experiment.seed = the task's seed."""
+    raw = copy.deepcopy(task.raw)
+    raw.setdefault("experiment", {})["seed"] = task.seed
+    return build(raw, base=Path(task.base) if task.base else None)
+
+
+def run_task(task: Task) -> dict[str, Any]:
+    """Run one (grid point, seed): `simulate` its Experiment and return plain data only: the error norms
+    ||r - x_k||_2 [rad] per approach (lists of floats, in approach order), status and the versions used.
+
+    Top level, so process pools and Dask pickle it by reference (workers need mjilc installed)."""
+    return _task_record(task, simulate(task_experiment(task), threads=1))
+
+
+BATCH_TASKS = 4  # tasks per lock-step batch (x 5 approaches: B = 20); an interrupt loses the batch in progress
+
+
+def _task_record(task: Task, results: dict[str, Any]) -> dict[str, Any]:
+    diverged = [r for r in results.values() if r.status == "diverged"]
+    return {"index": task.index, "status": "diverged" if diverged else "completed",
+            "message": diverged[0].message if diverged else "",
+            "norms": {name: r.error_norms.tolist() for name, r in results.items()},
+            "versions": _task_versions()}
+
+
+def run_tasks(tasks: Sequence[Task], threads: int | None = None) -> list[dict[str, Any] | BaseException]:
+    """Run several tasks as one lock-step batch (`mjilc.batch`): every round, the trials of all their running
+    approaches together (MuJoCo on `threads` threads), each task stopping on its own as `simulate` stops it (at
+    its iterations, or after the round in which one of its approaches diverged). Returns, per task, what
+    `run_task` returns, or the exception its trial raised (that task stops; the others go on). Top level, so
+    process pools pickle it by reference."""
+    try:
+        return _run_tasks(tasks, threads)
+    except Exception:  # noqa: BLE001 -- not one task's own: run them one by one, each failing for itself
+        out: list[dict[str, Any] | BaseException] = []
+        for task in tasks:
+            try:
+                out.append(run_task(task))
+            except Exception as exc:  # noqa: BLE001
+                out.append(exc)
+        return out
+
+
+def _run_tasks(tasks: Sequence[Task], threads: int | None) -> list[dict[str, Any] | BaseException]:
+    from ..batch import run_trials
+
+    exps = [task_experiment(t) for t in tasks]
+    groups = [learners_for(e, e.plant_kind) for e in exps]
+    errors: list[BaseException | None] = [None] * len(tasks)
+    while True:
+        running = [(g, L) for g, Ls in enumerate(groups)
+                   if errors[g] is None and not any(L.status == "diverged" for L in Ls)
+                   for L in Ls if L.status == "running" and L.k < exps[g].iterations]
+        if not running:
+            break
+        episodes = run_trials([L.trial() for _, L in running], threads=threads)
+        for (g, L), ep in zip(running, episodes):
+            if isinstance(ep, Exception) and errors[g] is None:
+                try:  # raised here so that it carries a traceback, as a serial task's error does
+                    raise ep
+                except Exception as exc:  # noqa: BLE001 -- the task's own error, reported for it
+                    errors[g] = exc
+        for (g, L), ep in zip(running, episodes):
+            if errors[g] is None:
+                try:
+                    L.learn_from(ep)
+                except Exception as exc:  # noqa: BLE001 -- e.g. a user's ILC update: that task's failure
+                    errors[g] = exc
+    out: list[dict[str, Any] | BaseException] = []
+    for task, Ls, err in zip(tasks, groups, errors):
+        done = min(L.k for L in Ls)
+        out.append(err if err is not None else _task_record(task, {L.approach.name: L.result(done) for L in Ls}))
+    return out
+
+
+def _batches(tasks: Sequence[Task], workers: int) -> list[list[Task]]:
+    """Consecutive tasks in batches of at most BATCH_TASKS, at least one batch per worker when there are enough."""
+    size = max(1, min(BATCH_TASKS, -(-len(tasks) // max(1, workers))))
+    return [list(tasks[i:i + size]) for i in range(0, len(tasks), size)]
+
+
+def _ignore_sigint() -> None:
+    """Pool worker initializer: Ctrl-C reaches the whole process group; only the parent decides what stops."""
+    signal.signal(signal.SIGINT, signal.SIG_IGN)
+
+
+# ---------------------------------------------------------------------------------------------- execution
+
+OnResult = Callable[[int, dict[str, Any]], None]
+Failure = tuple[int, BaseException]
+
+
+def _run_serial(tasks: Sequence[Task], on_result: OnResult, threads: int | None = None) -> Failure | None:
+    for batch in _batches(tasks, 1):
+        try:
+            results = run_tasks(batch, threads)
+        except Exception as exc:  # noqa: BLE001 -- any task failure; KeyboardInterrupt propagates
+            return batch[0].index, exc
+        for task, result in zip(batch, results):  # in task order: the first failure ends the sweep
+            if isinstance(result, BaseException):
+                return task.index, result
+            on_result(task.index, result)
+    return None
+
+
+def _run_pool(tasks: Sequence[Task], on_result: OnResult, workers: int, threads: int | None = None
+              ) -> Failure | None:
+    from concurrent.futures import ProcessPoolExecutor, as_completed
+
+    pool = ProcessPoolExecutor(max_workers=workers, mp_context=multiprocessing.get_context(START_METHOD),
+                               initializer=_ignore_sigint)
+    batches = _batches(tasks, workers)
+    futures = [pool.submit(run_tasks, b, threads) for b in batches]
+    index = {f: b for f, b in zip(futures, batches)}
+    seen: set[int] = set()
+    failure: Failure | None = None
+
+    def take(f) -> None:
+        nonlocal failure
+        exc = f.exception()
+        if exc is not None:
+            failure = failure or (index[f][0].index, exc)
+            return
+        for task, result in zip(index[f], f.result()):
+            if isinstance(result, BaseException):
+                failure = failure or (task.index, result)
+            elif task.index not in seen:
+                seen.add(task.index)
+                on_result(task.index, result)
+
+    try:
+        for f in as_completed(futures):
+            take(f)
+            if failure is not None:
+                break
+    finally:
+        try:
+            pool.shutdown(wait=True, cancel_futures=True)  # running tasks finish; their results are kept
+        except KeyboardInterrupt:  # a second Ctrl-C: stop the running tasks too
+            for p in list(getattr(pool, "_processes", {}).values()):
+                p.terminate()
+            pool.shutdown(wait=False, cancel_futures=True)
+        for f in futures:
+            if f.done() and not f.cancelled():
+                take(f)
+    return failure
+
+
+def _tcp_probe(address: str, timeout: float) -> str:
+    """For a tcp:// (or scheme-less host:port) address: "" if a TCP connection opens within `timeout` [s],
+    else the reason. Other schemes (tls://, ws://, ...) are left to Dask."""
+    import socket
+
+
+    rest = address.strip()
+    if rest.startswith("tcp://"):
+        rest = rest[len("tcp://"):]
+    elif "://" in rest:
+        return ""
+    host, _, port = rest.rpartition(":")
+    host = host.strip("[]")
+    if not host or not port.isdigit():
+        return ""  # Dask explains a malformed address
+    try:
+        with socket.create_connection((host, int(port)), timeout=timeout):
+            return ""
+    except TimeoutError:
+        return "timed out"
+    except OSError as exc:
+        return exc.strerror or type(exc).__name__
+
+
+def _collect_quietly() -> None:
+    """Collect a Client whose constructor failed now, without the traceback its __del__ would print at exit."""
+    import gc
+    import sys
+
+    hook = sys.unraisablehook
+    sys.unraisablehook = lambda unraisable: None
+    try:
+        gc.collect()
+    finally:
+        sys.unraisablehook = hook
+
+
+def _connect(address: str, timeout: float):
+    if not isinstance(address, str) or not address.strip():
+        raise ConfigError(f"--scheduler = {address!r} must be a Dask scheduler address, e.g. tcp://host:8786")
+    if not (isinstance(timeout, (int, float)) and math.isfinite(timeout) and timeout > 0):
+        raise ConfigError(f"scheduler_timeout = {timeout!r} s must be a finite number > 0")
+    try:
+        import dask  # noqa: F401 -- distributed needs it; a missing one is the same missing extra
+        import distributed
+    except ImportError:
+        raise ConfigError("--scheduler needs the optional extra: pip install 'mjilc[distributed]'") from None
+    unreachable = (f"cannot reach the Dask scheduler at {address} within {timeout:g} s ({{}}); check the address "
+                   "and that `dask scheduler` is running there")
+    reason = _tcp_probe(address, timeout)
+    if reason:  # fail fast and quietly (a Client that never connected complains again at exit)
+        raise ConfigError(unreachable.format(reason))
+    failure = ""
+    try:
+        client = distributed.Client(address, timeout=timeout, set_as_default=False)
+    except ValueError as exc:
+        failure = f"--scheduler {address!r} is not a Dask scheduler address ({exc}); give e.g. tcp://host:8786"
+    except (OSError, TimeoutError) as exc:
+        failure = unreachable.format(" ".join(str(exc).split()) or type(exc).__name__)
+    except Exception as exc:  # noqa: BLE001 -- something else answers there (e.g. not Dask, or another protocol version)
+        failure = (f"no Dask scheduler answers at {address} (the handshake failed: {type(exc).__name__}); "
+                   "check the address, and that the scheduler runs the same Dask version")
+    if failure:
+        _collect_quietly()
+        raise ConfigError(failure)
+    try:
+        client.wait_for_workers(1, timeout=timeout)
+    except (OSError, TimeoutError):
+        client.close()
+        raise ConfigError(f"the Dask scheduler at {address} has no workers after {timeout:g} s; start some with "
+                          f"`dask worker {address}`") from None
+    return client
+
+
+def _run_dask(tasks: Sequence[Task], on_result: OnResult, client) -> Failure | None:
+    from concurrent.futures import CancelledError
+
+    from distributed import as_completed
+
+    futures = client.map(run_task, list(tasks), pure=False)
+    index = {f.key: t.index for f, t in zip(futures, tasks)}
+    seen: set[int] = set()
+    failure: Failure | None = None
+    try:
+        for f in as_completed(futures, loop=client.loop):
+            i = index[f.key]
+            if f.status == "finished":
+                seen.add(i)
+                on_result(i, f.result())
+            else:
+                exc = f.exception() if f.status == "error" else CancelledError(f"task {f.key} was {f.status}")
+                failure = (i, exc)
+                break
+    finally:
+        client.cancel([f for f in futures if not f.done()])
+        for f in futures:
+            i = index[f.key]
+            if f.status == "finished" and i not in seen:
+                seen.add(i)
+                on_result(i, f.result())
+    return failure
+
+
+def _cpu_count() -> int:
+    try:
+        return len(os.sched_getaffinity(0))  # the CPUs this process may use (containers, taskset)
+    except AttributeError:
+        return os.cpu_count() or 1
+
+
+def _threads_per_worker(threads: int | None, workers: int | None) -> int:
+    """--threads: default the cores shared among the workers; threads x workers must fit the cores."""
+    cores, workers = _cpu_count(), max(1, workers or 1)
+    if threads is None:
+        return max(1, cores // workers)
+    if isinstance(threads, bool) or not isinstance(threads, int) or threads < 1:
+        raise ConfigError(f"--threads = {threads!r} must be an integer >= 1")
+    if threads * workers > cores:
+        raise ConfigError(f"--threads {threads} x {workers} workers = {threads * workers} exceeds the {cores} cores; "
+                          f"use --threads {max(1, cores // workers)} or fewer workers")
+    return threads
+
+
+def _execution(workers: int | None, scheduler: str | None, n_tasks: int) -> tuple[str, int | None]:
+    if scheduler is not None:
+        if workers is not None:
+            raise ConfigError(f"--workers {workers} and --scheduler {scheduler} exclude each other; the cluster's "
+                              "workers run the tasks")
+        return "dask", None
+    if workers is not None and (isinstance(workers, bool) or not isinstance(workers, int) or workers < 1):
+        raise ConfigError(f"--workers = {workers!r} must be an integer >= 1 (1 = serial, in this process)")
+    n = min(workers if workers is not None else _cpu_count(), n_tasks)
+    return ("serial" if n <= 1 else "processes"), max(n, 1)

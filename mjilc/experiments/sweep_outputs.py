@@ -1,0 +1,148 @@
+"""Sweep outputs: sweep.csv, sweep_summary.csv (statistics over the seeds), fig4_band.png and the summary of
+sweep.json, all from the gathered task results in task order (format: `mjilc.experiments.sweep`)."""
+
+from __future__ import annotations
+
+import math
+import time
+from collections.abc import Sequence
+from pathlib import Path
+from typing import Any
+
+import numpy as np
+
+from ..outputs import write_csv
+from .runner import versions
+from .sweep_plan import QUICK_RULE, SEED_RULE, SweepPlan, _show
+
+
+FIGURE_PANELS = 4  # fig4_band.png shows the first 4 grid points
+OUTPUT_FILES = ("sweep.csv", "sweep_summary.csv", "fig4_band.png", "sweep.json")
+
+
+# ------------------------------------------------------------------------------------------------ outputs
+
+def _cell(value: Any) -> Any:
+    if value is None:
+        return "none"
+    if isinstance(value, bool):
+        return "true" if value else "false"
+    return value
+
+
+def _rows(plan: SweepPlan, results: Sequence[dict[str, Any] | None]) -> list[list[Any]]:
+    rows = []
+    for task, res in zip(plan.tasks, results):
+        if res is None:
+            continue
+        cells = [_cell(v) for _, v in plan.points[task.grid_index].values]
+        for name, norms in res["norms"].items():
+            rows += [[task.grid_index, *cells, task.seed, name, k, v] for k, v in enumerate(norms)]
+    return rows
+
+
+def _write_sweep_csv(folder: Path, plan: SweepPlan, results: Sequence[dict[str, Any] | None]) -> None:
+    header = ["grid_index", *plan.keys, "seed", "approach", "iteration", "error_norm"]
+    write_csv(folder / "sweep.csv", header, _rows(plan, results))
+
+
+def seed_statistics(values: Sequence[float]) -> dict[str, float]:
+    """n, mean, std (ddof = 1; NaN when n = 1), p5 and p95 (numpy.percentile, linear) of `values`."""
+    a = np.asarray(values, dtype=float)
+    return {"n": int(a.size), "mean": float(np.mean(a)),
+            "std": float(np.std(a, ddof=1)) if a.size >= 2 else math.nan,
+            "p5": float(np.percentile(a, 5)), "p95": float(np.percentile(a, 95))}
+
+
+def _summaries(plan: SweepPlan, results: Sequence[dict[str, Any] | None]) -> dict[int, dict[str, list[dict]]]:
+    """grid_index -> approach -> [statistics over the seeds at iteration k, for k = 0..]."""
+    out: dict[int, dict[str, list[dict]]] = {}
+    for point in plan.points:
+        runs = [r for t, r in zip(plan.tasks, results) if t.grid_index == point.index and r is not None]
+        per: dict[str, list[dict]] = {}
+        for name in (runs[0]["norms"] if runs else {}):
+            curves = [r["norms"][name] for r in runs]
+            per[name] = [seed_statistics([c[k] for c in curves if len(c) > k]) for k in range(max(map(len, curves)))]
+        out[point.index] = per
+    return out
+
+
+def _write_summary_csv(folder: Path, plan: SweepPlan, summaries: dict[int, dict[str, list[dict]]]) -> None:
+    header = ["grid_index", *plan.keys, "approach", "iteration", "n", "mean", "std", "p5", "p95"]
+    rows = []
+    for point in plan.points:
+        cells = [_cell(v) for _, v in point.values]
+        for name, stats in summaries[point.index].items():
+            rows += [[point.index, *cells, name, k, s["n"], s["mean"], s["std"], s["p5"], s["p95"]]
+                     for k, s in enumerate(stats)]
+    write_csv(folder / "sweep_summary.csv", header, rows)
+
+
+def _write_figure(folder: Path, plan: SweepPlan, summaries: dict[int, dict[str, list[dict]]]) -> None:
+    from .. import plots
+
+    panels = {}
+    for point in plan.points[:FIGURE_PANELS]:
+        panels[f"grid point {point.index}: {point.describe(units=True)}"] = {
+            name: tuple(np.array([s[q] for s in stats]) for q in ("mean", "p5", "p95"))
+            for name, stats in summaries[point.index].items()}
+    shown = "" if len(plan.points) <= FIGURE_PANELS else f" (grid points 0-{FIGURE_PANELS - 1} of {len(plan.points)})"
+    plots.fig4_band(panels, folder / "fig4_band.png", band_label="5-95 % over seeds",
+                    title=f"{plan.name}: error norm, mean over {len(plan.seeds)} seeds{shown}")
+
+
+def _summary(plan: SweepPlan, results: Sequence[dict[str, Any] | None], execution: dict[str, Any], status: str,
+             message: str, failure: dict[str, Any] | None, start: float,
+             summaries: dict[int, dict[str, list[dict]]] | None = None) -> dict[str, Any]:
+    finished = [(t, r) for t, r in zip(plan.tasks, results) if r is not None]
+    diverged = [{"task": t.index, "grid_index": t.grid_index, "seed": t.seed, "message": r["message"]}
+                for t, r in finished if r["status"] == "diverged"]
+    worker_versions = []
+    for _, r in finished:
+        if r["versions"] not in worker_versions:
+            worker_versions.append(r["versions"])
+    points = []
+    for p in plan.points:
+        entry: dict[str, Any] = {"grid_index": p.index, "values": dict(p.values), "iterations": p.iterations,
+                                 "approaches": list(p.approaches),
+                                 "tasks_finished": sum(t.grid_index == p.index for t, _ in finished)}
+        if summaries is not None:
+            entry["final"] = {name: {"iteration": len(stats) - 1, **stats[-1]}
+                              for name, stats in summaries[p.index].items()}
+        points.append(entry)
+    summary: dict[str, Any] = {
+        "status": status, "message": message, "file": str(plan.path), "name": plan.name,
+        "quick": plan.quick, **({"quick_rule": QUICK_RULE} if plan.quick else {}),
+        "grid": plan.grid, "seeds": list(plan.seeds), "seed_rule": SEED_RULE,
+        "points": points, "execution": execution,
+        "counts": {"grid_points": len(plan.points), "seeds": len(plan.seeds), "tasks": len(plan.tasks),
+                   "finished": len(finished), "diverged": len(diverged), "failed": 0 if failure is None else 1,
+                   "unfinished": len(plan.tasks) - len(finished) - (0 if failure is None else 1)},
+        "diverged": diverged, "failure": failure,
+        "statistics": "per grid point, approach and iteration over the seeds: mean, std (ddof = 1), "
+                      "p5 and p95 (numpy.percentile, linear)",
+        "base_config": plan.base_config, "versions": versions(), "worker_versions": worker_versions,
+        "wall_time_s": time.perf_counter() - start,
+    }
+    if len(worker_versions) > 1:
+        summary["warning"] = "tasks ran with different package versions; results may not be byte-identical"
+    return summary
+
+
+def format_summary(summary: dict[str, Any]) -> str:
+    """The table the CLI prints: per grid point, the last iteration's error norm over the seeds."""
+    ex, c = summary["execution"], summary["counts"]
+    how = {"serial": "serial", "processes": f"{ex['workers']} processes", "dask": f"dask at {ex['scheduler']}"}
+    head = (f"sweep {summary['name']}: {c['grid_points']} grid points x {c['seeds']} seeds = {c['tasks']} tasks "
+            f"({how[ex['mode']]}), {summary['wall_time_s']:.1f} s")
+    lines = [head]
+    if c["diverged"]:
+        lines.append(f"{c['diverged']} tasks diverged (stopped early); see sweep.json")
+    lines.append("final ||r - x_k||_2 [rad] over the seeds: mean (std) [p5, p95]")
+    for p in summary["points"]:
+        desc = ", ".join(f"{k} = {_show(v)}" for k, v in p["values"].items()) or "the file as written"
+        lines.append(f"grid point {p['grid_index']}: {desc}")
+        for name, s in p.get("final", {}).items():
+            std = f"{s['std']:.4f}" if s["std"] is not None and math.isfinite(s["std"]) else "-"
+            lines.append(f"  {name:<12} k={s['iteration']:<3} {s['mean']:.4f} ({std}) [{s['p5']:.4f}, {s['p95']:.4f}]")
+    return "\n".join(lines)
