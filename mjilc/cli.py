@@ -360,3 +360,7 @@ def main(argv: Sequence[str] | None = None) -> int:
 
 if __name__ == "__main__":
     sys.exit(main())
+
+
+__all__ = ["build_parser", "cutoff_arg", "finite_float", "main", "nonnegative_int", "positive_float",
+           "positive_int"]

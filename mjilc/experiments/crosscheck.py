@@ -418,3 +418,10 @@ def lugre_cases(params: JointParams = JointParams(), timestep: float = LUGRE_SET
         lugre_figure({"exact (LSODA)": ex_b, f"MuJoCo (euler, {timestep:g} s)": mj_b},
                      {"exact (LSODA)": ex_h, f"MuJoCo (euler, {timestep:g} s)": mj_h}, fr, figure)
     return cases
+
+
+__all__ = ["BREAKAWAY_RATE", "BREAKAWAY_SPEED", "BREAKAWAY_T", "Case", "HYSTERESIS_AMPLITUDE",
+           "HYSTERESIS_FREQUENCY", "OffsetCoulombJoint", "Trace", "breakaway", "closed_loop_gap",
+           "default_asymmetric", "default_lugre", "default_stribeck", "format_table", "friction_cases",
+           "hysteresis", "loop_work", "lugre_cases", "lugre_closed_loop_gap", "lugre_trace", "open_loop_gap",
+           "plant_gap", "run_crosscheck", "spin_down", "stick_slip_torques"]

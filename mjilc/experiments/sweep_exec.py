@@ -317,3 +317,6 @@ def _execution(workers: int | None, scheduler: str | None, n_tasks: int) -> tupl
         raise ConfigError(f"--workers = {workers!r} must be an integer >= 1 (1 = serial, in this process)")
     n = min(workers if workers is not None else _cpu_count(), n_tasks)
     return ("serial" if n <= 1 else "processes"), max(n, 1)
+
+
+__all__ = ["BATCH_TASKS", "START_METHOD", "run_task", "run_tasks", "task_experiment"]

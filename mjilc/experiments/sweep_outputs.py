@@ -146,3 +146,6 @@ def format_summary(summary: dict[str, Any]) -> str:
             std = f"{s['std']:.4f}" if s["std"] is not None and math.isfinite(s["std"]) else "-"
             lines.append(f"  {name:<12} k={s['iteration']:<3} {s['mean']:.4f} ({std}) [{s['p5']:.4f}, {s['p95']:.4f}]")
     return "\n".join(lines)
+
+
+__all__ = ["FIGURE_PANELS", "OUTPUT_FILES", "format_summary", "seed_statistics"]

@@ -258,3 +258,6 @@ def load_sweep(path: str | Path, *, quick: bool = False) -> SweepPlan:
     return SweepPlan(path=path, name=exp.name, keys=keys, grid={k: c for k, (_, c) in grid.items()},
                      seeds=tuple(seeds), points=tuple(points), tasks=tasks, quick=quick, base_config=exp.config)
 
+
+__all__ = ["GridPoint", "QUICK_ITERATIONS", "QUICK_RULE", "QUICK_SEEDS", "QUICK_VALUES", "SEED_RULE", "SWEEP_KEYS",
+           "SweepError", "SweepPlan", "Task", "load_sweep"]
