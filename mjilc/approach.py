@@ -68,6 +68,7 @@ class LearningContext:
     model: Any
     controller: Any
     injection: str
+    start: Any = None  # the reference's first sample r[0] (the start pose of an arm) [rad], None if unknown
 
 
 @dataclass(frozen=True)
@@ -80,7 +81,8 @@ class FrictionLearner:
     Phi = basis regressors at the velocity estimated from the measured y (`friction.estimate_velocity`, a
     Savitzky-Golay derivative over `velocity_window` [s]). The model is inverted at the reference velocity:
     u_fric = phi(r')' theta. For n joints every joint has its own theta (a tuple of n arrays), with `basis` the
-    same for all joints or a tuple of n bases.
+    same for all joints or a tuple of n bases. `measurement` "u_c" replaces Y by the whole controller output
+    u_c = u_fb + u_fric (integral part included): the ablation of Section 3, biased wherever u_I carries gravity.
     """
 
     basis: Any = field(default_factory=fr.CoulombBasis)
@@ -89,9 +91,12 @@ class FrictionLearner:
     W1: float = 0.0
     W2: float = 0.0
     velocity_window: float = 0.4  # [s]
+    measurement: str = "u_p"  # "u_p" = u_fb - u_I + u_fric (Section 3) or "u_c" = u_fb + u_fric
 
     def __post_init__(self) -> None:
         _int("estimations", self.estimations, 1)
+        require(self.measurement in ("u_p", "u_c"),
+                f'measurement must be "u_p" (u_fb - u_I + u_fric) or "u_c" (u_fb + u_fric), got {self.measurement!r}')
         for key in ("V", "W1", "W2"):
             value = finite(key, getattr(self, key))
             require(value >= 0, f"{key} must be >= 0, got {value!r}")
@@ -121,10 +126,11 @@ class FrictionLearner:
         """theta from one trial (class docstring); shape (p,) for one joint, a tuple of n arrays otherwise."""
         n = episode.n_joints
         T = episode.T
+        Y = episode.u_p if self.measurement == "u_p" else episode.u_fb + episode.u_fric
         if n == 1:
             v_hat = fr.estimate_velocity(episode.y, T, window=self.velocity_window)
-            return fr.estimate(self.basis.regressors(v_hat), episode.u_p, theta_prev, V=self.V, W1=self.W1, W2=self.W2)
-        y, u_p = episode.as_2d("y"), episode.as_2d("u_p")
+            return fr.estimate(self.basis.regressors(v_hat), Y, theta_prev, V=self.V, W1=self.W1, W2=self.W2)
+        y, u_p = episode.as_2d("y"), Y
         out = []
         for j, b in enumerate(self.bases(n)):
             v_hat = fr.estimate_velocity(y[:, j], T, window=self.velocity_window)
@@ -147,7 +153,7 @@ class FrictionLearner:
     def describe(self) -> dict:
         basis = [b.describe() for b in self.basis] if isinstance(self.basis, tuple) else self.basis.describe()
         return {"estimations": self.estimations, "basis": basis, "V": self.V, "W1": self.W1, "W2": self.W2,
-                "velocity_window": self.velocity_window}
+                "velocity_window": self.velocity_window, "measurement": self.measurement}
 
 
 @dataclass(frozen=True)
@@ -176,6 +182,11 @@ def _conventional(ctx: LearningContext, options: dict) -> ConventionalILC:
 
 def _norm_optimal(ctx: LearningContext, options: dict):
     w = NormOptimalSpec(**options)
+    if ctx.n_joints > 1 and ctx.start is not None and all(hasattr(ctx.controller, k) for k in ("kp", "kd", "ki")):
+        from .arm_learning import PerAxisNormOptimal  # each joint's own single-joint model (docs/arm-learning.md)
+
+        return PerAxisNormOptimal.for_arm(ctx.model, ctx.start, ctx.controller, ctx.N, injection=ctx.injection,
+                                          q=w.q, r1=w.r1, r2=w.r2)
     controller = ctx.controller if isinstance(ctx.controller, ControllerParams) else None
     require(controller is not None and ctx.n_joints == 1,
             "norm-optimal ILC builds its lifted model from the single joint's PD loop (ControllerParams); "

@@ -150,7 +150,8 @@ SCHEMA: dict[str, dict[str, Key]] = {
         "estimations": Key("int", _A["estimations"], doc="friction: trials of model correction", low=1),
         "basis": Key("choice", "coulomb", doc="friction model: sign(v); sign(v), v; f_c+/f_c-; B-splines over v; "
                      "B-splines over |v| times sign(v) (the Coulomb step built in)",
-                     choices=("coulomb", "coulomb_viscous", "asymmetric", "bspline", "signed_bspline")),
+                     choices=("coulomb", "coulomb_viscous", "asymmetric", "asymmetric_viscous", "bspline",
+                              "signed_bspline")),
         "breakpoints": Key("floats", [], "rad/s", "bspline: increasing velocities; signed_bspline: increasing speeds "
                                                   ">= 0; empty = automatic (below)"),
         "v_max": _f(None, "rad/s", "automatic breakpoints up to v_max; absent = 2.0 (bspline), 1.6 (signed_bspline, "
@@ -165,6 +166,8 @@ SCHEMA: dict[str, dict[str, Key]] = {
         "W1": _f(_A["W1"], "", "eq. 19 weight on ||theta|| (forgetting)", low=0),
         "W2": _f(_A["W2"], "", "eq. 19 weight on ||theta - theta_prev|| (slowness)", low=0),
         "velocity_window": _f(_A["velocity_window"], "s", "Savitzky-Golay window of the velocity estimate", above=0),
+        "measurement": Key("choice", _A["measurement"], doc="friction data: u_p = u_fb - u_I + u_fric (Section 3) "
+                           "or u_c = u_fb + u_fric (integral part included: the ablation)", choices=("u_p", "u_c")),
         "cutoff": Key("cutoff", _A["cutoff"], "rad/s", "Q's Butterworth cut-off; \"none\" = Q = 1"),
         "order": Key("int", _A["order"], doc="Q's Butterworth order", low=1),
         "gamma": _f(_A["gamma"], "", "L = gamma q^delta: learning gain"),
@@ -318,6 +321,10 @@ def _basis(path: str, a: dict[str, Any]):
         return fr.CoulombViscousBasis()
     if kind == "asymmetric":
         return fr.AsymmetricCoulombBasis()
+    if kind == "asymmetric_viscous":
+        from .arm_learning import AsymmetricViscousBasis
+
+        return AsymmetricViscousBasis()
     bp = a["breakpoints"]
     signed = kind == "signed_bspline"
     count = len(bp) if bp else a["n_breakpoints"]
@@ -346,8 +353,8 @@ def _basis(path: str, a: dict[str, Any]):
     return fr.BSplineBasis(bp, degree=a["degree"])
 
 
-_FRICTION_KEYS = ("estimations", "basis", "V", "W1", "W2", "velocity_window")
-_BASIS_KEYS = {"coulomb": (), "coulomb_viscous": (), "asymmetric": (),
+_FRICTION_KEYS = ("estimations", "basis", "V", "W1", "W2", "velocity_window", "measurement")
+_BASIS_KEYS = {"coulomb": (), "coulomb_viscous": (), "asymmetric": (), "asymmetric_viscous": (),
                "bspline": ("breakpoints", "v_max", "n_breakpoints", "concentration", "degree"),
                "signed_bspline": ("breakpoints", "v_max", "n_breakpoints", "v_min", "symmetric", "degree")}
 _ILC_KEYS = {"conventional": ("cutoff", "order", "gamma", "delta"), "norm-optimal": ("q", "r1", "r2")}
@@ -748,7 +755,7 @@ def build(raw: dict[str, Any], *, base: Path | None = None) -> Experiment:
     context = LearningContext(T=T, N=reference.N, n_joints=1, model=joint, controller=controller,
                               injection="reference") if arm is None else \
         LearningContext(T=T, N=reference.N, n_joints=arm.params.n_joints, model=arm.nominal,
-                        controller=arm.controller(), injection="reference")
+                        controller=arm.controller(), injection="reference", start=reference.r[0])
     for i, a_raw in enumerate(approaches_raw):
         ap, entry = _approach(f"approach[{i}]", a_raw, reference.N, T, base, context)
         approaches.append(ap)

@@ -162,7 +162,7 @@ class Learner:
         self.controller, self.feedforward, self.noise_variance = controller, feedforward, noise_variance
         model = model if model is not None else getattr(plant, "params", JointParams())
         self.context = LearningContext(T=T, N=N, n_joints=n, model=model, controller=controller,
-                                       injection=approach.injection)
+                                       injection=approach.injection, start=reference.r[0])
         self.ilc = approach.build_ilc(self.context)
         self.friction = approach.friction
         shape = (N,) if n == 1 else (N, n)

@@ -140,6 +140,10 @@ def approach_summary(res: LearningResult, exp: Experiment | None = None) -> dict
         per_joint = bool(res.estimates) and isinstance(res.estimates[0], tuple)
         out["theta_per_estimation"] = [[np.asarray(x).tolist() for x in t] if per_joint else np.asarray(t).tolist()
                                        for t in res.estimates]
+        if per_joint and hasattr(res.approach.friction, "bases"):
+            from ..arm_learning import learned_friction
+
+            out["learned_friction"] = learned_friction(res.approach.friction, res.estimates)
         if res.approach.basis.describe()["kind"] in ("coulomb", "coulomb_viscous"):
             out["fc_per_estimation"] = [[float(x[0]) for x in t] if per_joint else float(t[0]) for t in res.estimates]
     return out

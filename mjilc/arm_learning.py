@@ -1,0 +1,146 @@
+"""Learning on the arm per axis: the friction basis whose parameters are the drive table's, each joint's own
+single-joint loop model for norm-optimal ILC, and the learned-friction record of a run (docs/arm-learning.md).
+
+Per-axis model of joint j (what an industrial controller's per-axis ILC assumes): the joint alone as
+
+    m_j x'' = u - d_j x',   m_j = M̂(q0)_jj (the nominal model's inertia at the start pose, armature included),
+                            d_j = the nominal table's viscous coefficient (G² B),
+
+with its own discrete PID (kp_j, kd_j, ki_j at T, `mjilc.controllers.PID`), gravity, Coriolis, friction and the
+coupling through the off-diagonal M̂(q)_ij left out. With u held over T (exact ZOH, `mjilc.lifted.plant_zoh`),
+the map from the ILC input (a position added to the reference, or a torque) to x is z[n+1] = A z[n] + B u[n],
+x[n] = C z[n] with z = (δx, δx', δe_c[n-1], δI[n-1]):
+
+    δe_c[n] = δu[n] - δx[n]                           (reference injection; δe_c = -δx for torque)
+    δu_fb[n] = g0 δe_c[n] - g1 δe_c[n-1] + δI[n-1],   g0 = kp + kd/T + ki T,  g1 = kd/T
+    δI[n]   = δI[n-1] + ki T δe_c[n]
+
+(`axis_loop_model`; for ki = 0 it reduces to the PD loop of `mjilc.lifted.loop_model`).
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass
+from typing import Any, ClassVar
+
+import numpy as np
+
+from .errors import require
+from .friction import _velocities
+from .ilc import NormOptimalILC, _pair
+from .lifted import LoopModel
+from .params import JointParams
+
+__all__ = ["AsymmetricViscousBasis", "PerAxisNormOptimal", "axis_inertia", "axis_loop_model", "learned_friction",
+           "parameter_names", "true_friction_parameters"]
+
+
+@dataclass(frozen=True)
+class AsymmetricViscousBasis:
+    """Direction-dependent Coulomb plus viscous friction: phi(v) = ([v > 0], -[v < 0], v),
+    theta = (f_c+, f_c-, f_v) [N m, N m, N m s/rad]: the torque f_c+ + f_v v for v > 0, -f_c- + f_v v for v < 0.
+    On the arm its parameters are the drive table's |G| Tc+, |G| Tc- and G² B (`ArmParams.fc_pos`, `fc_neg`,
+    `damping`)."""
+
+    n: ClassVar[int] = 3
+    names: ClassVar[tuple[str, ...]] = ("fc_pos", "fc_neg", "fv")
+
+    def regressors(self, v) -> np.ndarray:
+        """Phi of shape (len(v), 3) for velocities `v` [rad/s]."""
+        v = _velocities(v)
+        return np.column_stack([(v > 0).astype(float), -(v < 0).astype(float), v])
+
+    def describe(self) -> dict[str, Any]:
+        return {"kind": "asymmetric_viscous"}
+
+
+_NAMES = {"coulomb": ("fc",), "coulomb_viscous": ("fc", "fv"), "asymmetric_coulomb": ("fc_pos", "fc_neg"),
+          "asymmetric_viscous": AsymmetricViscousBasis.names}
+
+
+def parameter_names(basis: Any) -> tuple[str, ...]:
+    """The names of a basis's parameters: fc, fv, fc_pos, fc_neg for the parametric bases, w0, w1, ... for
+    B-splines (their weights)."""
+    names = _NAMES.get(basis.describe().get("kind"))
+    return names if names is not None else tuple(f"w{i}" for i in range(basis.n))
+
+
+def learned_friction(friction: Any, estimates: tuple) -> list[dict[str, Any]]:
+    """One entry per joint: {"joint", "basis", "parameters": {name: [value after estimation 1, 2, ...]}}."""
+    if not estimates:
+        return []
+    n = len(estimates[0]) if isinstance(estimates[0], tuple) else 1
+    per = [tuple(t) if isinstance(t, tuple) else (t,) for t in estimates]
+    out = []
+    for j, b in enumerate(friction.bases(n) if n > 1 else (friction.basis,)):
+        names = parameter_names(b)
+        out.append({"joint": j + 1, "basis": b.describe(),
+                    "parameters": {name: [float(np.asarray(t[j])[i]) for t in per] for i, name in enumerate(names)}})
+    return out
+
+
+def true_friction_parameters(params: Any) -> list[dict[str, float]]:
+    """The table's values the asymmetric basis estimates, per joint: fc_pos = |G| Tc+, fc_neg = |G| Tc-,
+    fv = G² B [N m, N m, N m s/rad]."""
+    return [{"fc_pos": float(a), "fc_neg": float(b), "fv": float(c)}
+            for a, b, c in zip(params.fc_pos, params.fc_neg, params.damping)]
+
+
+def axis_inertia(params: Any, q0) -> np.ndarray:
+    """m_j = M̂(q0)_jj [kg m^2] of the nominal table `params` at the start pose q0, armature included."""
+    from .plants.arm import MujocoArm
+
+    return np.diag(MujocoArm(params.name, params=params, friction="none").mass_matrix(np.asarray(q0, float))).copy()
+
+
+def axis_loop_model(inertia: float, damping: float, kp: float, kd: float, ki: float, T: float,
+                    injection: str = "reference") -> LoopModel:
+    """The per-axis loop from the ILC input to x (module docstring): state (δx, δx', δe_c[n-1], δI[n-1])."""
+    from .lifted import plant_zoh
+
+    Ap, Bp = plant_zoh(JointParams(J=float(inertia), fc=0.0, fv=float(damping)), T)
+    g0, g1, gi = kp + kd / T + ki * T, kd / T, ki * T
+    A = np.zeros((4, 4))
+    A[:2, :2] = Ap - np.outer(Bp, [g0, 0.0])
+    A[:2, 2] = -Bp * g1
+    A[:2, 3] = Bp
+    A[2, 0] = -1.0
+    A[3, 0] = -gi
+    A[3, 3] = 1.0
+    if injection == "reference":
+        B = np.concatenate((Bp * g0, [1.0, gi]))
+    else:
+        B = np.concatenate((Bp, [0.0, 0.0]))
+    return LoopModel(A, B, np.array([1.0, 0.0, 0.0, 0.0]), T, injection)
+
+
+class PerAxisNormOptimal:
+    """Norm-optimal ILC (eq. 15) per axis: joint j's column of u is updated by a `NormOptimalILC` on joint j's
+    own loop model (`axis_loop_model`), weights q, r1, r2 the same for all joints."""
+
+    def __init__(self, models: list[LoopModel], N: int, *, q: float = 1.0, r1: float = 0.0, r2: float = 10.0) -> None:
+        require(len(models) >= 1, "PerAxisNormOptimal needs one loop model per joint")
+        self.models = list(models)
+        self.N, self.q, self.r1, self.r2 = int(N), q, r1, r2
+        self.axes = [NormOptimalILC.from_state_space(m.A, m.B, m.C, self.N, Q=q, R1=r1, R2=r2) for m in models]
+
+    @classmethod
+    def for_arm(cls, nominal: Any, q0, controller: Any, N: int, *, injection: str = "reference",
+                q: float = 1.0, r1: float = 0.0, r2: float = 10.0) -> "PerAxisNormOptimal":
+        """Per-axis models of the nominal arm at q0 with the PID `controller` (kp, kd, ki per joint, T)."""
+        m = axis_inertia(nominal, q0)
+        n = m.size
+        gains = [np.broadcast_to(np.asarray(getattr(controller, k), dtype=float), (n,)) for k in ("kp", "kd", "ki")]
+        models = [axis_loop_model(m[j], nominal.damping[j], gains[0][j], gains[1][j], gains[2][j], controller.T,
+                                  injection) for j in range(n)]
+        return cls(models, N, q=q, r1=r1, r2=r2)
+
+    def update(self, u_k: np.ndarray, e_k: np.ndarray) -> np.ndarray:
+        u, e = _pair(u_k, e_k)
+        require(u.ndim == 2 and u.shape[1] == len(self.axes),
+                f"u_k must have shape (N, {len(self.axes)}) (one column per joint), got {u.shape}")
+        return np.column_stack([ilc.update(u[:, j], e[:, j]) for j, ilc in enumerate(self.axes)])
+
+    def describe(self) -> dict:
+        return {"kind": "norm-optimal per axis", "N": self.N, "Q": self.q, "R1": self.r1, "R2": self.r2,
+                "solver": [a.solver for a in self.axes]}
