@@ -114,6 +114,9 @@ SCHEMA: dict[str, dict[str, Key]] = {
         "gravity_in_feedforward": Key("bool", False, doc="arm: add the learner's gravity torque to the inverse-"
                                       "dynamics feed-forward (default: gravity is left to the integral part, "
                                       "preloaded with g(r[0]))"),
+        "integral_scale": _f(1.0, "", "arm: the design rule's ki times this (e.g. 0.01: an integral part slow enough "
+                             "to carry gravity but not friction, so u_p measures friction; docs/arm-learning.md)",
+                             above=0),
         "mass_scale": Key("floats", [1.0], "", "arm: the learner's model error, each link's mass and inertia times "
                           "this (one for all, or one per link), in (0, 10]"),
         "payload": _f(0.0, "kg", "arm: the learner's model error, a point mass at the tool frame", low=0),
@@ -388,7 +391,7 @@ class ArmSetup:
 
 
 _SINGLE_JOINT_PLANT = ("J", "fc", "fv", "friction", "fs", "vs", "fc_pos", "fc_neg", "sigma0", "sigma1", "sigma2")
-_ARM_CONTROLLER = ("bandwidth", "damping_ratio", "gravity_in_feedforward", "mass_scale", "payload")
+_ARM_CONTROLLER = ("bandwidth", "damping_ratio", "gravity_in_feedforward", "integral_scale", "mass_scale", "payload")
 _ARM_REFERENCE = ("amplitudes", "start_pose")
 
 
@@ -429,6 +432,10 @@ def _arm_setup(raw: dict, cfg: dict, T: float) -> tuple[ArmSetup, refs.Reference
     design = design_pid(nominal, q0, bandwidth=_one_or_many(c["bandwidth"]) if c["bandwidth"] else None,
                         damping_ratio=_one_or_many(c["damping_ratio"]) if c["damping_ratio"] else 1.0, T=T,
                         **overrides)
+    if c["integral_scale"] != 1.0:
+        design = design_pid(nominal, q0, bandwidth=list(design.bandwidth), damping_ratio=list(design.damping_ratio),
+                            T=T, kp=list(design.kp), kd=list(design.kd),
+                            ki=[k * c["integral_scale"] for k in design.ki])
     amps = _one_or_many(r["amplitudes"]) if r["amplitudes"] else None
     if r["kind"] == "paper":
         if "amplitude" in r_raw:

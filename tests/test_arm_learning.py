@@ -1,0 +1,222 @@
+"""Learning on the arm per axis: each joint's loop model against an exact simulation, twin experiments that
+recover the drive table's friction (and the bias of the whole controller output), the lifted LTV model's two
+checks, the paper's ordering on joints 1-3 over seeds, determinism and bad input (docs/arm-learning.md)."""
+
+import json
+
+import mujoco
+import numpy as np
+import pytest
+
+from mjilc import ConfigError, config
+from mjilc import reference as refs
+from mjilc.approach import Approach, FrictionLearner, LearningContext
+from mjilc.arm_lifted import linearise
+from mjilc.arm_learning import (AsymmetricViscousBasis, PerAxisNormOptimal, axis_loop_model, learned_friction,
+                                true_friction_parameters)
+from mjilc.controllers import PID, NoFeedForward
+from mjilc.experiments.arm_ablation import AblationCase, friction_bias
+from mjilc.experiments.runner import approach_summary, simulate
+from mjilc.lifted import lifted_matrix, loop_model, plant_zoh
+from mjilc.loop import run_episode
+from mjilc.params import ControllerParams, JointParams
+from mjilc.plants.arm import MujocoArm, mjcf_text
+from mjilc.robots import arm_params
+
+PUMA = arm_params("puma560")
+
+
+def _raw(approaches, *, iterations=2, seed=0, variance=0.0, duration=2.0, period=2.0, **controller):
+    return {"experiment": {"name": "t", "iterations": iterations, "seed": seed},
+            "plant": {"robot": "puma560", "kind": "mujoco"},
+            "controller": {"T": 0.01, **controller}, "noise": {"variance": variance},
+            "reference": {"kind": "paper", "period": period, "duration": duration, "start_pose": "qn"},
+            "approach": approaches}
+
+
+# --- the per-axis model -----------------------------------------------------------------------------------
+
+def test_axis_model_without_integral_is_the_single_joints_pd_loop():
+    p, c = JointParams(J=0.3, fc=0.0, fv=0.2), ControllerParams(kp=40.0, kd=2.0, T=0.01)
+    a, b = axis_loop_model(p.J, p.fv, c.kp, c.kd, 0.0, c.T), loop_model(p, c)
+    assert np.allclose(a.markov(300), b.markov(300), rtol=0, atol=1e-12 * np.abs(b.markov(300)).max())  # rounding
+
+
+@pytest.mark.parametrize("injection", ["reference", "torque"])
+def test_axis_model_is_exact_for_a_linear_joint_under_the_pid(injection):
+    """Independent computation: the linear joint J x'' = u - fv x' stepped by its exact ZOH map under
+    controllers.PID (the controller the loop runs), the response to an ILC input against T_u u."""
+    J, fv, kp, kd, ki, T, N = 0.7, 0.3, 60.0, 4.0, 150.0, 0.01, 150
+    Ap, Bp = plant_zoh(JointParams(J=J, fc=0.0, fv=fv), T)
+    u = np.sin(np.arange(N) * 0.07) + 0.3 * np.cos(np.arange(N) * 0.31)
+    pid = PID(kp, kd, ki, T)
+    pid.reset(1, None)
+    s, x = np.zeros(2), np.empty(N)
+    for n in range(N):
+        x[n] = s[0]
+        fb, _ = pid.step((u[n] if injection == "reference" else 0.0) - s[0])
+        s = Ap @ s + Bp * (fb + (u[n] if injection == "torque" else 0.0))
+    m = axis_loop_model(J, fv, kp, kd, ki, T, injection)
+    pred = lifted_matrix(m.A, m.B, m.C, N) @ u
+    assert np.max(np.abs(pred - x)) <= 1e-12 * np.max(np.abs(x))  # both exact: rounding only
+
+
+def test_norm_optimal_on_the_arm_is_built_per_axis_from_each_joints_model():
+    exp = config.build(_raw([{"kind": "norm-optimal"}]))
+    ilc = exp.approaches[0].build_ilc(LearningContext(T=0.01, N=exp.reference.N, n_joints=6, model=exp.arm.nominal,
+                                                      controller=exp.arm.controller(), injection="reference",
+                                                      start=exp.reference.r[0]))
+    assert isinstance(ilc, PerAxisNormOptimal) and len(ilc.axes) == 6
+    d = exp.arm.design
+    for j, m in enumerate(ilc.models):  # each joint's own inertia, damping and gains
+        ref = axis_loop_model(d.inertia[j], PUMA.damping[j], d.kp[j], d.kd[j], d.ki[j], 0.01)
+        assert np.array_equal(m.A, ref.A) and np.array_equal(m.B, ref.B)
+    u = ilc.update(np.zeros((exp.reference.N, 6)), np.ones((exp.reference.N, 6)))
+    for j in range(6):  # column j is joint j's own update
+        assert np.array_equal(u[:, j], ilc.axes[j].update(np.zeros(exp.reference.N), np.ones(exp.reference.N)))
+
+
+# --- twin experiments: the friction measurement ---------------------------------------------------------------
+
+def test_friction_from_u_p_recovers_the_table_with_a_slow_integral_part():
+    """Joints 1-3's Coulomb levels within 5 % of |G| Tc+- (measured: at most 2.9 %, after 3 estimations without
+    noise, gravity in the feed-forward, ki = 0.01 m w^3)."""
+    out = friction_bias(AblationCase("u_p", True, 0.0, 0.01), estimations=3)
+    assert np.all(np.abs(out["relative"][:3, :2]) < 0.05), out["relative"][:3, :2]
+
+
+def test_friction_from_u_p_is_biased_low_when_the_integral_part_carries_friction():
+    """Why u_p is not within 5 % under the design rule's ki = m w^3: the integral part is as fast as the loop and
+    takes a share of the friction, which u_p = u_fb - u_I + u_fric leaves out (measured after one estimation:
+    fc_pos -50 %, -51 %, -57 % on joints 1-3; the bound: below -25 %)."""
+    out = friction_bias(AblationCase("u_p", True), estimations=1)
+    assert np.all(out["relative"][:3, 0] < -0.25), out["relative"][:3, 0]
+
+
+def test_whole_controller_output_puts_gravity_into_the_coulomb_levels_of_joint_2():
+    """u_c = u_fb + u_fric with gravity left to u_I: joint 2's levels absorb gravity (measured +198 % / -366 % after
+    one estimation); with gravity in the feed-forward they do not (measured +2 % / +1 %, 1 estimation, slow ki)."""
+    biased = friction_bias(AblationCase("u_c", False, 0.0, 0.01), estimations=1)["relative"]
+    assert abs(biased[1, 0]) > 0.5 and abs(biased[1, 1]) > 0.5, biased[1]
+    fine = friction_bias(AblationCase("u_c", True, 0.0, 0.01), estimations=3)["relative"]
+    assert np.all(np.abs(fine[:3, :2]) < 0.05), fine[:3, :2]  # measured at most 3 %
+
+
+# --- the lifted LTV model -----------------------------------------------------------------------------------
+
+def _loop(duration=1.0):
+    exp = config.build(_raw([{"kind": "conventional"}], duration=duration, gravity_in_feedforward=True,
+                            integral_scale=0.01))
+    return exp, MujocoArm("puma560", friction="none")
+
+
+def test_ltv_model_is_first_order_halving_du_quarters_the_gap():
+    exp, arm = _loop()
+    ctl, ff = exp.arm.controller(), exp.arm.feedforward()
+    lin = linearise(arm, exp.reference, controller=ctl, feedforward=ff)
+    N = exp.reference.N
+    t = np.arange(N)[:, None] * 0.01
+    du = np.sin(2 * np.pi * t * (1 + np.arange(6)) / 2.0)  # smooth, every joint
+    gaps = []
+    for s in (4e-3, 2e-3, 1e-3):
+        ep = run_episode(arm, exp.reference, controller=ctl, feedforward=ff, noise_variance=0.0, ilc_input=s * du)
+        gaps.append(np.linalg.norm(ep.x - lin.x0 - lin.apply(s * du)))
+    ratios = np.array(gaps[:-1]) / np.array(gaps[1:])
+    assert np.all(np.abs(ratios - 4) < 0.2), ratios  # measured 3.99: second order; 0.2 leaves the O(|du|^3) term
+
+
+class _OneJoint:
+    """Joint 1 of the PUMA 560 alone (joints 2-6 removed: locked at zero), no friction: a linear plant."""
+
+    n_joints = 1
+
+    def __init__(self):
+        spec = mujoco.MjSpec.from_string(mjcf_text(PUMA))
+        for a in list(spec.actuators)[1:]:
+            spec.delete(a)
+        for j in list(spec.joints)[1:]:
+            spec.delete(j)
+        spec.joints[0].frictionloss = 0.0
+        self.model = spec.compile()
+        self.data = mujoco.MjData(self.model)
+
+    def reset(self, q, qd):
+        mujoco.mj_resetData(self.model, self.data)
+        self.data.qpos[:], self.data.qvel[:] = q, qd
+        mujoco.mj_forward(self.model, self.data)
+
+    def substeps(self, T):
+        return round(T / self.model.opt.timestep)
+
+    def step(self, tau, T):
+        self.data.ctrl[:] = tau
+        mujoco.mj_step(self.model, self.data, self.substeps(T))
+        return float(self.data.qpos[0]), float(self.data.qvel[0])
+
+    def state(self):
+        return np.r_[self.data.qpos, self.data.qvel]
+
+
+def test_ltv_model_is_exact_for_joint_1_alone():
+    plant = _OneJoint()
+    ref = refs.paper(0.01, amplitude=0.5, period=2.0, duration=1.0)
+    ctl = PID(kp=4395.8, kd=219.8, ki=293.0, T=0.01)
+    lin = linearise(plant, ref, controller=ctl, feedforward=NoFeedForward())
+    du = np.sin(np.linspace(0, 6, ref.N))
+    for s in (1e-2, 1.0):  # linear: the same relative gap at any size
+        ep = run_episode(plant, ref, controller=ctl, feedforward=NoFeedForward(), noise_variance=0.0, ilc_input=s * du)
+        pred = lin.apply(s * du[:, None])[:, 0]
+        assert np.linalg.norm(ep.x - lin.x0[:, 0] - pred) <= 1e-9 * np.linalg.norm(pred)  # measured 1.5e-10 (FD)
+
+
+# --- the paper's ordering, determinism, outputs ---------------------------------------------------------------
+
+def test_paper_ordering_on_joints_1_to_3_over_three_seeds():
+    """II and III far below I after one iteration, III below I at the end, on joints 1-3, mean of 3 seeds.
+    Noise 1/100 of the paper's: at the paper's level the noise-driven floor (~0.04 rad per joint here) hides the
+    difference on joint 2 (measured I, II at k=1: 0.056/0.045, 0.044/0.041, 0.063/0.053; README). Measured at
+    1/100: k=1 I 0.040, 0.019, 0.045 vs II, III 0.007, 0.005, 0.007; k=4 I 0.024, 0.010, 0.025 vs III 0.006,
+    0.005, 0.007."""
+    approaches = [{"name": "I", "kind": "conventional"},
+                  {"name": "II", "kind": "parametric", "basis": "asymmetric_viscous"},
+                  {"name": "III", "kind": "combined", "basis": "asymmetric_viscous"}]
+    norms = {}
+    for seed in (0, 1, 2):
+        res = simulate(config.build(_raw(approaches, iterations=5, seed=seed, variance=2.5e-7, duration=1.0,
+                                         period=1.0, gravity_in_feedforward=True, integral_scale=0.01)))
+        for name, r in res.items():
+            norms.setdefault(name, []).append(r.error_norms_per_joint[:, :3])
+    m = {k: np.mean(v, axis=0) for k, v in norms.items()}
+    assert np.all(m["II"][1] < 0.4 * m["I"][1]) and np.all(m["III"][1] < 0.4 * m["I"][1])  # measured ratio <= 0.26
+    assert np.all(m["III"][-1] < m["I"][-1])  # measured ratio <= 0.45
+
+
+def test_learning_on_the_arm_is_deterministic_and_reports_learned_friction():
+    raw = _raw([{"kind": "two-step", "basis": "asymmetric_viscous", "estimations": 1}], iterations=2,
+               variance=2.5e-5, duration=1.0, period=1.0)
+    a, b = (simulate(config.build(raw))["two-step-1"] for _ in range(2))
+    assert np.array_equal(a.error_norms, b.error_norms) and np.array_equal(a.episodes[-1].x, b.episodes[-1].x)
+    s = approach_summary(a)
+    entries = json.loads(json.dumps(s["learned_friction"]))
+    assert [e["joint"] for e in entries] == [1, 2, 3, 4, 5, 6]
+    assert all(list(e["parameters"]) == ["fc_pos", "fc_neg", "fv"] for e in entries)
+    assert entries[0]["parameters"]["fc_pos"] == [float(a.estimates[0][0][0])]
+
+
+def test_learned_friction_names_bspline_weights_and_the_truth_is_the_table():
+    fl = FrictionLearner(basis=AsymmetricViscousBasis())
+    assert learned_friction(fl, ()) == []
+    t = true_friction_parameters(PUMA)
+    assert t[1] == {"fc_pos": PUMA.fc_pos[1], "fc_neg": PUMA.fc_neg[1], "fv": PUMA.damping[1]}
+    assert np.array_equal(AsymmetricViscousBasis().regressors([-2.0, 0.0, 3.0]),
+                          [[0, -1, -2.0], [0, 0, 0.0], [1, 0, 3.0]])
+
+
+def test_bad_measurement_is_refused():
+    with pytest.raises(ConfigError, match="measurement must be"):
+        FrictionLearner(measurement="u_fb")
+    with pytest.raises(ConfigError, match="measurement"):
+        config.build(_raw([{"kind": "parametric", "measurement": "u"}]))
+    with pytest.raises(ConfigError, match="integral_scale"):
+        config.build(_raw([{"kind": "conventional"}], integral_scale=0.0))
+    assert Approach("parametric", measurement="u_c").friction.measurement == "u_c"
