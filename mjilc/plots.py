@@ -403,3 +403,67 @@ def lugre_figure(breakaway: Mapping[str, object], hysteresis: Mapping[str, objec
         ax.grid(True, alpha=0.3)
         ax.legend(fontsize="small", loc="lower right")
     return _save(fig, path)
+
+
+def arm_fig4_grid(per_joint: Mapping[str, np.ndarray], path: str | os.PathLike, *, title: str | None = None) -> Path:
+    """Fig. 4 per joint of an arm: ||r_j - x_j||_2 [rad] against iteration k, one panel per joint (a grid of
+    3 columns), one line per approach; `per_joint[name]` has shape (iterations, n)."""
+    require(len(per_joint) > 0, "arm_fig4_grid needs at least one approach")
+    arrays = {str(k): np.asarray(v, dtype=float) for k, v in per_joint.items()}
+    n = next(iter(arrays.values())).shape[1]
+    cols = min(3, n)
+    rows = -(-n // cols)
+    fig = _figure(4.0 * cols, 3.0 * rows + 0.4)
+    axes = np.atleast_1d(fig.subplots(rows, cols, squeeze=False)).ravel()
+    for j in range(n):
+        _norm_panel(axes[j], {name: a[:, j] for name, a in arrays.items()}, 0, None)
+        axes[j].set(title=f"joint {j + 1}", xlabel="iteration k", ylabel=r"$\|r_j - x_j\|_2$ [rad]")
+        axes[j].xaxis.set_major_locator(MaxNLocator(integer=True))
+        axes[j].grid(True, alpha=0.3)
+    for ax in axes[n:]:
+        ax.set_visible(False)
+    axes[0].legend(loc="upper right", fontsize="x-small")
+    if title:
+        fig.suptitle(title)
+    return _save(fig, path)
+
+
+def arm_tool_path_norms(norms: Mapping[str, Mapping[str, np.ndarray]], path: str | os.PathLike, *,
+                        title: str | None = None) -> Path:
+    """The tool path error over iterations: for each approach, `norms[name]` = {"max_position": (K,) [m],
+    "rms_position": (K,) [m]} per iteration k; two panels (max, rms)."""
+    require(len(norms) > 0, "arm_tool_path_norms needs at least one approach")
+    fig = _figure(7.5, 6.0)
+    top, bottom = fig.subplots(2, 1)
+    for ax, key, label in ((top, "max_position", "max ||p_ref - p|| [mm]"), (bottom, "rms_position", "rms ||p_ref - p|| [mm]")):
+        _norm_panel(ax, {name: 1e3 * np.asarray(v[key], dtype=float) for name, v in norms.items()}, 0, None)
+        ax.set(xlabel="iteration k", ylabel=label)
+        ax.xaxis.set_major_locator(MaxNLocator(integer=True))
+        ax.grid(True, alpha=0.3)
+        ax.set_yscale("log")
+    top.legend(loc="upper right", fontsize="small")
+    top.set_title(title or "Tool path error per iteration")
+    return _save(fig, path)
+
+
+def arm_friction_grid(curves: Sequence[Mapping[str, Callable[[np.ndarray], np.ndarray]]],
+                      true_friction: Sequence[Callable[[np.ndarray], np.ndarray]], v_max: Sequence[float],
+                      path: str | os.PathLike, *, title: str | None = None) -> Path:
+    """Learned against true friction torque per joint [N m] over velocity [rad/s]: one panel per joint j with
+    `curves[j]` (approach -> callable) and `true_friction[j]` dashed, on [-v_max[j], v_max[j]]."""
+    n = len(true_friction)
+    require(n >= 1 and len(curves) == n and len(v_max) == n, "arm_friction_grid needs one entry per joint")
+    cols = min(3, n)
+    rows = -(-n // cols)
+    fig = _figure(4.2 * cols, 3.2 * rows + 0.4)
+    axes = np.atleast_1d(fig.subplots(rows, cols, squeeze=False)).ravel()
+    for j in range(n):
+        _friction_panel(axes[j], curves[j], true_friction[j], float(v_max[j]))
+        axes[j].set_title(f"joint {j + 1}")
+        if j:
+            axes[j].get_legend().remove()
+    for ax in axes[n:]:
+        ax.set_visible(False)
+    if title:
+        fig.suptitle(title)
+    return _save(fig, path)

@@ -236,6 +236,32 @@ def _arm_figures(exp: Experiment, results: dict[str, dict[str, LearningResult]],
             errors[label] = tool_path_error(exp.arm.params, ep.r, ep.x).position
     plots.tool_path(p_ref, paths, folder / "tool_path.png", errors=errors, t=exp.reference.t,
                     title=f"{exp.name}: tool path")
+    _arm_learning_figures(exp, primary, folder, plants[0])
+
+
+def _arm_learning_figures(exp: Experiment, primary: dict[str, LearningResult], folder: Path, plant: str) -> None:
+    """fig4_joints.png (Fig. 4 per joint), tool_path_norms.png (tool path error per iteration) and, when an
+    approach learns friction, friction_joints.png (learned against true friction per joint)."""
+    from .. import plots
+    from ..arm_control import tool_path_error
+
+    plots.arm_fig4_grid({n: r.error_norms_per_joint for n, r in primary.items()}, folder / "fig4_joints.png",
+                        title=f"{exp.name}: per-joint error norm, {plant} plant")
+    tp = {}
+    for name, r in primary.items():
+        s = [tool_path_error(exp.arm.params, ep.r, ep.x) for ep in r.episodes]
+        tp[name] = {"max_position": np.array([e.max_position for e in s]),
+                    "rms_position": np.array([e.rms_position for e in s])}
+    plots.arm_tool_path_norms(tp, folder / "tool_path_norms.png", title=f"{exp.name}: tool path error, {plant} plant")
+    learned = {name: r.friction_model for name, r in primary.items() if r.friction_model is not None}
+    if learned:
+        p = exp.arm.params
+        n = p.n_joints
+        curves = [{name: m[j].torque for name, m in learned.items()} for j in range(n)]
+        true = [(lambda v, j=j: -p.friction_torque(np.outer(np.asarray(v), np.eye(n)[j]))[:, j]) for j in range(n)]
+        vmax = 1.1 * np.abs(exp.reference.velocity).max(axis=0)
+        plots.arm_friction_grid(curves, true, vmax, folder / "friction_joints.png",
+                                title=f"{exp.name}: learned (solid) and true (dashed) friction per joint")
 
 
 def run_experiment(exp: Experiment, out: str | Path, *, force: bool = False, plants: tuple[str, ...] | None = None,
@@ -333,10 +359,15 @@ def run_experiment(exp: Experiment, out: str | Path, *, force: bool = False, pla
     return summary
 
 
+def _arm_figure_names(primary: dict[str, LearningResult]) -> list[str]:
+    names = ["fig4.png", "joint_errors.png", "tool_path.png", "fig4_joints.png", "tool_path_norms.png"]
+    return names + (["friction_joints.png"] if any(r.friction_model is not None for r in primary.values()) else [])
+
+
 def _planned_outputs(exp: Experiment, primary: dict[str, LearningResult], rrd_name: str) -> list[str]:
     names = []
     if exp.outputs["figures"] and exp.arm is not None:
-        names += ["fig4.png", "joint_errors.png", "tool_path.png"]
+        names += _arm_figure_names(primary)
     elif exp.outputs["figures"]:
         names += ["fig3.png", "fig4.png", "fig5.png"]
         if any(r.friction_model is not None for r in primary.values()):
@@ -360,7 +391,7 @@ def _write_outputs(exp: Experiment, folder: Path, results: dict[str, dict[str, L
 
     if exp.outputs["figures"] and exp.arm is not None:
         _arm_figures(exp, results, plants, folder)
-        for name in ("fig4.png", "joint_errors.png", "tool_path.png"):
+        for name in _arm_figure_names(primary):
             done(name)
     elif exp.outputs["figures"]:
         from .. import plots
