@@ -24,7 +24,10 @@ An arm's recording (`write_arm_recording`) adds a 3D view:
 - ``arm/tool``: the tool frame's origin on the ``time`` timeline;
 - ``arm/tool_path/reference`` and ``arm/tool_path/{approach}``: the reference and actual tool paths [m] as
   static line strips; ``joint_errors/{approach}/e{j}``: r_j - x_j [rad] and ``tool_path_error/{approach}``:
-  ||p_ref - p|| [m] of the last trial on ``time``.
+  ||p_ref - p|| [m] of the last trial on ``time``;
+- ``arm_iterations/k{k}/geoms/g{i}``: the first approach's arm in trials 0, 1 and 5 (where they exist, before the
+  last), each in its own 3D view (tabs beside the last trial's), and ``iteration_errors/{approach}/e{j}/k{k}``:
+  every iteration's r_j - x_j [rad] on ``time``.
 
 Files carry no wall-clock time: log_time and log_tick are off and the recording properties (which hold a
 start time) are not sent. Files of the same data still differ byte-wise (chunk and row ids); compare them
@@ -341,21 +344,60 @@ def log_arm(rec: rr.RecordingStream, model: Any, results: Mapping[str, LearningR
     return name
 
 
+def selected_iterations(res: LearningResult) -> list[int]:
+    """The trials an arm recording shows in 3D besides the last: 0, 1 and 5 where they exist."""
+    last = res.iterations_done - 1
+    return [k for k in (0, 1, 5) if k < last]
+
+
+def log_arm_iterations(rec: rr.RecordingStream, model: Any, results: Mapping[str, LearningResult]) -> None:
+    """The first approach's arm in 3D for `selected_iterations` (``arm_iterations/k{k}/geoms/g{i}``, moved on
+    ``time``), and every iteration's per-joint error r_j - x_j [rad] of every approach
+    (``iteration_errors/{approach}/e{j}/k{k}`` on ``time``)."""
+    name, res = next(iter(results.items()))
+    for k in selected_iterations(res):
+        ep = res.episodes[k]
+        index = _time_index(ep.t)
+        pos, quat, _ = geom_poses(model, ep.as_2d("x"))
+        for g in range(model.ngeom):
+            prim = _geom_primitive(model, g)
+            if prim is None:
+                continue
+            entity = f"arm_iterations/k{k}/geoms/g{g}"
+            rec.log(entity, prim, static=True)
+            rec.send_columns(entity, indexes=index,
+                             columns=rr.Transform3D.columns(translation=pos[:, g], quaternion=quat[:, g]))
+    for other, r in results.items():
+        for k, ep in enumerate(r.episodes):
+            err = ep.as_2d("r") - ep.as_2d("x")
+            index = _time_index(ep.t)
+            for j in range(err.shape[1]):
+                entity = f"iteration_errors/{part(other)}/e{j + 1}/k{k}"
+                rec.log(entity, rr.SeriesLines(names=f"{other} e{j + 1} k={k}", colors=PALETTE[j % len(PALETTE)]),
+                        static=True)
+                rec.send_columns(entity, indexes=index, columns=rr.Scalars.columns(scalars=err[:, j]))
+
+
 def arm_blueprint(results: Mapping[str, LearningResult], shown: str, robot: str = "arm") -> rrb.Blueprint:
     """The 3D arm and tool paths (large), beside the per-joint errors and the tool path error (the error norms
     per iteration, a bar chart, and the configuration in tabs behind it). Every view shows its data on open:
     the time series and the arm's motion are on `time`, the one timeline and the active one; the time panel
     stays open to scrub the arm through the trial, the side panels start collapsed."""
     k = results[shown].iterations_done - 1
+    arms = [rrb.Spatial3DView(origin="arm", name=f"{robot}: {shown}, trial {k}; tool path: reference (grey), actual")]
+    arms += [rrb.Spatial3DView(origin=f"arm_iterations/k{i}", name=f"{robot}: {shown}, trial {i}")
+             for i in selected_iterations(results[shown])]
     return rrb.Blueprint(
         rrb.Horizontal(
-            rrb.Spatial3DView(origin="arm", name=f"{robot}: {shown}, trial {k}; tool path: reference (grey), actual"),
+            rrb.Tabs(*arms) if len(arms) > 1 else arms[0],
             rrb.Vertical(
                 rrb.TimeSeriesView(origin="joint_errors", name="Per-joint error r - x [rad], last trial (timeline: time)"),
                 rrb.Tabs(
                     rrb.TimeSeriesView(origin="tool_path_error",
                                        name="Tool path error ||p_ref - p|| [m], last trial (timeline: time)"),
                     rrb.BarChartView(origin="error_norms", name="Error norm ||r - x_k||_2 [rad] per iteration"),
+                    rrb.TimeSeriesView(origin="iteration_errors",
+                                       name="Per-joint error r - x [rad], every iteration (timeline: time)"),
                     rrb.TextDocumentView(origin="config", name="Configuration"),
                 ),
                 row_shares=[3, 2],
@@ -392,6 +434,7 @@ def write_arm_recording(path: str | os.PathLike, results: Mapping[str, LearningR
             log_error_norms(rec, results)
             log_arm(rec, model, results, lambda q: tool_path(params, q)[0],
                     lambda r, x: tool_path_error(params, r, x).position)
+            log_arm_iterations(rec, model, results)
             rec.flush()
         finally:
             rec.disconnect()
