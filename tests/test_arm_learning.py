@@ -220,3 +220,29 @@ def test_bad_measurement_is_refused():
     with pytest.raises(ConfigError, match="integral_scale"):
         config.build(_raw([{"kind": "conventional"}], integral_scale=0.0))
     assert Approach("parametric", measurement="u_c").friction.measurement == "u_c"
+
+
+def test_an_arm_learning_run_writes_its_figures_and_shows_selected_trials_in_3d(tmp_path):
+    from mjilc.cli import main
+    from mjilc.record import read_entity_paths
+
+    raw = _raw([{"kind": "combined", "basis": "asymmetric_viscous", "estimations": 1}], iterations=7,
+               variance=2.5e-5, duration=0.5, period=0.5)
+    lines = []
+    for table, body in raw.items():
+        if table == "approach":
+            for a in body:
+                lines += ["[[approach]]", *(f"{k} = {json.dumps(v)}" for k, v in a.items())]
+        else:
+            lines += [f"[{table}]", *(f"{k} = {json.dumps(v)}" for k, v in body.items())]
+    path = tmp_path / "arm.toml"
+    path.write_text("\n".join(lines) + "\n")
+    out = tmp_path / "run"
+    assert main(["run", str(path), "--out", str(out), "--quiet"]) == 0
+    for name in ("fig4_joints.png", "tool_path_norms.png", "friction_joints.png", "t.rrd"):
+        assert (out / name).is_file(), name
+    paths = read_entity_paths(out / "t.rrd")
+    for k in (0, 1, 5):  # the last (6) is the main 3D view's
+        assert any(p.startswith(f"arm_iterations/k{k}/geoms/") for p in paths), k
+    assert not any(p.startswith("arm_iterations/k6/") for p in paths)
+    assert {f"iteration_errors/combined-1/e{j}/k{k}" for j in (1, 6) for k in range(7)} <= paths
