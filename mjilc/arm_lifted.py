@@ -35,7 +35,7 @@ from .guard import IterationMap, decide
 from .lifted import require_dense_size
 from .loop import run_episode
 
-__all__ = ["LinearisedLoop", "ltv_iteration_map", "linearise", "predicted_errors", "sample_maps"]
+__all__ = ["FD_EPS", "LinearisedLoop", "guard_ltv", "linearise", "ltv_iteration_map", "predicted_errors", "sample_maps"]
 
 FD_EPS = 1e-4  # mjd_transitionFD step [rad, rad/s, N m]: centred, truncation O(eps^2), rounding O(1e-16 / eps)
 

@@ -435,7 +435,8 @@ def arm_tool_path_norms(norms: Mapping[str, Mapping[str, np.ndarray]], path: str
     require(len(norms) > 0, "arm_tool_path_norms needs at least one approach")
     fig = _figure(7.5, 6.0)
     top, bottom = fig.subplots(2, 1)
-    for ax, key, label in ((top, "max_position", "max ||p_ref - p|| [mm]"), (bottom, "rms_position", "rms ||p_ref - p|| [mm]")):
+    panels = ((top, "max_position", "max ||p_ref - p|| [mm]"), (bottom, "rms_position", "rms ||p_ref - p|| [mm]"))
+    for ax, key, label in panels:
         _norm_panel(ax, {name: 1e3 * np.asarray(v[key], dtype=float) for name, v in norms.items()}, 0, None)
         ax.set(xlabel="iteration k", ylabel=label)
         ax.xaxis.set_major_locator(MaxNLocator(integer=True))
