@@ -188,7 +188,7 @@ def test_paper_ordering_on_joints_1_to_3_over_three_seeds():
             norms.setdefault(name, []).append(r.error_norms_per_joint[:, :3])
     m = {k: np.mean(v, axis=0) for k, v in norms.items()}
     assert np.all(m["II"][1] < 0.4 * m["I"][1]) and np.all(m["III"][1] < 0.4 * m["I"][1])  # measured ratio <= 0.26
-    assert np.all(m["III"][-1] < m["I"][-1])  # measured ratio <= 0.45
+    assert np.all(m["III"][-1] < m["I"][-1])  # measured ratio <= 0.47 (joint 2)
 
 
 def test_learning_on_the_arm_is_deterministic_and_reports_learned_friction():
