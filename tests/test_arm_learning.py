@@ -94,8 +94,9 @@ def test_friction_from_u_p_is_biased_low_when_the_integral_part_carries_friction
 
 
 def test_whole_controller_output_puts_gravity_into_the_coulomb_levels_of_joint_2():
-    """u_c = u_fb + u_fric with gravity left to u_I: joint 2's levels absorb gravity (measured +198 % / -366 % after
-    one estimation); with gravity in the feed-forward they do not (measured +2 % / +1 %, 1 estimation, slow ki)."""
+    """u_c = u_fb + u_fric with gravity left to u_I: joint 2's levels absorb gravity (measured +197 % / -365 % after
+    one estimation, slow ki); with gravity in the feed-forward they do not (measured at most 2.9 % on joints 1-3
+    after 3 estimations, slow ki)."""
     biased = friction_bias(AblationCase("u_c", False, 0.0, 0.01), estimations=1)["relative"]
     assert abs(biased[1, 0]) > 0.5 and abs(biased[1, 1]) > 0.5, biased[1]
     fine = friction_bias(AblationCase("u_c", True, 0.0, 0.01), estimations=3)["relative"]
