@@ -83,6 +83,12 @@ class FrictionLearner:
     u_fric = phi(r')' theta. For n joints every joint has its own theta (a tuple of n arrays), with `basis` the
     same for all joints or a tuple of n bases. `measurement` "u_c" replaces Y by the whole controller output
     u_c = u_fb + u_fric (integral part included): the ablation of Section 3, biased wherever u_I carries gravity.
+
+    Tracking (`W2_scale` given, typically with `estimations` as large as the run): W2 of each estimate is
+    W2_scale x trace(Phi' V Phi)/p, Phi that trial's regressors and p the number of parameters, so that one
+    number weighs the previous estimate the same for every basis and trial length (W2_scale = 1: the previous
+    estimate counts like one average parameter's worth of the trial's data); the first estimate uses W2 = 0.
+    W2_scale = 0 is each trial's own estimate, W2_scale -> inf the first (frozen) one. `W2` must then be 0.
     """
 
     basis: Any = field(default_factory=fr.CoulombBasis)
@@ -91,12 +97,19 @@ class FrictionLearner:
     W1: float = 0.0
     W2: float = 0.0
     velocity_window: float = 0.4  # [s]
+    W2_scale: float | None = None
     measurement: str = "u_p"  # "u_p" = u_fb - u_I + u_fric (Section 3) or "u_c" = u_fb + u_fric
 
     def __post_init__(self) -> None:
         _int("estimations", self.estimations, 1)
         require(self.measurement in ("u_p", "u_c"),
                 f'measurement must be "u_p" (u_fb - u_I + u_fric) or "u_c" (u_fb + u_fric), got {self.measurement!r}')
+        if self.W2_scale is not None:
+            scale = finite("W2_scale", self.W2_scale)
+            require(scale >= 0, f"W2_scale must be >= 0, got {scale!r}")
+            require(self.W2 == 0, f"give W2 = {self.W2!r} or W2_scale = {scale!r}, not both; W2_scale sets W2 "
+                                  "per trial")
+            object.__setattr__(self, "W2_scale", scale)
         for key in ("V", "W1", "W2"):
             value = finite(key, getattr(self, key))
             require(value >= 0, f"{key} must be >= 0, got {value!r}")
@@ -118,7 +131,10 @@ class FrictionLearner:
         return k < self.estimations
 
     def initial_theta(self, n_joints: int):
-        """Zeros: no friction feed-forward before the first estimation."""
+        """Zeros: no friction feed-forward before the first estimation (None with `W2_scale`: no previous
+        estimate, so the first uses W2 = 0)."""
+        if self.W2_scale is not None:
+            return None
         zeros = tuple(np.zeros(b.n) for b in self.bases(n_joints))
         return zeros[0] if n_joints == 1 else zeros
 
@@ -129,13 +145,26 @@ class FrictionLearner:
         Y = episode.u_p if self.measurement == "u_p" else episode.u_fb + episode.u_fric
         if n == 1:
             v_hat = fr.estimate_velocity(episode.y, T, window=self.velocity_window)
-            return fr.estimate(self.basis.regressors(v_hat), Y, theta_prev, V=self.V, W1=self.W1, W2=self.W2)
-        y, u_p = episode.as_2d("y"), Y
+            return self._estimate(self.basis.regressors(v_hat), Y, theta_prev)
+        y, u_p = episode.as_2d("y"), Y.reshape(episode.N, -1)
         out = []
         for j, b in enumerate(self.bases(n)):
             v_hat = fr.estimate_velocity(y[:, j], T, window=self.velocity_window)
-            out.append(fr.estimate(b.regressors(v_hat), u_p[:, j], theta_prev[j], V=self.V, W1=self.W1, W2=self.W2))
+            out.append(self._estimate(b.regressors(v_hat), u_p[:, j], None if theta_prev is None else theta_prev[j]))
         return tuple(out)
+
+    def W2_of(self, Phi: np.ndarray, first: bool) -> float:
+        """The W2 of one estimate: `W2`, or with `W2_scale` 0 for the first and W2_scale trace(Phi'V Phi)/p."""
+        if self.W2_scale is None:
+            return self.W2
+        if first:
+            return 0.0
+        return self.W2_scale * self.V * float(np.einsum("ij,ij->", Phi, Phi)) / Phi.shape[1]
+
+    def _estimate(self, Phi: np.ndarray, u_p: np.ndarray, theta_prev) -> np.ndarray:
+        first = theta_prev is None
+        prev = np.zeros(Phi.shape[1]) if first else theta_prev
+        return fr.estimate(Phi, u_p, prev, V=self.V, W1=self.W1, W2=self.W2_of(Phi, first))
 
     def feedforward(self, reference, theta) -> np.ndarray:
         """u_fric = phi(r')' theta per joint [N m]."""
@@ -152,8 +181,13 @@ class FrictionLearner:
 
     def describe(self) -> dict:
         basis = [b.describe() for b in self.basis] if isinstance(self.basis, tuple) else self.basis.describe()
-        return {"estimations": self.estimations, "basis": basis, "V": self.V, "W1": self.W1, "W2": self.W2,
-                "velocity_window": self.velocity_window, "measurement": self.measurement}
+        out = {"estimations": self.estimations, "basis": basis, "V": self.V, "W1": self.W1, "W2": self.W2,
+               "velocity_window": self.velocity_window}
+        if self.measurement != "u_p":
+            out["measurement"] = self.measurement
+        if self.W2_scale is not None:
+            out["W2_scale"] = self.W2_scale
+        return out
 
 
 @dataclass(frozen=True)

@@ -353,7 +353,8 @@ def selected_iterations(res: LearningResult) -> list[int]:
 def log_arm_iterations(rec: rr.RecordingStream, model: Any, results: Mapping[str, LearningResult]) -> None:
     """The first approach's arm in 3D for `selected_iterations` (``arm_iterations/k{k}/geoms/g{i}``, moved on
     ``time``), and every iteration's per-joint error r_j - x_j [rad] of every approach
-    (``iteration_errors/{approach}/e{j}/k{k}`` on ``time``)."""
+    (``iteration_errors/{approach}/e{j}/k{k}`` on ``time``; not for runs of one trial, which ``joint_errors``
+    shows)."""
     name, res = next(iter(results.items()))
     for k in selected_iterations(res):
         ep = res.episodes[k]
@@ -367,6 +368,8 @@ def log_arm_iterations(rec: rr.RecordingStream, model: Any, results: Mapping[str
             rec.log(entity, prim, static=True)
             rec.send_columns(entity, indexes=index,
                              columns=rr.Transform3D.columns(translation=pos[:, g], quaternion=quat[:, g]))
+    if all(r.iterations_done == 1 for r in results.values()):
+        return  # one trial: joint_errors already shows it
     for other, r in results.items():
         for k, ep in enumerate(r.episodes):
             err = ep.as_2d("r") - ep.as_2d("x")
@@ -387,6 +390,8 @@ def arm_blueprint(results: Mapping[str, LearningResult], shown: str, robot: str 
     arms = [rrb.Spatial3DView(origin="arm", name=f"{robot}: {shown}, trial {k}; tool path: reference (grey), actual")]
     arms += [rrb.Spatial3DView(origin=f"arm_iterations/k{i}", name=f"{robot}: {shown}, trial {i}")
              for i in selected_iterations(results[shown])]
+    every = [rrb.TimeSeriesView(origin="iteration_errors", name="Per-joint error r - x [rad], every iteration "
+                                "(timeline: time)")] if any(r.iterations_done > 1 for r in results.values()) else []
     return rrb.Blueprint(
         rrb.Horizontal(
             rrb.Tabs(*arms) if len(arms) > 1 else arms[0],
@@ -396,8 +401,7 @@ def arm_blueprint(results: Mapping[str, LearningResult], shown: str, robot: str 
                     rrb.TimeSeriesView(origin="tool_path_error",
                                        name="Tool path error ||p_ref - p|| [m], last trial (timeline: time)"),
                     rrb.BarChartView(origin="error_norms", name="Error norm ||r - x_k||_2 [rad] per iteration"),
-                    rrb.TimeSeriesView(origin="iteration_errors",
-                                       name="Per-joint error r - x [rad], every iteration (timeline: time)"),
+                    *every,
                     rrb.TextDocumentView(origin="config", name="Configuration"),
                 ),
                 row_shares=[3, 2],
@@ -438,6 +442,7 @@ def write_arm_recording(path: str | os.PathLike, results: Mapping[str, LearningR
             rec.flush()
         finally:
             rec.disconnect()
+        _check_complete(tmp, path)
 
     atomic_write(path, write)
     return Path(path)

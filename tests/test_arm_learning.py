@@ -225,7 +225,7 @@ def test_bad_measurement_is_refused():
 
 def test_an_arm_learning_run_writes_its_figures_and_shows_selected_trials_in_3d(tmp_path):
     from mjilc.cli import main
-    from mjilc.record import read_entity_paths
+    from mjilc.record import read_blueprint, read_entity_paths, view_entities
 
     raw = _raw([{"kind": "combined", "basis": "asymmetric_viscous", "estimations": 1}], iterations=7,
                variance=2.5e-5, duration=0.5, period=0.5)
@@ -247,3 +247,7 @@ def test_an_arm_learning_run_writes_its_figures_and_shows_selected_trials_in_3d(
         assert any(p.startswith(f"arm_iterations/k{k}/geoms/") for p in paths), k
     assert not any(p.startswith("arm_iterations/k6/") for p in paths)
     assert {f"iteration_errors/combined-1/e{j}/k{k}" for j in (1, 6) for k in range(7)} <= paths
+    views = read_blueprint(out / "t.rrd")["views"]
+    assert len(views) == 9  # 3D: the last trial and 0, 1, 5; errors, tool path, norms, every iteration, config
+    for view in views:  # every view shows data on open
+        assert view_entities(view, paths), view["name"]

@@ -257,7 +257,7 @@ EXAMPLE = Path(__file__).resolve().parents[1] / "examples" / "puma560-pid.toml"
 
 def test_example_runs_and_writes_its_outputs(tmp_path):
     from mjilc.cli import main
-    from mjilc.record import read_entity_paths, read_scalars
+    from mjilc.record import read_blueprint, read_entity_paths, read_scalars, view_entities
 
     out = tmp_path / "run"
     assert main(["run", str(EXAMPLE), "--out", str(out), "--quiet"]) == 0
@@ -281,6 +281,13 @@ def test_example_runs_and_writes_its_outputs(tmp_path):
     assert sum(p.startswith("arm/geoms/") for p in paths) >= 8  # base, six links' capsules and spheres
     t = read_scalars(out / "puma560-pid.rrd")["joint_errors/pid/e1"]["time"]
     assert t.size == 400 and t[-1] == pytest.approx(3.99)
+    # every view of the default blueprint has data on the active timeline, the only one in the file
+    bp = read_blueprint(out / "puma560-pid.rrd")
+    assert bp["timeline"] == "time" and len(bp["views"]) == 5
+    for view in bp["views"]:
+        assert view_entities(view, paths), view["name"]
+    assert {"error_norms_per_joint.csv", "tool_path_error.csv", "joint_errors.png", "tool_path.png",
+            "puma560-pid.rrd"} <= set(summary["outputs"]["written"]) and summary["outputs"]["missing"] == []
 
 
 def test_an_arm_file_runs_on_both_plants(tmp_path):

@@ -39,11 +39,35 @@ def make_plant(exp: Experiment, kind: str) -> Plant:
         if kind == "mujoco":
             return MujocoArm(exp.arm.robot, mjcf=exp.mjcf, settings=exp.mujoco)
         raise ConfigError(f"plant must be one of {PLANTS}, got {kind!r}")
+    if kind not in PLANTS:
+        raise ConfigError(f"plant must be one of {PLANTS}, got {kind!r}")
+    if exp.drift is not None:
+        return drifting_plant(exp, kind)
     if kind == "analytic":
         return analytic_plant(exp.joint, exp.friction)
-    if kind == "mujoco":
-        return MujocoJoint(exp.joint, settings=exp.mujoco, mjcf=exp.mjcf, friction=exp.friction)
-    raise ConfigError(f"plant must be one of {PLANTS}, got {kind!r}")
+    return MujocoJoint(exp.joint, settings=exp.mujoco, mjcf=exp.mjcf, friction=exp.friction)
+
+
+def drifting_plant(exp: Experiment, kind: str):
+    """`mjilc.drift.DriftingPlant` around the plant of `kind`, its friction following `exp.drift`."""
+    from ..drift import DriftingPlant
+
+    if kind == "analytic":
+        build = lambda f: analytic_plant(exp.joint, f)  # noqa: E731
+    else:
+        build = lambda f: MujocoJoint(exp.joint, settings=exp.mujoco, mjcf=exp.mjcf, friction=f)  # noqa: E731
+    return DriftingPlant(build, plant_friction_of(exp), exp.drift)
+
+
+def drift_log(learners: list[Learner], n: int) -> dict[str, list[dict]]:
+    """Approach name -> the per-trial records of its drifting plant (trials 0 .. n - 1); {} without drift."""
+    return {L.approach.name: L.plant.records()[:n] for L in learners if hasattr(L.plant, "records")}
+
+
+def write_drift_csv(path: Path, log: dict[str, list[dict]]) -> None:
+    """drift.csv: approach, trial, the true f_c and f_v of that trial, temperature at its start and end, heat."""
+    cols = ["trial", "fc", "fv", "temperature_start", "temperature_end", "heat"]
+    write_csv(path, ["approach", *cols], [[name, *(r[c] for c in cols)] for name, recs in log.items() for r in recs])
 
 
 def plant_friction_of(exp: Experiment):
@@ -215,17 +239,23 @@ def fig5_pair(names: list[str], approaches) -> tuple[str, str]:
     return names[0], names[-1]
 
 
+ARM_FIGURES = ("fig4.png", "joint_errors.png", "tool_path.png")
+
+
 def _arm_figures(exp: Experiment, results: dict[str, dict[str, LearningResult]], plants: tuple[str, ...],
-                 folder: Path) -> None:
+                 folder: Path, done) -> None:
     """fig4.png (||r - x_k|| per iteration), joint_errors.png (per joint) and tool_path.png (the last trial's
-    tool path of every approach on every plant against the reference's)."""
+    tool path of every approach on every plant against the reference's); `done(name)` after each."""
     from .. import plots
     from ..arm_control import tool_path, tool_path_error
 
     primary = results[plants[0]]
-    plots.fig4({n: r.error_norms for n, r in primary.items()}, folder / "fig4.png",
+    plots.fig4({n: r.error_norms for n, r in primary.items()}, output_path(folder, "fig4.png"),
                title=f"{exp.name}: {plants[0]} plant")
-    plots.arm_joint_errors(primary, folder / "joint_errors.png", title=f"{exp.name}: per-joint error, {plants[0]} plant")
+    done("fig4.png")
+    plots.arm_joint_errors(primary, output_path(folder, "joint_errors.png"),
+                           title=f"{exp.name}: per-joint error, {plants[0]} plant")
+    done("joint_errors.png")
     p_ref = tool_path(exp.arm.params, exp.reference.r)[0]
     paths, errors = {}, {}
     for plant, res in results.items():
@@ -234,25 +264,31 @@ def _arm_figures(exp: Experiment, results: dict[str, dict[str, LearningResult]],
             label = f"{plant} {name} k = {r.iterations_done - 1}"
             paths[label] = tool_path(exp.arm.params, ep.x)[0]
             errors[label] = tool_path_error(exp.arm.params, ep.r, ep.x).position
-    plots.tool_path(p_ref, paths, folder / "tool_path.png", errors=errors, t=exp.reference.t,
+    plots.tool_path(p_ref, paths, output_path(folder, "tool_path.png"), errors=errors, t=exp.reference.t,
                     title=f"{exp.name}: tool path")
-    _arm_learning_figures(exp, primary, folder, plants[0])
+    done("tool_path.png")
+    _arm_learning_figures(exp, primary, folder, plants[0], done)
 
 
-def _arm_learning_figures(exp: Experiment, primary: dict[str, LearningResult], folder: Path, plant: str) -> None:
+def _arm_learning_figures(exp: Experiment, primary: dict[str, LearningResult], folder: Path, plant: str,
+                          done) -> None:
     """fig4_joints.png (Fig. 4 per joint), tool_path_norms.png (tool path error per iteration) and, when an
-    approach learns friction, friction_joints.png (learned against true friction per joint)."""
+    approach learns friction, friction_joints.png (learned against true friction per joint); `done(name)`
+    after each."""
     from .. import plots
     from ..arm_control import tool_path_error
 
-    plots.arm_fig4_grid({n: r.error_norms_per_joint for n, r in primary.items()}, folder / "fig4_joints.png",
+    plots.arm_fig4_grid({n: r.error_norms_per_joint for n, r in primary.items()}, output_path(folder, "fig4_joints.png"),
                         title=f"{exp.name}: per-joint error norm, {plant} plant")
+    done("fig4_joints.png")
     tp = {}
     for name, r in primary.items():
         s = [tool_path_error(exp.arm.params, ep.r, ep.x) for ep in r.episodes]
         tp[name] = {"max_position": np.array([e.max_position for e in s]),
                     "rms_position": np.array([e.rms_position for e in s])}
-    plots.arm_tool_path_norms(tp, folder / "tool_path_norms.png", title=f"{exp.name}: tool path error, {plant} plant")
+    plots.arm_tool_path_norms(tp, output_path(folder, "tool_path_norms.png"),
+                              title=f"{exp.name}: tool path error, {plant} plant")
+    done("tool_path_norms.png")
     learned = {name: r.friction_model for name, r in primary.items() if r.friction_model is not None}
     if learned:
         p = exp.arm.params
@@ -260,8 +296,9 @@ def _arm_learning_figures(exp: Experiment, primary: dict[str, LearningResult], f
         curves = [{name: m[j].torque for name, m in learned.items()} for j in range(n)]
         true = [(lambda v, j=j: -p.friction_torque(np.outer(np.asarray(v), np.eye(n)[j]))[:, j]) for j in range(n)]
         vmax = 1.1 * np.abs(exp.reference.velocity).max(axis=0)
-        plots.arm_friction_grid(curves, true, vmax, folder / "friction_joints.png",
+        plots.arm_friction_grid(curves, true, vmax, output_path(folder, "friction_joints.png"),
                                 title=f"{exp.name}: learned (solid) and true (dashed) friction per joint")
+        done("friction_joints.png")
 
 
 def run_experiment(exp: Experiment, out: str | Path, *, force: bool = False, plants: tuple[str, ...] | None = None,
@@ -285,6 +322,7 @@ def run_experiment(exp: Experiment, out: str | Path, *, force: bool = False, pla
     start = time.perf_counter()
     results: dict[str, dict[str, LearningResult]] = {}
     wall: dict[str, float] = {}
+    drift_logs: dict[str, dict[str, list[dict]]] = {}
     status, message, done = "completed", "", 0
     total = len(plants) * exp.iterations * len(exp.approaches)
     steps = 0
@@ -309,8 +347,9 @@ def run_experiment(exp: Experiment, out: str | Path, *, force: bool = False, pla
                 if exp.outputs["csv"]:
                     _write_norms(csv_path, learners, k + 1)
                     if exp.arm is not None:
-                        _write_per_joint(folder / per_joint_csv_name(plant_kind, plants[0]), learners, k + 1)
-                        write_csv(folder / per_joint_csv_name(plant_kind, plants[0], "tool_path_error"),
+                        _write_per_joint(output_path(folder, per_joint_csv_name(plant_kind, plants[0])), learners,
+                                         k + 1)
+                        write_csv(output_path(folder, per_joint_csv_name(plant_kind, plants[0], "tool_path_error")),
                                   ["iteration", "approach", *TOOL_PATH_COLUMNS],
                                   _tool_path_rows(exp, learners, k + 1, tool_cache))
 
@@ -320,12 +359,17 @@ def run_experiment(exp: Experiment, out: str | Path, *, force: bool = False, pla
             if outcome.status != "completed":
                 status, message = outcome.status, outcome.message
             results[plant_kind] = {L.approach.name: L.result(done) for L in learners}
+            drift_logs[plant_kind] = drift_log(learners, done)
+            if exp.drift is not None and exp.outputs["csv"] and done:
+                name = "drift.csv" if plant_kind == plants[0] else f"drift_{plant_kind}.csv"
+                write_drift_csv(folder / name, drift_logs[plant_kind])
+                written.append(name)
             wall[plant_kind] = time.perf_counter() - t_plant
             if exp.outputs["csv"] and done:
                 written.append(csv_path.name)
                 if exp.arm is not None:
-                    written += [per_joint_csv_name(plant_kind, plants[0]),
-                                per_joint_csv_name(plant_kind, plants[0], "tool_path_error")]
+                    written += [per_joint_csv_name(plant_kind, plants[0], stem)
+                                for stem in ("error_norms_per_joint", "tool_path_error")]
             if status != "completed":
                 break
         progress.close()
@@ -350,6 +394,8 @@ def run_experiment(exp: Experiment, out: str | Path, *, force: bool = False, pla
         if late and status == "completed":
             status, message = "interrupted", f"{late} after every output was written"
         summary = _summary(exp, plants, results, status, message, done, guard, wall, start, written, missing)
+        if exp.drift is not None:  # each approach's true friction and temperature per trial
+            summary["plant_drift"] = {"law": exp.drift.describe(), "per_trial": drift_logs}
         if exp.outputs["summary"]:
             try:
                 write_json(folder / "summary.json", summary)
@@ -360,7 +406,7 @@ def run_experiment(exp: Experiment, out: str | Path, *, force: bool = False, pla
 
 
 def _arm_figure_names(primary: dict[str, LearningResult]) -> list[str]:
-    names = ["fig4.png", "joint_errors.png", "tool_path.png", "fig4_joints.png", "tool_path_norms.png"]
+    names = [*ARM_FIGURES, "fig4_joints.png", "tool_path_norms.png"]
     return names + (["friction_joints.png"] if any(r.friction_model is not None for r in primary.values()) else [])
 
 
@@ -389,11 +435,18 @@ def _write_outputs(exp: Experiment, folder: Path, results: dict[str, dict[str, L
         missing.remove(name)
         written.append(name)
 
-    if exp.outputs["figures"] and exp.arm is not None:
-        _arm_figures(exp, results, plants, folder)
-        for name in _arm_figure_names(primary):
-            done(name)
-    elif exp.outputs["figures"]:
+    if exp.arm is not None:
+        if exp.outputs["figures"]:
+            _arm_figures(exp, results, plants, folder, done)
+        if exp.outputs["rerun"]:
+            from .. import record
+
+            record.write_arm_recording(output_path(folder, rrd), primary, exp.arm.params,
+                                       config={**exp.config, "plant_run": plants[0]},
+                                       recording_id=f"{exp.name}-seed{exp.seed}", plant=make_plant(exp, "mujoco"))
+            done(rrd)
+        return
+    if exp.outputs["figures"]:
         from .. import plots
 
         plots.fig3(exp.reference, output_path(folder, "fig3.png"))
@@ -410,14 +463,9 @@ def _write_outputs(exp: Experiment, folder: Path, results: dict[str, dict[str, L
     if exp.outputs["rerun"]:
         from .. import record
 
-        if exp.arm is not None:
-            record.write_arm_recording(output_path(folder, rrd), primary, exp.arm.params,
-                                       config={**exp.config, "plant_run": plants[0]},
-                                       recording_id=f"{exp.name}-seed{exp.seed}", plant=make_plant(exp, "mujoco"))
-        else:
-            record.write_recording(output_path(folder, rrd), primary, true_friction=true_friction(exp),
-                                   config={**exp.config, "plant_run": plants[0]},
-                                   recording_id=f"{exp.name}-seed{exp.seed}")
+        record.write_recording(output_path(folder, rrd), primary, true_friction=true_friction(exp),
+                               config={**exp.config, "plant_run": plants[0]},
+                               recording_id=f"{exp.name}-seed{exp.seed}")
         done(rrd)
 
 
