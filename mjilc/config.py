@@ -133,6 +133,9 @@ SCHEMA: dict[str, dict[str, Key]] = {
         "gravity_in_feedforward": Key("bool", False, doc="arm: add the learner's gravity torque to the inverse-"
                                       "dynamics feed-forward (default: gravity is left to the integral part, "
                                       "preloaded with g(r[0]))"),
+        "integral_scale": _f(1.0, "", "arm: the design rule's ki times this (e.g. 0.01: an integral part slow enough "
+                             "to carry gravity but not friction, so u_p measures friction; docs/arm-learning.md)",
+                             above=0),
         "mass_scale": Key("floats", [1.0], "", "arm: the learner's model error, each link's mass and inertia times "
                           "this (one for all, or one per link), in (0, 10]"),
         "payload": _f(0.0, "kg", "arm: the learner's model error, a point mass at the tool frame", low=0),
@@ -169,7 +172,8 @@ SCHEMA: dict[str, dict[str, Key]] = {
         "estimations": Key("int", _A["estimations"], doc="friction: trials of model correction", low=1),
         "basis": Key("choice", "coulomb", doc="friction model: sign(v); sign(v), v; f_c+/f_c-; B-splines over v; "
                      "B-splines over |v| times sign(v) (the Coulomb step built in)",
-                     choices=("coulomb", "coulomb_viscous", "asymmetric", "bspline", "signed_bspline")),
+                     choices=("coulomb", "coulomb_viscous", "asymmetric", "asymmetric_viscous", "bspline",
+                              "signed_bspline")),
         "breakpoints": Key("floats", [], "rad/s", "bspline: increasing velocities; signed_bspline: increasing speeds "
                                                   ">= 0; empty = automatic (below)"),
         "v_max": _f(None, "rad/s", "automatic breakpoints up to v_max; absent = 2.0 (bspline), 1.6 (signed_bspline, "
@@ -184,6 +188,8 @@ SCHEMA: dict[str, dict[str, Key]] = {
         "W1": _f(_A["W1"], "", "eq. 19 weight on ||theta|| (forgetting)", low=0),
         "W2": _f(_A["W2"], "", "eq. 19 weight on ||theta - theta_prev|| (slowness)", low=0),
         "velocity_window": _f(_A["velocity_window"], "s", "Savitzky-Golay window of the velocity estimate", above=0),
+        "measurement": Key("choice", _A["measurement"], doc="friction data: u_p = u_fb - u_I + u_fric (Section 3) "
+                           "or u_c = u_fb + u_fric (integral part included: the ablation)", choices=("u_p", "u_c")),
         "W2_scale": _f(None, "", "tracking: W2 of every estimate after the first = W2_scale x trace(Phi'V Phi)/p "
                        "(the first: W2 = 0); use with a large estimations and W2 = 0", low=0),
         "cutoff": Key("cutoff", _A["cutoff"], "rad/s", "Q's Butterworth cut-off; \"none\" = Q = 1"),
@@ -340,6 +346,10 @@ def _basis(path: str, a: dict[str, Any]):
         return fr.CoulombViscousBasis()
     if kind == "asymmetric":
         return fr.AsymmetricCoulombBasis()
+    if kind == "asymmetric_viscous":
+        from .arm_learning import AsymmetricViscousBasis
+
+        return AsymmetricViscousBasis()
     bp = a["breakpoints"]
     signed = kind == "signed_bspline"
     count = len(bp) if bp else a["n_breakpoints"]
@@ -368,8 +378,8 @@ def _basis(path: str, a: dict[str, Any]):
     return fr.BSplineBasis(bp, degree=a["degree"])
 
 
-_FRICTION_KEYS = ("estimations", "basis", "V", "W1", "W2", "velocity_window", "W2_scale")
-_BASIS_KEYS = {"coulomb": (), "coulomb_viscous": (), "asymmetric": (),
+_FRICTION_KEYS = ("estimations", "basis", "V", "W1", "W2", "velocity_window", "W2_scale", "measurement")
+_BASIS_KEYS = {"coulomb": (), "coulomb_viscous": (), "asymmetric": (), "asymmetric_viscous": (),
                "bspline": ("breakpoints", "v_max", "n_breakpoints", "concentration", "degree"),
                "signed_bspline": ("breakpoints", "v_max", "n_breakpoints", "v_min", "symmetric", "degree")}
 _ILC_KEYS = {"conventional": ("cutoff", "order", "gamma", "delta"), "norm-optimal": ("q", "r1", "r2")}
@@ -403,7 +413,7 @@ class ArmSetup:
 
 
 _SINGLE_JOINT_PLANT = ("J", "fc", "fv", "friction", "fs", "vs", "fc_pos", "fc_neg", "sigma0", "sigma1", "sigma2")
-_ARM_CONTROLLER = ("bandwidth", "damping_ratio", "gravity_in_feedforward", "mass_scale", "payload")
+_ARM_CONTROLLER = ("bandwidth", "damping_ratio", "gravity_in_feedforward", "integral_scale", "mass_scale", "payload")
 _ARM_REFERENCE = ("amplitudes", "start_pose")
 
 
@@ -444,6 +454,10 @@ def _arm_setup(raw: dict, cfg: dict, T: float) -> tuple[ArmSetup, refs.Reference
     design = design_pid(nominal, q0, bandwidth=_one_or_many(c["bandwidth"]) if c["bandwidth"] else None,
                         damping_ratio=_one_or_many(c["damping_ratio"]) if c["damping_ratio"] else 1.0, T=T,
                         **overrides)
+    if c["integral_scale"] != 1.0:
+        design = design_pid(nominal, q0, bandwidth=list(design.bandwidth), damping_ratio=list(design.damping_ratio),
+                            T=T, kp=list(design.kp), kd=list(design.kd),
+                            ki=[k * c["integral_scale"] for k in design.ki])
     amps = _one_or_many(r["amplitudes"]) if r["amplitudes"] else None
     if r["kind"] == "paper":
         if "amplitude" in r_raw:
@@ -812,7 +826,7 @@ def build(raw: dict[str, Any], *, base: Path | None = None) -> Experiment:
     context = LearningContext(T=T, N=reference.N, n_joints=1, model=joint, controller=controller,
                               injection="reference") if arm is None else \
         LearningContext(T=T, N=reference.N, n_joints=arm.params.n_joints, model=arm.nominal,
-                        controller=arm.controller(), injection="reference")
+                        controller=arm.controller(), injection="reference", start=reference.r[0])
     for i, a_raw in enumerate(approaches_raw):
         ap, entry = _approach(f"approach[{i}]", a_raw, reference.N, T, base, context)
         approaches.append(ap)

@@ -164,6 +164,10 @@ def approach_summary(res: LearningResult, exp: Experiment | None = None) -> dict
         per_joint = bool(res.estimates) and isinstance(res.estimates[0], tuple)
         out["theta_per_estimation"] = [[np.asarray(x).tolist() for x in t] if per_joint else np.asarray(t).tolist()
                                        for t in res.estimates]
+        if per_joint and hasattr(res.approach.friction, "bases"):
+            from ..arm_learning import learned_friction
+
+            out["learned_friction"] = learned_friction(res.approach.friction, res.estimates)
         if res.approach.basis.describe()["kind"] in ("coulomb", "coulomb_viscous"):
             out["fc_per_estimation"] = [[float(x[0]) for x in t] if per_joint else float(t[0]) for t in res.estimates]
     return out
@@ -265,6 +269,38 @@ def _arm_figures(exp: Experiment, results: dict[str, dict[str, LearningResult]],
     plots.tool_path(p_ref, paths, output_path(folder, "tool_path.png"), errors=errors, t=exp.reference.t,
                     title=f"{exp.name}: tool path")
     done("tool_path.png")
+    _arm_learning_figures(exp, primary, folder, plants[0], done)
+
+
+def _arm_learning_figures(exp: Experiment, primary: dict[str, LearningResult], folder: Path, plant: str,
+                          done) -> None:
+    """fig4_joints.png (Fig. 4 per joint), tool_path_norms.png (tool path error per iteration) and, when an
+    approach learns friction, friction_joints.png (learned against true friction per joint); `done(name)`
+    after each."""
+    from .. import plots
+    from ..arm_control import tool_path_error
+
+    plots.arm_fig4_grid({n: r.error_norms_per_joint for n, r in primary.items()}, output_path(folder, "fig4_joints.png"),
+                        title=f"{exp.name}: per-joint error norm, {plant} plant")
+    done("fig4_joints.png")
+    tp = {}
+    for name, r in primary.items():
+        s = [tool_path_error(exp.arm.params, ep.r, ep.x) for ep in r.episodes]
+        tp[name] = {"max_position": np.array([e.max_position for e in s]),
+                    "rms_position": np.array([e.rms_position for e in s])}
+    plots.arm_tool_path_norms(tp, output_path(folder, "tool_path_norms.png"),
+                              title=f"{exp.name}: tool path error, {plant} plant")
+    done("tool_path_norms.png")
+    learned = {name: r.friction_model for name, r in primary.items() if r.friction_model is not None}
+    if learned:
+        p = exp.arm.params
+        n = p.n_joints
+        curves = [{name: m[j].torque for name, m in learned.items()} for j in range(n)]
+        true = [(lambda v, j=j: -p.friction_torque(np.outer(np.asarray(v), np.eye(n)[j]))[:, j]) for j in range(n)]
+        vmax = 1.1 * np.abs(exp.reference.velocity).max(axis=0)
+        plots.arm_friction_grid(curves, true, vmax, output_path(folder, "friction_joints.png"),
+                                title=f"{exp.name}: learned (solid) and true (dashed) friction per joint")
+        done("friction_joints.png")
 
 
 def run_experiment(exp: Experiment, out: str | Path, *, force: bool = False, plants: tuple[str, ...] | None = None,
@@ -374,10 +410,15 @@ def run_experiment(exp: Experiment, out: str | Path, *, force: bool = False, pla
     return summary
 
 
+def _arm_figure_names(primary: dict[str, LearningResult]) -> list[str]:
+    names = [*ARM_FIGURES, "fig4_joints.png", "tool_path_norms.png"]
+    return names + (["friction_joints.png"] if any(r.friction_model is not None for r in primary.values()) else [])
+
+
 def _planned_outputs(exp: Experiment, primary: dict[str, LearningResult], rrd_name: str) -> list[str]:
     names = []
     if exp.outputs["figures"] and exp.arm is not None:
-        names += list(ARM_FIGURES)
+        names += _arm_figure_names(primary)
     elif exp.outputs["figures"]:
         names += ["fig3.png", "fig4.png", "fig5.png"]
         if any(r.friction_model is not None for r in primary.values()):
