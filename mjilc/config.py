@@ -922,5 +922,11 @@ def schema_markdown() -> str:
     return "\n".join(lines)
 
 
+__all__ = ["ArmSetup", "DENSE_MATRICES", "Experiment", "Key", "LIFTED_MAX_N", "MAX_ANGLE", "MAX_BREAKPOINTS",
+           "MAX_DENSE_BYTES", "MAX_FILE_BYTES", "MAX_RUN_BYTES", "MAX_SUBSTEPS", "MAX_TORQUE", "PAPER_APPROACHES",
+           "SCHEMA", "approach_keys", "build", "check_resources", "check_value", "decode_utf8", "episode_arrays",
+           "load", "paper_experiment", "schema_markdown"]
+
+
 if __name__ == "__main__":  # python -m mjilc.config: print the schema section of the README
     print(schema_markdown())

@@ -468,3 +468,8 @@ def arm_friction_grid(curves: Sequence[Mapping[str, Callable[[np.ndarray], np.nd
     if title:
         fig.suptitle(title)
     return _save(fig, path)
+
+
+__all__ = ["DPI", "MARKERS", "arm_fig4_grid", "arm_friction_grid", "arm_joint_errors", "arm_tool_path_norms",
+           "convergence_plot", "fig3", "fig4", "fig4_band", "fig5", "friction_curves", "lugre_figure", "tool_path",
+           "transfer_figure"]

@@ -533,3 +533,10 @@ def view_entities(view: Mapping[str, Any], entities: Iterable[str]) -> set[str]:
             if entity == prefix or (query.endswith("**") and (not prefix or entity.startswith(prefix + "/"))):
                 chosen.add(entity)
     return chosen
+
+
+__all__ = ["PALETTE", "RRD_FOOTER", "SIGNALS", "SIGNAL_COLORS", "TIMELINE", "TRUE_COLOR", "arm_blueprint",
+           "blueprint", "geom_poses", "log_arm", "log_arm_iterations", "log_config", "log_error_norms",
+           "log_friction", "log_trajectories", "part", "read_bar_charts", "read_blueprint", "read_entity_paths",
+           "read_scalars", "selected_iterations", "shown", "view_entities", "write_arm_recording",
+           "write_recording"]

@@ -77,3 +77,10 @@ def test_no_import_cycle_inside_mjilc():
     graph = {m: {d for d in deps if not m.startswith(d + ".") and d != "mjilc"} for m, deps in _graph().items()}
     cycle = _find_cycle(graph)
     assert cycle is None, " -> ".join(cycle)
+
+
+def test_every_module_declares_its_public_names():
+    missing = [str(p.relative_to(PKG.parent)) for p in PKG.rglob("*.py")
+               if not any(isinstance(n, ast.Assign) and any(getattr(t, "id", None) == "__all__" for t in n.targets)
+                          for n in ast.parse(p.read_text()).body)]
+    assert not missing, f"no __all__ in {missing}"

@@ -11,7 +11,7 @@ from __future__ import annotations
 import platform
 import time
 from pathlib import Path
-from typing import Any
+from typing import Any, Literal
 
 import numpy as np
 
@@ -23,7 +23,8 @@ from ..outputs import output_path, prepare_output_dir, write_csv, write_json
 from ..plants import Coulomb, MujocoJoint, Plant, analytic_plant
 from ..progress import Progress
 
-PLANTS = ("mujoco", "analytic")
+PlantKind = Literal["mujoco", "analytic"]
+PLANTS: tuple[PlantKind, ...] = ("mujoco", "analytic")
 
 
 def make_plant(exp: Experiment, kind: str) -> Plant:
@@ -502,3 +503,9 @@ def _summary(exp: Experiment, plants: tuple[str, ...], results: dict[str, dict[s
         a, b = results[plants[0]], results[plants[1]]
         summary["plant_agreement"] = {"plants": list(plants), **plant_agreement(a, b)}
     return summary
+
+
+__all__ = ["ARM_FIGURES", "PLANTS", "PlantKind", "TOOL_PATH_COLUMNS", "Terminated", "approach_summary", "check_convergence",
+           "drift_log", "drifting_plant", "fig5_pair", "learners_for", "make_plant", "norms_csv_name",
+           "per_joint_csv_name", "plant_agreement", "plant_friction_of", "run_experiment", "sigterm_as_interrupt",
+           "simulate", "true_friction", "versions", "write_drift_csv"]
