@@ -1,0 +1,297 @@
+"""The experiment-file schema: every key of every table, with its TOML type, default, unit, meaning and range, and
+the one check of a value against its key (`check_value`). `mjilc.config` builds experiments from files validated
+against it; `schema_markdown` documents it (the README's schema section is generated from it).
+"""
+
+from __future__ import annotations
+
+import difflib
+import math
+from dataclasses import dataclass
+from typing import Any
+
+from .errors import ConfigError
+from .approach import KINDS, preset_options
+from .loop import INJECTIONS, PAPER_NOISE_VARIANCE
+from .plants.mujoco import DEFAULT_TIMESTEP, INTEGRATORS
+
+_A = {**preset_options("combined"), **preset_options("norm-optimal")}  # the learners' defaults (one place)
+
+
+@dataclass(frozen=True)
+class Key:
+    """One key of the schema: its TOML type, default, unit, meaning and range."""
+
+    type: str  # float | int | bool | str | choice | floats | cutoff
+    default: Any
+    unit: str = ""
+    doc: str = ""
+    choices: tuple[str, ...] = ()
+    low: float | None = None  # inclusive lower bound
+    above: float | None = None  # exclusive lower bound
+    length: int | None = None  # for floats: required length (None = any, >= 1)
+
+
+def _f(default, unit="", doc="", **kw) -> Key:
+    return Key("float", default, unit, doc, **kw)
+
+
+SCHEMA: dict[str, dict[str, Key]] = {
+    "experiment": {
+        "name": Key("str", "experiment", doc="label in outputs"),
+        "iterations": Key("int", 50, doc="trials per approach, iteration 0 included", low=1),
+        "seed": Key("int", 0, doc="noise seed; trial k of every approach uses the noise of (seed, k)", low=0),
+    },
+    "plant": {
+        "kind": Key("choice", "mujoco", doc="the plant that produces the data; for an arm, analytic = the reference "
+                    "arm (Pinocchio + exact stick-slip)", choices=("mujoco", "analytic")),
+        "robot": Key("choice", "", doc="an arm instead of the single joint: puma560 or two_link (its table's masses, "
+                     "gears and friction; the single-joint keys J, fc, fv, friction, ... are then errors)",
+                     choices=("", "puma560", "two_link")),
+        "J": _f(0.0094, "kg m^2", "inertia about the axis", above=0),
+        "fc": _f(0.2, "N m", "Coulomb friction f_c (MuJoCo frictionloss)", low=0),
+        "fv": _f(0.01, "N m s/rad", "viscous friction f_v (MuJoCo damping)", low=0),
+        "friction": Key("choice", "coulomb", doc="plant friction: coulomb (eq. 28: fc, fv); stribeck (eq. 6: fc, fs, "
+                        "vs, fv); asymmetric (fc_pos, fc_neg, fv); lugre (dynamic, docs/lugre.md: fc, fs, vs, "
+                        "sigma0, sigma1, sigma2)", choices=("coulomb", "stribeck", "asymmetric", "lugre")),
+        "fs": _f(0.3, "N m", "stribeck, lugre: static (breakaway) friction f_s >= fc", low=0),
+        "vs": _f(0.1, "rad/s", "stribeck, lugre: Stribeck velocity v_s", above=0),
+        "sigma0": _f(2000.0, "N m/rad", "lugre: bristle stiffness sigma_0 (fc/sigma0 = pre-sliding deflection)",
+                     above=0),
+        "sigma1": _f(8.66, "N m s/rad", "lugre: bristle damping sigma_1 (critical near rest: 2 sqrt(J sigma0) - "
+                     "sigma2)", low=0),
+        "sigma2": _f(0.01, "N m s/rad", "lugre: viscous friction sigma_2 (replaces fv)", low=0),
+        "fc_pos": _f(0.25, "N m", "asymmetric: Coulomb level moving positive f_c+", low=0),
+        "fc_neg": _f(0.15, "N m", "asymmetric: Coulomb level moving negative f_c-", low=0),
+        "mjcf": Key("str", "", doc="another MJCF file (one hinge joint and a motor), relative to this file; "
+                                    "empty = the bundled assets/robot_joint.xml"),
+    },
+    "plant.mujoco": {
+        "timestep": _f(DEFAULT_TIMESTEP, "s", "MuJoCo timestep; must divide controller.T (absent with lugre "
+                       "friction: 5e-05)", above=0),
+        "integrator": Key("choice", "implicitfast", doc="MuJoCo integrator (absent with lugre friction: euler)",
+                          choices=tuple(sorted(INTEGRATORS))),
+        "solref_friction": Key("floats", [], "s, -", "friction constraint (timeconst, dampratio); "
+                                                      "empty = (2 timestep, 1)", length=2),
+        "solimp_friction": Key("floats", [0.9999, 0.9999, 0.001, 0.5, 2.0], doc="friction constraint impedance "
+                               "(d0, dwidth, width, midpoint, power)", length=5),
+        "noslip_iterations": Key("int", 0, doc="MuJoCo noslip iterations (0 = off)", low=0),
+    },
+    "plant.drift": {
+        "kind": Key("choice", "none", doc="friction that drifts over trials (docs/drift.md; coulomb and stribeck "
+                    "plants): none; schedule (f_c(k), f_v(k), the same for every approach); thermal (a temperature "
+                    "carried across trials, each approach heating its own plant)", choices=("none", "schedule", "thermal")),
+        "fc": Key("floats", [], "N m", "schedule: f_c of trials 0, 1, ... (the last held); empty = plant.fc or the "
+                  "ramp below"),
+        "fv": Key("floats", [], "N m s/rad", "schedule: f_v of trials 0, 1, ... (the last held); empty = plant.fv or "
+                  "the ramp below"),
+        "fc_end": _f(None, "N m", "schedule: ramp f_c linearly from plant.fc (trial 0) to fc_end (trial trials - 1)"),
+        "fv_end": _f(None, "N m s/rad", "schedule: ramp f_v linearly from plant.fv to fv_end"),
+        "trials": Key("int", None, doc="schedule: length of the ramp (absent: experiment.iterations)"),
+        "C": _f(1.0, "J/K", "thermal: heat capacity C"),
+        "R": _f(200.0, "K/W", "thermal: thermal resistance R to ambient"),
+        "theta_amb": _f(20.0, "deg C", "thermal: ambient and initial temperature"),
+        "rest": _f(1.0, "s", "thermal: rest (cooling) time between trials"),
+        "alpha_c": _f(0.02, "1/K", "thermal: f_c = plant.fc exp(-alpha_c (Theta - theta_amb)); the defaults make "
+                      "f_c fall ~30 % over 50 paper trials"),
+        "alpha_v": _f(0.02, "1/K", "thermal: f_v = plant.fv exp(-alpha_v (Theta - theta_amb))"),
+    },
+    "controller": {
+        "kp": _f(12.7, "N m/rad", "PD proportional gain K_P (eq. 31)"),
+        "kd": _f(0.4, "N m s/rad", "PD derivative gain K_D (eq. 31)"),
+        "T": _f(0.01, "s", "sample time of controller and learner", above=0),
+        "J_ff": _f(None, "kg m^2", "J* of the feed-forward (eq. 32); absent = the plant's J", low=0),
+        "ki": _f(0.0, "N m/(rad s)", "integral gain K_I: 0 = the paper's PD; > 0 a PID whose integral part u_I is "
+                 "recorded and left out of the friction measurement u_p = u_fb - u_I + u_fric", low=0),
+        "bandwidth": Key("floats", [], "rad/s", "arm: PID bandwidth w per joint (one number for all, or one per "
+                         "joint); empty = 20 (puma560), 10 (two_link); gains kd = (1 + 2 zeta) m w, kp = (1 + 2 zeta) "
+                         "m w^2, ki = m w^3 with m = M(q0)_jj (docs/arm.md); kp, kd, ki given replace the rule's"),
+        "damping_ratio": Key("floats", [1.0], "", "arm: PID damping ratio zeta per joint (one for all, or one per "
+                             "joint)"),
+        "gravity_in_feedforward": Key("bool", False, doc="arm: add the learner's gravity torque to the inverse-"
+                                      "dynamics feed-forward (default: gravity is left to the integral part, "
+                                      "preloaded with g(r[0]))"),
+        "integral_scale": _f(1.0, "", "arm: the design rule's ki times this (e.g. 0.01: an integral part slow enough "
+                             "to carry gravity but not friction, so u_p measures friction; docs/arm-learning.md)",
+                             above=0),
+        "mass_scale": Key("floats", [1.0], "", "arm: the learner's model error, each link's mass and inertia times "
+                          "this (one for all, or one per link), in (0, 10]"),
+        "payload": _f(0.0, "kg", "arm: the learner's model error, a point mass at the tool frame", low=0),
+    },
+    "noise": {
+        "variance": _f(PAPER_NOISE_VARIANCE, "rad^2", "measurement-noise variance (eq. 30)", low=0),
+        "per_joint": Key("floats", [], "rad^2", "arm: one variance per joint instead of `variance` for all; "
+                         "empty = `variance` on every joint"),
+    },
+    "reference": {
+        "kind": Key("choice", "paper", doc="paper: (A/2)(1 - cos 2 pi t/P); point_to_point: quintic out and back "
+                    "with dwells; csv: samples from a file", choices=("paper", "point_to_point", "csv")),
+        "amplitude": _f(1.0, "rad", "paper: A"),
+        "period": _f(2.0, "s", "paper: P", above=0),
+        "duration": _f(4.0, "s", "paper: length of the trial (a multiple of T)", above=0),
+        "distance": _f(1.0, "rad", "point_to_point: size of the move"),
+        "move_time": _f(1.0, "s", "point_to_point: duration of each move", above=0),
+        "dwell": _f(0.5, "s", "point_to_point: rest before, between and after the moves", low=0),
+        "start": _f(0.0, "rad", "point_to_point: rest angle"),
+        "amplitudes": Key("floats", [], "rad", "arm (paper, point_to_point): per-joint amplitude A_j (or the move); "
+                          "empty = 0.5, 0.4, 0.4, 0.8, 0.6, 1.0 (the first n)"),
+        "start_pose": Key("str", "", doc="arm: the named start pose (puma560: qz, qr, qs, qn; two_link: down, "
+                          "horizontal, up); empty = qn (puma560), down (two_link)"),
+        "file": Key("str", "", doc="csv: path (relative to this file) with columns t, r [, velocity]; "
+                                    "t uniformly spaced by T from 0"),
+    },
+    "approach": {
+        "name": Key("str", "", doc="column name in outputs; default: the kind (and estimations)"),
+        "kind": Key("str", "conventional", doc="the learner: " + ", ".join(KINDS) + "; none (no learning: the "
+                    "feedback and feed-forward alone); or your own ILC update, "
+                    "\"package.module:ClassName\" (from sys.path) or \"file.py:ClassName\" (relative to this file), "
+                    "built as ClassName(**options, T=, N=, n_joints=, model=) from the table [approach.options]"),
+        "injection": Key("choice", "reference", doc="where the ILC input enters", choices=INJECTIONS),
+        "estimations": Key("int", _A["estimations"], doc="friction: trials of model correction", low=1),
+        "basis": Key("choice", "coulomb", doc="friction model: sign(v); sign(v), v; f_c+/f_c-; B-splines over v; "
+                     "B-splines over |v| times sign(v) (the Coulomb step built in)",
+                     choices=("coulomb", "coulomb_viscous", "asymmetric", "asymmetric_viscous", "bspline",
+                              "signed_bspline")),
+        "breakpoints": Key("floats", [], "rad/s", "bspline: increasing velocities; signed_bspline: increasing speeds "
+                                                  ">= 0; empty = automatic (below)"),
+        "v_max": _f(None, "rad/s", "automatic breakpoints up to v_max; absent = 2.0 (bspline), 1.6 (signed_bspline, "
+                                   "the paper reference's peak speed)", above=0),
+        "n_breakpoints": Key("int", None, doc="automatic breakpoints: how many; absent = 11 (bspline, odd), "
+                                               "4 (signed_bspline)", low=2),
+        "concentration": _f(5.5, "", "bspline: crowding of automatic breakpoints near v = 0", above=0),
+        "v_min": _f(0.1, "rad/s", "signed_bspline: first automatic speed breakpoint (geometric spacing)", above=0),
+        "symmetric": Key("bool", True, doc="signed_bspline: one curve for both directions (false: one per direction)"),
+        "degree": Key("int", 3, doc="bspline, signed_bspline: spline degree", low=0),
+        "V": _f(_A["V"], "", "eq. 19 weight on the data fit", low=0),
+        "W1": _f(_A["W1"], "", "eq. 19 weight on ||theta|| (forgetting)", low=0),
+        "W2": _f(_A["W2"], "", "eq. 19 weight on ||theta - theta_prev|| (slowness)", low=0),
+        "velocity_window": _f(_A["velocity_window"], "s", "Savitzky-Golay window of the velocity estimate", above=0),
+        "measurement": Key("choice", _A["measurement"], doc="friction data: u_p = u_fb - u_I + u_fric (Section 3) "
+                           "or u_c = u_fb + u_fric (integral part included: the ablation)", choices=("u_p", "u_c")),
+        "W2_scale": _f(None, "", "tracking: W2 of every estimate after the first = W2_scale x trace(Phi'V Phi)/p "
+                       "(the first: W2 = 0); use with a large estimations and W2 = 0", low=0),
+        "cutoff": Key("cutoff", _A["cutoff"], "rad/s", "Q's Butterworth cut-off; \"none\" = Q = 1"),
+        "order": Key("int", _A["order"], doc="Q's Butterworth order", low=1),
+        "gamma": _f(_A["gamma"], "", "L = gamma q^delta: learning gain"),
+        "delta": Key("int", _A["delta"], doc="L = gamma q^delta: lead in samples (< N)", low=0),
+        "q": _f(_A["q"], "", "norm-optimal error weight Q (eq. 15)", low=0),
+        "r1": _f(_A["r1"], "", "norm-optimal input weight R1 (eq. 15)", low=0),
+        "r2": _f(_A["r2"], "", "norm-optimal change weight R2 (eq. 15)", low=0),
+    },
+    "outputs": {
+        "csv": Key("bool", True, doc="error_norms.csv"),
+        "summary": Key("bool", True, doc="summary.json"),
+        "figures": Key("bool", True, doc="fig3.png, fig4.png, fig5.png, and friction.png when a model is learned"),
+        "rerun": Key("bool", True, doc="a Rerun recording (.rrd)"),
+    },
+}
+
+PAPER_APPROACHES: tuple[dict[str, Any], ...] = (
+    {"name": "I", "kind": "conventional"},
+    {"name": "II-1", "kind": "parametric", "estimations": 1},
+    {"name": "II-2", "kind": "parametric", "estimations": 2},
+    {"name": "III-1", "kind": "combined", "estimations": 1},
+    {"name": "III-2", "kind": "combined", "estimations": 2},
+)
+
+
+def _suggest(word: str, options) -> str:
+    options = list(options)
+    lowered = {o.lower(): o for o in options}
+    close = difflib.get_close_matches(word.lower(), list(lowered), n=1, cutoff=0.6)
+    return f"; did you mean {lowered[close[0]]!r}?" if close else f"; known keys: {', '.join(options)}"
+
+
+def _show(value: Any) -> str:
+    return repr(value) if not isinstance(value, str) else f'"{value}"'
+
+
+def check_value(path: str, key: Key, value: Any) -> Any:
+    """`value` checked against `key` (type, finiteness, range) and converted; `ConfigError` naming `path`."""
+    unit = f" {key.unit}" if key.unit and key.type in ("float", "floats", "cutoff") else ""
+    where = f"{path} = {_show(value)}{unit}"
+    if key.type == "bool":
+        if not isinstance(value, bool):
+            raise ConfigError(f"{where} must be true or false")
+        return value
+    if key.type == "str":
+        if not isinstance(value, str):
+            raise ConfigError(f"{where} must be a string (in quotes)")
+        return value
+    if key.type == "choice":
+        if not isinstance(value, str) or value not in key.choices:
+            close = difflib.get_close_matches(value, key.choices, n=1, cutoff=0.6) if isinstance(value, str) else []
+            hint = f"; did you mean {close[0]!r}?" if close else ""
+            raise ConfigError(f"{where} must be one of {', '.join(key.choices)}{hint}")
+        return value
+    if key.type == "int":
+        if isinstance(value, bool) or not isinstance(value, int):
+            raise ConfigError(f"{where} must be an integer")
+        if key.low is not None and value < key.low:
+            raise ConfigError(f"{where} is out of range: must be >= {key.low:g}")
+        return value
+    if key.type == "cutoff":
+        if value == "none":
+            return None
+        if isinstance(value, str):
+            raise ConfigError(f'{where} must be a number [rad/s] or "none" (Q = 1)')
+    if key.type in ("float", "cutoff"):
+        if isinstance(value, bool) or not isinstance(value, (int, float)):
+            raise ConfigError(f"{where} must be a number")
+        value = float(value)
+        if not math.isfinite(value):
+            raise ConfigError(f"{where} must be finite")
+        if key.low is not None and value < key.low:
+            raise ConfigError(f"{where} is out of range: must be >= {key.low:g}")
+        if key.above is not None and value <= key.above:
+            raise ConfigError(f"{where} is out of range: must be > {key.above:g}")
+        if key.type == "cutoff" and value <= 0:
+            raise ConfigError(f'{where} is out of range: must be > 0, or "none" for Q = 1')
+        return value
+    if key.type == "floats":
+        if not isinstance(value, list) or any(isinstance(v, bool) or not isinstance(v, (int, float)) for v in value):
+            raise ConfigError(f"{where} must be a list of numbers")
+        vals = [float(v) for v in value]
+        if not all(math.isfinite(v) for v in vals):
+            raise ConfigError(f"{where} must contain finite numbers only")
+        if vals and key.length is not None and len(vals) != key.length:
+            raise ConfigError(f"{where} must have {key.length} numbers (or be empty for the default)")
+        return vals
+    raise AssertionError(key.type)
+
+
+def _table(path: str, raw: Any, schema: dict[str, Key], nested: tuple[str, ...] = ()) -> dict[str, Any]:
+    if not isinstance(raw, dict):
+        raise ConfigError(f"{path} must be a table ([{path}]), got {_show(raw)}")
+    out: dict[str, Any] = {}
+    for name, value in raw.items():
+        if name in nested:
+            continue
+        if name not in schema:
+            raise ConfigError(f"unknown key {path}.{name}{_suggest(name, list(schema) + list(nested))}")
+        out[name] = check_value(f"{path}.{name}", schema[name], value)
+    for name, key in schema.items():
+        out.setdefault(name, key.default)
+    return out
+
+
+def schema_markdown() -> str:
+    """The schema as Markdown tables (generated into the README)."""
+    lines = []
+    for table, keys in SCHEMA.items():
+        head = "[[approach]] (one table per approach; default: the paper's five, I … III-2)" if table == "approach" \
+            else f"[{table}]"
+        lines += [f"**{head}**", "", "| key | type | default | unit | meaning |", "|---|---|---|---|---|"]
+        for name, k in keys.items():
+            typ = {"choice": " \\| ".join(k.choices), "floats": "list of numbers", "cutoff": "number or \"none\""}.get(
+                k.type, k.type)
+            default = "(absent)" if k.default is None else ("\"\"" if k.default == "" else
+                                                             ("true" if k.default is True else
+                                                              "false" if k.default is False else
+                                                              f"{k.default!r}".replace("'", '"')))
+            lines.append(f"| `{name}` | {typ} | {default} | {k.unit} | {k.doc} |")
+        lines.append("")
+    return "\n".join(lines)
+
+
+__all__ = ["Key", "PAPER_APPROACHES", "SCHEMA", "check_value", "schema_markdown"]
