@@ -303,6 +303,20 @@ def _time_index(t: np.ndarray) -> list:
     return [rr.TimeColumn("time", duration=np.rint(np.asarray(t) * 1e9).astype("timedelta64[ns]"))]
 
 
+def _log_geoms(rec: rr.RecordingStream, model: Any, prefix: str, index: list, pos: np.ndarray,
+               quat: np.ndarray) -> None:
+    """Every geom with a Rerun primitive as ``{prefix}/g{i}``: the primitive static, its pose (from `geom_poses`)
+    on the time `index`."""
+    for g in range(model.ngeom):
+        prim = _geom_primitive(model, g)
+        if prim is None:
+            continue
+        entity = f"{prefix}/g{g}"
+        rec.log(entity, prim, static=True)
+        rec.send_columns(entity, indexes=index,
+                         columns=rr.Transform3D.columns(translation=pos[:, g], quaternion=quat[:, g]))
+
+
 def log_arm(rec: rr.RecordingStream, model: Any, results: Mapping[str, LearningResult],
             tool_path: Callable[[np.ndarray], np.ndarray],
             tool_error: Callable[[np.ndarray, np.ndarray], np.ndarray] | None = None) -> str:
@@ -314,14 +328,7 @@ def log_arm(rec: rr.RecordingStream, model: Any, results: Mapping[str, LearningR
     x = ep.as_2d("x")
     index = _time_index(ep.t)
     pos, quat, tool = geom_poses(model, x)
-    for g in range(model.ngeom):
-        prim = _geom_primitive(model, g)
-        if prim is None:
-            continue
-        entity = f"arm/geoms/g{g}"
-        rec.log(entity, prim, static=True)
-        rec.send_columns(entity, indexes=index,
-                         columns=rr.Transform3D.columns(translation=pos[:, g], quaternion=quat[:, g]))
+    _log_geoms(rec, model, "arm/geoms", index, pos, quat)
     rec.log("arm/tool", rr.Points3D([tool[0]], radii=0.015, colors=[(255, 102, 0)]), static=True)
     rec.send_columns("arm/tool", indexes=index, columns=rr.Points3D.columns(positions=tool))
     rec.log("arm/tool_path/reference", rr.LineStrips3D([tool_path(ep.as_2d("r"))], radii=0.005,
@@ -360,14 +367,7 @@ def log_arm_iterations(rec: rr.RecordingStream, model: Any, results: Mapping[str
         ep = res.episodes[k]
         index = _time_index(ep.t)
         pos, quat, _ = geom_poses(model, ep.as_2d("x"))
-        for g in range(model.ngeom):
-            prim = _geom_primitive(model, g)
-            if prim is None:
-                continue
-            entity = f"arm_iterations/k{k}/geoms/g{g}"
-            rec.log(entity, prim, static=True)
-            rec.send_columns(entity, indexes=index,
-                             columns=rr.Transform3D.columns(translation=pos[:, g], quaternion=quat[:, g]))
+        _log_geoms(rec, model, f"arm_iterations/k{k}/geoms", index, pos, quat)
     if all(r.iterations_done == 1 for r in results.values()):
         return  # one trial: joint_errors already shows it
     for other, r in results.items():

@@ -269,11 +269,13 @@ def run_crosscheck(params: JointParams = JointParams(), timestep: float = DEFAUL
     return cases
 
 
-def format_table(cases: list[Case]) -> str:
+def format_table(cases: list[Case], gap: str = "max |dx| [rad]") -> str:
+    """The rows as a text table; `gap` heads the gap column (the arm's rows carry the unit in their names)."""
     w = max(len(c.name) for c in cases)
-    lines = [f"{'case':<{w}}  {'max |dx| [rad]':>14}  {'tolerance':>10}  pass  detail"]
+    g = max(10, len(gap))
+    lines = [f"{'case':<{w}}  {gap:>{g}}  {'tolerance':>10}  pass  detail"]
     for c in cases:
-        lines.append(f"{c.name:<{w}}  {c.gap:>14.3e}  {c.tolerance:>10.1e}  {'yes ' if c.passed else 'NO  '}  {c.detail}")
+        lines.append(f"{c.name:<{w}}  {c.gap:>{g}.3e}  {c.tolerance:>10.1e}  {'yes ' if c.passed else 'NO  '}  {c.detail}")
     return "\n".join(lines)
 
 

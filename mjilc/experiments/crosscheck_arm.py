@@ -41,6 +41,7 @@ from ..plants.mujoco import DEFAULT_TIMESTEP
 from ..plants.pinocchio_arm import PinocchioArm
 from ..robots import (MUJOCO_MIN_MASS, PUMA560_HOLDING_TORQUE_QN, ROBOTS, ArmParams, TwoLinkParams, arm_params,
                       forward_kinematics)
+from . import crosscheck
 from .crosscheck import Case
 
 RIGID_TOL = 1e-9  # relative gap of M and g: far above rounding (~1e-16 measured), far below any modelling slip
@@ -339,11 +340,7 @@ def rest_case(robot: str, timestep: float = DEFAULT_TIMESTEP, duration: float = 
 
 def format_table(cases: list[Case]) -> str:
     """The rows as a text table; gaps carry the unit their name states (rad, m, relative, or a ratio)."""
-    w = max(len(c.name) for c in cases)
-    lines = [f"{'case':<{w}}  {'gap':>10}  {'tolerance':>10}  pass  detail"]
-    for c in cases:
-        lines.append(f"{c.name:<{w}}  {c.gap:>10.3e}  {c.tolerance:>10.1e}  {'yes ' if c.passed else 'NO  '}  {c.detail}")
-    return "\n".join(lines)
+    return crosscheck.format_table(cases, gap="gap")
 
 
 def run_crosscheck_arm(robot: str = "puma560", timestep: float = DEFAULT_TIMESTEP) -> list[Case]:
