@@ -212,23 +212,35 @@ def write_recording(path: str | os.PathLike, results: Mapping[str, LearningResul
     require(np.isfinite(v_max) and v_max > 0, f"v_max must be finite and > 0, got {v_max!r} rad/s")
     for name, res in results.items():
         require(res.iterations_done > 0, f"approach {name!r} has no iterations to record")
+    def content(rec: rr.RecordingStream) -> None:
+        log_config(rec, config)
+        # what the default views show goes first: the viewer draws while it is still reading a large file
+        log_error_norms(rec, results)
+        log_friction(rec, results, true_friction, v_max)
+        name, k = shown(results)
+        log_trajectories(rec, name, results[name], iterations=dict.fromkeys([k, 0]))
+        log_trajectories(rec, name, results[name], iterations=range(1, k))
+        for other, res in results.items():
+            if other != name:
+                log_trajectories(rec, other, res)
+
+    return _write_rrd(path, application_id, recording_id, blueprint(results), content)
+
+
+def _write_rrd(path: str | os.PathLike, application_id: str, recording_id: str | None, default_blueprint,
+               content: Callable[[rr.RecordingStream], None]) -> Path:
+    """The one writer of `.rrd` files: a fresh recording stream (no log time or tick timelines) saved to a
+    temporary file beside `path` with `default_blueprint`, filled by `content(rec)`, flushed, checked complete
+    (`_check_complete`) and renamed into place (`atomic_write`); on failure `path` is untouched."""
+
     def write(tmp: str) -> None:
         rec = rr.RecordingStream(application_id, recording_id=recording_id or str(uuid.uuid4()),
                                  send_properties=False)
         try:
             rec.set_log_time_enabled(False)
             rec.set_log_tick_enabled(False)
-            rec.save(tmp, default_blueprint=blueprint(results))
-            log_config(rec, config)
-            # what the default views show goes first: the viewer draws while it is still reading a large file
-            log_error_norms(rec, results)
-            log_friction(rec, results, true_friction, v_max)
-            name, k = shown(results)
-            log_trajectories(rec, name, results[name], iterations=dict.fromkeys([k, 0]))
-            log_trajectories(rec, name, results[name], iterations=range(1, k))
-            for other, res in results.items():
-                if other != name:
-                    log_trajectories(rec, other, res)
+            rec.save(tmp, default_blueprint=default_blueprint)
+            content(rec)
             rec.flush()
         finally:
             rec.disconnect()
@@ -426,26 +438,15 @@ def write_arm_recording(path: str | os.PathLike, results: Mapping[str, LearningR
     model = getattr(plant, "model", None)
     require(model is not None and hasattr(model, "ngeom"), "plant must be a MujocoArm (its .model has the geoms)")
 
-    def write(tmp: str) -> None:
-        rec = rr.RecordingStream(application_id, recording_id=recording_id or str(uuid.uuid4()),
-                                 send_properties=False)
-        try:
-            rec.set_log_time_enabled(False)
-            rec.set_log_tick_enabled(False)
-            shown = next(iter(results))
-            rec.save(tmp, default_blueprint=arm_blueprint(results, shown, getattr(params, "name", "arm")))
-            log_config(rec, config)
-            log_error_norms(rec, results)
-            log_arm(rec, model, results, lambda q: tool_path(params, q)[0],
-                    lambda r, x: tool_path_error(params, r, x).position)
-            log_arm_iterations(rec, model, results)
-            rec.flush()
-        finally:
-            rec.disconnect()
-        _check_complete(tmp, path)
+    def content(rec: rr.RecordingStream) -> None:
+        log_config(rec, config)
+        log_error_norms(rec, results)
+        log_arm(rec, model, results, lambda q: tool_path(params, q)[0],
+                lambda r, x: tool_path_error(params, r, x).position)
+        log_arm_iterations(rec, model, results)
 
-    atomic_write(path, write)
-    return Path(path)
+    blueprint_ = arm_blueprint(results, next(iter(results)), getattr(params, "name", "arm"))
+    return _write_rrd(path, application_id, recording_id, blueprint_, content)
 
 
 def read_entity_paths(path: str | os.PathLike) -> set[str]:
