@@ -27,13 +27,13 @@ from typing import Any, Literal
 
 import numpy as np
 
-from .controllers import inertia_feedforward, resolve
+from .controllers import resolve
 from .errors import ConfigError, finite, require
 from .params import ControllerParams
 from .reference import Reference
 
-__all__ = ["ARRAY_FIELDS", "Episode", "INJECTIONS", "Injection", "PAPER_NOISE_VARIANCE", "feedforward",
-           "measurement_noise", "run_episode", "signal"]
+__all__ = ["ARRAY_FIELDS", "Episode", "INJECTIONS", "Injection", "PAPER_NOISE_VARIANCE", "measurement_noise",
+           "run_episode", "signal"]
 
 Injection = Literal["reference", "torque"]
 INJECTIONS: tuple[Injection, ...] = ("reference", "torque")
@@ -135,11 +135,6 @@ def measurement_noise(N: int, variance: Any, seed: int | tuple[int, ...] | np.ra
         v = rng.standard_normal(N)  # drawn even for variance 0, so a seed names one realisation at any level
         return math.sqrt(float(var)) * v
     return np.sqrt(var) * rng.standard_normal((N, n))
-
-
-def feedforward(r: np.ndarray, T: float, J_ff: float) -> np.ndarray:
-    """Eq. 32 on r with r[-1] = r[-2] = r[0] (`mjilc.controllers.inertia_feedforward`)."""
-    return inertia_feedforward(r, T, J_ff)
 
 
 def _initial_state(plant: Any, n: int) -> tuple[Any, Any]:

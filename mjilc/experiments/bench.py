@@ -237,7 +237,7 @@ def bench_plants(settings: dict[str, Any]) -> dict[str, Any]:
         closed_plant = MujocoJoint(timestep=timestep)
         raw = raw_mujoco_episode(timestep, T, N)  # on the very model MujocoJoint builds
         model, data, nstep = raw.model, raw.data, raw.nstep
-        episode = run_episode(closed_plant, ref, controller=controller, ilc_input=ilc, friction_torque=fric, seed=1)
+        episode = run_episode(closed_plant, ref, controller=controller, ilc_input=ilc, friction_feedforward=fric, seed=1)
         torque = episode.u.tolist()
 
         def replay() -> float:
@@ -251,7 +251,7 @@ def bench_plants(settings: dict[str, Any]) -> dict[str, Any]:
 
         def closed() -> float:
             t0 = time.perf_counter()
-            run_episode(closed_plant, ref, controller=controller, ilc_input=ilc, friction_torque=fric, seed=1)
+            run_episode(closed_plant, ref, controller=controller, ilc_input=ilc, friction_feedforward=fric, seed=1)
             return time.perf_counter() - t0
 
         for _ in range(settings["warmup"]):
@@ -281,7 +281,7 @@ def bench_plants(settings: dict[str, Any]) -> dict[str, Any]:
     def episode_on(plant) -> Callable[[], float]:
         def run() -> float:
             t0 = time.perf_counter()
-            run_episode(plant, ref, controller=controller, ilc_input=ilc, friction_torque=fric, seed=1)
+            run_episode(plant, ref, controller=controller, ilc_input=ilc, friction_feedforward=fric, seed=1)
             return time.perf_counter() - t0
         return run
 

@@ -51,7 +51,7 @@ def evaluate(plant: Plant, reference: Reference, *, controller: ControllerParams
              seed: int, u_ilc: np.ndarray | None = None, u_fric: np.ndarray | None = None) -> float:
     """Mean ||r - x||_2 over TRANSFER_SEEDS noise realisations (seeded by (seed, 10_000 + s))."""
     return float(np.mean([run_episode(plant, reference, controller=controller, ilc_input=u_ilc,
-                                      friction_torque=u_fric, noise_variance=noise_variance,
+                                      friction_feedforward=u_fric, noise_variance=noise_variance,
                                       seed=(seed, 10_000 + s)).error_norm for s in range(TRANSFER_SEEDS)]))
 
 
