@@ -5,12 +5,13 @@
 NumPy operations over B (the PD of eq. 31 and the PID, gains per member), then every plant is stepped through
 the sample:
 
-* `MujocoJoint` (Coulomb, asymmetric Coulomb, LuGre): one `mujoco.rollout.Rollout` call per sample over the
-  members' models and states, the control held for the sample's substeps, on `threads` threads in MuJoCo's C
-  thread pool (the GIL released). Members whose models differ in size or timestep go in separate calls.
-  Warm start: `Rollout` starts every call from a zero warm start, and so does `MujocoJoint.step` (its solver
-  warm start is cleared before each sample), so the serial and batched paths run the same policy and agree
-  to rounding (not bit for bit: docs/batch.md gives the measured differences).
+* `MujocoJoint` (Coulomb, asymmetric Coulomb, LuGre): one `mujoco.batch.Batch.step` call per sample over the
+  members' states (each on its own MjModel), the control held for the sample's substeps, on `threads`
+  threads in MuJoCo's C thread pool. Members whose models differ in layout or timestep go in separate
+  batches. Warm start: every sample starts from a zero solver warm start on both paths (`MujocoJoint.step`
+  clears it, the batch writes zeros into its rows), and `Batch` runs exactly `mj_step`; the two paths agree
+  to the rounding of the vectorised controller (docs/batch.md; `mujoco.rollout`, measured slower here, is
+  not used).
 * `AnalyticJoint` (the exact eq. 28-29): a vectorised closed-form step over B, masks for the stick, slip and
   reversal branches; at most three passes per sample (stop, then reverse), as in `AnalyticJoint.step`.
 * Everything else runs serially inside the batch, member by member through `run_episode` (exactly the serial
@@ -159,97 +160,124 @@ def _g_h_array(a: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
 
 
 class MujocoBatch:
-    """B `MujocoJoint`s (not Stribeck) stepped together by `mujoco.rollout.Rollout`: one call per sample and per
-    group of compatible models (same state size, control size and substeps)."""
+    """MuJoCo members stepped together by `mujoco.batch.Batch` (MuJoCo >= 4.1): `MujocoJoint`s (not Stribeck)
+    and `MujocoArm`s. One `step` call per sample and per group of members with the same plant class, MjData
+    layout and substeps, on `threads` threads (the caller's included) in MuJoCo's C thread pool.
+
+    Each member is one row of its group's mjSTATE_INTEGRATION state, loaded from its plant's MjData at the
+    start and run on the plant's own MjModel (`Batch.set_models`). Torques and positions are "lanes", one per
+    joint, members in order (a joint 1 lane, an arm n). Per sample the lanes' torques are written into the
+    bound `ctrl` rows, a `MujocoJoint` row's solver warm start is zeroed (as `MujocoJoint.step` does; a
+    `MujocoArm` carries it, as `mj_step` does), and `step(nstep=substeps)` runs the sample's substeps in C,
+    which MuJoCo documents as bit-identical to a loop over one MjData per simulation, i.e. to the serial
+    plant's `step` (docs/batch.md). A member whose simulation raises a MuJoCo error is recorded in `errors`
+    and keeps its state; the others go on."""
 
     def __init__(self, plants: Sequence[Any], T: float, threads: int) -> None:
         import mujoco
-        import mujoco.rollout
+        import mujoco.batch
+
+        from .plants.mujoco import MujocoJoint
 
         self.mujoco = mujoco
         self.plants = list(plants)
         self.threads = threads
-        self.full = int(mujoco.mjtState.mjSTATE_FULLPHYSICS)
-        self.spec = int(mujoco.mjtState.mjSTATE_CTRL) | int(mujoco.mjtState.mjSTATE_QFRC_APPLIED)
+        self.spec = int(mujoco.mjtState.mjSTATE_INTEGRATION)
+        lanes: list[np.ndarray] = []
+        offset = 0
         groups: dict[tuple, list[int]] = {}
         for j, p in enumerate(self.plants):
             m = p.model
-            key = (mujoco.mj_stateSize(m, self.full), mujoco.mj_stateSize(m, self.spec), m.nv, m.nu,
-                   p.substeps(T), m.nsensordata)
+            n = int(getattr(p, "n_joints", 1))
+            lanes.append(np.arange(offset, offset + n))
+            offset += n
+            key = (type(p).__name__, m.nq, m.nv, m.nu, m.na, m.nbody, m.njnt, m.nsensordata, m.narena, m.nbuffer,
+                   p.substeps(T))
             groups.setdefault(key, []).append(j)
+        self.n_lanes = offset
         self.groups = []
-        for (nstate, nctrl, nv, nu, nstep, nsens), members in groups.items():
+        for key, members in groups.items():
             ps = [self.plants[j] for j in members]
-            models = [p.model for p in ps]
-            nthread = min(threads, len(ps))
-            roll = mujoco.rollout.Rollout(nthread=nthread if nthread > 1 else 0)
-            scratch = [mujoco.MjData(models[0]) for _ in range(max(1, nthread))]
             Bg = len(ps)
-            state0 = np.empty((Bg, nstate))
+            batch = mujoco.batch.Batch(ps[0].model, Bg, nthread=min(threads, Bg))
+            batch.set_models([p.model for p in ps])
             for i, p in enumerate(ps):
-                mujoco.mj_getState(p.model, p.data, state0[i], self.full)
-            control = np.zeros((Bg, nstep, nctrl))
-            ctrl_idx = np.array([p._act for p in ps])
-            qfrc_idx = np.array([nu + p._dadr for p in ps])
-            control[np.arange(Bg), :, qfrc_idx] = np.array([p._offset for p in ps])[:, None]
-            qpos_i = 1 + np.array([p._qadr for p in ps])  # FULLPHYSICS: time, qpos, qvel, act, ...
-            qvel_i = 1 + models[0].nq + np.array([p._dadr for p in ps])
+                mujoco.mj_getState(p.model, p.data, batch.state[i], self.spec)
+            rows, ctrl_i, qpos_i, qvel_i = [], [], [], []
+            for i, p in enumerate(ps):
+                if type(p) is MujocoJoint:
+                    lane_rows, c, q, d = [i], [p._act], [p._qadr], [p._dadr]
+                else:  # MujocoArm: motor k drives joint k (checked when it is built), q = qpos, qd = qvel
+                    c = q = d = list(range(p.n_joints))
+                    lane_rows = [i] * p.n_joints
+                rows.append(lane_rows)
+                ctrl_i.append(c)
+                qpos_i.append(q)
+                qvel_i.append(d)
             self.groups.append({
-                "members": np.array(members), "plants": ps, "models": models, "rollout": roll, "data": scratch,
-                "state0": state0, "control": control, "ctrl_idx": ctrl_idx, "rows": np.arange(Bg), "nstep": nstep,
-                "out": np.empty((Bg, nstep, nstate)), "sens": np.empty((Bg, nstep, nsens)),
-                "qpos_i": qpos_i, "qvel_i": qvel_i})
+                "members": members, "plants": ps, "batch": batch, "nstep": key[-1],
+                "lanes": np.concatenate([lanes[j] for j in members]), "rows": np.concatenate(rows),
+                "ctrl_i": np.concatenate(ctrl_i), "qpos_i": np.concatenate(qpos_i), "qvel_i": np.concatenate(qvel_i),
+                "ctrl": batch.bind("ctrl"), "qpos": batch.bind("qpos"), "qvel": batch.bind("qvel"),
+                "warm": batch.bind("qacc_warmstart") if key[0] == "MujocoJoint" else None})
         self.B = len(self.plants)
+        self.errors: dict[int, str] = {}  # member -> the MuJoCo error its simulation raised
 
     def positions(self) -> tuple[np.ndarray, np.ndarray]:
-        x, v = np.empty(self.B), np.empty(self.B)
+        """(positions, velocities) of every lane."""
+        x, v = np.empty(self.n_lanes), np.empty(self.n_lanes)
         for g in self.groups:
-            x[g["members"]] = g["state0"][g["rows"], g["qpos_i"]]
-            v[g["members"]] = g["state0"][g["rows"], g["qvel_i"]]
+            x[g["lanes"]] = g["qpos"][g["rows"], g["qpos_i"]]
+            v[g["lanes"]] = g["qvel"][g["rows"], g["qvel_i"]]
         return x, v
 
     def step(self, x: np.ndarray, v: np.ndarray, u: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
-        """Hold u (B,) for one sample from the stored states (x, v are not read); return the new (x, v)."""
-        x_new, v_new = np.empty(self.B), np.empty(self.B)
+        """Hold the lanes' torques u for one sample from the stored states (x, v are not read); return the
+        lanes' new (positions, velocities)."""
+        x_new, v_new = np.empty(self.n_lanes), np.empty(self.n_lanes)
         for g in self.groups:
-            rows, ctrl = g["rows"], g["control"]
-            ctrl[rows, :, g["ctrl_idx"]] = u[g["members"]][:, None]
-            g["rollout"].rollout(g["models"], g["data"], g["state0"], ctrl, control_spec=self.spec,
-                                 skip_checks=True, nstep=g["nstep"], state=g["out"], sensordata=g["sens"])
-            s = g["state0"]
-            s[:] = g["out"][:, -1, :]
-            x_new[g["members"]] = s[rows, g["qpos_i"]]
-            v_new[g["members"]] = s[rows, g["qvel_i"]]
+            rows, lanes = g["rows"], g["lanes"]
+            g["ctrl"][rows, g["ctrl_i"]] = u[lanes]
+            if g["warm"] is not None:
+                g["warm"].fill(0.0)  # every sample from a zero solver warm start, as `MujocoJoint.step`
+            try:
+                g["batch"].step(nstep=g["nstep"])
+            except self.mujoco.batch.SimulationError as exc:  # those members keep their state; the rest ran
+                for i in exc.ids.tolist():
+                    self.errors.setdefault(g["members"][int(i)], g["batch"].error(int(i)))
+            x_new[lanes] = g["qpos"][rows, g["qpos_i"]]
+            v_new[lanes] = g["qvel"][rows, g["qvel_i"]]
         return x_new, v_new
 
     def finish(self, x: np.ndarray, v: np.ndarray) -> None:
-        """Leave every plant's MjData in its final state (time, qpos, qvel, act; then mj_forward)."""
+        """Leave every plant's MjData in its final state (the batch's row; then mj_forward)."""
         mj = self.mujoco
         for g in self.groups:
             for i, p in enumerate(g["plants"]):
-                mj.mj_setState(p.model, p.data, g["state0"][i], self.full)
-                p.data.qacc_warmstart[:] = 0.0
+                mj.mj_setState(p.model, p.data, g["batch"].state[i], self.spec)
                 mj.mj_forward(p.model, p.data)
 
     def close(self) -> None:
-        for g in self.groups:
-            g["rollout"].close()
+        self.groups = []
 
 
-def _vector_controller(ctl: Any) -> tuple[float, float, float] | None:
-    """(kp, kd/T, ki T) of a PD or PID with one gain per joint, else None (the controller runs serially)."""
+def _gains(ctl: Any, n: int, preload: Any) -> tuple[np.ndarray, np.ndarray, np.ndarray, np.ndarray] | None:
+    """(kp, kd/T, ki T, u_I[-1]) per joint of a PD or PID after `reset(n, preload)` (which validates the preload
+    as run_episode does), else None: any other controller runs serially."""
     if type(ctl) not in (PD, PID):
         return None
-    gains = [ctl.kp, ctl.kd, getattr(ctl, "ki", 0.0)]
-    if any(isinstance(g, tuple) for g in gains):
-        return None
-    return float(ctl.kp), float(ctl.kd) / ctl.T, float(getattr(ctl, "ki", 0.0)) * ctl.T
+    ctl.reset(n, preload)
+    one = np.ones(n)
+    return (one * ctl._kp, one * ctl._kd_T, one * getattr(ctl, "_ki_T", 0.0), one * getattr(ctl, "_I", 0.0))
 
 
 def _kind(plant: Any) -> str:
     from .plants.analytic import AnalyticJoint
+    from .plants.arm import MujocoArm
     from .plants.mujoco import MujocoJoint
 
+    if type(plant) is MujocoArm:
+        return "mujoco"
     if int(getattr(plant, "n_joints", 1)) != 1:
         return "serial"
     if type(plant) is AnalyticJoint:
@@ -303,16 +331,14 @@ def run_episodes(
             raise ConfigError(f"references[{j}] must be an mjilc.reference.Reference, got {type(ref).__name__}")
         require(inj in INJECTIONS, f"injections[{j}] must be one of {INJECTIONS}, got {inj!r}")
         kind = _kind(plant)
+        n = int(getattr(plant, "n_joints", 1))
         ctl = ff = gains = None
-        if kind != "serial" and isinstance(ctls[j], ControllerParams):  # the paper's PD / PID, as `resolve` builds it
-            c = ctls[j]
-            ctl = c
+        if kind != "serial" and n == 1 and isinstance(ctls[j], ControllerParams):  # the paper's PD / PID
+            c = ctl = ctls[j]
             ff = ffs[j] if ffs[j] is not None else InertiaFeedForward(c.J_ff)
-            gains = (float(c.kp), float(c.kd) / c.T, float(c.ki) * c.T)
         elif kind != "serial":
-            ctl, ff = resolve(ctls[j], ffs[j], 1)
-            gains = _vector_controller(ctl)
-            if gains is None:
+            ctl, ff = resolve(ctls[j], ffs[j], n)
+            if type(ctl) not in (PD, PID):
                 kind = "serial"
         if kind == "serial":
             fast.append({"j": j, "kind": "serial"})
@@ -320,31 +346,31 @@ def run_episodes(
         T = finite("controller T", ctl.T, "s")
         require(abs(ref.T - T) <= 1e-12 * T,
                 f"reference sample time {ref.T!r} s differs from controller T = {T!r} s; build the reference at T")
-        require(ref.n_joints == 1, f"references[{j}] has {ref.n_joints} joints, the plant 1")
+        require(ref.n_joints == n, f"references[{j}] has {ref.n_joints} joint(s), the plant {n}")
         N = ref.N
-        u_ilc = signal("ilc_input", ilcs[j], N)
-        u_fric = signal("friction_feedforward", frics[j], N)
-        v = measurement_noise(N, noises[j], seeds_[j])
-        if type(ff) is InertiaFeedForward:  # eq. 32 depends only on the reference and J*: computed once per pair
+        u_ilc = signal("ilc_input", ilcs[j], N, n)
+        u_fric = signal("friction_feedforward", frics[j], N, n)
+        v = measurement_noise(N, noises[j], seeds_[j], n)
+        if type(ff) is InertiaFeedForward and n == 1:  # eq. 32 depends only on the reference and J*: once per pair
             key = (id(ref), ff.J if ff.J is not None else plant.params.J)
             if key not in ff_cache:
                 ff_cache[key] = signal("feed-forward torque", ff.torque(ref, plant), N)
             u_ff = ff_cache[key]
         else:
-            u_ff = signal("feed-forward torque", ff.torque(ref, plant), N)
+            u_ff = signal("feed-forward torque", ff.torque(ref, plant), N, n)
         preload = ff.integral_preload(ref, plant)
         if isinstance(ctl, ControllerParams) and preload is None:  # the integral (if any) starts at 0
-            I0 = 0.0
+            one = np.ones(1)
+            gains = (one * ctl.kp, one * (float(ctl.kd) / ctl.T), one * (float(ctl.ki) * ctl.T), one * 0.0)
         else:
             if isinstance(ctl, ControllerParams):
                 ctl = PD(ctl.kp, ctl.kd, ctl.T) if ctl.ki == 0 else PID(ctl.kp, ctl.kd, ctl.ki, ctl.T)
-            ctl.reset(1, preload)  # validates the preload as run_episode does (a PD refuses one)
-            I0 = float(getattr(ctl, "_I", 0.0))
+            gains = _gains(ctl, n, preload)
         r = ref.r
         r_c = r + u_ilc if inj == "reference" else r
         u_open = u_ff + u_fric + (u_ilc if inj == "torque" else 0.0)
-        fast.append({"j": j, "kind": kind, "ref": ref, "T": T, "N": N, "r_c": r_c, "v": v, "u_open": u_open,
-                     "u_ff": u_ff, "u_fric": u_fric, "u_ilc": u_ilc, "gains": gains, "I0": I0, "inj": inj})
+        fast.append({"j": j, "kind": kind, "n": n, "ref": ref, "T": T, "N": N, "r_c": r_c, "v": v,
+                     "u_open": u_open, "u_ff": u_ff, "u_fric": u_fric, "u_ilc": u_ilc, "gains": gains, "inj": inj})
 
     for item in fast:  # the members that cannot be batched: serially, exactly run_episode
         if item["kind"] == "serial":
@@ -367,33 +393,43 @@ def run_episodes(
 
 
 def _lockstep(plants: list, items: list[dict], T: float, N: int, threads: int) -> list[Episode | Exception]:
+    """The lock-step loop over "lanes", one per joint (a single joint 1 lane, an arm n): the PD / PID of every
+    lane is one set of NumPy operations (its gains per lane), then the exact members' lanes take
+    `AnalyticBatch.step` and the MuJoCo members' lanes `MujocoBatch.step`."""
     B = len(items)
-    kinds = [it["kind"] for it in items]
-    ia = np.array([b for b in range(B) if kinds[b] == "analytic"], dtype=int)
-    im = np.array([b for b in range(B) if kinds[b] == "mujoco"], dtype=int)
-    for it, p in zip(items, plants):
-        p.reset(float(it["ref"].r[0]), 0.0)
-    ana = AnalyticBatch([plants[b] for b in ia], T) if ia.size else None
-    muj = MujocoBatch([plants[b] for b in im], T, threads) if im.size else None
-    rc = np.ascontiguousarray(np.stack([it["r_c"] for it in items], axis=1))  # (N, B): row i is sample i
-    vn = np.ascontiguousarray(np.stack([it["v"] for it in items], axis=1))
-    rcv = rc - vn  # e_c = (r_c - v) - x: run_episode's r_c - (x + v) to rounding
-    uo = np.ascontiguousarray(np.stack([it["u_open"] for it in items], axis=1))
-    kp = np.array([it["gains"][0] for it in items])
-    kdT = np.array([it["gains"][1] for it in items])
-    kiT = np.array([it["gains"][2] for it in items])
-    xs, xds, fbs, uis = [], [], [], []  # one new (B,) array per sample each: stacked at the end
-    pos, vel = np.empty(B), np.empty(B)
+    ns = [it["n"] for it in items]
+    offsets = np.cumsum([0] + ns)
+    L = int(offsets[-1])
+    lanes = [np.arange(offsets[b], offsets[b + 1]) for b in range(B)]
+    ana_members = [b for b in range(B) if items[b]["kind"] == "analytic"]
+    muj_members = [b for b in range(B) if items[b]["kind"] == "mujoco"]
+    ia = np.array([int(offsets[b]) for b in ana_members], dtype=int)  # one lane each
+    im = np.concatenate([lanes[b] for b in muj_members]) if muj_members else np.zeros(0, dtype=int)
+    for it, p, n in zip(items, plants, ns):
+        if n == 1:
+            p.reset(float(it["ref"].r[0]), 0.0)
+        else:
+            p.reset(it["ref"].r[0].copy(), np.zeros(n))
+    ana = AnalyticBatch([plants[b] for b in ana_members], T) if ana_members else None
+    muj = MujocoBatch([plants[b] for b in muj_members], T, threads) if muj_members else None
+
+    def lanes_of(key: str) -> np.ndarray:  # (N, L): row i is sample i, member b's joints in its lanes
+        return np.ascontiguousarray(np.concatenate([it[key].reshape(N, -1) for it in items], axis=1))
+
+    rcv = lanes_of("r_c") - lanes_of("v")  # e_c = (r_c - v) - x: run_episode's r_c - (x + v) to rounding
+    uo = lanes_of("u_open")
+    kp, kdT, kiT, integ = (np.concatenate([it["gains"][g] for it in items]) for g in range(4))
+    xs, xds, fbs, uis = [], [], [], []  # one new (L,) array per sample each: stacked at the end
+    pos, vel = np.empty(L), np.empty(L)
     if ana is not None:
         pos[ia], vel[ia] = ana.positions()
     if muj is not None:
         pos[im], vel[im] = muj.positions()
-    prev = np.zeros(B)
-    integ = np.array([it["I0"] for it in items])
-    failed = np.zeros(B, dtype=bool)
-    fail_msg: list[str | None] = [None] * B
-    pd_only = not np.any(kiT)
-    zero = np.zeros(B)
+    prev = np.zeros(L)
+    failed = np.zeros(L, dtype=bool)
+    fail_msg: list[str | None] = [None] * L
+    pd_only = not np.any(kiT) and not np.any(integ)
+    zero = np.zeros(L)
     # a non-finite torque must not reach MuJoCo (it would reset the data): checked every sample when MuJoCo
     # members run; the exact plant just carries inf/nan, and the first non-finite torque is found at the end
     check = muj is not None
@@ -426,7 +462,7 @@ def _lockstep(plants: list, items: list[dict], T: float, N: int, threads: int) -
             elif ana is None:
                 pos, vel = muj.step(pos, vel, u)
             else:
-                pos, vel = np.empty(B), np.empty(B)
+                pos, vel = np.empty(L), np.empty(L)
                 pos[ia], vel[ia] = ana.step(xs[-1][ia], xds[-1][ia], u[ia])
                 pos[im], vel[im] = muj.step(xs[-1][im], xds[-1][im], u[im])
     finally:
@@ -436,25 +472,39 @@ def _lockstep(plants: list, items: list[dict], T: float, N: int, threads: int) -
         if muj is not None:
             muj.finish(pos[im], vel[im])
             muj.close()
-    X, XD, UFB, UI = (np.array(a).reshape(N, B) for a in (xs, xds, fbs, uis))
+    X, XD, UFB, UI = (np.array(a).reshape(N, L) for a in (xs, xds, fbs, uis))
     if not check:
         U = UFB + uo
         for b in np.flatnonzero(~np.all(np.isfinite(U), axis=0)).tolist():
             failed[b] = True
             fail_msg[b] = f"torque must be finite, got {float(U[np.argmin(np.isfinite(U[:, b])), b])!r} N m"
     finite_x = np.all(np.isfinite(X), axis=0) & np.isfinite(pos)
+    mujoco_errors = {} if muj is None else {muj_members[i]: msg for i, msg in muj.errors.items()}
     result: list[Episode | Exception] = []
     for b, it in enumerate(items):
-        if failed[b]:
-            result.append(ConfigError(fail_msg[b]))
+        lb = lanes[b]
+        bad = np.flatnonzero(failed[lb])
+        if b in mujoco_errors and not bad.size:  # what mujoco.mj_step raises on the serial path
+            import mujoco
+
+            result.append(mujoco.FatalError(mujoco_errors[b]))
             continue
-        if not finite_x[b]:
+        if bad.size:
+            result.append(ConfigError(fail_msg[int(lb[bad[0]])]))
+            continue
+        if not np.all(finite_x[lb]):
             result.append(FloatingPointError("the closed loop produced a non-finite state; check gains and sample time"))
             continue
-        r, x, v = it["ref"].r, X[:, b].copy(), it["v"]
-        u_fb, u_I = UFB[:, b].copy(), UI[:, b].copy()
+        sl = slice(int(offsets[b]), int(offsets[b + 1]))
+        shape = it["ref"].r.shape  # (N,) for one joint, (N, n) for n
+
+        def member(a: np.ndarray) -> np.ndarray:
+            return a[:, sl].reshape(shape)  # a view of the stacked lanes (copied where it is kept)
+
+        r, x, v = it["ref"].r, member(X).copy(), it["v"]
+        u_fb, u_I = member(UFB).copy(), member(UI).copy()
         y = x + v
-        arrays = {"t": it["ref"].t, "r": r, "x": x, "y": y, "e": r - y, "velocity": XD[:, b].copy(),
+        arrays = {"t": it["ref"].t, "r": r, "x": x, "y": y, "e": r - y, "velocity": member(XD).copy(),
                   "u": u_fb + it["u_open"], "u_fb": u_fb, "u_ff": it["u_ff"], "u_fric": it["u_fric"],
                   "u_ilc": it["u_ilc"], "u_I": u_I, "u_p": u_fb - u_I + it["u_fric"]}
         for a in arrays.values():

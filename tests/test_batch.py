@@ -18,8 +18,9 @@ C = ControllerParams()
 # Tolerances on the error norms (relative), derived in docs/batch.md. The exact plant: the batch runs the serial
 # operations except in the samples with a stop (g, h by expm1 instead of the series; NumPy's log1p) and with the
 # constants of the interval folded: measured <= 6e-16 relative on the norms, 3.3e-16 rad on x, so 1e-12 leaves
-# three decades. MuJoCo: `Rollout` and `MujocoJoint.step` run the same C code from the same zero warm start,
-# measured bit-identical; bounded at 1e-9.
+# three decades. MuJoCo: `mujoco.batch.Batch` runs `mj_step` as `MujocoJoint.step` / `MujocoArm.step` do (the same
+# warm-start policy); only the vectorised controller's rounding differs (e_c = (r_c - v) - x): measured <= 3e-15
+# rad on x, 2e-15 relative on the norms; bounded at 1e-9 (docs/batch.md).
 RTOL_EXACT = 1e-12
 RTOL_MUJOCO = 1e-9
 
@@ -82,7 +83,7 @@ def test_mujoco_batch_equals_serial(B, threads):
 
 
 def test_mixed_batch_groups_and_serial_members():
-    # Coulomb, asymmetric (offset torque through the rollout's control), LuGre (a bigger state: its own group),
+    # Coulomb, asymmetric (the offset torque in qfrc_applied of the state row), LuGre (a bigger state: its own group),
     # Stribeck (serial inside the batch), the exact plant and a user plant, all in one batch
     short = refs.paper(duration=1.0)
     makers = [lambda: MujocoJoint(), lambda: MujocoJoint(friction=AsymmetricCoulomb()),
@@ -96,6 +97,84 @@ def test_mixed_batch_groups_and_serial_members():
 
 class UserJoint(AnalyticJoint):
     """A user's plant (a subclass is not the exact plant as far as the batch knows: it runs serially)."""
+
+
+def arm_trial(robot, b, short, **extra):
+    """A design-rule arm trial as `mjilc.config` builds one: the PID on the nominal model (gains per joint), the
+    inverse-dynamics feed-forward with its gravity preload, a small ILC input and a noise seed per member."""
+    from mjilc.config import build
+
+    exp = build({"plant": {"robot": robot}, "reference": {"duration": 1.0 if short else 4.0}})
+    n, N = exp.reference.n_joints, exp.reference.N
+    u = 1e-3 * np.random.default_rng(b).standard_normal((N, n))
+    return {"reference": exp.reference, "controller": exp.arm.controller(), "feedforward": exp.arm.feedforward(),
+            "ilc_input": u, "seed": (3, b), **extra}
+
+
+def run_arm(plants, trials, **kw):
+    keys = ("controller", "feedforward", "ilc_input", "seed")
+    return run_episodes(plants, [t["reference"] for t in trials], **{f"{k}s": [t[k] for t in trials] for k in keys},
+                        **kw)
+
+
+@pytest.mark.parametrize("threads", [1, 2])
+def test_arm_batch_equals_serial(threads):
+    # three PUMA 560 members (PID per joint with the gravity preload; one with its ILC input as torque) on MuJoCo
+    from mjilc.plants import MujocoArm
+
+    trials = [arm_trial("puma560", b, short=True) for b in range(3)]
+    serial = [run_episode(MujocoArm("puma560"), t["reference"], controller=t["controller"],
+                          feedforward=t["feedforward"], ilc_input=t["ilc_input"], seed=t["seed"]) for t in trials]
+    fresh = [arm_trial("puma560", b, short=True) for b in range(3)]  # fresh PIDs (a PID keeps its memory)
+    batched = run_arm([MujocoArm("puma560") for _ in fresh], fresh, threads=threads)
+    for a, b in zip(serial, batched):
+        assert not isinstance(b, Exception), b
+        assert b.x.shape == a.x.shape == (trials[0]["reference"].N, 6)
+        assert abs(a.error_norm - b.error_norm) <= RTOL_MUJOCO * a.error_norm
+        np.testing.assert_allclose(b.x, a.x, rtol=0, atol=RTOL_MUJOCO)
+        np.testing.assert_allclose(b.u_I, a.u_I, rtol=0, atol=RTOL_MUJOCO * 1e3)  # the integral holds gravity
+        assert abs(a.u_I[0, 1]) > 10.0  # the gravity preload is in it (joint 2: 31.6 N m preload, 36.1 at k = 0)
+        np.testing.assert_array_equal(b.u_ff, a.u_ff)
+        np.testing.assert_allclose(b.u_p, a.u_p, rtol=0, atol=RTOL_MUJOCO * 1e3)
+
+
+def test_arms_joints_and_serial_arms_in_one_batch():
+    # a PUMA 560, a two-link arm (another layout: its own group), a single joint and a Pinocchio reference arm
+    # (serial inside the batch) in one call: each member gets its own serial episode
+    from mjilc.plants import MujocoArm, ReferenceArm
+
+    short = refs.paper(duration=1.0)
+    trials = [arm_trial("puma560", 0, short=True), arm_trial("two_link", 1, short=True),
+              {"reference": short, "controller": C, "feedforward": None, "ilc_input": inputs(1)[0][:short.N],
+               "seed": 5}, arm_trial("two_link", 2, short=True)]
+    makers = [lambda: MujocoArm("puma560"), lambda: MujocoArm("two_link"), lambda: MujocoJoint(),
+              lambda: ReferenceArm("two_link")]
+    serial = [run_episode(m(), t["reference"], controller=t["controller"], feedforward=t["feedforward"],
+                          ilc_input=t["ilc_input"], seed=t["seed"]) for m, t in zip(makers, trials)]
+    trials = [arm_trial("puma560", 0, short=True), arm_trial("two_link", 1, short=True), trials[2],
+              arm_trial("two_link", 2, short=True)]  # fresh controllers (a PID keeps its memory)
+    batched = run_arm([m() for m in makers], trials, threads=2)
+    for a, b in zip(serial, batched):
+        assert not isinstance(b, Exception), b
+        assert b.x.shape == a.x.shape
+        assert abs(a.error_norm - b.error_norm) <= RTOL_MUJOCO * a.error_norm
+        np.testing.assert_allclose(b.x, a.x, rtol=0, atol=RTOL_MUJOCO)
+
+
+def test_arm_experiment_batched_gives_the_serial_curves():
+    # `simulate` of a PUMA 560 experiment with every approach: the batched driver gives the serial curves
+    from mjilc.config import build
+    from mjilc.experiments.runner import simulate
+
+    exp = build({"experiment": {"iterations": 2}, "plant": {"robot": "puma560"}, "reference": {"duration": 1.0},
+                 "approach": [{"kind": "conventional"}, {"kind": "two-step"}, {"kind": "norm-optimal"}]})
+    serial = simulate(exp, "mujoco", batch=False)
+    batched = simulate(exp, "mujoco", batch=True, threads=2)
+    for name, a in serial.items():
+        b = batched[name]
+        assert b.status == a.status == "completed" and b.iterations_done == a.iterations_done == 2
+        np.testing.assert_allclose(b.error_norms, a.error_norms, rtol=RTOL_MUJOCO, atol=0)
+        np.testing.assert_allclose(b.u_ilc, a.u_ilc, rtol=0, atol=RTOL_MUJOCO)
 
 
 def paper_learners(plant, names=("conventional", "parametric", "combined"), **kw):

@@ -25,7 +25,8 @@ SUMMARY_KEYS = {
     # serial against lock-step batched (mjilc.batch)
     "protocol_mujoco_batched_over_serial_physics", "protocol_mujoco_serial_over_serial_physics",
     "sweep64_mujoco_batched_over_serial_physics", "sweep64_mujoco_serial_over_serial_physics",
-    "analytic_batch64_speedup",
+    "analytic_batch64_speedup", "arm_batched_over_serial",
+    *(f"mujoco_{m}_B{B}_threads2_over_mj_step" for m in ("batch", "rollout") for B in (5, 64)),
 }
 FIGURE_KEYS = {
     *(f"mujoco_{k}_{t}" for k in ("raw_episode", "replay_episode", "closed_episode", "raw_samples_per_s",
@@ -45,6 +46,8 @@ FIGURE_KEYS = {
       for m in ("physics", "serial", "batched", "serial_over_serial_physics", "batched_over_serial_physics")),
     "batch_analytic_serial_samples_per_s_B64", "batch_analytic_batched_samples_per_s_B64",
     "batch_analytic_speedup_B64",
+    *(f"batch_mechanism_{m}_B{B}_threads{t}_over_mj_step" for m in ("batch", "rollout") for B in (5, 64) for t in (1, 2)),
+    *(f"batch_arm_puma560_{k}" for k in ("serial", "batched", "batched_over_serial")),
 }
 
 

@@ -35,8 +35,11 @@ warm-up, wall time by `time.perf_counter`):
   (``protocol_mujoco_batched_over_serial_physics``, ``sweep64_mujoco_batched_over_serial_physics``, and the
   serial runs' ``..._serial_over_serial_physics``); the exact plant at B = 64, controller included
   (``analytic_batch64_speedup``: batched / serial samples/s); member-samples/s against B = 1, 2, 5, 16, 64 and
-  MuJoCo threads 1, 2 ("batch_scaling", with the 1-minute load average before and after). `mjilc paper` and
-  the protocol figures above run batched (their default).
+  MuJoCo threads 1, 2 ("batch_scaling", with the 1-minute load average before and after); the MuJoCo
+  mechanism, `mujoco.batch.Batch` (what the batch uses) against `mujoco.rollout.Rollout`, per member-sample
+  over `mj_step(m, d, nstep)` at B = 5 and 64 on 1 and 2 threads (``batch_mechanism_*``); the PUMA 560
+  experiment (`examples/puma560.toml`, 7 approaches, 2 iterations) batched over serial
+  (``arm_batched_over_serial``). `mjilc paper` and the protocol figures above run batched (their default).
 * **Memory.** The paper protocol (MuJoCo plant) in a fresh subprocess that reports its own peak resident
   memory after its imports and at the end, so neither the bench's own allocations nor other children of
   this process count. The peak is the kernel's VmHWM (/proc/self/status), not ru_maxrss: on Linux a child
@@ -93,6 +96,8 @@ def _settings(quick: bool) -> dict[str, Any]:
         "batch_sweep_iterations": 1,  # 64 chains x 1 trial: 64 MuJoCo episodes per run
         "batch_sweep_N": 100 if quick else 400,
         "batch_scaling_N": 50 if quick else 100,  # throughput against B and threads: short episodes
+        "batch_mechanism_samples": 50 if quick else 200,  # Rollout against Batch: samples per timing
+        "batch_arm_iterations": 1 if quick else 2,  # examples/puma560.toml, serial against batched
         "batch_B_values": [1, 2, 5, 16, 64],
         "batch_threads": [1, 2],
         "ilc_repeats": 3 if quick else 7,
@@ -586,9 +591,111 @@ def bench_batch(settings: dict[str, Any]) -> dict[str, Any]:
             run_episodes(plants, ref400, seeds=list(range(B)))
             times.append(time.perf_counter() - t0)
         rows.append({"plant": "analytic", "B": B, "threads": 1, "samples_per_s": B * ref400.N / min(times)})
+    out.update(bench_mechanism(settings))
+    out.update(bench_arm_batch(settings))
     if load:
         load.append(os.getloadavg()[0])
     return {"figures": out, "scaling": rows, "load_1min_before_after": load}
+
+
+def bench_mechanism(settings: dict[str, Any]) -> dict[str, Any]:
+    """The MuJoCo mechanism for a lock-step batch: B copies of the paper joint, a control written every sample
+    and the sample's substeps run, by `mujoco.batch.Batch.step(nstep=)` (what `mjilc.batch` uses, the warm start
+    zeroed per sample as there) and by `mujoco.rollout.Rollout.rollout` (one call per sample, as `mjilc.batch`
+    did before), each per member-sample over B x `mj_step(m, d, nstep)` (the serial physics, measured beside
+    it), minimum of repeats, at B = 5 and 64 on 1 and 2 threads."""
+    import mujoco
+    import mujoco.batch
+    import mujoco.rollout
+
+    from ..plants import MujocoJoint
+
+    m = MujocoJoint().model
+    nstep = round(settings["T"] / m.opt.timestep)
+    S = settings["batch_mechanism_samples"]
+    full, ctrl_spec = mujoco.mjtState.mjSTATE_FULLPHYSICS, mujoco.mjtState.mjSTATE_CTRL
+    u = 0.3 * np.sin(0.05 * np.arange(S))  # above f_c most of the time: the friction constraint is active
+
+    def serial(B: int) -> float:
+        ds = [mujoco.MjData(m) for _ in range(B)]
+        t0 = time.perf_counter()
+        for un in u.tolist():
+            for d in ds:
+                d.ctrl[0] = un
+                d.qacc_warmstart[:] = 0.0
+                mujoco.mj_step(m, d, nstep)
+        return time.perf_counter() - t0
+
+    def batch(B: int, threads: int) -> float:
+        b = mujoco.batch.Batch(m, B, nthread=threads)
+        b.reset()
+        ctrl, warm = b.bind("ctrl"), b.bind("qacc_warmstart")
+        t0 = time.perf_counter()
+        for un in u.tolist():
+            ctrl[:] = un
+            warm.fill(0.0)
+            b.step(nstep=nstep)
+        return time.perf_counter() - t0
+
+    def rollout(B: int, threads: int) -> float:
+        d = mujoco.MjData(m)
+        nstate = mujoco.mj_stateSize(m, full)
+        s0 = np.empty((B, nstate))
+        mujoco.mj_getState(m, d, s0[0], full)
+        s0[:] = s0[0]
+        control = np.zeros((B, nstep, 1))
+        state, sens = np.empty((B, nstep, nstate)), np.empty((B, nstep, m.nsensordata))
+        scratch = [mujoco.MjData(m) for _ in range(threads)]
+        with mujoco.rollout.Rollout(nthread=threads if threads > 1 else 0) as roll:
+            t0 = time.perf_counter()
+            for un in u.tolist():
+                control[:] = un
+                roll.rollout([m] * B, scratch, s0, control, control_spec=ctrl_spec, skip_checks=True, nstep=nstep,
+                             state=state, sensordata=sens)
+                s0[:] = state[:, -1]
+            return time.perf_counter() - t0
+
+    out: dict[str, Any] = {}
+    repeats = max(3, settings["batch_repeats"])
+    for B in (5, 64):
+        for threads in settings["batch_threads"]:
+            ref, times = [], {"batch": [], "rollout": []}
+            for _ in range(repeats):
+                ref.append(serial(B))
+                times["batch"].append(batch(B, threads))
+                times["rollout"].append(rollout(B, threads))
+            for name, ts in times.items():
+                out[f"batch_mechanism_{name}_B{B}_threads{threads}_over_mj_step"] = {
+                    **_stats([t / min(ref) for t in ts], "",
+                             f"{name}: {B} members, {threads} thread(s), over {B} x mj_step(m, d, {nstep}) per sample"),
+                    "min_over_min": min(ts) / min(ref)}
+    return out
+
+
+def bench_arm_batch(settings: dict[str, Any]) -> dict[str, Any]:
+    """`examples/puma560.toml` (7 approaches on the PUMA 560 in MuJoCo) for a few iterations, `simulate` serial
+    against batched on 2 threads, interleaved, minimum of repeats."""
+    from ..config import load
+    from .runner import simulate
+
+    example = Path(__file__).resolve().parents[2] / "examples" / "puma560.toml"
+    if not example.is_file():  # an installed wheel has no examples/: the row is left out
+        return {}
+    exp = load(example).with_overrides(iterations=settings["batch_arm_iterations"])
+    ser, bat = [], []
+    for _ in range(settings["batch_repeats"]):
+        t0 = time.perf_counter()
+        simulate(exp, "mujoco", batch=False)
+        ser.append(time.perf_counter() - t0)
+        t0 = time.perf_counter()
+        simulate(exp, "mujoco", batch=True, threads=2)
+        bat.append(time.perf_counter() - t0)
+    what = f"examples/puma560.toml, {exp.iterations} iterations x {len(exp.approaches)} approaches"
+    return {"batch_arm_puma560_serial": _stats(ser, "s", f"{what}, serial"),
+            "batch_arm_puma560_batched": _stats(bat, "s", f"{what}, batched on 2 threads"),
+            "batch_arm_puma560_batched_over_serial": {
+                **_stats([b / min(ser) for b in bat], "", f"{what}: batched / the serial minimum"),
+                "min_over_min": min(bat) / min(ser)}}
 
 
 _MEMORY_CHILD = """
@@ -817,6 +924,11 @@ def run_bench(*, quick: bool = False) -> dict[str, Any]:
         **{f"{k}_mujoco_{m}_over_serial_physics": figures[f"batch_{k}_mujoco_{m}_over_serial_physics"]["min_over_min"]
            for k in ("protocol", "sweep64") for m in ("batched", "serial")},
         "analytic_batch64_speedup": figures["batch_analytic_speedup_B64"]["max"],
+        **{f"mujoco_{name}_B{B}_threads2_over_mj_step":
+           figures[f"batch_mechanism_{name}_B{B}_threads2_over_mj_step"]["min_over_min"]
+           for name in ("batch", "rollout") for B in (5, 64)},
+        **({"arm_batched_over_serial": figures["batch_arm_puma560_batched_over_serial"]["min_over_min"]}
+           if "batch_arm_puma560_batched_over_serial" in figures else {}),
     }
     result["summary"] = summary
     N_ep = settings["episode_N"]

@@ -259,31 +259,43 @@ def _connect(address: str, timeout: float):
 
 
 def _run_dask(tasks: Sequence[Task], on_result: OnResult, client) -> Failure | None:
+    """The tasks in lock-step batches (`run_tasks`, one MuJoCo thread each: a Dask worker thread is one core),
+    at least one batch per worker thread when there are enough tasks; results in order within a batch, the
+    first failing task ending the sweep."""
     from concurrent.futures import CancelledError
 
     from distributed import as_completed
 
-    futures = client.map(run_task, list(tasks), pure=False)
-    index = {f.key: t.index for f, t in zip(futures, tasks)}
+    slots = max(1, sum(client.nthreads().values()))
+    batches = _batches(tasks, slots)
+    futures = client.map(run_tasks, batches, threads=1, pure=False)
+    index = {f.key: b for f, b in zip(futures, batches)}
     seen: set[int] = set()
     failure: Failure | None = None
+
+    def take(f) -> None:  # as `_run_pool` takes a batch: every finished task's result is kept
+        nonlocal failure
+        if f.status != "finished":
+            exc = f.exception() if f.status == "error" else CancelledError(f"task {f.key} was {f.status}")
+            failure = failure or (index[f.key][0].index, exc)
+            return
+        for task, result in zip(index[f.key], f.result()):
+            if isinstance(result, BaseException):
+                failure = failure or (task.index, result)
+            elif task.index not in seen:
+                seen.add(task.index)
+                on_result(task.index, result)
+
     try:
         for f in as_completed(futures, loop=client.loop):
-            i = index[f.key]
-            if f.status == "finished":
-                seen.add(i)
-                on_result(i, f.result())
-            else:
-                exc = f.exception() if f.status == "error" else CancelledError(f"task {f.key} was {f.status}")
-                failure = (i, exc)
+            take(f)
+            if failure is not None:
                 break
     finally:
         client.cancel([f for f in futures if not f.done()])
         for f in futures:
-            i = index[f.key]
-            if f.status == "finished" and i not in seen:
-                seen.add(i)
-                on_result(i, f.result())
+            if f.status == "finished":
+                take(f)
     return failure
 
 
