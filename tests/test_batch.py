@@ -239,6 +239,32 @@ def test_a_failing_member_in_a_batch():
     assert [L.k for L in learners] == [2, 2]
 
 
+def test_a_mujoco_error_in_one_simulation_fails_that_member_alone(monkeypatch):
+    # `Batch.step` raises SimulationError for the simulations MuJoCo raised in (they keep their state, the others
+    # ran): made to happen to simulation 1 of the 3 MuJoCo members at the 10th sample; an exact-plant member comes
+    # first, so that simulation is member 2. It gets mujoco.FatalError with the message (what mj_step raises
+    # serially); the others their serial episodes.
+    import mujoco
+    import mujoco.batch
+
+    original, calls = mujoco.batch.Batch.step, []
+
+    def step(self, ids=None, nstep=1, stage=0):
+        original(self, ids, nstep, stage)
+        calls.append(1)
+        if len(calls) == 10:
+            raise mujoco.batch.SimulationError(np.array([1]), "mj_stackAlloc: out of memory")
+
+    monkeypatch.setattr(mujoco.batch.Batch, "step", step)
+    monkeypatch.setattr(mujoco.batch.Batch, "error", lambda self, sim: "mj_stackAlloc: out of memory")
+    out = run_episodes([AnalyticJoint(), MujocoJoint(), MujocoJoint(), MujocoJoint()], REF, seeds=[0, 1, 2, 3],
+                       threads=2)
+    assert isinstance(out[2], mujoco.FatalError) and "out of memory" in str(out[2])
+    monkeypatch.undo()
+    assert_same([run_episode(AnalyticJoint(), REF, seed=0)], [out[0]], RTOL_EXACT)
+    assert_same([run_episode(MujocoJoint(), REF, seed=s) for s in (1, 3)], [out[1], out[3]], RTOL_MUJOCO)
+
+
 class InterruptingJoint(AnalyticJoint):
     """Raises KeyboardInterrupt (as Ctrl-C would) in the middle of trial `at`."""
 

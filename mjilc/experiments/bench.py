@@ -981,7 +981,7 @@ def format_bench(result: dict[str, Any]) -> str:
     for name, f in rows:
         u = f["unit"]
         lines.append(f"{name:<{width}}  {_si(f['min'], u):>11}  {_si(f['median'], u):>11}  {_si(f['max'], u):>11}")
-    lines += ["", "headline (medians)"]
+    lines += ["", "headline (medians; the batch, mechanism and arm ratios: minimum of repeats)"]
     sw = max(len(k) for k in result["summary"])
     for k, val in result["summary"].items():
         unit = "bytes" if k.endswith("_bytes") else "samples/s" if k.endswith("samples_per_s") else \
