@@ -67,27 +67,53 @@ def _per_member(name: str, value: Any, B: int) -> list:
 
 class AnalyticBatch:
     """B `AnalyticJoint`s stepped together: the closed form of `mjilc.plants.analytic` over arrays, with the
-    operations in the order of `AnalyticJoint.step`, so that each member gets the serial result."""
+    operations in the order of `AnalyticJoint.step`, so that each member gets the serial result to rounding
+    (docs/batch.md, "The exact plant")."""
 
     def __init__(self, plants: Sequence[Any], T: float) -> None:
         from .plants.analytic import _g_h
 
         self.plants = list(plants)
         self.T = float(T)
-        self.J = np.array([p.params.J for p in self.plants])
-        self.fc = np.array([p.params.fc for p in self.plants])
-        self.fv = np.array([p.params.fv for p in self.plants])
+        B = len(self.plants)
+        self.J = np.array([p.params.J for p in self.plants], dtype=float)
+        self.fc = np.array([p.params.fc for p in self.plants], dtype=float)
+        self.fv = np.array([p.params.fv for p in self.plants], dtype=float)
         self.fv0 = self.fv == 0.0
+        self.any_fv0 = bool(np.any(self.fv0))
         self.J_fv = np.where(self.fv0, 1.0, self.J / np.where(self.fv0, 1.0, self.fv))
         # the whole-interval factors (no event): g, h at a = T f_v / J, and the velocity decay 1 - a g
         a = [self.T * fv / J for J, fv in zip(self.J.tolist(), self.fv.tolist())]
-        gh = [_g_h(ai) for ai in a]
+        gh_of = {ai: _g_h(ai) for ai in set(a)}  # once per distinct joint
+        gh = [gh_of[ai] for ai in a]
         self.g_full = np.array([g for g, _ in gh])
         self.h_full = np.array([h for _, h in gh])
         self.decay_full = 1.0 - np.array(a) * self.g_full
         self.cx = self.T * self.g_full  # x(T) = x + v T g + (net / J) T^2 h, v(T) = v (1 - a g) + (net / J) T g
         self.cxn = self.T * self.T * self.h_full / self.J
         self.cvn = self.T * self.g_full / self.J
+        # per-member constants of the event pass, one row each, gathered for the event members in one `take`:
+        # f_c, -f_c, J, tau = J / f_v, -f_v, then twice each -f_v / J, -tau, tau^2 (tau = 1 for f_v = 0)
+        self._mfc = -self.fc
+        mfv_J, tau2 = -self.fv / self.J, self.J_fv * self.J_fv
+        self._P = np.ascontiguousarray(np.stack((self.fc, -self.fc, self.J, self.J_fv, -self.fv, mfv_J, mfv_J,
+                                                 -self.J_fv, -self.J_fv, tau2, tau2)))
+        self._zero = np.zeros(B)  # comparisons against an array: a Python scalar operand costs a conversion per call
+        self._T = np.full(B, self.T)
+        self._rest = np.empty(B, dtype=bool)
+        self._le = np.empty(B, dtype=bool)
+        # the interval as (x' - x, v') = C (v, net) per member: C[0] = (T g, T^2 h / J), C[1] = (1 - a g, T g / J),
+        # one product over (2, 2, B) and one sum of its two (2, B) halves (elementwise: a member's result does
+        # not depend on the other members of the batch; a matmul's would, through BLAS's blocking)
+        self._C = np.ascontiguousarray(np.stack((np.stack((self.cx, self.cxn)), np.stack((self.decay_full, self.cvn)))))
+        self._CA = np.empty((2, 2, B))
+        self._CA0, self._CA1 = self._CA[:, 0], self._CA[:, 1]
+        self._tmp = np.empty(B)
+        # the same constants as floats for `_events_scalar`, which repeats the array pass's operations in their
+        # order, so that a member's result does not depend on how many others have an event (bit for bit)
+        self._Jl, self._fcl, self._fvl = self.J.tolist(), self.fc.tolist(), self.fv.tolist()
+        self._taul, self._mfv_Jl = self.J_fv.tolist(), mfv_J.tolist()
+        self.scalar_events = 0  # measured: up to 8 event members, `_events_scalar` costs less than the array pass
 
     def positions(self) -> tuple[np.ndarray, np.ndarray]:
         return (np.array([p._x for p in self.plants], dtype=float), np.array([p._v for p in self.plants], dtype=float))
@@ -99,64 +125,148 @@ class AnalyticBatch:
         the stuck ones (at rest, |u| <= f_c: eq. 29) keep their state; a moving member whose velocity would
         reach zero (the closed form's v changes sign) has an event and is redone by `_step_events`. The
         interval's constants are folded (x += v T g + net T^2 h / J): the serial value to rounding (docs/batch.md)."""
-        fc = self.fc
-        at_rest = v == 0.0
-        s = np.sign(np.where(at_rest, u, v))  # the direction of motion (of breakaway, at rest)
-        net = u - s * fc
-        x_new = x + v * self.cx + net * self.cxn
-        v_new = v * self.decay_full + net * self.cvn
-        events = (v * v_new <= 0.0) & ~at_rest
-        if np.count_nonzero(events):  # (count_nonzero: a C call; ndarray.any goes through Python)
-            self._step_events(x, v, u, net, events, x_new, v_new)
-        if np.count_nonzero(at_rest):
-            stuck = at_rest & (np.abs(u) <= fc)
-            return np.where(stuck, x, x_new), np.where(stuck, v, v_new)
-        return x_new, v_new
+        B = len(self.plants)
+        Z, Zn = np.empty((3, B)), np.empty((2, B))
+        Z[0], Z[1] = x, v
+        with np.errstate(all="ignore"):  # the event pass takes log1p and 0/0 where it discards the result
+            self._step(Z, np.asarray(u, dtype=float), Zn)
+        return Zn[0], Zn[1]
+
+    def _step(self, Z: np.ndarray, u: np.ndarray, Zn: np.ndarray) -> None:
+        """`step` from Z = (x, v, scratch), (3, B), into Zn = (x_new, v_new), (2, B) C-contiguous, under the
+        caller's `np.errstate(all="ignore")`; Z's third row receives the net torque.
+
+        The friction torque is s f_c with s = sign(v) for a moving member and clip(u, -f_c, f_c) for one at
+        rest: then net = u - that is u - sign(u) f_c at breakaway (|u| > f_c) and exactly 0 when stuck (eq. 29),
+        so that the closed form leaves a stuck member where it is (x + 0 v + 0 net = x, v = 0)."""
+        self._step_rows(Z[0], Z[1], Z[2], Z[1:], u, Zn[0], Zn[1], Zn)
+
+    def _step_rows(self, x, v, net, A, u, x_new, v_new, Zn) -> None:
+        """`_step` with the rows of Z and Zn given (views made once for all samples by `_lockstep`)."""
+        zero, tmp = self._zero, self._tmp
+        np.copysign(self.fc, v, out=net)  # sign(v) f_c while moving
+        n_rest = v.size - np.count_nonzero(v)  # (count_nonzero: a C call; ndarray.any goes through Python)
+        if n_rest:
+            at_rest = np.equal(v, zero, out=self._rest)
+            np.maximum(u, self._mfc, out=tmp)
+            np.minimum(tmp, self.fc, out=tmp)
+            np.copyto(net, tmp, where=at_rest)
+        np.subtract(u, net, out=net)
+        np.multiply(self._C, A, out=self._CA)  # A = (v, net)
+        np.add(self._CA0, self._CA1, out=Zn)  # (T g v + T^2 h net / J, (1 - a g) v + T g net / J)
+        np.add(x, x_new, out=x_new)
+        # an event: a moving member whose velocity reaches zero (v v(T) <= 0); the members at rest have
+        # v v(T) = 0 too, so there is one when more than n_rest members have v v(T) <= 0
+        np.multiply(v, v_new, out=tmp)
+        le = np.less_equal(tmp, zero, out=self._le)
+        if np.count_nonzero(le) > n_rest:
+            if n_rest:
+                np.greater(le, at_rest, out=le)  # le and not at rest
+            self._step_events(x, v, u, net, le, x_new, v_new)
 
     def _step_events(self, x, v, u, net, events, x_new, v_new) -> None:
-        """Redo, in x_new and v_new, the members with an event in the sample, over arrays: the closed form up
-        to the stop time t*, then at rest (stuck, |u| <= f_c) or, reversing, the closed form from rest in the
-        direction of u for T - t* (it cannot stop again: AnalyticJoint's at most two events). A member whose
-        t* comes out >= T (no stop after all, within rounding) takes the serial step, `AnalyticJoint.step`."""
-        ev = np.flatnonzero(events)
-        J, fc, fv = self.J[ev], self.fc[ev], self.fv[ev]
-        ve, ue, ne = v[ev], u[ev], net[ev]
-        with np.errstate(divide="ignore", invalid="ignore"):
-            t = np.where(self.fv0[ev], -ve * J / ne, self.J_fv[ev] * np.log1p(-ve * fv / ne))
-        ok = t < self.T
-        if np.count_nonzero(ok):
-            i = ev[ok]
-            t, J, fc, fv, ve, ue, ne = t[ok], J[ok], fc[ok], fv[ok], ve[ok], ue[ok], ne[ok]
-            r = self.T - t
-            n = t.size
-            g, hh = _g_h_array(np.concatenate((t * fv / J, r * fv / J)))
-            b = ne / J
-            x1 = x[i] + ve * t * g[:n] + b * t * t * hh[:n]  # at the stop
-            b2 = (ue - np.sign(ue) * fc) / J  # reversing: from rest in the direction of u
-            stick = np.abs(ue) <= fc
-            x_new[i] = np.where(stick, x1, x1 + b2 * r * r * hh[n:])
-            v_new[i] = np.where(stick, 0.0, b2 * r * g[n:])
-        for k in ev[~ok].tolist() if np.count_nonzero(ok) < ev.size else ():
-            p = self.plants[k]
-            p._x, p._v = float(x[k]), float(v[k])
-            x_new[k], v_new[k] = p.step(float(u[k]), self.T)
+        """Redo, in x_new and v_new, the members with an event in the sample: the closed form up to the stop
+        time t*, then at rest (stuck, |u| <= f_c) or, reversing, the closed form from rest in the direction of
+        u for r = T - t* (it cannot stop again: AnalyticJoint's at most two events). A member whose t* comes
+        out >= T (no stop after all, within rounding) takes the serial step, `AnalyticJoint.step`. At most
+        `scalar_events` members go one by one in `math` floats (`_events_scalar`, measured cheaper).
+
+        Over arrays, with tau = J / f_v and a = t / tau: t g(a) = -tau expm1(-a) and t^2 h(a) = tau^2 (expm1(-a)
+        + a), for t = t* and t = r in one (2, n) pass (no division by a, so no 0/0 at a = 0; f_v = 0 members
+        take the limits t, t^2 / 2). Both branches after the stop are one expression: with c = clip(u, -f_c,
+        f_c), the acceleration from rest is b2 = (u - c) / J, exactly 0 when stuck (c = u), else
+        (u - sign(u) f_c) / J; x = x* + b2 r^2 h(a_r), v = b2 r g(a_r) give x* and 0 when stuck."""
+        ev = events.nonzero()[0]
+        n = ev.size
+        if n <= self.scalar_events:
+            us = u[ev].tolist()
+            if math.isfinite(sum(us)):  # (`AnalyticJoint.step` refuses a non-finite torque)
+                self._events_scalar(ev.tolist(), us, x, v, net, x_new, v_new)
+                return
+        P = self._P.take(ev, axis=1)  # (rows by index: iterating over an array costs more)
+        fc, mfc, J, J_fv, mfv = P[0], P[1], P[2], P[3], P[4]
+        ve, ne, ue = v[ev], net[ev], u[ev]
+        tr = np.empty((2, n))  # (t*, r)
+        t, r = tr[0], tr[1]
+        q = ve / ne
+        q *= mfv
+        np.log1p(q, out=t)
+        t *= J_fv  # t* = tau log1p(-v f_v / net)
+        if self.any_fv0:
+            fv0 = self.fv0[ev]
+            np.copyto(t, -ve * J / ne, where=fv0)  # f_v = 0: t* = -v J / net
+        Tn = self._T[:n]
+        ok = t < Tn
+        n_ok = np.count_nonzero(ok)
+        np.subtract(Tn, t, out=r)
+        an = tr * P[5:7]  # -a (the constants' rows doubled: a broadcast costs more than the larger array)
+        em = np.expm1(an)
+        tg = em * P[7:9]  # t g(a) = -tau expm1(-a)
+        em -= an
+        em *= P[9:11]  # t^2 h(a) = tau^2 (expm1(-a) + a)
+        if self.any_fv0:
+            np.copyto(tg, tr, where=fv0)
+            tr *= tr
+            tr *= 0.5
+            np.copyto(em, tr, where=fv0)
+        x1 = ve * tg[0]
+        x1 += x[ev]
+        b = ne / J
+        b *= em[0]
+        x1 += b  # x* = x + v t g + (net / J) t^2 h: at the stop
+        c = np.maximum(ue, mfc)
+        np.minimum(c, fc, out=c)
+        b2 = ue - c
+        b2 /= J
+        g2, h2 = tg[1], em[1]
+        g2 *= b2
+        v_new[ev] = g2
+        h2 *= b2
+        x1 += h2
+        x_new[ev] = x1
+        if n_ok < n:
+            for k in ev[~ok].tolist():
+                p = self.plants[k]
+                p._x, p._v = float(x[k]), float(v[k])
+                x_new[k], v_new[k] = p.step(float(u[k]), self.T)
+
+    def _events_scalar(self, ks, us, x, v, net, x_new, v_new) -> None:
+        """The array pass of `_step_events` for a few members in Python floats, the same operations in the same
+        order and NumPy's own log1p and expm1 (one call each on a short list), so that a member's result does
+        not depend on how many others have an event in the sample (bit for bit); a member that would not stop
+        within T takes the serial step."""
+        T, Jl, fcl, fvl, taul, mfv_Jl = self.T, self._Jl, self._fcl, self._fvl, self._taul, self._mfv_Jl
+        vs, ns = [float(v[k]) for k in ks], [float(net[k]) for k in ks]
+        logs = np.log1p([vk / nk * -fvl[k] for k, vk, nk in zip(ks, vs, ns)]).tolist()
+        done, a = [], []
+        for k, uk, vk, nk, lg in zip(ks, us, vs, ns, logs):
+            fv = fvl[k]
+            t = -vk * Jl[k] / nk if fv == 0.0 else lg * taul[k]
+            if not t < T:
+                p = self.plants[k]
+                p._x, p._v = float(x[k]), vk
+                x_new[k], v_new[k] = p.step(uk, T)
+                continue
+            r = T - t
+            done.append((k, uk, vk, nk, t, r))
+            a += (t * mfv_Jl[k], r * mfv_Jl[k])  # -a for t* and r
+        em = np.expm1(a).tolist() if a else a
+        for j, (k, uk, vk, nk, t, r) in enumerate(done):
+            J, fc = Jl[k], fcl[k]
+            if fvl[k] == 0.0:
+                tg1, th1, tg2, th2 = t, t * t * 0.5, r, r * r * 0.5
+            else:  # t g(a) = -tau expm1(-a), t^2 h(a) = tau^2 (expm1(-a) + a)
+                tau = taul[k]
+                a1, a2, e1, e2 = a[2 * j], a[2 * j + 1], em[2 * j], em[2 * j + 1]
+                tg1, th1, tg2, th2 = e1 * -tau, (e1 - a1) * (tau * tau), e2 * -tau, (e2 - a2) * (tau * tau)
+            b2 = (uk - min(max(uk, -fc), fc)) / J  # 0 when stuck (|u| <= f_c)
+            v_new[k] = tg2 * b2
+            x_new[k] = vk * tg1 + float(x[k]) + nk / J * th1 + th2 * b2
 
     def finish(self, x: np.ndarray, v: np.ndarray) -> None:
         """Leave every plant in its final state."""
         for p, xi, vi in zip(self.plants, x.tolist(), v.tolist()):
             p._x, p._v = xi, vi
-
-
-def _g_h_array(a: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
-    """g(a) = (1 - e^{-a})/a and h(a) = (a - 1 + e^{-a})/a^2 of `mjilc.plants.analytic` over an array, a >= 0:
-    g = -expm1(-a)/a (no cancellation), h = (1 - g)/a, g(0) = 1, h(0) = 1/2. h loses ~eps/a relative to
-    cancellation, but it multiplies b t^2 with t = a J / f_v, so its absolute error in x is ~ b t J/f_v eps,
-    below 1e-16 rad for the paper's joint (docs/batch.md); four operations instead of a 10-term series."""
-    with np.errstate(divide="ignore", invalid="ignore"):
-        pos = a > 0.0
-        g = np.where(pos, -np.expm1(-a) / a, 1.0)
-        h = np.where(pos, (1.0 - g) / a, 0.5)
-    return g, h
 
 
 class MujocoBatch:
@@ -419,60 +529,81 @@ def _lockstep(plants: list, items: list[dict], T: float, N: int, threads: int) -
     rcv = lanes_of("r_c") - lanes_of("v")  # e_c = (r_c - v) - x: run_episode's r_c - (x + v) to rounding
     uo = lanes_of("u_open")
     kp, kdT, kiT, integ = (np.concatenate([it["gains"][g] for it in items]) for g in range(4))
-    xs, xds, fbs, uis = [], [], [], []  # one new (L,) array per sample each: stacked at the end
-    pos, vel = np.empty(L), np.empty(L)
+    # the records, written in place sample by sample: W[i] = (x, v, the exact plant's net torque) at sample i,
+    # (3, L) as `AnalyticBatch._step` takes it (W[N]: the final state); ES[i + 1] the control error of sample i
+    # (ES[0] = e_c[-1] = 0)
+    W, ES = np.empty((N + 1, 3, L)), np.zeros((N + 1, L))
+    XS, VS = W[:, 0], W[:, 1]
+    UFB, UI = np.empty((N, L)), np.zeros((N, L))
     if ana is not None:
-        pos[ia], vel[ia] = ana.positions()
+        XS[0, ia], VS[0, ia] = ana.positions()
     if muj is not None:
-        pos[im], vel[im] = muj.positions()
-    prev = np.zeros(L)
+        XS[0, im], VS[0, im] = muj.positions()
     failed = np.zeros(L, dtype=bool)
     fail_msg: list[str | None] = [None] * L
     pd_only = not np.any(kiT) and not np.any(integ)
-    zero = np.zeros(L)
+    d, u = np.empty(L), np.empty(L)
+    # the PD as K (e_prev, e) summed over its two rows, K = (-kd/T, kp + kd/T) per lane: 2 calls, not 4
+    K, KE = np.stack((-kdT, kp + kdT)), np.empty((2, L))
+    KE0, KE1 = KE[0], KE[1]
     # a non-finite torque must not reach MuJoCo (it would reset the data): checked every sample when MuJoCo
     # members run; the exact plant just carries inf/nan, and the first non-finite torque is found at the end
     check = muj is not None
     errstate = np.errstate(all="ignore")
     errstate.__enter__()
+    i = 0
     try:
-        for rcv_i, uo_i in zip(rcv, uo):
-            xs.append(pos)
-            xds.append(vel)
-            e = rcv_i - pos
-            if pd_only:  # the PD: no integral part (run_episode's PD adds none either)
-                fb = kp * e + kdT * (e - prev)
-                uis.append(zero)
-            else:
-                integ = integ + kiT * e
-                fb = kp * e + kdT * (e - prev) + integ
-                uis.append(integ)
-            prev = e
-            fbs.append(fb)
-            u = fb + uo_i
-            if check and not math.isfinite(u.sum()):
-                bad = ~np.isfinite(u)
-                for b in np.flatnonzero(bad & ~failed).tolist():
-                    fail_msg[b] = f"torque must be finite, got {float(u[b])!r} N m"
-                failed |= bad
-                if bad.any():
-                    u = np.where(failed, 0.0, u)
-            if muj is None:
-                pos, vel = ana.step(pos, vel, u)
-            elif ana is None:
-                pos, vel = muj.step(pos, vel, u)
-            else:
-                pos, vel = np.empty(L), np.empty(L)
-                pos[ia], vel[ia] = ana.step(xs[-1][ia], xds[-1][ia], u[ia])
-                pos[im], vel[im] = muj.step(xs[-1][im], xds[-1][im], u[im])
+        if muj is None:  # exact members only: the loop over lists of row views made once (an array index per
+            # sample costs ~0.06 us, ~14 of them a sample); E2[i] is the (2, L) block (e_prev, e) of sample i
+            X0, V0, NT, WA, W2 = list(XS), list(VS), list(W[:, 2]), list(W[:, 1:]), list(W[:, :2])
+            s0, s1 = ES.strides
+            E2 = list(np.lib.stride_tricks.as_strided(ES, shape=(N, 2, L), strides=(s0, s0, s1), writeable=False))
+            rows = zip(list(ES[1:]), E2, list(UFB), list(UI), list(rcv), list(uo),
+                       X0, V0, NT, WA, X0[1:], V0[1:], W2[1:])
+            step = ana._step_rows
+            for i, (e, e2, fb, ui, rc, uoi, x, v, nt, A, xn, vn, Zn) in enumerate(rows):
+                np.subtract(rc, x, out=e)
+                np.multiply(K, e2, out=KE)
+                np.add(KE0, KE1, out=fb)  # the PD: (kp + kd/T) e - (kd/T) e_prev
+                if not pd_only:  # the PID: + the integral, u_I[n] = u_I[n - 1] + ki T e (the PD adds none)
+                    np.multiply(kiT, e, out=d)
+                    integ = np.add(integ, d, out=ui)
+                    fb += integ
+                np.add(fb, uoi, out=u)
+                step(x, v, nt, A, u, xn, vn, Zn)
+        else:  # MuJoCo members (and exact ones, if any)
+            for i in range(N):
+                pos, e, fb = XS[i], ES[i + 1], UFB[i]
+                np.subtract(rcv[i], pos, out=e)
+                np.multiply(K, ES[i:i + 2], out=KE)
+                np.add(KE0, KE1, out=fb)
+                if not pd_only:
+                    np.multiply(kiT, e, out=d)
+                    integ = np.add(integ, d, out=UI[i])
+                    fb += integ
+                np.add(fb, uo[i], out=u)
+                if check and not math.isfinite(u.sum()):
+                    bad = ~np.isfinite(u)
+                    for b in np.flatnonzero(bad & ~failed).tolist():
+                        fail_msg[b] = f"torque must be finite, got {float(u[b])!r} N m"
+                    failed |= bad
+                    if bad.any():
+                        np.copyto(u, 0.0, where=failed)
+                if ana is None:
+                    XS[i + 1], VS[i + 1] = muj.step(pos, VS[i], u)
+                else:
+                    XS[i + 1, ia], VS[i + 1, ia] = ana.step(pos[ia], VS[i, ia], u[ia])
+                    XS[i + 1, im], VS[i + 1, im] = muj.step(pos[im], VS[i, im], u[im])
+        i = N
     finally:
         errstate.__exit__(None, None, None)
+        pos, vel = XS[i], VS[i]  # the last complete state: the final one (row N) once the loop has ended
         if ana is not None:
             ana.finish(pos[ia], vel[ia])
         if muj is not None:
             muj.finish(pos[im], vel[im])
             muj.close()
-    X, XD, UFB, UI = (np.array(a).reshape(N, L) for a in (xs, xds, fbs, uis))
+    X, XD = XS[:N], VS[:N]
     if not check:
         U = UFB + uo
         for b in np.flatnonzero(~np.all(np.isfinite(U), axis=0)).tolist():

@@ -7,7 +7,7 @@ import pytest
 
 from mjilc import AnalyticJoint, Approach, ConfigError, ControllerParams, JointParams, MujocoJoint
 from mjilc import reference as refs
-from mjilc.batch import run_episodes, run_trials
+from mjilc.batch import AnalyticBatch, run_episodes, run_trials
 from mjilc.controllers import PID
 from mjilc.driver import Learner, drive
 from mjilc.loop import run_episode
@@ -70,6 +70,32 @@ def test_exact_plant_events_are_exercised():
     stops = sum(int(np.sum((ep.velocity[1:] == 0.0) & (ep.velocity[:-1] != 0.0))) for ep in serial)
     assert stops > 50  # measured 72 stop-then-stick events: the branch runs
     assert_same(serial, batched, RTOL_EXACT)
+
+
+@pytest.mark.parametrize("B", [3, 64])
+def test_exact_plant_step_equals_the_serial_step(B):
+    # AnalyticBatch.step alone against AnalyticJoint.step from random states: at rest (stuck or breaking away),
+    # moving, stopping then sticking or reversing, f_v = 0 for some; B = 3 takes the event members in math
+    # floats one by one, B = 64 by the array pass; then with every stop time >= T, the array pass's serial fallback
+    rng = np.random.default_rng(11)
+    params = [JointParams(J=0.0094 * (1 + rng.random()), fc=0.3 * rng.random(),
+                          fv=0.0 if b % 5 == 1 else 0.005 + 0.015 * rng.random()) for b in range(B)]
+    for fallback in (False, True):
+        for _ in range(50):
+            x, v, u = rng.standard_normal(B), 0.3 * rng.standard_normal(B), 0.4 * rng.standard_normal(B)
+            v[rng.random(B) < 0.3] = 0.0
+            batch = AnalyticBatch([AnalyticJoint(p) for p in params], REF.T)
+            if fallback:
+                batch._T[:] = 1e-12
+            with np.errstate(all="raise"):  # the public step is correct outside _lockstep's errstate
+                xb, vb = batch.step(x, v, u)
+            for b, p in enumerate(params):
+                q = AnalyticJoint(p)
+                q._x, q._v = float(x[b]), float(v[b])
+                xs, vs = q.step(float(u[b]), REF.T)
+                # measured <= 4.4e-16 (rad, rad/s): the rounding of folded constants, log1p and expm1
+                assert abs(xb[b] - xs) <= 1e-14 and abs(vb[b] - vs) <= 1e-14 * max(1.0, abs(vs))
+                assert (vb[b] == 0.0) == (vs == 0.0)  # stuck exactly when the serial step sticks
 
 
 @pytest.mark.parametrize("threads", [1, 2])
