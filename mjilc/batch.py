@@ -12,15 +12,19 @@ the sample:
   clears it, the batch writes zeros into its rows), and `Batch` runs exactly `mj_step`; the two paths agree
   to the rounding of the vectorised controller (docs/batch.md; `mujoco.rollout`, measured slower here, is
   not used).
-* `AnalyticJoint` (the exact eq. 28-29): a vectorised closed-form step over B, masks for the stick, slip and
-  reversal branches; at most three passes per sample (stop, then reverse), as in `AnalyticJoint.step`.
+* `MujocoArm` (PUMA 560, two-link): the same, each arm one row; its n joints are n "lanes" of the batch's
+  PD / PID (gains per joint, the gravity preload of the integral part).
+* `AnalyticJoint` (the exact eq. 28-29): a vectorised closed-form step over B (`AnalyticBatch`): a stuck
+  member's net torque is exactly 0; members whose velocity reaches zero within the sample are redone
+  (stop-then-stick and reversal in one expression), as in `AnalyticJoint.step`.
 * Everything else runs serially inside the batch, member by member through `run_episode` (exactly the serial
   result): `MujocoJoint` with Stribeck friction (its per-substep frictionloss update), the scipy-integrated
-  `IntegratedJoint` and `LuGreJoint`, multi-joint plants, users' own plants, and any controller that is not
-  `ControllerParams`, `PD` or `PID` with one gain per joint.
+  `IntegratedJoint` and `LuGreJoint`, the exact arms (`ReferenceArm`, `PinocchioArm`, `StickSlipArm`),
+  `DriftingPlant`, users' own plants, and any controller that is not `ControllerParams`, `PD` or `PID`.
 
-A member that fails (a non-finite state or torque, which `run_episode` raises as an error) gets its exception
-in place of its episode; the others go on.
+A member that fails (a non-finite state or torque, which `run_episode` raises as an error; a MuJoCo error; a
+sample time that is not a whole number of its MuJoCo timesteps) gets its exception in place of its episode;
+the others go on.
 """
 
 from __future__ import annotations
@@ -113,7 +117,9 @@ class AnalyticBatch:
         # order, so that a member's result does not depend on how many others have an event (bit for bit)
         self._Jl, self._fcl, self._fvl = self.J.tolist(), self.fc.tolist(), self.fv.tolist()
         self._taul, self._mfv_Jl = self.J_fv.tolist(), mfv_J.tolist()
-        self.scalar_events = 0  # measured: up to 8 event members, `_events_scalar` costs less than the array pass
+        # measured (B = 64, the paper episode): with up to 8 event members by `_events_scalar` a run takes 9.6 ms,
+        # with every event by the array pass 10.0 ms; the two give the same bits (docs/batch.md)
+        self.scalar_events = 8
 
     def positions(self) -> tuple[np.ndarray, np.ndarray]:
         return (np.array([p._x for p in self.plants], dtype=float), np.array([p._v for p in self.plants], dtype=float))
@@ -155,13 +161,14 @@ class AnalyticBatch:
         np.multiply(self._C, A, out=self._CA)  # A = (v, net)
         np.add(self._CA0, self._CA1, out=Zn)  # (T g v + T^2 h net / J, (1 - a g) v + T g net / J)
         np.add(x, x_new, out=x_new)
-        # an event: a moving member whose velocity reaches zero (v v(T) <= 0); the members at rest have
-        # v v(T) = 0 too, so there is one when more than n_rest members have v v(T) <= 0
+        # an event: a moving member whose velocity reaches zero (v v(T) <= 0; the members at rest have
+        # v v(T) = 0 too and are taken out). Not a count against n_rest: a member at rest with a non-finite
+        # torque has v v(T) = nan, which is not <= 0, and would hide another member's event
         np.multiply(v, v_new, out=tmp)
         le = np.less_equal(tmp, zero, out=self._le)
-        if np.count_nonzero(le) > n_rest:
-            if n_rest:
-                np.greater(le, at_rest, out=le)  # le and not at rest
+        if n_rest:
+            np.greater(le, at_rest, out=le)  # le and not at rest
+        if np.count_nonzero(le):
             self._step_events(x, v, u, net, le, x_new, v_new)
 
     def _step_events(self, x, v, u, net, events, x_new, v_new) -> None:
@@ -329,7 +336,12 @@ class MujocoBatch:
                 "lanes": np.concatenate([lanes[j] for j in members]), "rows": np.concatenate(rows),
                 "ctrl_i": np.concatenate(ctrl_i), "qpos_i": np.concatenate(qpos_i), "qvel_i": np.concatenate(qvel_i),
                 "ctrl": batch.bind("ctrl"), "qpos": batch.bind("qpos"), "qvel": batch.bind("qvel"),
-                "warm": batch.bind("qacc_warmstart") if key[0] == "MujocoJoint" else None})
+                "warm": batch.bind("qacc_warmstart") if key[0] == "MujocoJoint" else None,
+                # asymmetric Coulomb: the constant offset torque, rewritten every sample as `MujocoJoint.step` does
+                # (a MuJoCo reset after a bad acceleration zeroes it), None when no member has one
+                "qfrc": batch.bind("qfrc_applied") if any(getattr(p, "_offset", 0.0) for p in ps
+                                                          if type(p) is MujocoJoint) else None,
+                "offsets": [(i, p._dadr, p._offset) for i, p in enumerate(ps) if type(p) is MujocoJoint and p._offset]})
         self.B = len(self.plants)
         self.errors: dict[int, str] = {}  # member -> the MuJoCo error its simulation raised
 
@@ -350,6 +362,9 @@ class MujocoBatch:
             g["ctrl"][rows, g["ctrl_i"]] = u[lanes]
             if g["warm"] is not None:
                 g["warm"].fill(0.0)  # every sample from a zero solver warm start, as `MujocoJoint.step`
+            if g["qfrc"] is not None:
+                for i, dof, offset in g["offsets"]:
+                    g["qfrc"][i, dof] = offset
             try:
                 g["batch"].step(nstep=g["nstep"])
             except self.mujoco.batch.SimulationError as exc:  # those members keep their state; the rest ran
@@ -379,6 +394,13 @@ def _gains(ctl: Any, n: int, preload: Any) -> tuple[np.ndarray, np.ndarray, np.n
     ctl.reset(n, preload)
     one = np.ones(n)
     return (one * ctl._kp, one * ctl._kd_T, one * getattr(ctl, "_ki_T", 0.0), one * getattr(ctl, "_I", 0.0))
+
+
+def _mujoco_error() -> type:
+    """`mujoco.FatalError` (what `mj_step` raises on a MuJoCo error), imported when a batch runs."""
+    import mujoco
+
+    return mujoco.FatalError
 
 
 def _kind(plant: Any) -> str:
@@ -454,6 +476,12 @@ def run_episodes(
             fast.append({"j": j, "kind": "serial"})
             continue
         T = finite("controller T", ctl.T, "s")
+        if kind == "mujoco":
+            try:  # the error `plant.step` raises serially at the first sample: this member's alone
+                plant.substeps(T)
+            except ConfigError as exc:
+                out[j] = exc
+                continue
         require(abs(ref.T - T) <= 1e-12 * T,
                 f"reference sample time {ref.T!r} s differs from controller T = {T!r} s; build the reference at T")
         require(ref.n_joints == n, f"references[{j}] has {ref.n_joints} joint(s), the plant {n}")
@@ -462,10 +490,13 @@ def run_episodes(
         u_fric = signal("friction_feedforward", frics[j], N, n)
         v = measurement_noise(N, noises[j], seeds_[j], n)
         if type(ff) is InertiaFeedForward and n == 1:  # eq. 32 depends only on the reference and J*: once per pair
-            key = (id(ref), ff.J if ff.J is not None else plant.params.J)
-            if key not in ff_cache:
-                ff_cache[key] = signal("feed-forward torque", ff.torque(ref, plant), N)
-            u_ff = ff_cache[key]
+            J = ff.J if ff.J is not None else plant.params.J
+            key = (id(ref), J) if isinstance(J, (int, float)) else None  # (an array J: computed, not cached)
+            u_ff = ff_cache.get(key) if key is not None else None
+            if u_ff is None:
+                u_ff = signal("feed-forward torque", ff.torque(ref, plant), N)
+                if key is not None:
+                    ff_cache[key] = u_ff
         else:
             u_ff = signal("feed-forward torque", ff.torque(ref, plant), N, n)
         preload = ff.integral_preload(ref, plant)
@@ -489,7 +520,7 @@ def run_episodes(
                 out[j] = run_episode(plants[j], refs[j], controller=ctls[j], feedforward=ffs[j],
                                      ilc_input=ilcs[j], injection=injs[j], friction_feedforward=frics[j],
                                      noise_variance=noises[j], seed=seeds_[j])
-            except (FloatingPointError, ConfigError) as exc:
+            except (FloatingPointError, ConfigError, _mujoco_error()) as exc:  # what fails this member alone
                 out[j] = exc
     # the batched members, grouped by (T, N): one lock-step loop per group
     groups: dict[tuple[float, int], list[dict]] = {}
@@ -511,6 +542,7 @@ def _lockstep(plants: list, items: list[dict], T: float, N: int, threads: int) -
     offsets = np.cumsum([0] + ns)
     L = int(offsets[-1])
     lanes = [np.arange(offsets[b], offsets[b + 1]) for b in range(B)]
+    lane_member = np.repeat(np.arange(B), ns)
     ana_members = [b for b in range(B) if items[b]["kind"] == "analytic"]
     muj_members = [b for b in range(B) if items[b]["kind"] == "mujoco"]
     ia = np.array([int(offsets[b]) for b in ana_members], dtype=int)  # one lane each
@@ -585,7 +617,9 @@ def _lockstep(plants: list, items: list[dict], T: float, N: int, threads: int) -
                 if check and not math.isfinite(u.sum()):
                     bad = ~np.isfinite(u)
                     for b in np.flatnonzero(bad & ~failed).tolist():
-                        fail_msg[b] = f"torque must be finite, got {float(u[b])!r} N m"
+                        m = int(lane_member[b])  # an arm's message names its torque vector, as `MujocoArm.step`'s
+                        got = float(u[b]) if ns[m] == 1 else u[offsets[m]:offsets[m + 1]].tolist()
+                        fail_msg[b] = f"torque must be finite, got {got!r} N m"
                     failed |= bad
                     if bad.any():
                         np.copyto(u, 0.0, where=failed)

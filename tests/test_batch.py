@@ -291,6 +291,76 @@ def test_a_mujoco_error_in_one_simulation_fails_that_member_alone(monkeypatch):
     assert_same([run_episode(MujocoJoint(), REF, seed=s) for s in (1, 3)], [out[1], out[3]], RTOL_MUJOCO)
 
 
+def test_a_failing_member_at_rest_does_not_hide_anothers_event():
+    # member A stuck on a flat reference gets a 1e308 ILC input at a sample where member B stops or reverses:
+    # A's v v(T) is nan there (0 x inf), which must not mask B's event (B stays the serial episode)
+    ref, flat = refs.paper(duration=2.0), refs.paper(duration=2.0, amplitude=0.0)
+    serial = run_episode(AnalyticJoint(), ref, seed=1)
+    vel = serial.velocity
+    events = [i for i in range(len(vel) - 1) if vel[i] != 0 and vel[i] * vel[i + 1] <= 0]
+    assert len(events) >= 3
+    for k in events[:3]:
+        u = np.zeros(flat.N)
+        u[k] = 1e308
+        a, b = run_episodes([AnalyticJoint(), AnalyticJoint()], [flat, ref], ilc_inputs=[u, None], seeds=[0, 1])
+        assert isinstance(a, (ConfigError, FloatingPointError)), a
+        assert_same([serial], [b], RTOL_EXACT)
+
+
+def test_a_mujoco_error_in_a_serial_member_is_that_members(monkeypatch):
+    # a Stribeck joint runs serially inside the batch; a MuJoCo error there fails it alone, as in a batched member
+    import mujoco
+
+    short = refs.paper(duration=0.5)
+
+    def boom(self, n):
+        raise mujoco.FatalError("mj_stackAlloc: out of memory")
+
+    monkeypatch.setattr(MujocoJoint, "_step_stribeck", boom)
+    out = run_episodes([MujocoJoint(), MujocoJoint(friction=Stribeck()), AnalyticJoint()], short, seeds=[0, 1, 2])
+    assert isinstance(out[1], mujoco.FatalError)
+    assert_same([run_episode(MujocoJoint(), short, seed=0)], [out[0]], RTOL_MUJOCO)
+    assert_same([run_episode(AnalyticJoint(), short, seed=2)], [out[2]], RTOL_EXACT)
+
+
+def test_a_timestep_that_does_not_divide_T_fails_that_member_alone():
+    short = refs.paper(duration=0.5)
+    serial_error = None
+    try:
+        run_episode(MujocoJoint(timestep=3e-4), short)
+    except ConfigError as exc:
+        serial_error = str(exc)
+    assert serial_error and "does not divide" in serial_error
+    out = run_episodes([MujocoJoint(), MujocoJoint(timestep=3e-4)], short, seeds=[0, 1])
+    assert isinstance(out[1], ConfigError) and str(out[1]) == serial_error
+    assert_same([run_episode(MujocoJoint(), short, seed=0)], [out[0]], RTOL_MUJOCO)
+
+
+def test_an_arm_that_fails_names_its_torque_vector_as_serially():
+    # a huge ILC input on joint 2 at sample 20: the arm's torque becomes non-finite there; the batched
+    # message names the torque vector as MujocoArm.step's does, and the other arm goes on
+    from mjilc.plants import MujocoArm
+
+    trials = [arm_trial("puma560", b, short=True) for b in range(2)]
+    u = trials[0]["ilc_input"].copy()
+    u[20, 1] = 1e308  # finite (an ILC input must be), but kp x 1e308 overflows to inf
+    with pytest.raises(ConfigError) as serial, np.errstate(over="ignore", invalid="ignore"):  # (the PID overflows)
+        run_episode(MujocoArm("puma560"), trials[0]["reference"], controller=trials[0]["controller"],
+                    feedforward=trials[0]["feedforward"], ilc_input=u, seed=trials[0]["seed"])
+    fresh = [arm_trial("puma560", b, short=True) for b in range(2)]
+    fresh[0]["ilc_input"] = u
+    out = run_arm([MujocoArm("puma560") for _ in fresh], fresh, threads=2)
+    assert isinstance(out[0], ConfigError) and not isinstance(out[1], Exception)
+
+    def vector(message):  # "torque must be finite, got [a, inf, ...] N m" -> the six values
+        assert message.startswith("torque must be finite, got [") and message.endswith("] N m"), message
+        return np.array([float(x) for x in message[message.index("[") + 1:message.index("]")].split(",")])
+
+    got, want = vector(str(out[0])), vector(str(serial.value))
+    assert got.shape == (6,) and np.isinf(got[1]) and np.isinf(want[1])
+    np.testing.assert_allclose(np.delete(got, 1), np.delete(want, 1), rtol=RTOL_MUJOCO)  # the same to rounding
+
+
 class InterruptingJoint(AnalyticJoint):
     """Raises KeyboardInterrupt (as Ctrl-C would) in the middle of trial `at`."""
 
