@@ -476,12 +476,6 @@ def run_episodes(
             fast.append({"j": j, "kind": "serial"})
             continue
         T = finite("controller T", ctl.T, "s")
-        if kind == "mujoco":
-            try:  # the error `plant.step` raises serially at the first sample: this member's alone
-                plant.substeps(T)
-            except ConfigError as exc:
-                out[j] = exc
-                continue
         require(abs(ref.T - T) <= 1e-12 * T,
                 f"reference sample time {ref.T!r} s differs from controller T = {T!r} s; build the reference at T")
         require(ref.n_joints == n, f"references[{j}] has {ref.n_joints} joint(s), the plant {n}")
@@ -510,6 +504,12 @@ def run_episodes(
         r = ref.r
         r_c = r + u_ilc if inj == "reference" else r
         u_open = u_ff + u_fric + (u_ilc if inj == "torque" else 0.0)
+        if kind == "mujoco":
+            try:  # the error `plant.step` raises serially at the first sample (after the checks above): this
+                plant.substeps(T)  # member's alone
+            except ConfigError as exc:
+                out[j] = exc
+                continue
         fast.append({"j": j, "kind": kind, "n": n, "ref": ref, "T": T, "N": N, "r_c": r_c, "v": v,
                      "u_open": u_open, "u_ff": u_ff, "u_fric": u_fric, "u_ilc": u_ilc, "gains": gains, "inj": inj})
 
