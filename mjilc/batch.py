@@ -135,20 +135,17 @@ class AnalyticBatch:
         Z, Zn = np.empty((3, B)), np.empty((2, B))
         Z[0], Z[1] = x, v
         with np.errstate(all="ignore"):  # the event pass takes log1p and 0/0 where it discards the result
-            self._step(Z, np.asarray(u, dtype=float), Zn)
+            self._step_rows(Z[0], Z[1], Z[2], Z[1:], np.asarray(u, dtype=float), Zn[0], Zn[1], Zn)
         return Zn[0], Zn[1]
 
-    def _step(self, Z: np.ndarray, u: np.ndarray, Zn: np.ndarray) -> None:
-        """`step` from Z = (x, v, scratch), (3, B), into Zn = (x_new, v_new), (2, B) C-contiguous, under the
-        caller's `np.errstate(all="ignore")`; Z's third row receives the net torque.
+    def _step_rows(self, x, v, net, A, u, x_new, v_new, Zn) -> None:
+        """`step` on rows, under the caller's `np.errstate(all="ignore")`: from x, v (rows 0 and 1 of a (3, B)
+        block whose row 2, `net`, receives the net torque; A = rows 1 and 2) into Zn = (x_new, v_new), (2, B)
+        C-contiguous (views made once for all samples by `_lockstep`).
 
         The friction torque is s f_c with s = sign(v) for a moving member and clip(u, -f_c, f_c) for one at
         rest: then net = u - that is u - sign(u) f_c at breakaway (|u| > f_c) and exactly 0 when stuck (eq. 29),
         so that the closed form leaves a stuck member where it is (x + 0 v + 0 net = x, v = 0)."""
-        self._step_rows(Z[0], Z[1], Z[2], Z[1:], u, Zn[0], Zn[1], Zn)
-
-    def _step_rows(self, x, v, net, A, u, x_new, v_new, Zn) -> None:
-        """`_step` with the rows of Z and Zn given (views made once for all samples by `_lockstep`)."""
         zero, tmp = self._zero, self._tmp
         np.copysign(self.fc, v, out=net)  # sign(v) f_c while moving
         n_rest = v.size - np.count_nonzero(v)  # (count_nonzero: a C call; ndarray.any goes through Python)
@@ -320,6 +317,9 @@ class MujocoBatch:
             batch.set_models([p.model for p in ps])
             for i, p in enumerate(ps):
                 mujoco.mj_getState(p.model, p.data, batch.state[i], self.spec)
+            # asymmetric Coulomb: the constant offset torque, rewritten every sample as `MujocoJoint.step` does
+            # (a MuJoCo reset after a bad acceleration zeroes it)
+            offsets = [(i, p._dadr, p._offset) for i, p in enumerate(ps) if type(p) is MujocoJoint and p._offset]
             rows, ctrl_i, qpos_i, qvel_i = [], [], [], []
             for i, p in enumerate(ps):
                 if type(p) is MujocoJoint:
@@ -337,11 +337,7 @@ class MujocoBatch:
                 "ctrl_i": np.concatenate(ctrl_i), "qpos_i": np.concatenate(qpos_i), "qvel_i": np.concatenate(qvel_i),
                 "ctrl": batch.bind("ctrl"), "qpos": batch.bind("qpos"), "qvel": batch.bind("qvel"),
                 "warm": batch.bind("qacc_warmstart") if key[0] == "MujocoJoint" else None,
-                # asymmetric Coulomb: the constant offset torque, rewritten every sample as `MujocoJoint.step` does
-                # (a MuJoCo reset after a bad acceleration zeroes it), None when no member has one
-                "qfrc": batch.bind("qfrc_applied") if any(getattr(p, "_offset", 0.0) for p in ps
-                                                          if type(p) is MujocoJoint) else None,
-                "offsets": [(i, p._dadr, p._offset) for i, p in enumerate(ps) if type(p) is MujocoJoint and p._offset]})
+                "offsets": offsets, "qfrc": batch.bind("qfrc_applied") if offsets else None})
         self.B = len(self.plants)
         self.errors: dict[int, str] = {}  # member -> the MuJoCo error its simulation raised
 
@@ -562,7 +558,7 @@ def _lockstep(plants: list, items: list[dict], T: float, N: int, threads: int) -
     uo = lanes_of("u_open")
     kp, kdT, kiT, integ = (np.concatenate([it["gains"][g] for it in items]) for g in range(4))
     # the records, written in place sample by sample: W[i] = (x, v, the exact plant's net torque) at sample i,
-    # (3, L) as `AnalyticBatch._step` takes it (W[N]: the final state); ES[i + 1] the control error of sample i
+    # (3, L) as `AnalyticBatch._step_rows` takes it (W[N]: the final state); ES[i + 1] the control error of sample i
     # (ES[0] = e_c[-1] = 0)
     W, ES = np.empty((N + 1, 3, L)), np.zeros((N + 1, L))
     XS, VS = W[:, 0], W[:, 1]
@@ -650,9 +646,7 @@ def _lockstep(plants: list, items: list[dict], T: float, N: int, threads: int) -
         lb = lanes[b]
         bad = np.flatnonzero(failed[lb])
         if b in mujoco_errors and not bad.size:  # what mujoco.mj_step raises on the serial path
-            import mujoco
-
-            result.append(mujoco.FatalError(mujoco_errors[b]))
+            result.append(_mujoco_error()(mujoco_errors[b]))
             continue
         if bad.size:
             result.append(ConfigError(fail_msg[int(lb[bad[0]])]))
