@@ -141,6 +141,19 @@ def _run_serial(tasks: Sequence[Task], on_result: OnResult, threads: int | None 
     return None
 
 
+def _take_batch(batch: Sequence[Task], results: Sequence, on_result: OnResult, seen: set[int],
+                failure: Failure | None) -> Failure | None:
+    """Hand a finished batch's results to `on_result` (each task once: `seen`), in task order; return the
+    first failure so far (`failure`, else this batch's first failing task). Every finished task is kept."""
+    for task, result in zip(batch, results):
+        if isinstance(result, BaseException):
+            failure = failure or (task.index, result)
+        elif task.index not in seen:
+            seen.add(task.index)
+            on_result(task.index, result)
+    return failure
+
+
 def _run_pool(tasks: Sequence[Task], on_result: OnResult, workers: int, threads: int | None = None
               ) -> Failure | None:
     from concurrent.futures import ProcessPoolExecutor, as_completed
@@ -159,12 +172,7 @@ def _run_pool(tasks: Sequence[Task], on_result: OnResult, workers: int, threads:
         if exc is not None:
             failure = failure or (index[f][0].index, exc)
             return
-        for task, result in zip(index[f], f.result()):
-            if isinstance(result, BaseException):
-                failure = failure or (task.index, result)
-            elif task.index not in seen:
-                seen.add(task.index)
-                on_result(task.index, result)
+        failure = _take_batch(index[f], f.result(), on_result, seen, failure)
 
     try:
         for f in as_completed(futures):
@@ -273,18 +281,13 @@ def _run_dask(tasks: Sequence[Task], on_result: OnResult, client) -> Failure | N
     seen: set[int] = set()
     failure: Failure | None = None
 
-    def take(f) -> None:  # as `_run_pool` takes a batch: every finished task's result is kept
+    def take(f) -> None:
         nonlocal failure
         if f.status != "finished":
             exc = f.exception() if f.status == "error" else CancelledError(f"task {f.key} was {f.status}")
             failure = failure or (index[f.key][0].index, exc)
             return
-        for task, result in zip(index[f.key], f.result()):
-            if isinstance(result, BaseException):
-                failure = failure or (task.index, result)
-            elif task.index not in seen:
-                seen.add(task.index)
-                on_result(task.index, result)
+        failure = _take_batch(index[f.key], f.result(), on_result, seen, failure)
 
     try:
         for f in as_completed(futures, loop=client.loop):
