@@ -4,6 +4,7 @@ The quick bench runs once for the module (~20 s on a 2-core machine, most of it 
 5-iteration paper protocol on both plants).
 """
 
+import importlib.util
 import json
 import math
 
@@ -79,6 +80,9 @@ def test_structure(result):
         *(("mujoco", B, t) for B in (1, 2, 5, 16, 64) for t in (1, 2)), *(("analytic", B, 1) for B in (1, 2, 5, 16, 64))}
     assert all(r["samples_per_s"] > 0 for r in scaling["rows"])
     assert len(scaling["load_1min_before_after"]) in (0, 2)  # no os.getloadavg: not recorded
+    if importlib.util.find_spec("distributed") is not None:  # the refusal of an unreachable scheduler, measured
+        refusal = result["figures"]["sweep_unreachable_scheduler_refusal"]
+        assert refusal["repeats"] == s["repeats"] and "0.5 s" in refusal["what"]
 
 
 def test_every_figure_is_finite_and_positive(result):

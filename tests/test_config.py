@@ -7,7 +7,6 @@ import os
 import signal
 import subprocess
 import sys
-import time
 from pathlib import Path
 
 import pytest
@@ -16,6 +15,7 @@ from hypothesis import strategies as st
 
 from mjilc import ConfigError, config
 from mjilc.cli import main
+from support import DEADLINE_S, spawned, wait_until
 
 ROOT = Path(__file__).resolve().parents[1]
 SMALL = '[experiment]\niterations = 2\n[plant]\nkind = "analytic"\n[outputs]\nfigures = false\nrerun = false\n'
@@ -191,14 +191,13 @@ def test_generated_configs_run_or_raise_config_error(tmp_path_factory, v):
 def test_sigint_leaves_consistent_outputs(tmp_path):
     path = write(tmp_path, SMALL.replace("iterations = 2", "iterations = 400").replace('"analytic"', '"mujoco"'))
     out = tmp_path / "out"
-    proc = subprocess.Popen([sys.executable, "-m", "mjilc.cli", "run", str(path), "--out", str(out), "--quiet"],
-                            stderr=subprocess.PIPE, text=True)
     csv = out / "error_norms.csv"
-    deadline = time.time() + 60
-    while time.time() < deadline and not (csv.exists() and len(csv.read_text().splitlines()) >= 3):
-        time.sleep(0.05)
-    proc.send_signal(signal.SIGINT)
-    _, err = proc.communicate(timeout=60)
+    with spawned([sys.executable, "-m", "mjilc.cli", "run", str(path), "--out", str(out), "--quiet"],
+                 stderr=subprocess.PIPE, text=True) as proc:
+        wait_until(lambda: csv.exists() and len(csv.read_text().splitlines()) >= 3,
+                   "two iterations in error_norms.csv", proc=proc)
+        proc.send_signal(signal.SIGINT)
+        _, err = proc.communicate(timeout=DEADLINE_S)
     assert proc.returncode == 130, err
     s = json.loads((out / "summary.json").read_text())
     rows = csv.read_text().splitlines()
@@ -211,13 +210,11 @@ def test_sigint_leaves_consistent_outputs(tmp_path):
 def test_sigterm_is_handled_like_sigint(tmp_path):
     path = write(tmp_path, SMALL.replace("iterations = 2", "iterations = 400").replace('"analytic"', '"mujoco"'))
     out = tmp_path / "out"
-    proc = subprocess.Popen([sys.executable, "-m", "mjilc.cli", "run", str(path), "--out", str(out), "--quiet"],
-                            stderr=subprocess.PIPE, text=True)
-    deadline = time.time() + 60
-    while time.time() < deadline and not (out / "error_norms.csv").exists():
-        time.sleep(0.05)
-    proc.send_signal(signal.SIGTERM)
-    _, err = proc.communicate(timeout=60)
+    with spawned([sys.executable, "-m", "mjilc.cli", "run", str(path), "--out", str(out), "--quiet"],
+                 stderr=subprocess.PIPE, text=True) as proc:
+        wait_until(lambda: (out / "error_norms.csv").exists(), "error_norms.csv", proc=proc)
+        proc.send_signal(signal.SIGTERM)
+        _, err = proc.communicate(timeout=DEADLINE_S)
     assert proc.returncode == 130 and "SIGTERM" in err
     assert json.loads((out / "summary.json").read_text())["status"] == "interrupted"
 

@@ -21,26 +21,18 @@ from pathlib import Path
 import pytest
 
 from mjilc.cli import main
+from support import DEADLINE_S, spawned, wait_until
 
 ROOT = Path(__file__).resolve().parents[1]
 ENV = {**os.environ, "PYTHONPATH": str(ROOT)}
 
 
-def _start(out: Path, *extra: str) -> subprocess.Popen:
-    return subprocess.Popen([sys.executable, "-m", "mjilc.cli", "paper", "--plant", "analytic", "--iterations", "4",
-                             "--out", str(out), "--quiet", *extra], env=ENV, stdout=subprocess.DEVNULL,
-                            stderr=subprocess.PIPE, text=True)
-
-
-def _wait_for(proc: subprocess.Popen, path: Path, timeout: float = 120.0) -> bool:
-    deadline = time.monotonic() + timeout
-    while time.monotonic() < deadline:
-        if path.exists():
-            return True
-        if proc.poll() is not None:
-            return False
-        time.sleep(0.005)
-    return False
+def _start(out: Path, *extra: str):
+    """`mjilc paper --plant analytic --iterations 4` as a context manager (`support.spawned`: killed and reaped by
+    its process group when the test ends, also when it fails)."""
+    return spawned([sys.executable, "-m", "mjilc.cli", "paper", "--plant", "analytic", "--iterations", "4",
+                    "--out", str(out), "--quiet", *extra], env=ENV, stdout=subprocess.DEVNULL,
+                   stderr=subprocess.PIPE, text=True)
 
 
 def _summary(out: Path) -> dict:
@@ -50,12 +42,10 @@ def _summary(out: Path) -> dict:
 @pytest.mark.parametrize("sig", [signal.SIGINT, signal.SIGTERM])
 def test_a_signal_while_writing_the_outputs_is_told(tmp_path, sig):
     out = tmp_path / "out"
-    proc = _start(out)
-    if not _wait_for(proc, out / "fig3.png"):
-        proc.kill()
-        pytest.fail("the run ended before its output phase")
-    proc.send_signal(sig)
-    _, err = proc.communicate(timeout=120)
+    with _start(out) as proc:
+        wait_until((out / "fig3.png").exists, "fig3.png (the output phase)", proc=proc, poll=0.005)
+        proc.send_signal(sig)
+        _, err = proc.communicate(timeout=DEADLINE_S)
     s = _summary(out)
     if s["status"] == "completed":  # the signal came after the last output: then it must say so, and exit 130
         pytest.fail("a signal during the outputs was not recorded")
@@ -72,14 +62,12 @@ def test_a_signal_while_writing_the_outputs_is_told(tmp_path, sig):
 @pytest.mark.parametrize("phase", ["error_norms.csv", "fig3.png"])  # while learning; while writing outputs
 def test_a_second_signal_10_ms_later_still_leaves_the_summary(tmp_path, phase):
     out = tmp_path / "out"
-    proc = _start(out)
-    if not _wait_for(proc, out / phase):
-        proc.kill()
-        pytest.fail(f"the run ended before {phase} appeared")
-    proc.send_signal(signal.SIGINT)
-    time.sleep(0.01)
-    proc.send_signal(signal.SIGINT)
-    _, err = proc.communicate(timeout=120)
+    with _start(out) as proc:
+        wait_until((out / phase).exists, phase, proc=proc, poll=0.005)
+        proc.send_signal(signal.SIGINT)
+        time.sleep(0.01)  # the case under test is a second signal 10 ms after the first, not a wait for work
+        proc.send_signal(signal.SIGINT)
+        _, err = proc.communicate(timeout=DEADLINE_S)
     assert proc.returncode == 130, err  # never killed by the signal itself (that would be -2)
     s = _summary(out)
     assert s["status"] == "interrupted" and s["iterations_done"] >= 1

@@ -13,7 +13,6 @@ import signal
 import stat
 import subprocess
 import sys
-import time
 from pathlib import Path
 
 import mujoco
@@ -31,6 +30,7 @@ from mjilc.params import ControllerParams, JointParams
 from mjilc.plants.mjcf_checks import check_spec, load_spec
 from mjilc.plants.mujoco import asset_path
 from mjilc.stability import check_loop, closed_loop_matrix, loop_poles
+from support import DEADLINE_S, spawned, wait_until
 
 WT = Path(__file__).resolve().parents[1]
 ENV = {**os.environ, "PYTHONPATH": str(WT)}
@@ -253,16 +253,11 @@ def _complete(path: Path) -> bool:
 @pytest.mark.parametrize("kill_after", ["error_norms.csv", "fig3.png"])  # while learning; while writing outputs
 def test_kill_9_leaves_only_complete_files(tmp_path, kill_after):
     out = tmp_path / "out"
-    proc = subprocess.Popen([sys.executable, "-m", "mjilc.cli", "paper", "--plant", "analytic", "--out", str(out),
-                             "--quiet"], env=ENV, stdout=subprocess.DEVNULL, stderr=subprocess.DEVNULL)
-    try:
-        for _ in range(6000):  # polls of 10 ms, at most 60 s: the run takes ~5 s on a quiet machine
-            if (out / kill_after).exists() or proc.poll() is not None:
-                break
-            time.sleep(0.01)
+    with spawned([sys.executable, "-m", "mjilc.cli", "paper", "--plant", "analytic", "--out", str(out), "--quiet"],
+                 env=ENV, stdout=subprocess.DEVNULL, stderr=subprocess.DEVNULL) as proc:
+        wait_until((out / kill_after).exists, kill_after, proc=proc)
         proc.send_signal(signal.SIGKILL)
-    finally:
-        proc.wait(timeout=60)
+        proc.wait(timeout=DEADLINE_S)
     for p in out.iterdir():
         if p.name.startswith("."):
             assert p.name.endswith(".tmp")  # a temporary a writer was killed in; cleaned below

@@ -13,7 +13,7 @@ from rerun.chunk import RrdReader
 from mjilc import record
 from mjilc.errors import ConfigError
 
-from support import paper_friction, short_results
+from support import DEADLINE_S, paper_friction, short_results
 
 ITERATIONS = 4
 CONFIG = {"seed": 0, "iterations": ITERATIONS, "plant": {"J": 0.0094, "fc": 0.2, "fv": 0.01}}
@@ -167,5 +167,5 @@ def test_bad_config_and_missing_folder(results, tmp_path):
 def test_rerun_cli_verifies_and_compares(rrd, results, tmp_path):
     again = record.write_recording(tmp_path / "again.rrd", results, true_friction=true_friction, config=CONFIG)
     for args in (["verify", str(rrd)], ["compare", str(rrd), str(again)]):
-        done = subprocess.run(["rerun", "rrd", *args], capture_output=True, text=True, timeout=60)
+        done = subprocess.run(["rerun", "rrd", *args], capture_output=True, text=True, timeout=DEADLINE_S)
         assert done.returncode == 0, done.stderr

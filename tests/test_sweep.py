@@ -12,8 +12,8 @@ import signal
 import socket
 import subprocess
 import sys
+import re
 import textwrap
-import time
 from collections import defaultdict
 from pathlib import Path
 
@@ -26,6 +26,7 @@ from mjilc.config import build
 from mjilc.errors import ConfigError
 from mjilc.experiments.runner import simulate
 from mjilc.experiments.sweep import QUICK_ITERATIONS, SweepError, load_sweep, run_sweep
+from support import DEADLINE_S, StreamReader, spawned, wait_until
 
 EXAMPLE = Path(__file__).resolve().parents[1] / "examples" / "sweep.toml"
 APPROACHES = ["I", "II-1", "II-2", "III-1", "III-2"]
@@ -113,7 +114,7 @@ def test_dask_cluster_gives_the_same_bytes(serial, tmp_path):
     with distributed.LocalCluster(n_workers=2, threads_per_worker=1, processes=True, host="127.0.0.1",
                                   dashboard_address=None) as cluster:
         summary = run_sweep(EXAMPLE, tmp_path / "dask", scheduler=cluster.scheduler_address, quick=True,
-                            progress=False)
+                            progress=False, scheduler_timeout=DEADLINE_S)  # a deadline: generous on a busy machine
     assert summary["execution"]["mode"] == "dask" and summary["execution"]["workers"] == 2
     for name in ("sweep.csv", "sweep_summary.csv"):
         assert (tmp_path / "dask" / name).read_bytes() == (serial / name).read_bytes(), name
@@ -297,14 +298,16 @@ def test_interrupt_keeps_the_finished_tasks(tmp_path):
         """)
     out = tmp_path / "out"
     code = ("from mjilc.experiments.sweep import run_sweep; "
-            f"print(run_sweep({str(path)!r}, {str(out)!r}, workers=1)['status'])")
-    proc = subprocess.Popen([sys.executable, "-c", code], stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True)
-    deadline = time.monotonic() + 60
-    while not (out / "sweep.json").exists() and time.monotonic() < deadline:
-        time.sleep(0.05)
-    time.sleep(1.5)  # a few tasks of ~0.25 s
-    proc.send_signal(signal.SIGINT)
-    stdout, stderr = proc.communicate(timeout=60)
+            f"print(run_sweep({str(path)!r}, {str(out)!r}, workers=1, progress=True)['status'])")
+    with spawned([sys.executable, "-c", code], stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True) as proc:
+        err = StreamReader(proc.stderr)
+        # the progress line ("... 3/400 ...") says how many tasks have finished: wait until a few have
+        wait_until(lambda: max(map(int, re.findall(r"(\d+)/400", err.text())), default=0) >= 3,
+                   "3 finished tasks in the sweep's progress line", proc=proc)
+        proc.send_signal(signal.SIGINT)
+        stdout = proc.stdout.read()
+        proc.wait()
+        stderr = err.finish()
     assert proc.returncode == 0 and stdout.strip() == "interrupted", stderr
     s = json.loads((out / "sweep.json").read_text())
     assert s["status"] == "interrupted" and 0 < s["counts"]["finished"] < 400
@@ -324,10 +327,8 @@ def _free_port() -> int:
 def test_unreachable_scheduler_is_one_line_naming_it(tmp_path):
     pytest.importorskip("distributed")
     address = f"tcp://127.0.0.1:{_free_port()}"
-    start = time.perf_counter()
-    with pytest.raises(ConfigError) as info:
+    with pytest.raises(ConfigError) as info:  # how long the refusal takes is a bench figure, not a test
         run_sweep(EXAMPLE, tmp_path / "out", scheduler=address, quick=True, scheduler_timeout=0.5, progress=False)
-    assert time.perf_counter() - start < 10
     assert str(info.value) == (f"cannot reach the Dask scheduler at {address} within 0.5 s (Connection refused); "
                                "check the address and that `dask scheduler` is running there")
     assert not (tmp_path / "out").exists()

@@ -54,6 +54,11 @@ warm-up, wall time by `time.perf_counter`):
   reference arm (`ReferenceArm`: Pinocchio + exact stick-slip), ``arm_reference_over_mujoco_ratio`` =
   its episode time / MuJoCo's (medians). Reported under "arm" and in "figures".
 
+* **An unreachable Dask scheduler** (`bench_scheduler`, where the `distributed` extra is installed): the time
+  `run_sweep(..., scheduler=<a closed local port>, scheduler_timeout=0.5)` takes to refuse in one line
+  (``sweep_unreachable_scheduler_refusal``); the promise is a refusal within about the timeout, and this is
+  where it is measured rather than in a test (docs/testing.md).
+
 `--quick` uses fewer repeats and 5 protocol iterations instead of 50 (the physics reference then is
 5 x 5 = 25 episodes); the JSON says so in "settings". No figure is asserted anywhere: they are machine
 facts, recorded with the machine (CPU model, cores) and the versions.
@@ -855,6 +860,40 @@ def bench_guard(settings: dict[str, Any]) -> dict[str, Any]:
 # --- the whole bench -------------------------------------------------------------------------------------------
 
 
+def bench_scheduler(settings: dict[str, Any]) -> dict[str, Any]:
+    """How long a sweep takes to refuse an unreachable Dask scheduler (timeout 0.5 s); {} without the extra."""
+    try:
+        import distributed  # noqa: F401 -- the optional extra; without it there is nothing to measure
+    except ImportError:
+        return {}
+    import socket
+
+    from ..errors import ConfigError
+    from .sweep import run_sweep
+
+    example = Path(__file__).resolve().parents[2] / "examples" / "sweep.toml"
+    if not example.exists():  # an installed wheel has no examples/
+        return {}
+    times = []
+    with tempfile.TemporaryDirectory() as tmp:
+        for _ in range(settings["repeats"]):
+            with socket.socket() as sock:  # a port nothing listens on: bound, then released
+                sock.bind(("127.0.0.1", 0))
+                port = sock.getsockname()[1]
+            t0 = time.perf_counter()
+            try:
+                run_sweep(example, Path(tmp) / "out", scheduler=f"tcp://127.0.0.1:{port}", quick=True,
+                          scheduler_timeout=0.5, progress=False)
+            except ConfigError:
+                times.append(time.perf_counter() - t0)
+            else:  # pragma: no cover -- something answered on the port: not the case measured
+                continue
+    if not times:
+        return {}
+    return {"sweep_unreachable_scheduler_refusal": _stats(
+        times, "s", "run_sweep refusing a closed local port with scheduler_timeout = 0.5 s")}
+
+
 def run_bench(*, quick: bool = False) -> dict[str, Any]:
     """Run every benchmark (module docstring) and return the result as a JSON-ready dict.
 
@@ -883,6 +922,7 @@ def run_bench(*, quick: bool = False) -> dict[str, Any]:
     figures.update(batch["figures"])
     arm = bench_arm(settings)
     figures.update(arm)
+    figures.update(bench_scheduler(settings))
     result["arm"] = {
         "closed_loop_ratio": arm["arm_mujoco_closed_loop_ratio"]["median"],
         "closed_over_replay_ratio": arm["arm_mujoco_replay_episode"]["median"] / arm["arm_mujoco_closed_episode"]["median"],
