@@ -12,6 +12,7 @@ from __future__ import annotations
 
 import argparse
 import os
+import signal
 import subprocess
 import sys
 import time
@@ -28,6 +29,9 @@ def main(argv: list[str] | None = None) -> int:
     args = parser.parse_args(argv)
     if args.busy < 0 or args.runs < 1:
         parser.error("--busy must be >= 0 and --runs >= 1")
+    # started in the background (`&`, nohup) this script inherits SIGINT ignored; its children must not, or the
+    # suite's signal tests would fail for the harness's sake (docs/testing.md)
+    signal.signal(signal.SIGINT, signal.default_int_handler)
     busy = [subprocess.Popen(["yes"], stdout=subprocess.DEVNULL) for _ in range(args.busy)]
     status = 0
     try:

@@ -51,12 +51,20 @@ def wait_until(condition, what: str, *, timeout: float = DEADLINE_S, poll: float
         time.sleep(poll)
 
 
+def _default_signals() -> None:
+    """In the child before exec: SIGINT and SIGTERM at their defaults. A suite started in the background by a
+    non-interactive shell (`pytest &`, nohup) inherits SIGINT ignored, and a child that ignores it would turn
+    every signal test into a false failure (docs/testing.md)."""
+    signal.signal(signal.SIGINT, signal.SIG_DFL)
+    signal.signal(signal.SIGTERM, signal.SIG_DFL)
+
+
 @contextlib.contextmanager
 def spawned(args, **kwargs):
     """`subprocess.Popen(args, **kwargs)` in a session of its own; on leaving the block (also when the test
     fails) the whole process group is killed by its id (SIGKILL) and reaped, so no test leaves a process or a
     worker of one behind."""
-    proc = subprocess.Popen(args, start_new_session=True, **kwargs)
+    proc = subprocess.Popen(args, start_new_session=True, preexec_fn=_default_signals, **kwargs)
     try:
         yield proc
     finally:
