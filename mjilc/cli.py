@@ -51,6 +51,14 @@ def _crosscheck(args: argparse.Namespace) -> int:
     from .experiments.crosscheck import format_table, run_crosscheck
     from .params import JointParams
 
+    if args.robot == "xl330":  # the servo of BAM's bench (docs/servo.md): MuJoCo against the scipy reference
+        from .servo.crosscheck import format_servo_table, run_crosscheck_servo
+
+        servo_cases = run_crosscheck_servo(args.timestep)
+        print(format_servo_table(servo_cases))
+        failed = [c for c in servo_cases if not c.passed]
+        print(f"{len(servo_cases) - len(failed)} passed, {len(failed)} failed")
+        return 1 if failed else 0
     if args.robot is not None:
         from .experiments.crosscheck_arm import format_table as arm_table, run_crosscheck_arm
         from .plants.pinocchio_arm import import_pinocchio
@@ -68,6 +76,15 @@ def _crosscheck(args: argparse.Namespace) -> int:
     failed = [c for c in cases if not c.passed]
     print(f"{len(cases) - len(failed)} passed, {len(failed)} failed")
     return 1 if failed else 0
+
+
+def _replay(args: argparse.Namespace) -> int:
+    from .servo.replay import format_replay, replay
+
+    result = replay(args.params, args.logs, integrator=args.integrator, out=args.out, force=args.force)
+    print(format_replay(result))
+    print(f"wrote {Path(args.out) / 'replay.json'} and {len(result['logs'])} figure(s) in {args.out}")
+    return 0
 
 
 def nonnegative_int(text: str) -> int:
@@ -276,7 +293,8 @@ def build_parser() -> argparse.ArgumentParser:
     p = sub.add_parser("crosscheck", help="MuJoCo against the exact plant: table of gaps; exit 1 on a failure")
     p.add_argument("--timestep", type=positive_float, default=DEFAULT_TIMESTEP, help="MuJoCo timestep [s]")
     p.add_argument("--robot", default=None, metavar="ROBOT",
-                   help="check an arm instead of the single joint: puma560 or two_link (needs mjilc[reference])")
+                   help="check an arm instead of the single joint: puma560 or two_link (needs mjilc[reference]), "
+                        "or the xl330 servo (docs/servo.md)")
     p.add_argument("--figure", default=None, help="write the LuGre breakaway and hysteresis figure (PNG) here")
     p.set_defaults(func=_crosscheck)
 
@@ -329,6 +347,15 @@ def build_parser() -> argparse.ArgumentParser:
     p.add_argument("--quick", action="store_true", help="fewer repeats and iterations (well under a minute)")
     p.add_argument("--out", default="bench.json", help="JSON file to write (default bench.json)")
     p.set_defaults(func=_bench)
+
+    p = sub.add_parser("replay", help="free-run the XL330 servo model on BAM's logs: MAE table, replay.json, "
+                                       "figures (docs/servo.md)")
+    p.add_argument("params", metavar="PARAMS", help="parameter file: a BAM JSON (e.g. m1.json) or our TOML")
+    p.add_argument("logs", metavar="LOG", nargs="+", help="BAM log files (.json or .json.gz, raw or processed)")
+    p.add_argument("--integrator", choices=("bam", "mujoco", "reference"), default="bam",
+                   help="bam = BAM 1.0.2's discretisation (default), mujoco, or the scipy reference")
+    _add_output_options(p, "results/replay")
+    p.set_defaults(func=_replay)
 
     p = sub.add_parser("run", help="run an experiment file (TOML); see the README for the schema")
     p.add_argument("experiment", help="EXPERIMENT.toml")

@@ -247,6 +247,9 @@ def params_from_mapping(data: Any, source: str) -> ServoParams:
     unknown = sorted(set(values) - set(UNITS))
     if unknown:
         raise ConfigError(f"{source}: unknown parameter {unknown[0]!r}; {model} has {', '.join(MODEL_PARAMETERS[model])}")
+    missing = [k for k in MODEL_PARAMETERS[model] if k not in values]
+    if missing:
+        raise ConfigError(f"{source}: {model} needs {missing[0]} [{UNITS[missing[0]]}]; it is missing")
     return ServoParams(model=model, source=source, **values)
 
 

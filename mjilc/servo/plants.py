@@ -39,7 +39,7 @@ _POINT_INERTIA = 1e-9  # [kg m^2] MuJoCo needs a body inertia > 0; taken out of 
 
 
 def _sign(x: float) -> int:
-    return (x > 0) - (x < 0)
+    return int(x > 0) - int(x < 0)
 
 
 class _Servo:
