@@ -6,6 +6,7 @@ from __future__ import annotations
 
 import json
 import math
+import tomllib
 
 import numpy as np
 import pytest
@@ -42,10 +43,11 @@ def test_bam_files_read_with_exactly_their_models_parameters(model):
 def test_our_toml_round_trips_and_is_told_apart_by_content(tmp_path, model):
     p = bam(model)
     path = tmp_path / "fitted.json"  # the suffix says json; the content is TOML
-    path.write_text(params_toml(p, fit={"logs": 12, "method": "least_squares", "mae_mrad": 51.7}))
+    path.write_text(params_toml(p, fit={"logs": 12, "method": 'least "squares"\\', "mae_mrad": 51.7}))
     q = read_params(path)
     assert q.model == model and q.values() == p.values()  # repr() of a float round-trips exactly
     assert "[values]" in path.read_text() and "# [N m/A]" in path.read_text()
+    assert tomllib.loads(path.read_text())["fit"] == {"logs": 12, "method": 'least "squares"\\', "mae_mrad": 51.7}
 
 
 BAD_PARAMS = [

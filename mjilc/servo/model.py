@@ -32,6 +32,7 @@ l_b |tau_e - tau_m| is |l_b tau_e - l_b tau_m|, absent terms are 0. So one batch
 
 from __future__ import annotations
 
+import json
 import math
 import os
 import tomllib
@@ -256,8 +257,6 @@ def params_from_mapping(data: Any, source: str) -> ServoParams:
 def read_params(path: str | os.PathLike) -> ServoParams:
     """Read a parameter file: BAM's JSON (e.g. `bam-params/m1.json`) or our TOML (docs/servo.md "Parameter
     files"), told apart by content (a JSON object starts with '{')."""
-    import json
-
     p = Path(path)
     try:
         text = p.read_text(encoding="utf-8")
@@ -294,8 +293,10 @@ def params_toml(params: ServoParams, fit: dict[str, Any] | None = None) -> str:
     if fit:
         lines += ["", "[fit]"]
         for key, value in fit.items():
+            if not (isinstance(key, str) and key.replace("_", "").replace("-", "").isalnum() and key.isascii()):
+                raise ConfigError(f"params_toml: fit key {key!r} must be letters, digits, '_' or '-'")
             if isinstance(value, str):
-                lines.append(f'{key} = "{value}"')
+                lines.append(f"{key} = {json.dumps(value)}")  # a JSON string is a TOML basic string
             elif isinstance(value, (bool, int, float)):
                 lines.append(f"{key} = {str(value).lower() if isinstance(value, bool) else repr(value)}")
             else:
