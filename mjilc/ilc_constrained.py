@@ -1,0 +1,431 @@
+"""Constrained norm-optimal ILC: the norm-optimal update (eq. 15) under box bounds on the learned input a, on the
+total plant input u and on its rate, solved each iteration as a sparse QP (docs/constrained.md).
+
+The learning law. With the last trial's learned input a_k, error e_k = r - y_k and measured total plant input
+u_k (u = u_fb + u_ff + u_fric (+ a for torque injection): the torque the drive was asked for), the next input is
+
+    a_{k+1} = argmin_a  q ||e_k - G (a - a_k)||^2 + r1 ||a||^2 + r2 ||a - a_k||^2
+              subject to   a_min <= a[n] <= a_max                                       n = 0 ... N-1
+                           u_min <= u_pred[n] = u_k[n] + (H (a - a_k))[n] <= u_max      n = 0 ... N-1
+                           du_min T <= u_pred[n] - u_pred[n-1] <= du_max T              n = 1 ... N-1
+
+G is the lifted map from a to the angle x and H the lifted map from a to the total input, both of the friction-free
+loop of the learner's model (`mjilc.lifted.loop_model`): the prediction is the measured trial plus the model's
+response to the change (exact on a linear plant, first order around the last trial otherwise). Without bounds it
+is `mjilc.ilc.NormOptimalILC`'s update.
+
+The QP has the loop's state as variables and the sampled dynamics as equality constraints, never the dense G or H.
+With dz[n] the change of the loop state z = (x, x', q) from the last trial and v[n] = a[n] - a_k[n]:
+
+    dz[0] = 0,  dz[n+1] = A dz[n] + B v[n]          (N-1 equations of 3 rows: the sampled loop)
+    de[n] = -C dz[n],  du[n] = D_z dz[n] + D_a v[n]  (the change of the error and of the total input)
+
+with D_z = (-g0, 0, -g1), g0 = K_P + K_D/T, g1 = K_D/T, and D_a = g0 (reference injection) or 1 (torque). The
+variables are ordered in time, a[0], dz[1], a[1], dz[2], ..., a[N-1], so every constraint couples neighbouring
+samples only and the KKT matrix is banded (bandwidth ~ 8); the solver's sparse LDL' factorisation costs O(N).
+The objective is half the cost above (constants dropped): P = diag(r1 + r2 on a, q C'C on dz), c_a = -r2 a_k,
+c_dz[n] = -q e_k[n] C'. P and the constraint matrices do not change between iterations, only the vectors c, b and
+the bounds, so the solver is set up (ordering, symbolic factorisation, preconditioner) once and updated in place.
+
+Solver: PIQP (a proximal interior-point QP solver), chosen by measurement (docs/constrained.md). Tolerance
+`SOLVER_TOLERANCE` on its primal and dual residuals and duality gap, absolute and relative.
+"""
+
+from __future__ import annotations
+
+import math
+import time
+from dataclasses import dataclass
+from typing import Any
+
+import numpy as np
+import scipy.sparse as sp
+
+from .controllers import inertia_feedforward
+from .errors import ConfigError, finite, require
+from .ilc import ConventionalILC
+from .lifted import LoopModel, loop_model
+from .loop import INJECTIONS, signal
+from .params import ControllerParams, JointParams
+from .reference import Reference
+
+__all__ = ["ConstrainedILC", "InputBounds", "QPData", "SOLVER_TOLERANCE", "feedforward_need"]
+
+SOLVER_TOLERANCE = 1e-10  # PIQP eps_abs = eps_rel and the duality-gap tolerances (docs/constrained.md)
+MAX_SOLVER_ITERATIONS = 250  # interior-point iterations; the paper joint's QPs take 10-20
+
+
+def _pair(name: str, unit: str, low: Any, high: Any) -> tuple[float, float] | None:
+    """(low, high) of one bound pair, None for no bound; `high` alone is the symmetric bound +-high."""
+    if low is None and high is None:
+        return None
+    require(high is not None, f"{name}_min = {low!r} {unit} needs {name}_max too ({name}_max alone is the "
+                              f"symmetric bound +-{name}_max); give both for an asymmetric box")
+    hi = finite(f"{name}_max", high, unit)
+    if low is None:
+        require(hi > 0, f"{name}_max = {hi!r} {unit} alone is the symmetric bound +-{name}_max and must be > 0; "
+                        f"or give {name}_min and {name}_max")
+        return -hi, hi
+    lo = finite(f"{name}_min", low, unit)
+    require(lo < hi, f"{name}_min = {lo!r} {unit} is not below {name}_max = {hi!r} {unit}; the lower bound must "
+                     "be the smaller")
+    return lo, hi
+
+
+@dataclass(frozen=True)
+class InputBounds:
+    """Box bounds of the constrained ILC, each pair None (no bound) or finite with min < max; `x_max` alone means
+    the symmetric box [-x_max, x_max].
+
+    a_min, a_max: the learned input a ([rad] for reference injection, [N m] for torque injection);
+    u_min, u_max: the total plant input u = u_fb + u_ff + u_fric (+ a) [N m];
+    du_min, du_max: its rate (u[n] - u[n-1]) / T [N m/s], which must allow 0 (du_min <= 0 <= du_max).
+    After construction `a`, `u`, `du` hold the resolved (low, high) pairs or None.
+    """
+
+    a_min: float | None = None
+    a_max: float | None = None
+    u_min: float | None = None
+    u_max: float | None = None
+    du_min: float | None = None
+    du_max: float | None = None
+
+    def __post_init__(self) -> None:
+        a = _pair("a", "(the ILC input's unit)", self.a_min, self.a_max)
+        u = _pair("u", "N m", self.u_min, self.u_max)
+        du = _pair("du", "N m/s", self.du_min, self.du_max)
+        if du is not None:
+            require(du[0] <= 0 <= du[1], f"du_min = {du[0]!r}, du_max = {du[1]!r} N m/s exclude a constant input "
+                                         "(rate 0); choose du_min <= 0 <= du_max")
+        for key, value in (("a", a), ("u", u), ("du", du)):
+            object.__setattr__(self, key, value)
+            if value is not None:
+                object.__setattr__(self, f"{key}_min", value[0])
+                object.__setattr__(self, f"{key}_max", value[1])
+
+    @property
+    def any(self) -> bool:
+        return any(b is not None for b in (self.a, self.u, self.du))  # type: ignore[attr-defined]
+
+    def describe(self) -> dict:
+        return {k: getattr(self, k) for k in ("a_min", "a_max", "u_min", "u_max", "du_min", "du_max")}
+
+
+def feedforward_need(reference: Reference, model: JointParams, controller: ControllerParams) -> np.ndarray:
+    """The torque the reference needs on the model [N m], shape (N,): eq. 32's inertia feed-forward
+    J*/T^2 (r[n] - 2 r[n-1] + r[n-2]) plus the model's friction at the reference velocity,
+    f_c sign(r'[n]) + f_v r'[n]. A total-input bound that excludes it cannot be met while tracking r."""
+    J = controller.feedforward_inertia(model)
+    r = np.asarray(reference.r, dtype=float)
+    v = np.asarray(reference.velocity, dtype=float)
+    return inertia_feedforward(r, reference.T, J) + model.fc * np.sign(v) + model.fv * v
+
+
+@dataclass(frozen=True)
+class QPData:
+    """One iteration's QP, min 0.5 x'P x + c'x s.t. A_eq x = b_eq, h_l <= G x <= h_u, x_l <= x <= x_u.
+
+    x is ordered a[0], dz[1], a[1], dz[2], ..., a[N-1] (module docstring); `a_index` (N,) and `z_index` (N-1, 3)
+    locate a[n] and dz[n] (n >= 1). G's rows are the total-input rows (`u_rows`, one per sample) then the rate
+    rows (`du_rows`, samples 1 ... N-1), either slice empty when that bound is absent; G is None without them."""
+
+    P: sp.csc_matrix
+    c: np.ndarray
+    A_eq: sp.csc_matrix
+    b_eq: np.ndarray
+    G: sp.csc_matrix | None
+    h_l: np.ndarray
+    h_u: np.ndarray
+    x_l: np.ndarray
+    x_u: np.ndarray
+    a_index: np.ndarray
+    z_index: np.ndarray
+    u_rows: slice
+    du_rows: slice
+
+
+def _sparse(rows: list, cols: list, vals: list, shape: tuple[int, int]) -> sp.csc_matrix:
+    M = sp.csc_matrix((np.concatenate(vals), (np.concatenate(rows), np.concatenate(cols))), shape=shape)
+    M.sum_duplicates()
+    M.eliminate_zeros()
+    return M
+
+
+class ConstrainedILC:
+    """Norm-optimal ILC under box bounds, one QP per iteration (module docstring; docs/constrained.md).
+
+    Parameters (keyword-only after N):
+    T [s], N samples, n_joints (1: the single joint), model: the learner's `JointParams` (its J and f_v make the
+    loop model; f_c enters only the feed-forward-need check); controller: the loop's `ControllerParams` (the PD,
+    ki = 0); injection: "reference" (a in [rad]) or "torque" (a in [N m]); q, r1, r2: the weights of eq. 15
+    (r1 + r2 > 0, so that the QP is strictly convex in a and its solution unique); a_min ... du_max: the bounds
+    (`InputBounds`); reference: the trial's `Reference`, required with a total-input bound, which must contain
+    `feedforward_need(reference, model, controller)` at every sample; base_cutoff [rad/s]: None (default) takes
+    the measured u_k as the prediction's base, a cut-off low-passes it first (zero phase): with measurement noise
+    u_k carries the feedback's response to that trial's noise (K_P + K_D/T times it, ~0.26 N m at the paper's
+    noise), which the next trial does not repeat and which the QP would otherwise chase (docs/constrained.md).
+
+    `update(a_k, e_k, u_total=u_k)` returns a_{k+1}; u_total is the last trial's total plant input
+    (`Episode.u`), required whenever a total-input or rate bound is set. After each update, `last` holds the
+    solver's report (status, iterations, solve time [s]) and `predicted_total_input` the model's prediction of
+    the next trial's u. Convergence: on the model, without active bounds, as norm-optimal ILC (monotone in
+    ||e||_Q for r1 = 0); with active bounds the iterates stay feasible and, on a linear plant whose model is
+    exact, the cost is non-increasing (a_k is feasible for iteration k's QP when u_k was within the bounds).
+    """
+
+    def __init__(self, T: float = 0.01, N: int = 400, n_joints: int = 1, model: Any = JointParams(), *,
+                 controller: ControllerParams | None = None, injection: str = "reference", q: float = 1.0,
+                 r1: float = 0.0, r2: float = 10.0, a_min: float | None = None, a_max: float | None = None,
+                 u_min: float | None = None, u_max: float | None = None, du_min: float | None = None,
+                 du_max: float | None = None, reference: Reference | None = None,
+                 base_cutoff: float | None = None) -> None:
+        T = finite("T", T, "s")
+        require(T > 0, f"T must be > 0, got {T!r} s")
+        require(isinstance(N, (int, np.integer)) and not isinstance(N, bool) and N >= 2,
+                f"N must be an integer >= 2 samples, got {N!r}")
+        require(n_joints == 1, f"ConstrainedILC is for one joint, got n_joints = {n_joints!r}; for an arm build one "
+                               "per axis on that axis's loop model")
+        require(isinstance(model, JointParams), f"model must be a JointParams (the learner's joint), got "
+                                                f"{type(model).__name__}")
+        controller = ControllerParams(T=T) if controller is None else controller
+        require(isinstance(controller, ControllerParams), "controller must be a ControllerParams (the paper's PD), "
+                                                          f"got {type(controller).__name__}")
+        require(controller.ki == 0, f"ConstrainedILC's loop model is the PD's; controller.ki = {controller.ki!r} "
+                                    "N m/(rad s) is not supported; use ki = 0")
+        require(abs(controller.T - T) <= 1e-12 * T, f"controller.T = {controller.T!r} s differs from T = {T!r} s; "
+                                                    "give the loop's sample time")
+        require(injection in INJECTIONS, f"injection must be one of {INJECTIONS}, got {injection!r}")
+        weights = {}
+        for key, value in (("q", q), ("r1", r1), ("r2", r2)):
+            w = finite(key, value)
+            require(w >= 0, f"{key} must be >= 0, got {w!r}")
+            weights[key] = w
+        require(weights["r1"] + weights["r2"] > 0, "r1 + r2 must be > 0 for a unique constrained update (the last "
+                                                   "input reaches no output); e.g. r2 = 10")
+        self.T, self.N, self.n_joints, self.model = T, int(N), 1, model
+        self.controller, self.injection = controller, injection
+        self.q, self.r1, self.r2 = weights["q"], weights["r1"], weights["r2"]
+        self.bounds = InputBounds(a_min, a_max, u_min, u_max, du_min, du_max)
+        if self.bounds.u is not None:  # type: ignore[attr-defined]
+            require(reference is not None, "a total-input bound (u_max) needs reference= (the trial's Reference) to "
+                                           "check that it leaves the torque the reference needs")
+        if reference is not None:
+            require(isinstance(reference, Reference), f"reference must be an mjilc.reference.Reference, got "
+                                                      f"{type(reference).__name__}")
+            require(reference.N == self.N and reference.n_joints == 1,
+                    f"reference has shape {reference.r.shape}, the ILC N = {self.N} samples of one joint")
+            self._check_need(reference)
+        self.reference = reference
+        # the measured total input's zero-phase low-pass before it enters the prediction (None: as measured)
+        self._smoother = None if base_cutoff is None else ConventionalILC(T=T, cutoff=base_cutoff, order=2)
+        self.base_cutoff = None if base_cutoff is None else self._smoother.cutoff
+        self.loop: LoopModel = loop_model(model, controller, injection)
+        g0, g1 = controller.kp + controller.kd / T, controller.kd / T
+        self.D_z = np.array([-g0, 0.0, -g1])
+        self.D_a = g0 if injection == "reference" else 1.0
+        self._structure()
+        self._solver: Any = None
+        self.last: dict[str, Any] = {}
+        self.predicted_total_input: np.ndarray | None = None
+
+    def _check_need(self, reference: Reference) -> None:
+        u = self.bounds.u  # type: ignore[attr-defined]
+        if u is None:
+            return
+        need = feedforward_need(reference, self.model, self.controller)
+        for side, i, ok in (("u_max", int(np.argmax(need)), lambda v: v <= u[1]),
+                            ("u_min", int(np.argmin(need)), lambda v: v >= u[0])):
+            v = float(need[i])
+            bound = u[1] if side == "u_max" else u[0]
+            if not ok(v):
+                raise ConfigError(
+                    f"{side} = {bound!r} N m excludes the {v:.6g} N m the reference needs at t = {i * self.T:.6g} s "
+                    "(eq. 32's inertia feed-forward + the model's friction at r'); "
+                    f"{'raise' if side == 'u_max' else 'lower'} {side} past {v:.6g} N m or use a slower reference")
+
+    # -- the QP's fixed structure ----------------------------------------------------------------------------
+
+    def _structure(self) -> None:
+        N, A, B, C = self.N, self.loop.A, self.loop.B, self.loop.C
+        nz = A.shape[0]
+        step = nz + 1
+        nv = step * N - nz
+        a_index = step * np.arange(N)
+        z_index = (step * np.arange(1, N) - nz)[:, None] + np.arange(nz)[None, :]  # dz[n], n = 1 ... N-1
+        Pd = np.zeros(nv)
+        Pd[a_index] = self.r1 + self.r2
+        P = sp.diags(Pd, format="csc")
+        Pz = self.q * np.outer(C, C)
+        if np.any(Pz):
+            rows = np.repeat(z_index, nz, axis=1).ravel()
+            cols = np.tile(z_index, (1, nz)).ravel()
+            P = (P + sp.csc_matrix((np.tile(Pz.ravel(), N - 1), (rows, cols)), shape=(nv, nv))).tocsc()
+        P.eliminate_zeros()
+        # dynamics rows: dz[n+1] - A dz[n] - B a[n] = -B a_k[n], n = 0 ... N-2 (dz[0] = 0)
+        rows, cols, vals = [], [], []
+        eq_rows = 3 * np.arange(N - 1)[:, None] + np.arange(nz)[None, :]  # (N-1, nz)
+        rows.append(eq_rows.ravel()), cols.append(z_index.ravel()), vals.append(np.ones(eq_rows.size))
+        if N > 2:
+            r_ = np.repeat(eq_rows[1:], nz, axis=1).ravel()
+            c_ = np.tile(z_index[:-1], (1, nz)).ravel()
+            rows.append(r_), cols.append(c_), vals.append(np.tile(-A.ravel(), N - 2))
+        rows.append(eq_rows.ravel()), cols.append(np.repeat(a_index[:-1], nz)), vals.append(np.tile(-B, N - 1))
+        A_eq = _sparse(rows, cols, vals, (nz * (N - 1), nv))
+        # total-input rows du[n] = D_z dz[n] + D_a v[n] (dz[0] = 0) and rate rows du[n] - du[n-1]
+        b = self.bounds
+        blocks = []
+        u_rows = du_rows = slice(0, 0)
+        n_rows = 0
+        if b.u is not None:  # type: ignore[attr-defined]
+            blocks.append(self._input_rows(a_index, z_index, nv))
+            u_rows = slice(0, N)
+            n_rows = N
+        if b.du is not None:  # type: ignore[attr-defined]
+            U = self._input_rows(a_index, z_index, nv)
+            blocks.append((U[1:] - U[:-1]).tocsc())
+            du_rows = slice(n_rows, n_rows + N - 1)
+        G = sp.vstack(blocks, format="csc") if blocks else None
+        if G is not None:
+            G.eliminate_zeros()
+        self._P, self._A_eq, self._G = P, A_eq, G
+        self._a_index, self._z_index, self._u_rows, self._du_rows = a_index, z_index, u_rows, du_rows
+        self._nv = nv
+
+    def _input_rows(self, a_index: np.ndarray, z_index: np.ndarray, nv: int) -> sp.csr_matrix:
+        N, nz = self.N, self.D_z.size
+        rows = [np.arange(N), np.repeat(np.arange(1, N), nz)]
+        cols = [a_index, z_index.ravel()]
+        vals = [np.full(N, self.D_a), np.tile(self.D_z, N - 1)]
+        return _sparse(rows, cols, vals, (N, nv)).tocsr()
+
+    def qp_data(self, a_k: np.ndarray, e_k: np.ndarray, u_total: np.ndarray | None = None) -> QPData:
+        """The QP of one iteration (class and module docstrings) for the last trial's a_k, e_k and total input
+        u_total (shape (N,) each; u_total may be None when no total-input or rate bound is set)."""
+        a, e = self._inputs(a_k, e_k)
+        b = self.bounds
+        needs_u = b.u is not None or b.du is not None  # type: ignore[attr-defined]
+        if needs_u:
+            require(u_total is not None, "ConstrainedILC with a total-input or rate bound needs the last trial's "
+                                         "total plant input: update(a_k, e_k, u_total=episode.u)")
+            uk = self.base(u_total)
+        c = np.zeros(self._nv)
+        c[self._a_index] = -self.r2 * a
+        c[self._z_index] = -self.q * e[1:, None] * self.loop.C[None, :]
+        b_eq = -np.outer(a[:-1], self.loop.B).ravel()
+        m = 0 if self._G is None else self._G.shape[0]
+        h_l, h_u = np.empty(m), np.empty(m)
+        if b.u is not None:  # type: ignore[attr-defined]
+            lo, hi = b.u  # type: ignore[attr-defined]
+            h_l[self._u_rows] = lo - uk + self.D_a * a
+            h_u[self._u_rows] = hi - uk + self.D_a * a
+        if b.du is not None:  # type: ignore[attr-defined]
+            lo, hi = b.du  # type: ignore[attr-defined]
+            base = np.diff(uk) - self.D_a * np.diff(a)
+            h_l[self._du_rows] = lo * self.T - base
+            h_u[self._du_rows] = hi * self.T - base
+        x_l = np.full(self._nv, -np.inf)
+        x_u = np.full(self._nv, np.inf)
+        if b.a is not None:  # type: ignore[attr-defined]
+            x_l[self._a_index], x_u[self._a_index] = b.a  # type: ignore[attr-defined]
+        return QPData(self._P, c, self._A_eq, b_eq, self._G, h_l, h_u, x_l, x_u, self._a_index, self._z_index,
+                      self._u_rows, self._du_rows)
+
+    def base(self, u_total: np.ndarray) -> np.ndarray:
+        """The measured total input u_k as the prediction's base [N m]: as given, or with `base_cutoff` its
+        zero-phase Butterworth low-pass (order 2, forward-backward, `mjilc.ilc.ConventionalILC.q_filter`)."""
+        u = np.asarray(u_total, dtype=float)
+        if u.ndim == 2 and u.shape[1:] == (1,):
+            u = u[:, 0]
+        u = signal("u_total", u, self.N)
+        return u if self._smoother is None else self._smoother.q_filter(u)
+
+    def _inputs(self, a_k: np.ndarray, e_k: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+        a = np.asarray(a_k, dtype=float)
+        if a.ndim == 2 and a.shape[1:] == (1,):
+            a = a[:, 0]
+        e = np.asarray(e_k, dtype=float)
+        if e.ndim == 2 and e.shape[1:] == (1,):
+            e = e[:, 0]
+        return signal("a_k", a, self.N), signal("e_k", e, self.N)
+
+    # -- one iteration ---------------------------------------------------------------------------------------
+
+    def update(self, u_k: np.ndarray, e_k: np.ndarray, *, u_total: np.ndarray | None = None) -> np.ndarray:
+        """a_{k+1} from the last trial's learned input u_k (= a_k, the `ILCUpdate` name), error e_k and total plant
+        input u_total (`Episode.u`; needed with a total-input or rate bound). Shape (N,) or (N, 1) in, same out."""
+        shape = np.shape(u_k)
+        d = self.qp_data(u_k, e_k, u_total)
+        x, info = self._solve(d)
+        a_next = x[d.a_index].copy()
+        self.predicted_total_input = None if u_total is None else self.predict_total_input(a_next, u_k, u_total)
+        self.last = info
+        return a_next.reshape(shape) if len(shape) == 2 else a_next
+
+    def predict_total_input(self, a_next: np.ndarray, a_k: np.ndarray, u_total: np.ndarray) -> np.ndarray:
+        """u_k + H (a_next - a_k): the model's total input of the next trial [N m], by simulating the loop's state
+        change (module docstring) from rest; shape (N,)."""
+        v = np.asarray(a_next, dtype=float).reshape(-1) - np.asarray(a_k, dtype=float).reshape(-1)
+        A, B = self.loop.A, self.loop.B
+        dz = np.zeros(A.shape[0])
+        du = np.empty(self.N)
+        for n in range(self.N):
+            du[n] = self.D_z @ dz + self.D_a * v[n]
+            dz = A @ dz + B * v[n]
+        return self.base(u_total) + du
+
+    def _solve(self, d: QPData) -> tuple[np.ndarray, dict[str, Any]]:
+        import piqp
+
+        t0 = time.perf_counter()
+        G = d.G
+        if self._solver is None:
+            s = piqp.SparseSolver()
+            st = s.settings
+            st.verbose = False
+            st.eps_abs = st.eps_rel = SOLVER_TOLERANCE
+            st.eps_duality_gap_abs = st.eps_duality_gap_rel = SOLVER_TOLERANCE
+            st.max_iter = MAX_SOLVER_ITERATIONS
+            st.preconditioner_reuse_on_update = True
+            if G is None:
+                s.setup(d.P, d.c, d.A_eq, d.b_eq, None, None, None, d.x_l, d.x_u)
+            else:
+                s.setup(d.P, d.c, d.A_eq, d.b_eq, G, d.h_l, d.h_u, d.x_l, d.x_u)
+            self._solver = s
+        else:
+            s = self._solver
+            if G is None:
+                s.update(c=d.c, b=d.b_eq, x_l=d.x_l, x_u=d.x_u)
+            else:
+                s.update(c=d.c, b=d.b_eq, h_l=d.h_l, h_u=d.h_u, x_l=d.x_l, x_u=d.x_u)
+        status = s.solve()
+        wall = time.perf_counter() - t0
+        name = str(status).rpartition(".")[2]
+        res = s.result
+        if name == "PIQP_PRIMAL_INFEASIBLE":
+            raise ConfigError(f"the constrained ILC's QP is infeasible with bounds {self.bounds.describe()}: no "
+                              "input within a_min..a_max keeps the predicted total input within u_min..u_max "
+                              "and the rate bounds; widen a_min/a_max")
+        if name != "PIQP_SOLVED":
+            raise RuntimeError(f"the constrained ILC's QP solver (PIQP) stopped with {name} after "
+                               f"{res.info.iter} iterations (primal residual {res.info.primal_res:.3g}, dual "
+                               f"{res.info.dual_res:.3g})")
+        x = np.array(res.x, dtype=float)
+        info = {"status": name, "iterations": int(res.info.iter), "solve_time_s": wall,
+                "primal_residual": float(res.info.primal_res), "dual_residual": float(res.info.dual_res),
+                "duality_gap": float(res.info.duality_gap)}
+        self._result = res
+        return x, info
+
+    def multipliers(self) -> dict[str, np.ndarray]:
+        """The last QP's multipliers (PIQP's sign convention, all >= 0): `y` of the dynamics, `z_l`/`z_u` of the
+        lower/upper total-input and rate rows, `z_bl`/`z_bu` of the lower/upper bounds on a (at `a_index`)."""
+        require(getattr(self, "_result", None) is not None, "multipliers() needs a solved update first")
+        r = self._result
+        out = {k: np.array(getattr(r, k), dtype=float) for k in ("y", "z_l", "z_u", "z_bl", "z_bu")}
+        return out
+
+    def describe(self) -> dict:
+        return {"kind": "constrained", "N": self.N, "q": self.q, "r1": self.r1, "r2": self.r2,
+                "injection": self.injection, **self.bounds.describe(), "base_cutoff": self.base_cutoff,
+                "solver": "piqp",
+                "solver_tolerance": SOLVER_TOLERANCE}
