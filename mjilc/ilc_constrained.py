@@ -167,10 +167,15 @@ class ConstrainedILC:
 
     `update(a_k, e_k, u_total=u_k)` returns a_{k+1}; u_total is the last trial's total plant input
     (`Episode.u`), required whenever a total-input or rate bound is set. After each update, `last` holds the
-    solver's report (status, iterations, solve time [s]) and `predicted_total_input` the model's prediction of
-    the next trial's u. Convergence: on the model, without active bounds, as norm-optimal ILC (monotone in
+    solver's report (status, iterations, solve time [s], residuals, and `base_violation` [N m]: how far the
+    measured u_k lay outside the total-input box) and `predicted_total_input` the model's prediction of the next
+    trial's u. Convergence: on the model, without active bounds, as norm-optimal ILC (monotone in
     ||e||_Q for r1 = 0); with active bounds the iterates stay feasible and, on a linear plant whose model is
     exact, the cost is non-increasing (a_k is feasible for iteration k's QP when u_k was within the bounds).
+    Limits: the prediction is first order around the last trial; with Coulomb friction it is off at velocity
+    reversals (the joint sticks, which the friction-free model does not), and from a trial that the drive
+    already clipped (base_violation > 0) or with fast learning (r2 <= 1) the iteration can run away
+    (docs/constrained.md, Limits, with the measurements).
     """
 
     def __init__(self, T: float = 0.01, N: int = 400, n_joints: int = 1, model: Any = JointParams(), *,
@@ -358,6 +363,15 @@ class ConstrainedILC:
         x, info = self._solve(d)
         a_next = x[d.a_index].copy()
         self.predicted_total_input = None if u_total is None else self.predict_total_input(a_next, u_k, u_total)
+        # how far the linearisation point (the measured trial) lies outside the total-input box [N m]: > 0 means
+        # the last trial already asked for more than the bound, and the first-order prediction starts from a
+        # point the drive clipped (no guarantee then: docs/constrained.md, Limits)
+        violation = 0.0
+        if self.bounds.u is not None:  # type: ignore[attr-defined]
+            base = self.base(u_total)
+            lo, hi = self.bounds.u  # type: ignore[attr-defined]
+            violation = float(max(0.0, np.max(base - hi), np.max(lo - base)))
+        info["base_violation"] = violation
         self.last = info
         return a_next.reshape(shape) if len(shape) == 2 else a_next
 
@@ -385,7 +399,9 @@ class ConstrainedILC:
             st.eps_abs = st.eps_rel = SOLVER_TOLERANCE
             st.eps_duality_gap_abs = st.eps_duality_gap_rel = SOLVER_TOLERANCE
             st.max_iter = MAX_SOLVER_ITERATIONS
-            st.preconditioner_reuse_on_update = True
+            # a fresh preconditioner per iteration: reusing the first one failed (max iterations) once the error
+            # had shrunk 1e4-fold (the data's scale moves between iterations)
+            st.preconditioner_reuse_on_update = False
             if G is None:
                 s.setup(d.P, d.c, d.A_eq, d.b_eq, None, None, None, d.x_l, d.x_u)
             else:

@@ -245,3 +245,13 @@ def test_infeasible_bounds_are_reported():
     c = ConstrainedILC(N=400, model=P, u_max=0.3, a_max=1e-9, reference=ref)
     with pytest.raises(ConfigError, match="infeasible"):
         c.update(np.zeros(400), ep.e, u_total=ep.u)
+
+
+def test_base_violation_reports_a_trial_the_drive_clipped():
+    ref, ep = _trial(400)  # the first trial asks for up to ~0.35 N m
+    c = ConstrainedILC(N=400, model=P, u_max=0.3, reference=ref)
+    c.update(np.zeros(400), ep.e, u_total=ep.u)
+    assert c.last["base_violation"] == pytest.approx(np.max(np.abs(ep.u)) - 0.3, rel=1e-12)
+    wide = ConstrainedILC(N=400, model=P, u_max=1.0, reference=ref)
+    wide.update(np.zeros(400), ep.e, u_total=ep.u)
+    assert wide.last["base_violation"] == 0.0
