@@ -255,3 +255,15 @@ def test_base_violation_reports_a_trial_the_drive_clipped():
     wide = ConstrainedILC(N=400, model=P, u_max=1.0, reference=ref)
     wide.update(np.zeros(400), ep.e, u_total=ep.u)
     assert wide.last["base_violation"] == 0.0
+
+
+def test_constrained_ilc_with_a_bound_on_a_plugs_into_the_learner():
+    # without a total-input bound update(a_k, e_k) needs nothing more: the learner drives it as any ILCUpdate
+    from mjilc import Approach, learn
+
+    ref = paper()
+    ilc = ConstrainedILC(N=ref.N, model=P, r2=10.0, a_max=5e-3)
+    res = learn(Approach(name="constrained", ilc=ilc), plant=AnalyticJoint(), reference=ref, iterations=4,
+                noise_variance=0.0)
+    assert res.error_norms[-1] < res.error_norms[0]
+    assert all(np.max(np.abs(ep.u_ilc)) <= 5e-3 + 10 * EPS for ep in res.episodes)

@@ -141,3 +141,13 @@ def test_model_free_options():
     with pytest.raises(ConfigError, match="two distinct plant objects"):
         p = AnalyticJoint(LINEAR)
         run_model_free(mf, [p, p], paper(duration=0.5), iterations=1)
+
+
+def test_gradient_ilc_plugs_into_the_learner_as_an_ilc_update():
+    # the mjilc.core.ILCUpdate contract: Approach(ilc=...) takes it as it is, learn() drives it
+    from mjilc import Approach, learn
+
+    ref = paper()
+    approach = Approach(name="gradient", ilc=GradientILC(N=ref.N, model=JointParams()))
+    res = learn(approach, plant=AnalyticJoint(), reference=ref, iterations=6, noise_variance=0.0)
+    assert res.error_norms[-1] < 0.2 * res.error_norms[0]  # 0.319 -> ~0.03 rad in 5 updates (docs/constrained.md)
