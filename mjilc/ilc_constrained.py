@@ -6,13 +6,14 @@ u_k (u = u_fb + u_ff + u_fric (+ a for torque injection): the torque the drive w
 
     a_{k+1} = argmin_a  q ||e_k - G (a - a_k)||^2 + r1 ||a||^2 + r2 ||a - a_k||^2
               subject to   a_min <= a[n] <= a_max                                       n = 0 ... N-1
-                           u_min <= u_pred[n] = u_k[n] + (H (a - a_k))[n] <= u_max      n = 0 ... N-1
+                           u_min <= u_pred[n] = b_k[n] + (H (a - a_k))[n] <= u_max      n = 0 ... N-1
                            du_min T <= u_pred[n] - u_pred[n-1] <= du_max T              n = 1 ... N-1
 
 G is the lifted map from a to the angle x and H the lifted map from a to the total input, both of the friction-free
-loop of the learner's model (`mjilc.lifted.loop_model`): the prediction is the measured trial plus the model's
-response to the change (exact on a linear plant, first order around the last trial otherwise). Without bounds it
-is `mjilc.ilc.NormOptimalILC`'s update.
+loop of the learner's model (`mjilc.lifted.loop_model`): the prediction is the measured trial b_k = u_k clipped to
+the total-input box (`ConstrainedILC.base`: where the drive clipped it gave the bound) plus the model's response to the change (exact on a linear plant within
+the bounds, first order around the last trial otherwise). Without bounds it is `mjilc.ilc.NormOptimalILC`'s
+update.
 
 The QP has the loop's state as variables and the sampled dynamics as equality constraints, never the dense G or H.
 With dz[n] the change of the loop state z = (x, x', q) from the last trial and v[n] = a[n] - a_k[n]:
@@ -173,9 +174,8 @@ class ConstrainedILC:
     ||e||_Q for r1 = 0); with active bounds the iterates stay feasible and, on a linear plant whose model is
     exact, the cost is non-increasing (a_k is feasible for iteration k's QP when u_k was within the bounds).
     Limits: the prediction is first order around the last trial; with Coulomb friction it is off at velocity
-    reversals (the joint sticks, which the friction-free model does not), and from a trial that the drive
-    already clipped (base_violation > 0) or with fast learning (r2 <= 1) the iteration can run away
-    (docs/constrained.md, Limits, with the measurements).
+    reversals (the joint sticks, which the friction-free model does not), so the real request can exceed the
+    bound where the prediction does not (docs/constrained.md, Limits, with the measurements).
     """
 
     def __init__(self, T: float = 0.01, N: int = 400, n_joints: int = 1, model: Any = JointParams(), *,
@@ -335,14 +335,26 @@ class ConstrainedILC:
         return QPData(self._P, c, self._A_eq, b_eq, self._G, h_l, h_u, x_l, x_u, self._a_index, self._z_index,
                       self._u_rows, self._du_rows)
 
-    def base(self, u_total: np.ndarray) -> np.ndarray:
-        """The measured total input u_k as the prediction's base [N m]: as given, or with `base_cutoff` its
-        zero-phase Butterworth low-pass (order 2, forward-backward, `mjilc.ilc.ConventionalILC.q_filter`)."""
+    def measured(self, u_total: np.ndarray) -> np.ndarray:
+        """The measured total input u_k [N m], shape (N,): as given, or with `base_cutoff` its zero-phase
+        Butterworth low-pass (order 2, forward-backward, `mjilc.ilc.ConventionalILC.q_filter`)."""
         u = np.asarray(u_total, dtype=float)
         if u.ndim == 2 and u.shape[1:] == (1,):
             u = u[:, 0]
         u = signal("u_total", u, self.N)
         return u if self._smoother is None else self._smoother.q_filter(u)
+
+    def base(self, u_total: np.ndarray) -> np.ndarray:
+        """The prediction's base [N m]: `measured(u_total)` clipped to [u_min, u_max] when that bound is set.
+
+        Where the last trial asked for more than the bound, the drive gave the bound, and the request beyond it
+        was the PD's reaction to the torque withheld (the error grew, the PD wound up); in a trial the drive does
+        not clip, the request starts from what the drive gave. Measured on the paper joint (docs/constrained.md,
+        Limits): with the unclipped request as the base the iteration ran away in 5 of 6 settings, clipped in
+        none."""
+        u = self.measured(u_total)
+        b = self.bounds.u  # type: ignore[attr-defined]
+        return u if b is None else np.clip(u, b[0], b[1])
 
     def _inputs(self, a_k: np.ndarray, e_k: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
         a = np.asarray(a_k, dtype=float)
@@ -368,7 +380,7 @@ class ConstrainedILC:
         # point the drive clipped (no guarantee then: docs/constrained.md, Limits)
         violation = 0.0
         if self.bounds.u is not None:  # type: ignore[attr-defined]
-            base = self.base(u_total)
+            base = self.measured(u_total)
             lo, hi = self.bounds.u  # type: ignore[attr-defined]
             violation = float(max(0.0, np.max(base - hi), np.max(lo - base)))
         info["base_violation"] = violation

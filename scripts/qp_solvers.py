@@ -1,7 +1,7 @@
 """Which QP solver for the constrained ILC: PIQP, OSQP and Clarabel on the same QPs (docs/constrained.md).
 
 The QPs are those of `mjilc.experiments.bench_constrained.iteration_data` (the clipped paper joint, |u| <= 0.3 N m,
-4 iterations) at N = 400 and 4,000, exactly as `ConstrainedILC.qp_data` builds them. Each solver is set up
+|u'| <= 5 N m/s, 4 iterations) at N = 400 and 4,000, exactly as `ConstrainedILC.qp_data` builds them. Each solver is set up
 once on the first iteration's QP and then updated in place iteration by iteration (OSQP also warm-started from
 its previous primal-dual solution, which is its default); the last iteration is re-solved `--repeats` times
 from the state the previous iteration left (OSQP: warm-started from iteration 3's solution each time) and the
@@ -108,7 +108,7 @@ def main() -> None:
         ilc, trials = iteration_data(N)
         qps = [ilc.qp_data(a, e, u) for a, e, u in trials]
         ref = ConstrainedILC(T=ilc.T, N=N, model=ilc.model, q=ilc.q, r2=ilc.r2, u_max=ilc.bounds.u_max,
-                             reference=ilc.reference)
+                             du_max=ilc.bounds.du_max, reference=ilc.reference)
         t0 = time.perf_counter()
         a_ref = [ref.update(*trials[0][:2], u_total=trials[0][2])]
         cold, it0 = time.perf_counter() - t0, ref.last["iterations"]

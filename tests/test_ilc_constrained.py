@@ -72,28 +72,32 @@ def _condensed(N: int, injection: str = "reference"):
     return lifted_tu(N, params=P, injection=injection), H
 
 
+# (bounds, weights r1, r2): each case makes its bound active on the first trial of the clipped plant (u_max 0.3)
 CASES = {
-    "u": {"u_max": 0.3},
-    "u-and-rate": {"u_max": 0.3, "du_max": 8.0},
-    "a": {"a_max": 2e-4},
+    "u": ({"u_max": 0.27}, 0.0, 0.01),
+    "u-and-rate": ({"u_max": 0.3, "du_max": 3.0}, 0.1, 10.0),
+    "a": ({"a_max": 2e-4}, 0.1, 10.0),
 }
 
 
 @pytest.mark.parametrize("case", sorted(CASES))
 def test_active_bounds_satisfy_the_kkt_conditions(case):
     N = 120
-    bounds = CASES[case]
+    bounds, r1, r2 = CASES[case]
     G, H = _condensed(N)
     # H from the loop is exact to rounding: its entries are differences of torques ~0.3 N m computed to ~1e-16
     # relative, i.e. ~1e-15 absolute; times |v| <= 1e-2 rad that is far below the tolerances below
-    ref, ep = _trial(N, u_max=bounds.get("u_max"))
-    c = ConstrainedILC(N=N, model=P, q=1.0, r1=0.1, r2=10.0, reference=ref, **bounds)
+    ref, ep = _trial(N, u_max=0.3)
+    c = ConstrainedILC(N=N, model=P, q=1.0, r1=r1, r2=r2, reference=ref, **bounds)
     a_k = np.zeros(N)
     a = c.update(a_k, ep.e, u_total=ep.u)
     m = c.multipliers()
     d = c.qp_data(a_k, ep.e, ep.u)
     v = a - a_k
-    u_pred = ep.u + H @ v
+    b = InputBounds(**bounds)
+    # the prediction's base: the measured request clipped to the box (what the drive gave where it clipped)
+    base = ep.u if b.u is None else np.clip(ep.u, b.u_min, b.u_max)
+    u_pred = base + H @ v
     # the class's own prediction is the same model run forward: equal to rounding
     assert np.max(np.abs(c.predicted_total_input - u_pred)) <= 1e-12
     grad = -c.q * G.T @ (ep.e - G @ v) + c.r1 * a + c.r2 * v
@@ -112,10 +116,10 @@ def test_active_bounds_satisfy_the_kkt_conditions(case):
     terms = [grad, H.T @ lam, H.T @ D.T @ mu, nu]
     scale = max(float(np.max(np.abs(t))) for t in terms)
     residual = float(np.max(np.abs(sum(terms))))
-    assert residual <= 10 * EPS * (1 + scale), (residual, scale)
+    tol_s = 10 * EPS * (1 + scale)
+    assert residual <= tol_s, (residual, scale)
     # primal feasibility (the prediction at every sample), to the solver's primal tolerance eps (1 + |u|)
     tol_p = 10 * EPS * (1 + float(np.max(np.abs(u_pred))))
-    b = InputBounds(**bounds)
     if b.u is not None:
         assert np.all(u_pred <= b.u_max + tol_p) and np.all(u_pred >= b.u_min - tol_p)
     if b.du is not None:
@@ -137,21 +141,21 @@ def test_active_bounds_satisfy_the_kkt_conditions(case):
         slacks += [m["z_bu"][d.a_index] @ (b.a_max - a), m["z_bl"][d.a_index] @ (a - b.a_min)]
     objective = 0.5 * c.q * float((ep.e - G @ v) @ (ep.e - G @ v)) + 0.5 * c.r1 * a @ a + 0.5 * c.r2 * v @ v
     assert sum(abs(s) for s in slacks) <= 10 * EPS * (1 + objective) + 10 * EPS * scale, slacks
-    # the bound is really active (the test would pass vacuously otherwise): a sample at its limit with a
-    # multiplier that carries weight in the stationarity sum
-    active = max(np.max(np.abs(lam)), np.max(np.abs(mu)) if mu.size else 0.0, np.max(np.abs(nu)))
-    assert active > 1e-3 * float(np.max(np.abs(grad)))
-    if b.du is not None:
-        assert np.max(np.abs(mu)) > 1e-3 * float(np.max(np.abs(grad)))  # the rate bound itself is active
+    # the bound is really active (the test would pass vacuously otherwise): its multipliers' term in the
+    # stationarity sum is at least 1000 times the tolerance, so leaving it out would fail the check above
+    constraint_terms = {"u": terms[1], "du": terms[2], "a": terms[3]}
+    for key in ("u", "du", "a"):
+        if getattr(b, key) is not None:
+            assert np.max(np.abs(constraint_terms[key])) >= 1e3 * tol_s, key
 
 
 def test_predicted_total_input_stays_within_the_bound_at_every_sample():
-    N, u_max = 400, 0.3
+    N, u_max, du_max = 400, 0.3, 5.0
     ref = paper()
-    c = ConstrainedILC(N=N, model=P, q=1.0, r2=10.0, u_max=u_max, du_max=20.0, reference=ref)
+    c = ConstrainedILC(N=N, model=P, q=1.0, r2=10.0, u_max=u_max, du_max=du_max, reference=ref)
     plant = ClippedPlant(AnalyticJoint(P), u_max)
     a = np.zeros(N)
-    at_limit = 0
+    at_limit = at_rate = 0
     for _ in range(5):
         # noise of 1e-4 rad rms: the PD turns the paper's 5e-3 rad into ~0.33 N m rms of torque, more than the
         # margin to u_max, which the drive then clips at nearly every sample whatever the ILC does
@@ -160,9 +164,10 @@ def test_predicted_total_input_stays_within_the_bound_at_every_sample():
         u = c.predicted_total_input
         tol = 10 * EPS * (1 + u_max)  # the solver's primal tolerance, eps (1 + |u|) per row
         assert np.max(u) <= u_max + tol and np.min(u) >= -u_max - tol
-        assert np.max(np.abs(np.diff(u))) / c.T <= 20.0 + tol / c.T
+        assert np.max(np.abs(np.diff(u))) / c.T <= du_max + tol / c.T
         at_limit = max(at_limit, int(np.sum(np.abs(u) >= u_max - 1e-6)))
-    assert at_limit >= 1  # the bound is active on this problem
+        at_rate = max(at_rate, int(np.sum(np.abs(np.diff(u)) / c.T >= du_max - 1e-4)))
+    assert at_limit >= 1 and at_rate >= 1  # both bounds are active on this problem (measured: ~20 and ~39 samples)
 
 
 def test_base_cutoff_low_passes_the_measured_input():
@@ -170,9 +175,12 @@ def test_base_cutoff_low_passes_the_measured_input():
 
     ref, ep = _trial(400, noise=2.5e-5)
     c = ConstrainedILC(N=400, model=P, u_max=0.3, reference=ref, base_cutoff=15.0)
-    assert np.array_equal(c.base(ep.u), ConventionalILC(T=0.01, cutoff=15.0, order=2).q_filter(ep.u))
+    low = ConventionalILC(T=0.01, cutoff=15.0, order=2).q_filter(ep.u)
+    assert np.array_equal(c.measured(ep.u), low)
+    assert np.array_equal(c.base(ep.u), np.clip(low, -0.3, 0.3))
     raw = ConstrainedILC(N=400, model=P, u_max=0.3, reference=ref)
-    assert np.array_equal(raw.base(ep.u), ep.u)
+    assert np.array_equal(raw.measured(ep.u), ep.u)
+    assert np.max(np.abs(ep.u)) > 0.3 and np.array_equal(raw.base(ep.u), np.clip(ep.u, -0.3, 0.3))
     with pytest.raises(ConfigError, match="cutoff"):
         ConstrainedILC(N=400, model=P, reference=ref, base_cutoff=1e4)
 
@@ -240,9 +248,10 @@ def test_a_torque_bound_needs_the_reference_and_the_update_the_total_input():
 
 
 def test_infeasible_bounds_are_reported():
-    # a_max = 1e-9 rad pins a at ~0, so the QP cannot pull a trial that asked for 0.35 N m under u_max = 0.3
+    # a in [0.01, 0.02] rad from a_k = 0 moves the total input by ~g0 0.01 = 0.53 N m at the first sample (the PD's
+    # direct path), beyond u_max = 0.3 from a base that is inside it
     ref, ep = _trial(400)
-    c = ConstrainedILC(N=400, model=P, u_max=0.3, a_max=1e-9, reference=ref)
+    c = ConstrainedILC(N=400, model=P, u_max=0.3, a_min=0.01, a_max=0.02, reference=ref)
     with pytest.raises(ConfigError, match="infeasible"):
         c.update(np.zeros(400), ep.e, u_total=ep.u)
 

@@ -3,7 +3,7 @@
 The problem is the paper joint's (J = 0.0094 kg m^2, f_c = 0.2 N m, f_v = 0.01 N m s/rad, T = 0.01 s, the PD of
 eq. 31 with eq. 32's feed-forward, reference injection), the paper's cosine reference over N T seconds, the drive
 clipped at `U_MAX` (`ClippedPlant` around the exact `AnalyticJoint`, no noise), weights q = 1, r2 = 10 and the
-bound |u| <= `U_MAX` on the total input. `iteration_data` runs `ITERATIONS` constrained iterations and keeps
+bounds |u| <= `U_MAX` on the total input and |u'| <= `DU_MAX` on its rate (both active). `iteration_data` runs `ITERATIONS` constrained iterations and keeps
 each one's QP; the bench then times, for each N, one iteration's `update` (the solver data update and the
 solve; the setup once before) as the minimum over `repeats` on the last iteration's QP, and the one-off setup.
 The 1-minute load average before and after is reported beside it: the figures are machine facts.
@@ -30,9 +30,10 @@ from ..params import ControllerParams, JointParams
 from ..plants.analytic import AnalyticJoint
 from ..reference import paper
 
-__all__ = ["ClippedPlant", "ITERATIONS", "U_MAX", "bench_constrained", "iteration_data", "main"]
+__all__ = ["ClippedPlant", "DU_MAX", "ITERATIONS", "U_MAX", "bench_constrained", "iteration_data", "main"]
 
-U_MAX = 0.3  # [N m]: below the ~0.35 N m the paper joint's first trial asks for, above the 0.25 it needs
+U_MAX = 0.3  # [N m]: below the ~0.39 N m the paper joint's first trial asks for, above the 0.25 it needs
+DU_MAX = 5.0  # [N m/s]: active at ~40 samples of each iteration's prediction (tests/test_ilc_constrained.py)
 ITERATIONS = 4
 
 
@@ -67,12 +68,13 @@ class ClippedPlant:
         return self.plant.velocity
 
 
-def iteration_data(N: int, *, iterations: int = ITERATIONS, u_max: float = U_MAX) -> tuple[ConstrainedILC, list]:
+def iteration_data(N: int, *, iterations: int = ITERATIONS, u_max: float = U_MAX,
+                   du_max: float = DU_MAX) -> tuple[ConstrainedILC, list]:
     """(the ILC after `iterations` updates, [(a_k, e_k, u_k) of each trial]) on the clipped paper joint."""
     T = ControllerParams().T
     ref = paper(T, duration=N * T)
     p = JointParams()
-    ilc = ConstrainedILC(T=T, N=N, model=p, q=1.0, r2=10.0, u_max=u_max, reference=ref)
+    ilc = ConstrainedILC(T=T, N=N, model=p, q=1.0, r2=10.0, u_max=u_max, du_max=du_max, reference=ref)
     plant = ClippedPlant(AnalyticJoint(p), u_max)
     a = np.zeros(N)
     trials = []
@@ -93,7 +95,7 @@ def _load() -> float | None:
 def bench_constrained(sizes: tuple[int, ...] = (400, 4000), *, repeats: int = 5) -> dict[str, Any]:
     """{"N": {setup_s, solve_min_s, solve_median_s, iterations, load_before, load_after}, ...} (module docstring)."""
     require(repeats >= 1, f"repeats must be >= 1, got {repeats!r}")
-    out: dict[str, Any] = {"settings": {"u_max": U_MAX, "q": 1.0, "r2": 10.0, "iterations": ITERATIONS,
+    out: dict[str, Any] = {"settings": {"u_max": U_MAX, "du_max": DU_MAX, "q": 1.0, "r2": 10.0, "iterations": ITERATIONS,
                                         "repeats": repeats, "solver": "piqp"},
                            "machine": {"cpu": platform.processor() or platform.machine(), "cores": os.cpu_count(),
                                        "python": sys.version.split()[0]}}
@@ -101,7 +103,7 @@ def bench_constrained(sizes: tuple[int, ...] = (400, 4000), *, repeats: int = 5)
         load0 = _load()
         ilc, trials = iteration_data(N)
         a_k, e_k, u_k = trials[-1]
-        fresh = ConstrainedILC(T=ilc.T, N=N, model=ilc.model, q=ilc.q, r2=ilc.r2, u_max=U_MAX,
+        fresh = ConstrainedILC(T=ilc.T, N=N, model=ilc.model, q=ilc.q, r2=ilc.r2, u_max=U_MAX, du_max=DU_MAX,
                                reference=ilc.reference)
         t0 = time.perf_counter()
         fresh.update(*trials[0][:2], u_total=trials[0][2])  # setup + first solve
