@@ -26,7 +26,7 @@ variables are ordered in time, a[0], dz[1], a[1], dz[2], ..., a[N-1], so every c
 samples only and the KKT matrix is banded (bandwidth ~ 8); the solver's sparse LDL' factorisation costs O(N).
 The objective is half the cost above (constants dropped): P = diag(r1 + r2 on a, q C'C on dz), c_a = -r2 a_k,
 c_dz[n] = -q e_k[n] C'. P and the constraint matrices do not change between iterations, only the vectors c, b and
-the bounds, so the solver is set up (ordering, symbolic factorisation, preconditioner) once and updated in place.
+the bounds, so the solver is set up (KKT structure, ordering, symbolic factorisation) once and updated in place.
 
 Solver: PIQP (a proximal interior-point QP solver), chosen by measurement (docs/constrained.md). Tolerance
 `SOLVER_TOLERANCE` on its primal and dual residuals and duality gap, absolute and relative.
@@ -34,7 +34,6 @@ Solver: PIQP (a proximal interior-point QP solver), chosen by measurement (docs/
 
 from __future__ import annotations
 
-import math
 import time
 from dataclasses import dataclass
 from typing import Any
@@ -162,9 +161,10 @@ class ConstrainedILC:
     (r1 + r2 > 0, so that the QP is strictly convex in a and its solution unique); a_min ... du_max: the bounds
     (`InputBounds`); reference: the trial's `Reference`, required with a total-input bound, which must contain
     `feedforward_need(reference, model, controller)` at every sample; base_cutoff [rad/s]: None (default) takes
-    the measured u_k as the prediction's base, a cut-off low-passes it first (zero phase): with measurement noise
-    u_k carries the feedback's response to that trial's noise (K_P + K_D/T times it, ~0.26 N m at the paper's
-    noise), which the next trial does not repeat and which the QP would otherwise chase (docs/constrained.md).
+    the measured u_k as it is, a cut-off low-passes it (zero phase) before it is clipped into the prediction's
+    base (`base`): with measurement noise u_k carries the PD's response to that trial's noise
+    (sqrt(g0^2 + g1^2) sigma = 0.33 N m rms at the paper's noise), which the next trial does not repeat and which
+    the QP would otherwise chase (docs/constrained.md).
 
     `update(a_k, e_k, u_total=u_k)` returns a_{k+1}; u_total is the last trial's total plant input
     (`Episode.u`), required whenever a total-input or rate bound is set. After each update, `last` holds the

@@ -57,10 +57,8 @@ class Osqp:
             self.s.update(q=d.c, l=l, u=u)
         self.first = False
         r = self.s.solve()
+        self.y = np.array(r.y)
         return np.array(r.x), f"{r.info.status}, polish {r.info.status_polish}", int(r.info.iter)
-
-    def warm(self, x, y):
-        self.s.warm_start(x=x, y=y)
 
 
 class Clarabel:
@@ -128,12 +126,11 @@ def main() -> None:
             cold = time.perf_counter() - t0
             for d in qps[1:-1]:
                 x, status, it = s.solve(d)
-            if name == "osqp":
-                x_prev, y_prev = np.array(s.s.solution.x) if hasattr(s.s, "solution") else x, None
-            times, errs = [], []
+            x_prev, y_prev = x, getattr(s, "y", None)  # iteration 3's primal-dual solution
+            times = []
             for _ in range(args.repeats):
                 if name == "osqp":
-                    s.s.warm_start(x=x_prev)
+                    s.s.warm_start(x=x_prev, y=y_prev)
                 t0 = time.perf_counter()
                 x, status, it = s.solve(qps[-1])
                 times.append(time.perf_counter() - t0)
