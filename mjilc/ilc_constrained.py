@@ -233,6 +233,11 @@ class ConstrainedILC:
         self.last: dict[str, Any] = {}
         self.predicted_total_input: np.ndarray | None = None
 
+    @property
+    def needs_total_input(self) -> bool:
+        """Whether `update` needs u_total= (the last trial's `Episode.u`): with a total-input or rate bound."""
+        return self.bounds.u is not None or self.bounds.du is not None  # type: ignore[attr-defined]
+
     def _check_need(self, reference: Reference) -> None:
         u = self.bounds.u  # type: ignore[attr-defined]
         if u is None:

@@ -239,6 +239,8 @@ def test_a_torque_bound_needs_the_reference_and_the_update_the_total_input():
     with pytest.raises(ConfigError, match="needs reference="):
         ConstrainedILC(N=400, model=P, u_max=0.3)
     c = ConstrainedILC(N=400, model=P, u_max=0.3, reference=paper())
+    assert c.needs_total_input and ConstrainedILC(N=400, model=P, du_max=5.0).needs_total_input
+    assert not ConstrainedILC(N=400, model=P, a_max=0.1).needs_total_input
     with pytest.raises(ConfigError, match="u_total=episode.u"):
         c.update(np.zeros(400), np.zeros(400))
     with pytest.raises(ConfigError, match=r"e_k must have shape \(400,\)"):
