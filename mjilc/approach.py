@@ -217,10 +217,10 @@ def _conventional(ctx: LearningContext, options: dict) -> ConventionalILC:
 def _norm_optimal(ctx: LearningContext, options: dict):
     w = NormOptimalSpec(**options)
     if ctx.n_joints > 1 and ctx.start is not None and all(hasattr(ctx.controller, k) for k in ("kp", "kd", "ki")):
-        from .arm_learning import PerAxisNormOptimal  # each joint's own single-joint model (docs/arm-learning.md)
+        from .arm_learning import norm_optimal_for_arm  # each joint's own single-joint model (docs/arm-learning.md)
 
-        return PerAxisNormOptimal.for_arm(ctx.model, ctx.start, ctx.controller, ctx.N, injection=ctx.injection,
-                                          q=w.q, r1=w.r1, r2=w.r2)
+        return norm_optimal_for_arm(ctx.model, ctx.start, ctx.controller, ctx.N, injection=ctx.injection,
+                                    Q=w.q, R1=w.r1, R2=w.r2)
     controller = ctx.controller if isinstance(ctx.controller, ControllerParams) else None
     require(controller is not None and ctx.n_joints == 1,
             "norm-optimal ILC builds its lifted model from the single joint's PD loop (ControllerParams); "

@@ -15,7 +15,9 @@ x[n] = C z[n] with z = (δx, δx', δe_c[n-1], δI[n-1]):
     δu_fb[n] = g0 δe_c[n] - g1 δe_c[n-1] + δI[n-1],   g0 = kp + kd/T + ki T,  g1 = kd/T
     δI[n]   = δI[n-1] + ki T δe_c[n]
 
-(`axis_loop_model`; for ki = 0 it reduces to the PD loop of `mjilc.lifted.loop_model`).
+(`mjilc.lifted.axis_loop_model`, re-exported here; for ki = 0 it reduces to the PD loop of
+`mjilc.lifted.loop_model`). Norm-optimal ILC on these models is `NormOptimalILC.per_axis`
+(`norm_optimal_for_arm`; `PerAxisNormOptimal` is its former name).
 """
 
 from __future__ import annotations
@@ -25,14 +27,12 @@ from typing import Any, ClassVar
 
 import numpy as np
 
-from .errors import require
 from .friction import _velocities
-from .ilc import NormOptimalILC, _pair
-from .lifted import LoopModel
-from .params import JointParams
+from .ilc import NormOptimalILC
+from .lifted import LoopModel, axis_loop_model
 
 __all__ = ["AsymmetricViscousBasis", "PerAxisNormOptimal", "axis_inertia", "axis_loop_model", "learned_friction",
-           "parameter_names", "true_friction_parameters"]
+           "norm_optimal_for_arm", "parameter_names", "per_axis_models", "true_friction_parameters"]
 
 
 @dataclass(frozen=True)
@@ -93,54 +93,44 @@ def axis_inertia(params: Any, q0) -> np.ndarray:
     return np.diag(MujocoArm(params.name, params=params, friction="none").mass_matrix(np.asarray(q0, float))).copy()
 
 
-def axis_loop_model(inertia: float, damping: float, kp: float, kd: float, ki: float, T: float,
-                    injection: str = "reference") -> LoopModel:
-    """The per-axis loop from the ILC input to x (module docstring): state (δx, δx', δe_c[n-1], δI[n-1])."""
-    from .lifted import plant_zoh
-
-    Ap, Bp = plant_zoh(JointParams(J=float(inertia), fc=0.0, fv=float(damping)), T)
-    g0, g1, gi = kp + kd / T + ki * T, kd / T, ki * T
-    A = np.zeros((4, 4))
-    A[:2, :2] = Ap - np.outer(Bp, [g0, 0.0])
-    A[:2, 2] = -Bp * g1
-    A[:2, 3] = Bp
-    A[2, 0] = -1.0
-    A[3, 0] = -gi
-    A[3, 3] = 1.0
-    if injection == "reference":
-        B = np.concatenate((Bp * g0, [1.0, gi]))
-    else:
-        B = np.concatenate((Bp, [0.0, 0.0]))
-    return LoopModel(A, B, np.array([1.0, 0.0, 0.0, 0.0]), T, injection)
+def per_axis_models(nominal: Any, q0, controller: Any, *, injection: str = "reference") -> list[LoopModel]:
+    """Each joint's own loop model (`mjilc.lifted.axis_loop_model`) of the nominal arm at q0 under the PID
+    `controller` (kp, kd, ki per joint, T): inertia M̂(q0)_jj, damping the table's G² B."""
+    m = axis_inertia(nominal, q0)
+    n = m.size
+    gains = [np.broadcast_to(np.asarray(getattr(controller, k), dtype=float), (n,)) for k in ("kp", "kd", "ki")]
+    return [axis_loop_model(m[j], nominal.damping[j], gains[0][j], gains[1][j], gains[2][j], controller.T, injection)
+            for j in range(n)]
 
 
-class PerAxisNormOptimal:
-    """Norm-optimal ILC (eq. 15) per axis: joint j's column of u is updated by a `NormOptimalILC` on joint j's
-    own loop model (`axis_loop_model`), weights q, r1, r2 the same for all joints."""
+def norm_optimal_for_arm(nominal: Any, q0, controller: Any, N: int, *, injection: str = "reference",
+                         Q: float = 1.0, R1: float = 0.0, R2: float = 10.0) -> NormOptimalILC:
+    """Norm-optimal ILC per axis (`NormOptimalILC.per_axis`) on `per_axis_models` of the nominal arm."""
+    return NormOptimalILC.per_axis(per_axis_models(nominal, q0, controller, injection=injection), N,
+                                   Q=Q, R1=R1, R2=R2)
+
+
+class PerAxisNormOptimal(NormOptimalILC):
+    """Former name of norm-optimal ILC per axis, kept as an alias: `PerAxisNormOptimal(models, N, q=, r1=, r2=)`
+    is `NormOptimalILC.per_axis(models, N, Q=q, R1=r1, R2=r2)` (default r2 = 10, as before), and
+    `PerAxisNormOptimal.for_arm(...)` is `norm_optimal_for_arm(..., Q=q, R1=r1, R2=r2)`."""
 
     def __init__(self, models: list[LoopModel], N: int, *, q: float = 1.0, r1: float = 0.0, r2: float = 10.0) -> None:
-        require(len(models) >= 1, "PerAxisNormOptimal needs one loop model per joint")
-        self.models = list(models)
-        self.N, self.q, self.r1, self.r2 = int(N), q, r1, r2
-        self.axes = [NormOptimalILC.from_state_space(m.A, m.B, m.C, self.N, Q=q, R1=r1, R2=r2) for m in models]
+        self._init_per_axis(models, N, Q=q, R1=r1, R2=r2, solver="auto")
 
     @classmethod
     def for_arm(cls, nominal: Any, q0, controller: Any, N: int, *, injection: str = "reference",
                 q: float = 1.0, r1: float = 0.0, r2: float = 10.0) -> "PerAxisNormOptimal":
-        """Per-axis models of the nominal arm at q0 with the PID `controller` (kp, kd, ki per joint, T)."""
-        m = axis_inertia(nominal, q0)
-        n = m.size
-        gains = [np.broadcast_to(np.asarray(getattr(controller, k), dtype=float), (n,)) for k in ("kp", "kd", "ki")]
-        models = [axis_loop_model(m[j], nominal.damping[j], gains[0][j], gains[1][j], gains[2][j], controller.T,
-                                  injection) for j in range(n)]
-        return cls(models, N, q=q, r1=r1, r2=r2)
+        return cls(per_axis_models(nominal, q0, controller, injection=injection), N, q=q, r1=r1, r2=r2)
 
-    def update(self, u_k: np.ndarray, e_k: np.ndarray) -> np.ndarray:
-        u, e = _pair(u_k, e_k)
-        require(u.ndim == 2 and u.shape[1] == len(self.axes),
-                f"u_k must have shape (N, {len(self.axes)}) (one column per joint), got {u.shape}")
-        return np.column_stack([ilc.update(u[:, j], e[:, j]) for j, ilc in enumerate(self.axes)])
+    @property
+    def q(self) -> float:
+        return self.Q
 
-    def describe(self) -> dict:
-        return {"kind": "norm-optimal per axis", "N": self.N, "Q": self.q, "R1": self.r1, "R2": self.r2,
-                "solver": [a.solver for a in self.axes]}
+    @property
+    def r1(self) -> float:
+        return self.R1
+
+    @property
+    def r2(self) -> float:
+        return self.R2

@@ -92,10 +92,13 @@ class LinearisedLoop:
         flat = u.reshape(self.N * self.n, -1)
         return (self.tu @ flat).reshape(self.N, self.n, *batch)
 
-    def apply_t(self, v: np.ndarray) -> np.ndarray:
+    def apply_transpose(self, v: np.ndarray) -> np.ndarray:
+        """T_u' v for v of shape (N, n) (or (N, n, k)): the same interface as `mjilc.lifted.LoopModel`."""
         v = np.asarray(v, dtype=float)
         batch = v.shape[2:]
         return (self.tu.T @ v.reshape(self.N * self.n, -1)).reshape(self.N, self.n, *batch)
+
+    apply_t = apply_transpose  # former name, kept as an alias
 
 
 def _closed_loop(Ad: np.ndarray, Bd: np.ndarray, kp, kd, ki, T: float, injection: str
@@ -150,7 +153,7 @@ def linearise(plant: Any, reference: Any, *, controller: Any, feedforward: Any =
 
 def ltv_iteration_map(ilc: Any, loop: LinearisedLoop) -> IterationMap:
     """M = Q(I - L T_u) of a per-joint `ConventionalILC` on the lifted LTV loop, for `mjilc.guard.decide`."""
-    return IterationMap(shape=(loop.N, loop.n), apply_tu=loop.apply, apply_tu_t=loop.apply_t,
+    return IterationMap(shape=(loop.N, loop.n), apply_tu=loop.apply, apply_tu_t=loop.apply_transpose,
                         apply_q=ilc.q_filter, apply_l=ilc.l_apply,
                         apply_l_t=lambda v: ilc.l_apply(np.asarray(v)[::-1])[::-1],
                         frozen=np.zeros((loop.N, loop.n), dtype=bool))

@@ -120,11 +120,13 @@ class IterationMap:
         x = np.asarray(x, dtype=float)
         return self._restrict(self.full(self._embed(x)), x.shape[1:])
 
-    def apply_t(self, y: np.ndarray) -> np.ndarray:
+    def apply_transpose(self, y: np.ndarray) -> np.ndarray:
         """M_aa' y = P (I - T_u' L') Q P' y."""
         y = np.asarray(y, dtype=float)
         w = self.apply_q(self._embed(y))
         return self._restrict(w - self.apply_tu_t(self.apply_l_t(w)), y.shape[1:])
+
+    apply_t = apply_transpose  # former name, kept as an alias
 
     def dense(self) -> np.ndarray:
         """M_aa as a (learnable, learnable) matrix, column blocks through `apply` (O(N) each)."""
@@ -229,7 +231,7 @@ def sigma_max(op: IterationMap, *, tol: float = SIGMA_TOL, steps: int = LANCZOS_
     alpha, beta = [], []
     theta = 0.0
     for j in range(K):
-        w = op.apply_t(op.apply(V[j]))
+        w = op.apply_transpose(op.apply(V[j]))
         w, h = _orthogonalize(V[: j + 1], w)
         alpha.append(float(h[j]))
         b = float(np.linalg.norm(w))

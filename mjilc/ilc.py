@@ -4,7 +4,8 @@ Conventional:  u_{k+1} = Q(u_k + L e_k),  L = gamma q^delta,  Q a zero-phase But
 Norm-optimal:  u_{k+1} = argmin_u ||e_{k+1}||_Q^2 + ||u||_R1^2 + ||u - u_k||_R2^2  with e_{k+1} = e_k - G(u - u_k)
                = (G'QG + R1 + R2)^{-1} ((G'QG + R2) u_k + G'Q e_k),
                solved densely (any weights) or, for G the lifted operator of a state-space model and scalar
-               weights, by a finite-horizon Riccati recursion in O(N) (`NormOptimalILC.from_loop`, the default).
+               weights, by a finite-horizon Riccati recursion in O(N) (`NormOptimalILC.from_loop`, the default);
+               per axis of an arm, each joint on its own model (`NormOptimalILC.per_axis`).
 """
 
 from __future__ import annotations
@@ -389,7 +390,31 @@ class NormOptimalILC:
         self.solver = "dense"
         self._state_space_model: tuple[np.ndarray, np.ndarray, np.ndarray] | None = None
         self._riccati: _RiccatiSolver | None = None
+        self.axes: list[NormOptimalILC] | None = None
+        self.models: list | None = None
         self._factor()
+
+    @classmethod
+    def per_axis(cls, models, N: int, *, Q: float = 1.0, R1: float = 0.0, R2: float = 0.0,
+                 solver: str = "auto") -> "NormOptimalILC":
+        """Norm-optimal ILC per axis: joint j's column of u (N, n) is updated on joint j's own model
+        `models[j]` (anything with state-space A, B, C, e.g. `mjilc.lifted.axis_loop_model`), the scalar
+        weights the same for all joints; `axes[j]` is joint j's single-axis update (`from_state_space`)."""
+        self = cls.__new__(cls)
+        self._init_per_axis(models, N, Q=Q, R1=R1, R2=R2, solver=solver)
+        return self
+
+    def _init_per_axis(self, models, N: int, *, Q, R1, R2, solver: str) -> None:
+        models = list(models)
+        require(len(models) >= 1, "norm-optimal ILC per axis needs one loop model per joint")
+        for name, W in (("Q", Q), ("R1", R1), ("R2", R2)):
+            require(np.ndim(W) == 0, f"{name} must be a scalar for norm-optimal ILC per axis, got an array")
+        self.axes = [NormOptimalILC.from_state_space(m.A, m.B, m.C, N, Q=Q, R1=R1, R2=R2, solver=solver)
+                     for m in models]
+        self.models = models
+        self.N, self.Q, self.R1, self.R2 = int(N), Q, R1, R2
+        self.solver = [a.solver for a in self.axes]
+        self._G, self._state_space_model, self._riccati = None, None, None
 
     def _factor(self) -> None:
         G = self.G
@@ -424,7 +449,9 @@ class NormOptimalILC:
 
     @property
     def G(self) -> np.ndarray:
-        """The lifted model (N x N). With the riccati solver it is formed on first access (N <= DENSE_MAX_N)."""
+        """The lifted model (N x N). With the riccati solver it is formed on first access (N <= DENSE_MAX_N).
+        Per axis, each joint has its own: `axes[j].G`."""
+        require(self.axes is None, "a per-axis norm-optimal ILC has one G per joint: use axes[j].G")
         if self._G is None:
             self._G = lifted_matrix(*self._state_space_model, self.N)
         return self._G
@@ -456,6 +483,7 @@ class NormOptimalILC:
             return cls(lifted_matrix(A, B, C, N), Q=Q, R1=R1, R2=R2)  # auto: e.g. R1 = R2 = 0 with C B = 0
         self = cls.__new__(cls)
         self._G, self.N, self.Q, self.R1, self.R2 = None, N, q, r1, r2
+        self.axes = self.models = None
         self.solver = "riccati"
         self._state_space_model = (A, B, C)
         self._riccati = riccati
@@ -471,9 +499,13 @@ class NormOptimalILC:
         return cls.from_state_space(m.A, m.B, m.C, N, Q=Q, R1=R1, R2=R2, solver=solver)
 
     def update(self, u_k: np.ndarray, e_k: np.ndarray) -> np.ndarray:
-        """u_{k+1} for arrays of shape (N,); for (N, n) each joint's column is updated on this same model (give
-        each joint its own NormOptimalILC for per-axis models)."""
+        """u_{k+1} for arrays of shape (N,); for (N, n) each joint's column is updated on this same model, or,
+        per axis (`per_axis`), on joint j's own model (then (N, n) with n = len(axes) is required)."""
         u, e = _pair(u_k, e_k)
+        if self.axes is not None:
+            require(u.ndim == 2 and u.shape[1] == len(self.axes),
+                    f"u_k must have shape (N, {len(self.axes)}) (one column per joint), got {u.shape}")
+            return np.column_stack([ilc.update(u[:, j], e[:, j]) for j, ilc in enumerate(self.axes)])
         if u.ndim == 2:
             return np.column_stack([self.update(u[:, j], e[:, j]) for j in range(u.shape[1])])
         require(u.size == self.N, f"u_k must have shape ({self.N},) to match G, got ({u.size},)")
@@ -493,7 +525,13 @@ class NormOptimalILC:
         return V_s @ (Ut @ rhs)
 
     def apply_G(self, v: np.ndarray) -> np.ndarray:
-        """G v for v of shape (N,): a matrix product (dense), or the model simulated in O(N) (riccati)."""
+        """G v for v of shape (N,): a matrix product (dense), or the model simulated in O(N) (riccati); per
+        axis, v of shape (N, n) and joint j's column through joint j's G."""
+        if self.axes is not None:
+            v = np.asarray(v, dtype=float)
+            n = len(self.axes)
+            require(v.shape == (self.N, n), f"v must have shape ({self.N}, {n}) (one column per joint), got {v.shape}")
+            return np.column_stack([a.apply_G(v[:, j]) for j, a in enumerate(self.axes)])
         v = signal("v", v, self.N)
         if self._state_space_model is None:
             return self._G @ v
@@ -502,7 +540,9 @@ class NormOptimalILC:
         return sim.run(v[:, None], np.zeros(B.size))[0][:, 0]
 
     def error_map(self) -> np.ndarray:
-        """The model's error transition I - G M^{-1} G'Q (for R1 = 0: e_{k+1} = this @ e_k); dense, N x N."""
+        """The model's error transition I - G M^{-1} G'Q (for R1 = 0: e_{k+1} = this @ e_k); dense, N x N.
+        Per axis: `axes[j].error_map()`."""
+        require(self.axes is None, "a per-axis norm-optimal ILC has one error map per joint: use axes[j].error_map()")
         if not hasattr(self, "_M"):
             _require_dense_size(self.N, "error_map()")
             self._factor()
@@ -513,5 +553,8 @@ class NormOptimalILC:
         def w(W):
             return W if np.ndim(W) == 0 else "matrix"
 
+        if self.axes is not None:
+            return {"kind": "norm-optimal per axis", "N": self.N, "Q": self.Q, "R1": self.R1, "R2": self.R2,
+                    "solver": list(self.solver)}
         return {"kind": "norm-optimal", "N": self.N, "Q": w(self.Q), "R1": w(self.R1), "R2": w(self.R2),
                 "solver": self.solver}

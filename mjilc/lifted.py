@@ -13,7 +13,9 @@ Torque injection    (e_c = -x):     u_tot = -(K_P + K_D/T) x - (K_D/T) q + u,   
 p' = A_p p + B_p u_tot. State z = (x, x', q); x = C z with C = (1, 0, 0); z[0] = 0.
 
 T_u is Toeplitz, hence persymmetric: T_u' = J T_u J with J the time reversal, so `LoopModel.apply_transpose`
-is the same O(N) filter run backwards in time.
+is the same O(N) filter run backwards in time. One axis of an arm under its own PID is `axis_loop_model`; the
+coupled arm linearised along a trial is `mjilc.arm_lifted.LinearisedLoop`, with the same `apply` /
+`apply_transpose` interface.
 """
 
 from __future__ import annotations
@@ -132,6 +134,37 @@ def loop_model(params: JointParams = JointParams(), controller: ControllerParams
     return LoopModel(A, B, np.array([1.0, 0.0, 0.0]), T, injection)
 
 
+def axis_loop_model(inertia: float, damping: float, kp: float, kd: float, ki: float, T: float,
+                    injection: str = "reference") -> LoopModel:
+    """One axis alone under its own discrete PID (`mjilc.controllers.PID`), friction-free: the map from the ILC
+    input to x, what a per-axis ILC of an arm assumes (docs/arm-learning.md).
+
+    The joint m x'' = u - d x' (m = `inertia` [kg m^2], d = `damping` [N m s/rad]) held over T (exact ZOH,
+    `plant_zoh`), state z = (δx, δx', δe_c[n-1], δI[n-1]):
+
+        δe_c[n] = δu[n] - δx[n]                           (reference injection; δe_c = -δx for torque)
+        δu_fb[n] = g0 δe_c[n] - g1 δe_c[n-1] + δI[n-1],   g0 = kp + kd/T + ki T,  g1 = kd/T
+        δI[n]   = δI[n-1] + ki T δe_c[n]
+
+    For ki = 0 it is the PD loop of `loop_model` with one more (inert) state.
+    """
+    require(injection in INJECTIONS, f"injection must be one of {INJECTIONS}, got {injection!r}")
+    Ap, Bp = plant_zoh(JointParams(J=float(inertia), fc=0.0, fv=float(damping)), T)
+    g0, g1, gi = kp + kd / T + ki * T, kd / T, ki * T
+    A = np.zeros((4, 4))
+    A[:2, :2] = Ap - np.outer(Bp, [g0, 0.0])
+    A[:2, 2] = -Bp * g1
+    A[:2, 3] = Bp
+    A[2, 0] = -1.0
+    A[3, 0] = -gi
+    A[3, 3] = 1.0
+    if injection == "reference":
+        B = np.concatenate((Bp * g0, [1.0, gi]))
+    else:
+        B = np.concatenate((Bp, [0.0, 0.0]))
+    return LoopModel(A, B, np.array([1.0, 0.0, 0.0, 0.0]), T, injection)
+
+
 def lifted_tu(N: int, *, params: JointParams = JointParams(), controller: ControllerParams = ControllerParams(),
               injection: str = "reference") -> np.ndarray:
     """T_u (N x N): lower-triangular Toeplitz of the Markov parameters, zero diagonal."""
@@ -172,5 +205,5 @@ def lifted_tr(N: int, *, params: JointParams = JointParams(), controller: Contro
     return Tr
 
 
-__all__ = ["DENSE_MAX_N", "LoopModel", "lifted_matrix", "lifted_tr", "lifted_tu", "loop_model", "markov_parameters",
+__all__ = ["DENSE_MAX_N", "LoopModel", "axis_loop_model", "lifted_matrix", "lifted_tr", "lifted_tu", "loop_model", "markov_parameters",
            "plant_zoh", "state_space", "require_dense_size"]

@@ -11,10 +11,11 @@ import pytest
 from mjilc import ConfigError, config
 from mjilc import reference as refs
 from mjilc.approach import Approach, FrictionLearner, LearningContext
-from mjilc.arm_lifted import linearise
+from mjilc.arm_lifted import LinearisedLoop, linearise
 from mjilc.arm_learning import (AsymmetricViscousBasis, PerAxisNormOptimal, axis_loop_model, learned_friction,
                                 true_friction_parameters)
 from mjilc.controllers import PID, NoFeedForward
+from mjilc.ilc import NormOptimalILC
 from mjilc.experiments.arm_ablation import AblationCase, friction_bias
 from mjilc.experiments.runner import approach_summary, simulate
 from mjilc.lifted import lifted_matrix, loop_model, plant_zoh
@@ -66,7 +67,7 @@ def test_norm_optimal_on_the_arm_is_built_per_axis_from_each_joints_model():
     ilc = exp.approaches[0].build_ilc(LearningContext(T=0.01, N=exp.reference.N, n_joints=6, model=exp.arm.nominal,
                                                       controller=exp.arm.controller(), injection="reference",
                                                       start=exp.reference.r[0]))
-    assert isinstance(ilc, PerAxisNormOptimal) and len(ilc.axes) == 6
+    assert isinstance(ilc, NormOptimalILC) and len(ilc.axes) == 6 and ilc.describe()["kind"] == "norm-optimal per axis"
     d = exp.arm.design
     for j, m in enumerate(ilc.models):  # each joint's own inertia, damping and gains
         ref = axis_loop_model(d.inertia[j], PUMA.damping[j], d.kp[j], d.kd[j], d.ki[j], 0.01)
@@ -74,6 +75,47 @@ def test_norm_optimal_on_the_arm_is_built_per_axis_from_each_joints_model():
     u = ilc.update(np.zeros((exp.reference.N, 6)), np.ones((exp.reference.N, 6)))
     for j in range(6):  # column j is joint j's own update
         assert np.array_equal(u[:, j], ilc.axes[j].update(np.zeros(exp.reference.N), np.ones(exp.reference.N)))
+
+
+def _axis_models(n=3, T=0.01):
+    rng = np.random.default_rng(3)
+    return [axis_loop_model(rng.uniform(0.5, 3.0), rng.uniform(0.1, 2.0), rng.uniform(200, 800), rng.uniform(5, 30),
+                            rng.uniform(0, 50), T) for _ in range(n)]
+
+
+def test_per_axis_norm_optimal_is_one_class_and_the_former_name_gives_the_same_bits():
+    models, N = _axis_models(), 120
+    rng = np.random.default_rng(4)
+    u, e = rng.normal(size=(N, 3)), rng.normal(size=(N, 3))
+    new = NormOptimalILC.per_axis(models, N, Q=1.0, R1=0.0, R2=10.0)
+    old = PerAxisNormOptimal(models, N, q=1.0, r1=0.0, r2=10.0)  # the former name and keywords
+    # the former implementation, written out: one single-axis update per column
+    before = np.column_stack([NormOptimalILC.from_state_space(m.A, m.B, m.C, N, Q=1.0, R1=0.0, R2=10.0)
+                              .update(u[:, j], e[:, j]) for j, m in enumerate(models)])
+    assert np.array_equal(new.update(u, e), before) and np.array_equal(old.update(u, e), before)  # bit for bit
+    assert isinstance(old, NormOptimalILC) and (old.q, old.r1, old.r2) == (1.0, 0.0, 10.0)
+    assert old.describe() == new.describe() == {"kind": "norm-optimal per axis", "N": N, "Q": 1.0, "R1": 0.0,
+                                                "R2": 10.0, "solver": ["riccati"] * 3}
+    # each axis against its own dense solve: the two solvers agree to rounding (~1e-12 relative, ilc.py)
+    dense = [NormOptimalILC.from_state_space(m.A, m.B, m.C, N, R2=10.0, solver="dense") for m in models]
+    want = np.column_stack([d.update(u[:, j], e[:, j]) for j, d in enumerate(dense)])
+    assert np.max(np.abs(new.update(u, e) - want)) <= 1e-10 * np.max(np.abs(want))
+    # G v per axis is each joint's own G
+    assert np.allclose(new.apply_G(e), np.column_stack([d.G @ e[:, j] for j, d in enumerate(dense)]),
+                       rtol=0, atol=1e-12 * np.max(np.abs(e)) * max(np.abs(d.G).sum(1).max() for d in dense))
+
+
+def test_per_axis_norm_optimal_refuses_wrong_shapes_and_matrix_weights():
+    models, N = _axis_models(), 50
+    ilc = NormOptimalILC.per_axis(models, N)
+    with pytest.raises(ConfigError, match=r"shape \(N, 3\)"):
+        ilc.update(np.zeros((N, 2)), np.zeros((N, 2)))
+    with pytest.raises(ConfigError, match="one G per joint"):
+        ilc.G
+    with pytest.raises(ConfigError, match="R2 must be a scalar"):
+        NormOptimalILC.per_axis(models, N, R2=np.eye(N))
+    with pytest.raises(ConfigError, match="one loop model per joint"):
+        NormOptimalILC.per_axis([], N)
 
 
 # --- twin experiments: the friction measurement ---------------------------------------------------------------
@@ -251,3 +293,22 @@ def test_an_arm_learning_run_writes_its_figures_and_shows_selected_trials_in_3d(
     assert len(views) == 9  # 3D: the last trial and 0, 1, 5; errors, tool path, norms, every iteration, config
     for view in views:  # every view shows data on open
         assert view_entities(view, paths), view["name"]
+
+
+def test_the_lifted_models_share_one_interface_apply_and_apply_transpose():
+    # LoopModel (one axis, O(N) filters) and LinearisedLoop (coupled, dense): apply_transpose is the adjoint,
+    # <T_u u, v> = <u, T_u' v>, and equals the dense transpose; the former LinearisedLoop.apply_t is the same
+    rng = np.random.default_rng(5)
+    N, n = 40, 3
+    m = loop_model(JointParams(), ControllerParams())
+    Tu = lifted_matrix(m.A, m.B, m.C, N)
+    v = rng.normal(size=(N, 2))
+    np.testing.assert_allclose(m.apply_transpose(v), Tu.T @ v, rtol=0, atol=1e-12 * np.abs(Tu).sum(1).max() * 3)
+    tu = np.tril(rng.normal(size=(N * n, N * n)), -n)
+    loop = LinearisedLoop(np.zeros((N, 4 * n, 4 * n)), np.zeros((N, 4 * n, n)), tu, np.zeros((N, n)), "reference")
+    u, w = rng.normal(size=(N, n)), rng.normal(size=(N, n))
+    assert np.array_equal(loop.apply_transpose(w).reshape(-1), tu.T @ w.reshape(-1))
+    assert np.array_equal(loop.apply_t(w), loop.apply_transpose(w))
+    assert np.isclose(np.vdot(loop.apply(u), w), np.vdot(u, loop.apply_transpose(w)), rtol=1e-12)
+    for model in (m, loop):
+        assert callable(model.apply) and callable(model.apply_transpose)

@@ -23,7 +23,7 @@ import numpy as np
 
 from ..arm_control import InverseDynamicsFeedForward, cosine_reference, design_pid, start_pose
 from ..arm_lifted import LinearisedLoop, guard_ltv, linearise, ltv_iteration_map, predicted_errors
-from ..arm_learning import PerAxisNormOptimal, axis_inertia
+from ..arm_learning import axis_inertia, norm_optimal_for_arm
 from ..ilc import ConventionalILC, NormOptimalILC
 from ..lifted import lifted_matrix
 from ..loop import run_episode
@@ -68,7 +68,7 @@ def theory(*, duration: float = 2.0, iterations: int = 10, robot: str = "puma560
     ilc = ConventionalILC(T=d.T)
     out: dict[str, Any] = {"N": N, "n": n, "duration": duration}
     # per-axis models, block-diagonal T_u (sample-major)
-    per_axis = PerAxisNormOptimal.for_arm(params, q0, d.controller(), N)
+    per_axis = norm_optimal_for_arm(params, q0, d.controller(), N)
     tu_axis = np.zeros_like(loop.tu)
     for j, m in enumerate(per_axis.models):
         tu_axis[j::n, j::n] = lifted_matrix(m.A, m.B, m.C, N)
