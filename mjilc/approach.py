@@ -34,7 +34,7 @@ import importlib
 import importlib.util
 import inspect
 import sys
-from dataclasses import dataclass, field, fields
+from dataclasses import dataclass, field, fields, is_dataclass
 from pathlib import Path
 from typing import Any, Callable
 
@@ -209,9 +209,23 @@ class NormOptimalSpec:
 
 
 def _conventional(ctx: LearningContext, options: dict) -> ConventionalILC:
-    ilc = ConventionalILC(T=ctx.T, **options)
-    ilc.check_length(ctx.N)
-    return ilc
+    return ConventionalILC(T=ctx.T, **options)  # delta < N: `ConventionalILC.check_length`, by `ILCSpec.build`
+
+
+def _conventional_key(ctx: LearningContext) -> tuple:
+    return (ctx.T,)  # Q and L depend on the sample time only
+
+
+def _gains(controller: Any) -> Any:
+    """What the norm-optimal factories read of a controller: the whole `ControllerParams`, or a PID's gains."""
+    if isinstance(controller, ControllerParams):
+        return controller
+    return tuple(np.asarray(getattr(controller, k, np.nan), dtype=float) for k in ("kp", "kd", "ki", "T"))
+
+
+def _norm_optimal_key(ctx: LearningContext) -> tuple:
+    start = ctx.start if ctx.n_joints > 1 else None  # the single joint's model does not depend on the start
+    return (ctx.T, ctx.N, ctx.n_joints, ctx.injection, ctx.model, _gains(ctx.controller), start)
 
 
 def _norm_optimal(ctx: LearningContext, options: dict):
@@ -234,19 +248,65 @@ _NORM_OPTIMAL_DEFAULTS = {f.name: f.default for f in fields(NormOptimalSpec)}
 _FRICTION_DEFAULTS = {f.name: (fr.CoulombBasis() if f.name == "basis" else f.default) for f in fields(FrictionLearner)}
 
 
+def _same(a: Any, b: Any) -> bool:
+    """a and b hold the same values: arrays element for element, dataclasses, tuples, lists and dicts entry for
+    entry, anything else by ==."""
+    if a is b:
+        return True
+    if type(a) is not type(b):
+        return False
+    if isinstance(a, np.ndarray):
+        return a.shape == b.shape and a.dtype == b.dtype and bool(np.array_equal(a, b))
+    if isinstance(a, (tuple, list)):
+        return len(a) == len(b) and all(_same(x, y) for x, y in zip(a, b))
+    if isinstance(a, dict):
+        return a.keys() == b.keys() and all(_same(a[k], b[k]) for k in a)
+    if is_dataclass(a):
+        return all(_same(getattr(a, f.name), getattr(b, f.name)) for f in fields(a))
+    try:
+        return bool(a == b)
+    except Exception:  # a comparison that cannot decide: treat as different (the update is then built again)
+        return False
+
+
+_CACHED = 8  # built updates an ILCSpec keeps (one per distinct loop; a sweep's grid point has one or two)
+
+
 @dataclass(frozen=True)
 class ILCSpec:
     """How to build an ILC update for a loop: `factory(context, options)`. `kind` names it in outputs
-    ("conventional", "norm-optimal", or the import path of a user's class)."""
+    ("conventional", "norm-optimal", or the import path of a user's class).
+
+    With `key` (the built-in kinds), the update is built once per loop: `key(context)` says what of the context
+    the factory reads, and `build` returns the update already built for the same key. Config validation, the
+    divergence guard and every learner on that loop then share one object (the built-in updates are stateless:
+    `update` is a function of its arguments). Without `key` (a user's class, which may keep state), each
+    `build` constructs a new one."""
 
     kind: str
     options: dict
     factory: Callable[[LearningContext, dict], Any] = field(repr=False, compare=False)
+    key: Callable[[LearningContext], tuple] | None = field(default=None, repr=False, compare=False)
+    built: list = field(default_factory=list, init=False, repr=False, compare=False)
 
     def build(self, ctx: LearningContext):
-        ilc = self.factory(ctx, dict(self.options))
+        ilc = self.built_for(self.key(ctx), lambda: self.factory(ctx, dict(self.options))) if self.key is not None \
+            else self.factory(ctx, dict(self.options))
         if not callable(getattr(ilc, "update", None)):
             raise ConfigError(f"ILC {self.kind!r} built a {type(ilc).__name__} without an update(u_k, e_k) method")
+        check_length = getattr(ilc, "check_length", None)
+        if check_length is not None:
+            check_length(ctx.N)
+        return ilc
+
+    def built_for(self, key: tuple, make: Callable[[], Any]):
+        """The update built for `key`, or `make()` (then kept for `key`)."""
+        for k, ilc in self.built:
+            if _same(k, key):
+                return ilc
+        ilc = make()
+        self.built.append((key, ilc))
+        del self.built[:-_CACHED]
         return ilc
 
     def describe(self) -> dict:
@@ -265,9 +325,9 @@ def _plain(v: Any) -> Any:
     return repr(v)
 
 
-ILC_KINDS: dict[str, tuple[Callable, dict]] = {
-    "conventional": (_conventional, _CONVENTIONAL_DEFAULTS),
-    "norm-optimal": (_norm_optimal, _NORM_OPTIMAL_DEFAULTS),
+ILC_KINDS: dict[str, tuple[Callable, dict, Callable]] = {  # kind -> (factory, option defaults, cache key)
+    "conventional": (_conventional, _CONVENTIONAL_DEFAULTS, _conventional_key),
+    "norm-optimal": (_norm_optimal, _NORM_OPTIMAL_DEFAULTS, _norm_optimal_key),
 }
 
 # The presets, one table: preset name -> (learns friction, ILC kind or None)
@@ -387,14 +447,14 @@ class Approach:
             if learns:
                 friction = FrictionLearner(**{k: options.get(k, d) for k, d in _FRICTION_DEFAULTS.items()})
             if ilc_kind is not None:
-                factory, defaults = ILC_KINDS[ilc_kind]
+                factory, defaults, key = ILC_KINDS[ilc_kind]
                 ilc_opts = {k: options.get(k, d) for k, d in defaults.items()}
                 if ilc_kind == "conventional":
-                    # validate the options now; the cut-off against Nyquist (pi/T) once built at the loop's T
-                    ConventionalILC(T=1e-12, **ilc_opts)
+                    # checked now, nothing built; the cut-off against Nyquist (pi/T) once built at the loop's T
+                    ConventionalILC.check_options(**ilc_opts)
                 else:
                     NormOptimalSpec(**ilc_opts)
-                ilc = ILCSpec(ilc_kind, ilc_opts, factory)
+                ilc = ILCSpec(ilc_kind, ilc_opts, factory, key)
             if name is None:
                 name = f"{kind}-{friction.estimations}" if learns else kind
         else:
@@ -426,14 +486,12 @@ class Approach:
 
     def __getattr__(self, key: str) -> Any:
         # the options of a preset's parts, e.g. a.gamma, a.estimations, a.basis
-        parts = []
         friction = object.__getattribute__(self, "friction")
         ilc = object.__getattribute__(self, "ilc")
         if isinstance(friction, FrictionLearner) and key in _FRICTION_DEFAULTS:
             return getattr(friction, key)
         if isinstance(ilc, ILCSpec) and key in ilc.options:
             return ilc.options[key]
-        parts.append(key)
         raise AttributeError(f"approach {object.__getattribute__(self, 'name')!r} has no option {key!r}")
 
     def __repr__(self) -> str:
@@ -457,10 +515,11 @@ class Approach:
         return self.ilc.kind if isinstance(self.ilc, ILCSpec) else type(self.ilc).__name__
 
     def conventional(self, T: float) -> ConventionalILC:
-        """The `ConventionalILC` of a preset with conventional ILC, at sample time T."""
+        """The `ConventionalILC` of a preset with conventional ILC, at sample time T (the one `build_ilc` gives
+        every loop at T)."""
         require(isinstance(self.ilc, ILCSpec) and self.ilc.kind == "conventional",
                 f"approach {self.name!r} has no conventional ILC")
-        return ConventionalILC(T=T, **self.ilc.options)
+        return self.ilc.built_for((T,), lambda: ConventionalILC(T=T, **self.ilc.options))  # `_conventional_key`
 
     def build_ilc(self, ctx: LearningContext):
         """The ILC update for the loop `ctx` (an object given directly is used as it is), or None."""

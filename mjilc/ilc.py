@@ -63,22 +63,34 @@ class ConventionalILC:
         T = finite("T", self.T, "s")
         require(T > 0, f"T must be > 0, got {T!r} s")
         object.__setattr__(self, "T", T)
-        object.__setattr__(self, "gamma", finite("gamma", self.gamma))
-        require(
-            isinstance(self.delta, int) and not isinstance(self.delta, bool) and self.delta >= 0,
-            f"delta must be an integer >= 0 (samples of lead), got {self.delta!r}",
-        )
-        require(
-            isinstance(self.order, int) and not isinstance(self.order, bool) and 1 <= self.order <= 12,
-            f"order must be an integer in 1..12, got {self.order!r}",
-        )
+        for key, value in self.check_options(cutoff=self.cutoff, order=self.order, gamma=self.gamma, delta=self.delta,
+                                             T=T).items():
+            object.__setattr__(self, key, value)
         if self.cutoff is not None:
-            c = finite("cutoff", self.cutoff, "rad/s")
-            nyquist = math.pi / T
-            require(0 < c < nyquist, f"cutoff = {c!r} rad/s must be below the Nyquist frequency pi/T = {nyquist:.6g} "
-                                     "rad/s and > 0; or None (\"none\" in the CLI and TOML) for Q = 1")
-            object.__setattr__(self, "cutoff", c)
-            object.__setattr__(self, "sos", butter(self.order, c / nyquist, output="sos"))
+            object.__setattr__(self, "sos", butter(self.order, self.cutoff / (math.pi / T), output="sos"))
+
+    @staticmethod
+    def check_options(*, cutoff: float | None = 15.0, order: int = 2, gamma: float = 0.5, delta: int = 2,
+                      T: float | None = None) -> dict:
+        """The options checked (`ConfigError` naming the first bad one) and normalised, without building the
+        filter: what `__post_init__` checks, so an approach can check its options before the loop's sample time
+        is known (T = None: the cut-off is then checked against Nyquist, pi/T, when the update is built)."""
+        gamma = finite("gamma", gamma)
+        require(isinstance(delta, int) and not isinstance(delta, bool) and delta >= 0,
+                f"delta must be an integer >= 0 (samples of lead), got {delta!r}")
+        require(isinstance(order, int) and not isinstance(order, bool) and 1 <= order <= 12,
+                f"order must be an integer in 1..12, got {order!r}")
+        if cutoff is not None:
+            cutoff = finite("cutoff", cutoff, "rad/s")
+            if T is None:
+                require(cutoff > 0, f"cutoff = {cutoff!r} rad/s must be > 0 (and below the Nyquist frequency pi/T); "
+                                    "or None (\"none\" in the CLI and TOML) for Q = 1")
+            else:
+                nyquist = math.pi / T
+                require(0 < cutoff < nyquist, f"cutoff = {cutoff!r} rad/s must be below the Nyquist frequency pi/T = "
+                                              f"{nyquist:.6g} rad/s and > 0; or None (\"none\" in the CLI and TOML) "
+                                              "for Q = 1")
+        return {"cutoff": cutoff, "order": order, "gamma": gamma, "delta": delta}
 
     def check_length(self, N: int) -> None:
         """`ConfigError` unless delta < N: L needs an error delta samples ahead inside the trial (the one check of

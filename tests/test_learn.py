@@ -148,3 +148,55 @@ def test_learn_rejects():
         learn("conventional", plant=AnalyticJoint(), reference=REF, iterations=0)
     with pytest.raises(ConfigError, match="delta = 400 must be < N = 400"):
         learn(Approach("conventional", delta=400), plant=AnalyticJoint(), reference=REF, iterations=1)
+
+
+# --- an approach's ILC is built once per loop ---------------------------------------------------------------------
+
+def test_an_approachs_ilc_is_built_once_for_config_guard_and_every_learner(monkeypatch):
+    from mjilc import config
+    from mjilc.experiments.runner import check_convergence, learners_for
+    from mjilc.ilc import ConventionalILC, NormOptimalILC
+
+    built = []
+    post_init = ConventionalILC.__post_init__
+    monkeypatch.setattr(ConventionalILC, "__post_init__", lambda self: (built.append(self), post_init(self))[1])
+    states = []
+    from_ss = NormOptimalILC.from_state_space.__func__
+    monkeypatch.setattr(NormOptimalILC, "from_state_space",
+                        classmethod(lambda cls, *a, **k: states.append(1) or from_ss(cls, *a, **k)))
+    exp = config.build({"experiment": {"name": "t", "iterations": 2}, "plant": {"kind": "analytic"},
+                        "approach": [{"kind": "conventional"}, {"kind": "norm-optimal"}]})
+    assert len(built) == 1  # the config's up-front check built it (cut-off below Nyquist at T, delta < N)
+    check_convergence(exp)  # the divergence guard's conventional ILC
+    learners = learners_for(exp, "analytic") + learners_for(exp, "mujoco")
+    assert len(built) == 1 and all(lr.ilc is built[0] for lr in learners[::2])
+    assert exp.approaches[0].conventional(exp.controller.T) is built[0]
+    assert len(states) == 1 and learners[1].ilc is learners[3].ilc  # norm-optimal: both plants share one model
+    # another loop (a different T) is another update
+    assert exp.approaches[0].conventional(0.02) is not built[0] and len(built) == 2
+
+
+def test_an_approach_checks_its_ilc_options_before_any_loop_is_known():
+    with pytest.raises(ConfigError, match=r"cutoff = -1.0 rad/s must be > 0"):
+        Approach("conventional", cutoff=-1.0)
+    with pytest.raises(ConfigError, match="delta must be an integer >= 0"):
+        Approach("combined", delta=-1)
+    # the cut-off against Nyquist needs T: checked when the learner builds it, before any trial runs
+    with pytest.raises(ConfigError, match="below the Nyquist frequency pi/T = 314.159"):
+        learn(Approach("conventional", cutoff=400.0), plant=AnalyticJoint(), reference=REF, iterations=1)
+
+
+def test_a_users_ilc_class_is_built_for_each_learner():
+    from mjilc.approach import ILCSpec, LearningContext
+
+    class Counting:
+        def __init__(self):
+            self.calls = 0
+
+        def update(self, u, e):
+            self.calls += 1
+            return u
+
+    spec = ILCSpec("mine", {}, lambda ctx, opts: Counting())
+    ctx = LearningContext(T=0.01, N=10, n_joints=1, model=JointParams(), controller=None, injection="reference")
+    assert spec.build(ctx) is not spec.build(ctx)  # it may keep state: never shared between learners
