@@ -243,39 +243,85 @@ class Learner:
                               self.u_fric.copy(), status, message)
 
 
-def rounds(learners: Sequence[Learner], iterations: int, *, stop: Literal["all", "member"] = "all",
+def rounds(learners: Sequence[Learner], iterations: int | Sequence[int], *, stop: Literal["all", "member"] = "all",
            on_trial: Callable[[Learner, int], None] | None = None, batch: bool = False,
-           threads: int | None = None) -> Iterator[int]:
+           threads: int | None = None, groups: Sequence[Any] | None = None,
+           on_error: Callable[[Any, BaseException], None] | None = None) -> Iterator[int]:
     """The one iteration generator: round k runs trial k of every running learner (in order), then yields k.
+
     It ends after `iterations` rounds, or after a round in which a learner diverged (`stop="all"`), or when no
     learner is running (`stop="member"`). `on_trial(learner, k)` is called after each trial.
 
+    groups: one label per learner (e.g. a sweep's task index): learners with the same label stop together, as
+    if each group had its own `rounds`, while every round still runs the trials of all running groups
+    together. With `stop="all"` a group stops after a round in which one of its learners diverged; the others
+    go on. `iterations` may then be one count per learner (a group's learners share theirs): each learner runs
+that many further trials. on_error: with
+    it, a trial or a learning step that raises stops that learner's group (`on_error(label, exception)`,
+    once per group, nothing more of the group runs or learns that round) and the others go on; without it the
+    exception propagates.
+
     batch: run each round's trials together in one lock-step batch (`mjilc.batch.run_episodes`, MuJoCo on
     `threads` threads), then let every learner learn from its episode; the same results (docs/batch.md). A
-    trial that fails (a non-finite torque or state) raises its error as the serial loop does, after the batch.""" 
-    for k in range(iterations):
-        running = [L for L in learners if L.status == "running"]
+    trial that fails (a non-finite torque or state) raises its error as the serial loop does, after the batch
+    (no learner has learned that round)."""
+    labels = list(groups) if groups is not None else [0] * len(learners)
+    require(len(labels) == len(learners), f"groups must give one label per learner ({len(learners)}), "
+                                          f"got {len(labels)}")
+    counts = [iterations] * len(learners) if isinstance(iterations, (int, np.integer)) else list(iterations)
+    require(len(counts) == len(learners), f"iterations must be one count or one per learner ({len(learners)}), "
+                                          f"got {len(counts)}")
+    limits = [L.k + int(n) for L, n in zip(learners, counts)]  # each learner runs its count of further trials
+    stopped: dict[Any, BaseException | None] = {}  # label -> its error (None: it stopped on a divergence)
+
+    def fail(label: Any, exc: BaseException) -> None:
+        if on_error is None:
+            raise exc
+        if label not in stopped:
+            stopped[label] = exc
+            on_error(label, exc)
+
+    for k in range(max(counts, default=0)):
+        running = [(g, L) for g, L, n in zip(labels, learners, limits)
+                   if g not in stopped and L.status == "running" and L.k < n]
         if not running:
             return
         if batch:
             from .batch import run_trials
 
-            episodes = run_trials([L.trial() for L in running], threads=threads)
-            for ep in episodes:  # a trial that raised serially raises here (no learner has learned round k)
-                if isinstance(ep, Exception):
-                    raise ep
-            for L, ep in zip(running, episodes):
-                L.learn_from(ep)
+            episodes = run_trials([L.trial() for _, L in running], threads=threads)
+            for (g, _), ep in zip(running, episodes):
+                if isinstance(ep, Exception):  # a trial that raised serially raises here
+                    try:  # raised here so that it carries a traceback, as a serial trial's error does
+                        raise ep
+                    except Exception as exc:  # noqa: BLE001 -- that group's own error
+                        fail(g, exc)
+            for (g, L), ep in zip(running, episodes):
+                if g in stopped:
+                    continue
+                try:
+                    L.learn_from(ep)
+                except Exception as exc:  # noqa: BLE001 -- e.g. a user's ILC update: that group's failure
+                    fail(g, exc)
+                    continue
                 if on_trial is not None:
                     on_trial(L, k)
         else:
-            for L in running:
-                L.run_iteration()
+            for g, L in running:
+                if g in stopped:
+                    continue
+                try:
+                    L.run_iteration()
+                except Exception as exc:  # noqa: BLE001 -- that group's failure (re-raised without on_error)
+                    fail(g, exc)
+                    continue
                 if on_trial is not None:
                     on_trial(L, k)
         yield k
-        if stop == "all" and any(L.status == "diverged" for L in learners):
-            return
+        if stop == "all":
+            for g, L in zip(labels, learners):
+                if L.status == "diverged" and g not in stopped:
+                    stopped[g] = None
 
 
 @dataclass(frozen=True)

@@ -200,3 +200,67 @@ def test_a_users_ilc_class_is_built_for_each_learner():
     spec = ILCSpec("mine", {}, lambda ctx, opts: Counting())
     ctx = LearningContext(T=0.01, N=10, n_joints=1, model=JointParams(), controller=None, injection="reference")
     assert spec.build(ctx) is not spec.build(ctx)  # it may keep state: never shared between learners
+
+
+# --- rounds with groups: the sweep's round loop --------------------------------------------------------------------
+
+class _Push:
+    """An ILC update that pushes the input by a constant: the error grows (divergence), or raises at a trial."""
+
+    def __init__(self, push=0.0, fail_at=None):
+        self.push, self.fail_at, self.calls = push, fail_at, 0
+
+    def update(self, u, e):
+        self.calls += 1
+        if self.fail_at is not None and self.calls > self.fail_at:
+            raise RuntimeError("the update failed")
+        return np.asarray(u) + self.push
+
+
+def _learners(ilcs, seed=0):
+    from mjilc.driver import Learner
+
+    return [Learner(Approach(name=f"a{i}", ilc=ilc), plant=AnalyticJoint(), reference=REF, seed=seed,
+                    divergence_factor=1.5) for i, ilc in enumerate(ilcs)]
+
+
+@pytest.mark.parametrize("batch", [False, True])
+def test_rounds_groups_stop_on_their_own_and_match_separate_runs(batch):
+    from mjilc.driver import rounds
+
+    # group 0 diverges at trial 1 (a 0.5 rad push), group 1 runs its 4 trials, group 2 only 2 (its own count)
+    make = lambda: [_Push(0.5), _Push(0.0)], lambda: [_Push(0.0), _Push(0.001)], lambda: [_Push(0.002)]  # noqa: E731
+    together = [L for f in make for L in _learners(f())]
+    labels = [0, 0, 1, 1, 2]
+    counts = [4, 4, 4, 4, 2]
+    done = list(rounds(together, counts, groups=labels, batch=batch))
+    assert done == [0, 1, 2, 3]
+    assert [L.k for L in together] == [2, 2, 4, 4, 2] and together[0].status == "diverged"
+    for f, g, n in zip(make, range(3), (4, 4, 2)):  # each group alone, by the plain rounds: the same bits
+        alone = _learners(f())
+        list(rounds(alone, n, batch=batch))
+        mine = [L for L, lab in zip(together, labels) if lab == g]
+        assert [L.norms for L in alone] == [L.norms for L in mine]
+
+
+@pytest.mark.parametrize("batch", [False, True])
+def test_rounds_on_error_stops_only_the_failing_group(batch):
+    from mjilc.driver import rounds
+
+    learners = _learners([_Push(0.0, fail_at=1), _Push(0.0), _Push(0.0)])
+    errors = []
+    list(rounds(learners, 3, groups=["x", "x", "y"], on_error=lambda g, exc: errors.append((g, str(exc))),
+                batch=batch))
+    assert errors == [("x", "the update failed")]  # once for the group
+    assert [L.k for L in learners][2] == 3 and learners[0].k == 2  # y went on; x stopped in round 1
+    with pytest.raises(RuntimeError, match="the update failed"):  # without on_error it propagates
+        list(rounds(_learners([_Push(0.0, fail_at=1)]), 3, batch=batch))
+
+
+def test_rounds_refuses_mismatched_groups_and_counts():
+    from mjilc.driver import rounds
+
+    with pytest.raises(ConfigError, match="one label per learner"):
+        list(rounds(_learners([_Push()]), 2, groups=[0, 1]))
+    with pytest.raises(ConfigError, match="one count or one per learner"):
+        list(rounds(_learners([_Push()]), [2, 2]))

@@ -6,6 +6,7 @@ from __future__ import annotations
 
 import csv
 import json
+import re
 import os
 import shutil
 import signal
@@ -297,14 +298,15 @@ def test_interrupt_keeps_the_finished_tasks(tmp_path):
         """)
     out = tmp_path / "out"
     code = ("from mjilc.experiments.sweep import run_sweep; "
-            f"print(run_sweep({str(path)!r}, {str(out)!r}, workers=1)['status'])")
+            f"print(run_sweep({str(path)!r}, {str(out)!r}, workers=1, progress=True)['status'])")
     proc = subprocess.Popen([sys.executable, "-c", code], stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True)
-    deadline = time.monotonic() + 60
-    while not (out / "sweep.json").exists() and time.monotonic() < deadline:
-        time.sleep(0.05)
-    time.sleep(1.5)  # a few tasks of ~0.25 s
+    # the progress bar on stderr says when the first tasks are done (no fixed wait: the machine may be busy)
+    seen = ""
+    while proc.poll() is None and not re.search(r"\] [1-9]\d*/400", seen):
+        seen += proc.stderr.read(1)
     proc.send_signal(signal.SIGINT)
-    stdout, stderr = proc.communicate(timeout=60)
+    stdout, stderr = proc.communicate(timeout=120)
+    stderr = seen + stderr
     assert proc.returncode == 0 and stdout.strip() == "interrupted", stderr
     s = json.loads((out / "sweep.json").read_text())
     assert s["status"] == "interrupted" and 0 < s["counts"]["finished"] < 400

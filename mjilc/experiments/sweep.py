@@ -66,12 +66,12 @@ from typing import Any
 from ..config import SCHEMA
 from ..outputs import prepare_output_dir, write_json
 from ..progress import Progress
-from .runner import sigterm_as_interrupt, Terminated
-from .sweep_plan import QUICK_ITERATIONS, SweepError, Task, SweepPlan, _read, load_sweep
-from .sweep_exec import (START_METHOD, run_task, run_tasks, Failure, _run_serial, _run_pool, _connect, _run_dask,
-                         _cpu_count, _threads_per_worker, _execution)
-from .sweep_outputs import (OUTPUT_FILES, _write_sweep_csv, seed_statistics, _summaries, _write_summary_csv,
-                            _write_figure, _summary, format_summary)
+from ..driver import Terminated, interrupts
+from .sweep_plan import QUICK_ITERATIONS, SweepError, Task, SweepPlan, read_sweep_file, load_sweep
+from .sweep_exec import (START_METHOD, run_task, run_tasks, Failure, run_serial, run_pool, connect_dask, run_dask,
+                         cpu_count, threads_per_worker, execution_mode)
+from .sweep_outputs import (OUTPUT_FILES, write_sweep_csv, seed_statistics, grid_summaries, write_summary_csv,
+                            write_sweep_figure, sweep_summary, format_summary)
 
 CHECKPOINT_S = 30.0  # sweep.csv is rewritten at most this often while a sweep runs
 
@@ -85,7 +85,7 @@ def _one_line(exc: BaseException) -> str:
 
 def default_out(path: str | Path) -> Path:
     """results/<experiment.name>-sweep for the sweep file at `path` (the CLI's default --out)."""
-    raw = _read(Path(path))
+    raw = read_sweep_file(Path(path))
     name = raw.get("experiment", {}).get("name", SCHEMA["experiment"]["name"].default) \
         if isinstance(raw.get("experiment"), dict) else SCHEMA["experiment"]["name"].default
     return Path("results") / f"{name if isinstance(name, str) and name else 'experiment'}-sweep"
@@ -110,10 +110,10 @@ def run_sweep(path: str | Path, out: str | Path | None = None, *, workers: int |
     writing the finished tasks)."""
     start = time.perf_counter()
     plan = load_sweep(path, quick=quick)
-    mode, n_workers = _execution(workers, scheduler, len(plan.tasks))
-    threads = _threads_per_worker(threads, n_workers if mode != "dask" else 1)
+    mode, n_workers = execution_mode(workers, scheduler, len(plan.tasks))
+    threads = threads_per_worker(threads, n_workers if mode != "dask" else 1)
     out = Path(out) if out is not None else Path("results") / f"{plan.name}-sweep"  # = default_out(path)
-    client = _connect(scheduler, scheduler_timeout) if mode == "dask" else None
+    client = connect_dask(scheduler, scheduler_timeout) if mode == "dask" else None
     try:
         if client is not None:
             n_workers = len(client.nthreads())  # at the start; a cluster may grow or shrink
@@ -132,24 +132,24 @@ def run_sweep(path: str | Path, out: str | Path | None = None, *, workers: int |
             done += 1
             bar.update(done, len(plan.tasks), label)
             if time.perf_counter() - last_write >= CHECKPOINT_S:
-                _write_sweep_csv(folder, plan, results)
+                write_sweep_csv(folder, plan, results)
                 last_write = time.perf_counter()
 
         execution = {"mode": mode, "workers": n_workers, "threads": threads, "scheduler": scheduler,
                      "start_method": START_METHOD if mode == "processes" else None}
-        summary = _summary(plan, results, execution, "running", f"{len(plan.tasks)} tasks", None, start)
+        summary = sweep_summary(plan, results, execution, "running", f"{len(plan.tasks)} tasks", None, start)
         write_json(folder / "sweep.json", summary)
         bar.update(0, len(plan.tasks), label)
         failure: Failure | None = None
         interrupted = ""
-        with sigterm_as_interrupt():
+        with interrupts():
             try:
                 if mode == "serial":
-                    failure = _run_serial(plan.tasks, on_result, threads)
+                    failure = run_serial(plan.tasks, on_result, threads)
                 elif mode == "processes":
-                    failure = _run_pool(plan.tasks, on_result, n_workers, threads)
+                    failure = run_pool(plan.tasks, on_result, n_workers, threads)
                 else:
-                    failure = _run_dask(plan.tasks, on_result, client)
+                    failure = run_dask(plan.tasks, on_result, client)
             except KeyboardInterrupt as exc:
                 interrupted = "SIGTERM" if isinstance(exc, Terminated) else "interrupted (SIGINT)"
         bar.close()
@@ -157,7 +157,7 @@ def run_sweep(path: str | Path, out: str | Path | None = None, *, workers: int |
         if client is not None:
             client.close()
 
-    _write_sweep_csv(folder, plan, results)
+    write_sweep_csv(folder, plan, results)
     finished = sum(r is not None for r in results)
     if failure is not None:
         i, exc = failure
@@ -167,22 +167,24 @@ def run_sweep(path: str | Path, out: str | Path | None = None, *, workers: int |
                    f"the {finished} finished tasks are in {folder / 'sweep.csv'}")
         fail = {"task": i, "grid_index": task.grid_index, "seed": task.seed, "error": _one_line(exc),
                 "traceback": "".join(traceback.format_exception(type(exc), exc, exc.__traceback__))}
-        write_json(folder / "sweep.json", _summary(plan, results, execution, "failed", message, fail, start))
+        write_json(folder / "sweep.json", sweep_summary(plan, results, execution, "failed", message, fail, start))
         raise SweepError(message) from exc
     if interrupted:
         message = f"{interrupted}: {finished} of {len(plan.tasks)} tasks finished; they are in {folder / 'sweep.csv'}"
-        summary = _summary(plan, results, execution, "interrupted", message, None, start)
+        summary = sweep_summary(plan, results, execution, "interrupted", message, None, start)
         write_json(folder / "sweep.json", summary)
         return {**summary, "out": str(folder)}
-    summaries = _summaries(plan, results)
-    _write_summary_csv(folder, plan, summaries)
+    summaries = grid_summaries(plan, results)
+    write_summary_csv(folder, plan, summaries)
     if plan.base_config["outputs"]["figures"]:
-        _write_figure(folder, plan, summaries)
+        write_sweep_figure(folder, plan, summaries)
     message = f"{len(plan.points)} grid points x {len(plan.seeds)} seeds = {len(plan.tasks)} tasks"
-    summary = _summary(plan, results, execution, "completed", message, None, start, summaries)
+    summary = sweep_summary(plan, results, execution, "completed", message, None, start, summaries)
     write_json(folder / "sweep.json", summary)
     return {**summary, "out": str(folder)}
 
 
-__all__ = ["QUICK_ITERATIONS", "SweepError", "SweepPlan", "Task", "default_out", "format_summary", "load_sweep",
-           "run_sweep", "run_task", "run_tasks", "seed_statistics", "_cpu_count"]
+_cpu_count = cpu_count  # former (private) name, still imported from here
+
+__all__ = ["QUICK_ITERATIONS", "SweepError", "SweepPlan", "Task", "cpu_count", "default_out", "format_summary",
+           "load_sweep", "run_sweep", "run_task", "run_tasks", "seed_statistics", "_cpu_count"]

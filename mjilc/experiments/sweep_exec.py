@@ -17,6 +17,7 @@ import numpy as np
 
 from .. import __version__
 from ..config import Experiment, build
+from ..driver import rounds
 from ..errors import ConfigError
 from .runner import learners_for, simulate
 from .sweep_plan import Task
@@ -80,30 +81,19 @@ def run_tasks(tasks: Sequence[Task], threads: int | None = None) -> list[dict[st
 
 
 def _run_tasks(tasks: Sequence[Task], threads: int | None) -> list[dict[str, Any] | BaseException]:
-    from ..batch import run_trials
-
+    """The tasks' learners as the groups of one `mjilc.driver.rounds` (batched): each task stops on its own."""
     exps = [task_experiment(t) for t in tasks]
     groups = [learners_for(e, e.plant_kind) for e in exps]
     errors: list[BaseException | None] = [None] * len(tasks)
-    while True:
-        running = [(g, L) for g, Ls in enumerate(groups)
-                   if errors[g] is None and not any(L.status == "diverged" for L in Ls)
-                   for L in Ls if L.status == "running" and L.k < exps[g].iterations]
-        if not running:
-            break
-        episodes = run_trials([L.trial() for _, L in running], threads=threads)
-        for (g, L), ep in zip(running, episodes):
-            if isinstance(ep, Exception) and errors[g] is None:
-                try:  # raised here so that it carries a traceback, as a serial task's error does
-                    raise ep
-                except Exception as exc:  # noqa: BLE001 -- the task's own error, reported for it
-                    errors[g] = exc
-        for (g, L), ep in zip(running, episodes):
-            if errors[g] is None:
-                try:
-                    L.learn_from(ep)
-                except Exception as exc:  # noqa: BLE001 -- e.g. a user's ILC update: that task's failure
-                    errors[g] = exc
+
+    def on_error(g: int, exc: BaseException) -> None:
+        errors[g] = exc
+
+    learners = [L for Ls in groups for L in Ls]
+    labels = [g for g, Ls in enumerate(groups) for _ in Ls]
+    counts = [exps[g].iterations for g in labels]
+    for _ in rounds(learners, counts, groups=labels, on_error=on_error, batch=True, threads=threads):
+        pass
     out: list[dict[str, Any] | BaseException] = []
     for task, Ls, err in zip(tasks, groups, errors):
         done = min(L.k for L in Ls)
@@ -128,7 +118,7 @@ OnResult = Callable[[int, dict[str, Any]], None]
 Failure = tuple[int, BaseException]
 
 
-def _run_serial(tasks: Sequence[Task], on_result: OnResult, threads: int | None = None) -> Failure | None:
+def run_serial(tasks: Sequence[Task], on_result: OnResult, threads: int | None = None) -> Failure | None:
     for batch in _batches(tasks, 1):
         try:
             results = run_tasks(batch, threads)
@@ -154,7 +144,7 @@ def _take_batch(batch: Sequence[Task], results: Sequence, on_result: OnResult, s
     return failure
 
 
-def _run_pool(tasks: Sequence[Task], on_result: OnResult, workers: int, threads: int | None = None
+def run_pool(tasks: Sequence[Task], on_result: OnResult, workers: int, threads: int | None = None
               ) -> Failure | None:
     from concurrent.futures import ProcessPoolExecutor, as_completed
 
@@ -229,7 +219,7 @@ def _collect_quietly() -> None:
         sys.unraisablehook = hook
 
 
-def _connect(address: str, timeout: float):
+def connect_dask(address: str, timeout: float):
     if not isinstance(address, str) or not address.strip():
         raise ConfigError(f"--scheduler = {address!r} must be a Dask scheduler address, e.g. tcp://host:8786")
     if not (isinstance(timeout, (int, float)) and math.isfinite(timeout) and timeout > 0):
@@ -266,7 +256,7 @@ def _connect(address: str, timeout: float):
     return client
 
 
-def _run_dask(tasks: Sequence[Task], on_result: OnResult, client) -> Failure | None:
+def run_dask(tasks: Sequence[Task], on_result: OnResult, client) -> Failure | None:
     """The tasks in lock-step batches (`run_tasks`, one MuJoCo thread each: a Dask worker thread is one core),
     at least one batch per worker thread when there are enough tasks; results in order within a batch, the
     first failing task ending the sweep."""
@@ -302,16 +292,16 @@ def _run_dask(tasks: Sequence[Task], on_result: OnResult, client) -> Failure | N
     return failure
 
 
-def _cpu_count() -> int:
+def cpu_count() -> int:
     try:
         return len(os.sched_getaffinity(0))  # the CPUs this process may use (containers, taskset)
     except AttributeError:
         return os.cpu_count() or 1
 
 
-def _threads_per_worker(threads: int | None, workers: int | None) -> int:
+def threads_per_worker(threads: int | None, workers: int | None) -> int:
     """--threads: default the cores shared among the workers; threads x workers must fit the cores."""
-    cores, workers = _cpu_count(), max(1, workers or 1)
+    cores, workers = cpu_count(), max(1, workers or 1)
     if threads is None:
         return max(1, cores // workers)
     if isinstance(threads, bool) or not isinstance(threads, int) or threads < 1:
@@ -322,7 +312,7 @@ def _threads_per_worker(threads: int | None, workers: int | None) -> int:
     return threads
 
 
-def _execution(workers: int | None, scheduler: str | None, n_tasks: int) -> tuple[str, int | None]:
+def execution_mode(workers: int | None, scheduler: str | None, n_tasks: int) -> tuple[str, int | None]:
     if scheduler is not None:
         if workers is not None:
             raise ConfigError(f"--workers {workers} and --scheduler {scheduler} exclude each other; the cluster's "
@@ -330,8 +320,9 @@ def _execution(workers: int | None, scheduler: str | None, n_tasks: int) -> tupl
         return "dask", None
     if workers is not None and (isinstance(workers, bool) or not isinstance(workers, int) or workers < 1):
         raise ConfigError(f"--workers = {workers!r} must be an integer >= 1 (1 = serial, in this process)")
-    n = min(workers if workers is not None else _cpu_count(), n_tasks)
+    n = min(workers if workers is not None else cpu_count(), n_tasks)
     return ("serial" if n <= 1 else "processes"), max(n, 1)
 
 
-__all__ = ["BATCH_TASKS", "START_METHOD", "run_task", "run_tasks", "task_experiment"]
+__all__ = ["BATCH_TASKS", "START_METHOD", "Failure", "OnResult", "connect_dask", "cpu_count", "execution_mode",
+           "run_dask", "run_pool", "run_serial", "run_task", "run_tasks", "task_experiment", "threads_per_worker"]

@@ -13,7 +13,7 @@ import numpy as np
 
 from ..outputs import write_csv
 from .runner import versions
-from .sweep_plan import QUICK_RULE, SEED_RULE, SweepPlan, _show
+from .sweep_plan import QUICK_RULE, SEED_RULE, SweepPlan, show_value
 
 
 FIGURE_PANELS = 4  # fig4_band.png shows the first 4 grid points
@@ -41,7 +41,7 @@ def _rows(plan: SweepPlan, results: Sequence[dict[str, Any] | None]) -> list[lis
     return rows
 
 
-def _write_sweep_csv(folder: Path, plan: SweepPlan, results: Sequence[dict[str, Any] | None]) -> None:
+def write_sweep_csv(folder: Path, plan: SweepPlan, results: Sequence[dict[str, Any] | None]) -> None:
     header = ["grid_index", *plan.keys, "seed", "approach", "iteration", "error_norm"]
     write_csv(folder / "sweep.csv", header, _rows(plan, results))
 
@@ -54,7 +54,7 @@ def seed_statistics(values: Sequence[float]) -> dict[str, float]:
             "p5": float(np.percentile(a, 5)), "p95": float(np.percentile(a, 95))}
 
 
-def _summaries(plan: SweepPlan, results: Sequence[dict[str, Any] | None]) -> dict[int, dict[str, list[dict]]]:
+def grid_summaries(plan: SweepPlan, results: Sequence[dict[str, Any] | None]) -> dict[int, dict[str, list[dict]]]:
     """grid_index -> approach -> [statistics over the seeds at iteration k, for k = 0..]."""
     out: dict[int, dict[str, list[dict]]] = {}
     for point in plan.points:
@@ -67,7 +67,7 @@ def _summaries(plan: SweepPlan, results: Sequence[dict[str, Any] | None]) -> dic
     return out
 
 
-def _write_summary_csv(folder: Path, plan: SweepPlan, summaries: dict[int, dict[str, list[dict]]]) -> None:
+def write_summary_csv(folder: Path, plan: SweepPlan, summaries: dict[int, dict[str, list[dict]]]) -> None:
     header = ["grid_index", *plan.keys, "approach", "iteration", "n", "mean", "std", "p5", "p95"]
     rows = []
     for point in plan.points:
@@ -78,7 +78,7 @@ def _write_summary_csv(folder: Path, plan: SweepPlan, summaries: dict[int, dict[
     write_csv(folder / "sweep_summary.csv", header, rows)
 
 
-def _write_figure(folder: Path, plan: SweepPlan, summaries: dict[int, dict[str, list[dict]]]) -> None:
+def write_sweep_figure(folder: Path, plan: SweepPlan, summaries: dict[int, dict[str, list[dict]]]) -> None:
     from .. import plots
 
     panels = {}
@@ -91,7 +91,7 @@ def _write_figure(folder: Path, plan: SweepPlan, summaries: dict[int, dict[str, 
                     title=f"{plan.name}: error norm, mean over {len(plan.seeds)} seeds{shown}")
 
 
-def _summary(plan: SweepPlan, results: Sequence[dict[str, Any] | None], execution: dict[str, Any], status: str,
+def sweep_summary(plan: SweepPlan, results: Sequence[dict[str, Any] | None], execution: dict[str, Any], status: str,
              message: str, failure: dict[str, Any] | None, start: float,
              summaries: dict[int, dict[str, list[dict]]] | None = None) -> dict[str, Any]:
     finished = [(t, r) for t, r in zip(plan.tasks, results) if r is not None]
@@ -140,7 +140,7 @@ def format_summary(summary: dict[str, Any]) -> str:
         lines.append(f"{c['diverged']} tasks diverged (stopped early); see sweep.json")
     lines.append("final ||r - x_k||_2 [rad] over the seeds: mean (std) [p5, p95]")
     for p in summary["points"]:
-        desc = ", ".join(f"{k} = {_show(v)}" for k, v in p["values"].items()) or "the file as written"
+        desc = ", ".join(f"{k} = {show_value(v)}" for k, v in p["values"].items()) or "the file as written"
         lines.append(f"grid point {p['grid_index']}: {desc}")
         for name, s in p.get("final", {}).items():
             std = f"{s['std']:.4f}" if s["std"] is not None and math.isfinite(s["std"]) else "-"
@@ -148,4 +148,5 @@ def format_summary(summary: dict[str, Any]) -> str:
     return "\n".join(lines)
 
 
-__all__ = ["FIGURE_PANELS", "OUTPUT_FILES", "format_summary", "seed_statistics"]
+__all__ = ["FIGURE_PANELS", "OUTPUT_FILES", "format_summary", "grid_summaries", "seed_statistics", "sweep_summary",
+           "write_summary_csv", "write_sweep_csv", "write_sweep_figure"]

@@ -45,7 +45,7 @@ class GridPoint:
 
     def describe(self, *, units: bool = False) -> str:
         """ "noise.variance = 2.5e-05" (with units: "... rad^2"); "the file as written" without a grid."""
-        text = ", ".join(f"{k} = {_show(v)}{_unit(k) if units else ''}" for k, v in self.values)
+        text = ", ".join(f"{k} = {show_value(v)}{_unit(k) if units else ''}" for k, v in self.values)
         return text or "the file as written"
 
 
@@ -78,7 +78,7 @@ class SweepPlan:
 
 # --------------------------------------------------------------------------------------------- the sweep file
 
-def _show(value: Any) -> str:
+def show_value(value: Any) -> str:
     if value is None:
         return '"none"'
     if isinstance(value, str):
@@ -124,19 +124,19 @@ def _grid_key(key: str):
 def _grid(raw: Any) -> dict[str, tuple[list[Any], list[Any]]]:
     """Dotted key -> (values as written, values as validated)."""
     if not isinstance(raw, dict):
-        raise ConfigError(f"sweep.grid must be a table ([sweep.grid]) of key = [values], got {_show(raw)}")
+        raise ConfigError(f"sweep.grid must be a table ([sweep.grid]) of key = [values], got {show_value(raw)}")
     out: dict[str, tuple[list[Any], list[Any]]] = {}
     for key, values in _flatten(raw):
         spec = _grid_key(key)
         where = f'sweep.grid."{key}"'
         if not isinstance(values, list):
-            raise ConfigError(f"{where} = {_show(values)} must be a list of values, e.g. [{_show(values)}]")
+            raise ConfigError(f"{where} = {show_value(values)} must be a list of values, e.g. [{show_value(values)}]")
         if not values:
             raise ConfigError(f"{where} = [] is empty; list at least one value")
         checked = [check_value(where, spec, v) for v in values]
         for i, v in enumerate(checked):
             if v in checked[:i]:
-                raise ConfigError(f"{where} lists {_show(v)} twice; each grid value once")
+                raise ConfigError(f"{where} lists {show_value(v)} twice; each grid value once")
         out[key] = (values, checked)
     return out
 
@@ -148,15 +148,15 @@ def _seeds(sweep: dict[str, Any], default: int) -> list[int]:
     if "seed_count" in sweep:
         n = sweep["seed_count"]
         if isinstance(n, bool) or not isinstance(n, int) or n < 1:
-            raise ConfigError(f"sweep.seed_count = {_show(n)} must be an integer >= 1 (seeds 0..seed_count-1)")
+            raise ConfigError(f"sweep.seed_count = {show_value(n)} must be an integer >= 1 (seeds 0..seed_count-1)")
         return list(range(n))
     if "seeds" in sweep:
         seeds = sweep["seeds"]
         if not isinstance(seeds, list) or not seeds:
-            raise ConfigError(f"sweep.seeds = {_show(seeds)} must be a non-empty list of integers >= 0, e.g. [0, 1, 2]")
+            raise ConfigError(f"sweep.seeds = {show_value(seeds)} must be a non-empty list of integers >= 0, e.g. [0, 1, 2]")
         for s in seeds:
             if isinstance(s, bool) or not isinstance(s, int) or s < 0:
-                raise ConfigError(f"sweep.seeds contains {_show(s)}; every seed must be an integer >= 0")
+                raise ConfigError(f"sweep.seeds contains {show_value(s)}; every seed must be an integer >= 0")
         dup = sorted({s for s in seeds if seeds.count(s) > 1})
         if dup:
             raise ConfigError(f"sweep.seeds lists {dup[0]} {seeds.count(dup[0])} times; each seed once")
@@ -200,7 +200,7 @@ def _with_iterations(raw: dict[str, Any], iterations: int) -> dict[str, Any]:
     return raw
 
 
-def _read(path: Path) -> dict[str, Any]:
+def read_sweep_file(path: Path) -> dict[str, Any]:
     try:
         text = path.read_text()
     except OSError as exc:
@@ -217,13 +217,13 @@ def load_sweep(path: str | Path, *, quick: bool = False) -> SweepPlan:
     Raises `ConfigError` (one line: key, value, fix) for any bad input, including a grid point whose
     Experiment does not build."""
     path = Path(path)
-    raw = _read(path)
+    raw = read_sweep_file(path)
     if "sweep" not in raw:
         raise ConfigError(f"{path.name} has no [sweep] table; add one with seeds = [...] or seed_count = n "
                           "(and optionally [sweep.grid])")
     sweep = raw.pop("sweep")
     if not isinstance(sweep, dict):
-        raise ConfigError(f"sweep must be a table ([sweep]), got {_show(sweep)}")
+        raise ConfigError(f"sweep must be a table ([sweep]), got {show_value(sweep)}")
     for name in sweep:
         if name not in SWEEP_KEYS:
             close = difflib.get_close_matches(name, SWEEP_KEYS, n=1, cutoff=0.6)
@@ -250,7 +250,7 @@ def load_sweep(path: str | Path, *, quick: bool = False) -> SweepPlan:
                 point_raw = _with_iterations(point_raw, QUICK_ITERATIONS)
                 point = build(point_raw, base=base)
         except ConfigError as exc:
-            desc = ", ".join(f"{k} = {_show(v)}" for k, v in values)
+            desc = ", ".join(f"{k} = {show_value(v)}" for k, v in values)
             raise ConfigError(f"sweep.grid point {g} ({desc}): {exc}") from None
         points.append(GridPoint(g, values, point_raw, point.iterations, tuple(a.name for a in point.approaches)))
     tasks = tuple(Task(p.index * len(seeds) + j, p.index, j, s, p.raw, str(base))
@@ -260,4 +260,4 @@ def load_sweep(path: str | Path, *, quick: bool = False) -> SweepPlan:
 
 
 __all__ = ["GridPoint", "QUICK_ITERATIONS", "QUICK_RULE", "QUICK_SEEDS", "QUICK_VALUES", "SEED_RULE", "SWEEP_KEYS",
-           "SweepError", "SweepPlan", "Task", "load_sweep"]
+           "SweepError", "SweepPlan", "Task", "load_sweep", "read_sweep_file", "show_value"]
