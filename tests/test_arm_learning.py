@@ -312,3 +312,19 @@ def test_the_lifted_models_share_one_interface_apply_and_apply_transpose():
     assert np.isclose(np.vdot(loop.apply(u), w), np.vdot(u, loop.apply_transpose(w)), rtol=1e-12)
     for model in (m, loop):
         assert callable(model.apply) and callable(model.apply_transpose)
+
+
+def test_arm_theory_lives_in_the_one_theory_module_and_its_former_path_still_works():
+    from mjilc.experiments import analyze, arm_theory
+
+    assert arm_theory.theory is analyze.arm_theory and arm_theory.main is analyze.theory_main
+    assert arm_theory.MIMONormOptimal is analyze.MIMONormOptimal
+    out = analyze.arm_theory(duration=0.3, iterations=3)
+    assert (out["N"], out["n"]) == (30, 6)
+    # the friction-free arm under small ILC inputs is first-order linear along the trial: predicted and measured
+    # ||e_k|| agree to the finite-difference linearisation (eps = 1e-4: O(eps^2) ~ 1e-8); measured 4.4e-10
+    assert out["conventional_friction_free"]["max_relative_gap"] <= 1e-6
+    # Coulomb friction is not linear: the prediction is off by more (measured 1.4e-2 here)
+    assert out["conventional_friction"]["max_relative_gap"] > 10 * out["conventional_friction_free"]["max_relative_gap"]
+    for key in ("norm_optimal_per_axis", "norm_optimal_mimo"):
+        assert len(out[key]["measured"]) == 3 and out[key]["measured"][-1] < out[key]["measured"][0]
