@@ -27,7 +27,7 @@ from typing import Any, ClassVar
 
 import numpy as np
 
-from .friction import _velocities
+from .friction import velocity_samples
 from .ilc import NormOptimalILC
 from .lifted import LoopModel, axis_loop_model
 
@@ -47,7 +47,7 @@ class AsymmetricViscousBasis:
 
     def regressors(self, v) -> np.ndarray:
         """Phi of shape (len(v), 3) for velocities `v` [rad/s]."""
-        v = _velocities(v)
+        v = velocity_samples(v)
         return np.column_stack([(v > 0).astype(float), -(v < 0).astype(float), v])
 
     def describe(self) -> dict[str, Any]:

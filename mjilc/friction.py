@@ -21,7 +21,7 @@ from scipy.signal import savgol_filter
 from .errors import ConfigError, finite, require
 
 
-def _velocities(v: ArrayLike) -> np.ndarray:
+def velocity_samples(v: ArrayLike) -> np.ndarray:
     """`v` as a finite 1-D float array, or ConfigError."""
     v = np.asarray(v, dtype=float)
     require(v.ndim == 1, f"v must be a 1-D array of velocities [rad/s], got shape {v.shape}; pass v.ravel()")
@@ -48,7 +48,7 @@ class CoulombBasis:
 
     def regressors(self, v: ArrayLike) -> np.ndarray:
         """Phi of shape (len(v), 1) for velocities `v` [rad/s]."""
-        return np.sign(_velocities(v))[:, None]
+        return np.sign(velocity_samples(v))[:, None]
 
     def describe(self) -> dict[str, Any]:
         return {"kind": "coulomb"}
@@ -62,7 +62,7 @@ class CoulombViscousBasis:
 
     def regressors(self, v: ArrayLike) -> np.ndarray:
         """Phi of shape (len(v), 2) for velocities `v` [rad/s]."""
-        v = _velocities(v)
+        v = velocity_samples(v)
         return np.column_stack([np.sign(v), v])
 
     def describe(self) -> dict[str, Any]:
@@ -80,7 +80,7 @@ class AsymmetricCoulombBasis:
 
     def regressors(self, v: ArrayLike) -> np.ndarray:
         """Phi of shape (len(v), 2) for velocities `v` [rad/s]."""
-        v = _velocities(v)
+        v = velocity_samples(v)
         return np.column_stack([(v > 0).astype(float), -(v < 0).astype(float)])
 
     def describe(self) -> dict[str, Any]:
@@ -126,7 +126,7 @@ class BSplineBasis:
 
     def regressors(self, v: ArrayLike) -> np.ndarray:
         """Phi of shape (len(v), n): B-spline values at `v` [rad/s], clamped to [b_0, b_m]."""
-        v = np.clip(_velocities(v), self.breakpoints[0], self.breakpoints[-1])
+        v = np.clip(velocity_samples(v), self.breakpoints[0], self.breakpoints[-1])
         if v.size == 0:
             return np.zeros((0, self.n))
         return BSpline.design_matrix(v, self.knots, self.degree).toarray()
@@ -173,7 +173,7 @@ class SignedBSplineBasis:
 
     def regressors(self, v: ArrayLike) -> np.ndarray:
         """Phi of shape (len(v), n) at velocities `v` [rad/s]."""
-        v = _velocities(v)
+        v = velocity_samples(v)
         B = self._spline.regressors(np.abs(v))  # type: ignore[attr-defined]
         if self.symmetric:
             return np.sign(v)[:, None] * B
@@ -406,4 +406,4 @@ def estimate_velocity(y: ArrayLike, T: float, *, method: str = "savgol", window:
 
 __all__ = ["AsymmetricCoulombBasis", "BSplineBasis", "Basis", "CoulombBasis", "CoulombViscousBasis",
            "FrictionModel", "SignedBSplineBasis", "estimate", "estimate_update", "estimate_velocity",
-           "speed_breakpoints", "symmetric_breakpoints", "update_matrices"]
+           "speed_breakpoints", "symmetric_breakpoints", "update_matrices", "velocity_samples"]
