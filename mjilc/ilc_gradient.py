@@ -47,7 +47,7 @@ __all__ = ["GradientILC", "ModelFreeILC", "ModelFreeRun", "RETRY_STEPS", "lifted
 
 @dataclass(frozen=True)
 class _LiftedOperator:
-    """T̂ over N samples as the guard's Lanczos takes an operator: `learnable`, `apply`, `apply_t`, `dense`."""
+    """T̂ over N samples as the guard's Lanczos takes an operator: `learnable`, `apply`, `apply_transpose`, `dense`."""
 
     model: LoopModel
     N: int
@@ -59,7 +59,7 @@ class _LiftedOperator:
     def apply(self, x: np.ndarray) -> np.ndarray:
         return self.model.apply(x)
 
-    def apply_t(self, y: np.ndarray) -> np.ndarray:
+    def apply_transpose(self, y: np.ndarray) -> np.ndarray:
         return self.model.apply_transpose(y)
 
     def dense(self) -> np.ndarray:

@@ -148,3 +148,119 @@ def test_learn_rejects():
         learn("conventional", plant=AnalyticJoint(), reference=REF, iterations=0)
     with pytest.raises(ConfigError, match="delta = 400 must be < N = 400"):
         learn(Approach("conventional", delta=400), plant=AnalyticJoint(), reference=REF, iterations=1)
+
+
+# --- an approach's ILC is built once per loop ---------------------------------------------------------------------
+
+def test_an_approachs_ilc_is_built_once_for_config_guard_and_every_learner(monkeypatch):
+    from mjilc import config
+    from mjilc.experiments.runner import check_convergence, learners_for
+    from mjilc.ilc import ConventionalILC, NormOptimalILC
+
+    built = []
+    post_init = ConventionalILC.__post_init__
+    monkeypatch.setattr(ConventionalILC, "__post_init__", lambda self: (built.append(self), post_init(self))[1])
+    states = []
+    from_ss = NormOptimalILC.from_state_space.__func__
+    monkeypatch.setattr(NormOptimalILC, "from_state_space",
+                        classmethod(lambda cls, *a, **k: states.append(1) or from_ss(cls, *a, **k)))
+    exp = config.build({"experiment": {"name": "t", "iterations": 2}, "plant": {"kind": "analytic"},
+                        "approach": [{"kind": "conventional"}, {"kind": "norm-optimal"}]})
+    assert len(built) == 1  # the config's up-front check built it (cut-off below Nyquist at T, delta < N)
+    check_convergence(exp)  # the divergence guard's conventional ILC
+    learners = learners_for(exp, "analytic") + learners_for(exp, "mujoco")
+    assert len(built) == 1 and all(lr.ilc is built[0] for lr in learners[::2])
+    assert exp.approaches[0].conventional(exp.controller.T) is built[0]
+    assert len(states) == 1 and learners[1].ilc is learners[3].ilc  # norm-optimal: both plants share one model
+    # another loop (a different T) is another update
+    assert exp.approaches[0].conventional(0.02) is not built[0] and len(built) == 2
+
+
+def test_an_approach_checks_its_ilc_options_before_any_loop_is_known():
+    with pytest.raises(ConfigError, match=r"cutoff = -1.0 rad/s must be > 0"):
+        Approach("conventional", cutoff=-1.0)
+    with pytest.raises(ConfigError, match="delta must be an integer >= 0"):
+        Approach("combined", delta=-1)
+    # the cut-off against Nyquist needs T: checked when the learner builds it, before any trial runs
+    with pytest.raises(ConfigError, match="below the Nyquist frequency pi/T = 314.159"):
+        learn(Approach("conventional", cutoff=400.0), plant=AnalyticJoint(), reference=REF, iterations=1)
+
+
+def test_a_users_ilc_class_is_built_for_each_learner():
+    from mjilc.approach import ILCSpec, LearningContext
+
+    class Counting:
+        def __init__(self):
+            self.calls = 0
+
+        def update(self, u, e):
+            self.calls += 1
+            return u
+
+    spec = ILCSpec("mine", {}, lambda ctx, opts: Counting())
+    ctx = LearningContext(T=0.01, N=10, n_joints=1, model=JointParams(), controller=None, injection="reference")
+    assert spec.build(ctx) is not spec.build(ctx)  # it may keep state: never shared between learners
+
+
+# --- rounds with groups: the sweep's round loop --------------------------------------------------------------------
+
+class _Push:
+    """An ILC update that pushes the input by a constant: the error grows (divergence), or raises at a trial."""
+
+    def __init__(self, push=0.0, fail_at=None):
+        self.push, self.fail_at, self.calls = push, fail_at, 0
+
+    def update(self, u, e):
+        self.calls += 1
+        if self.fail_at is not None and self.calls > self.fail_at:
+            raise RuntimeError("the update failed")
+        return np.asarray(u) + self.push
+
+
+def _learners(ilcs, seed=0):
+    from mjilc.driver import Learner
+
+    return [Learner(Approach(name=f"a{i}", ilc=ilc), plant=AnalyticJoint(), reference=REF, seed=seed,
+                    divergence_factor=1.5) for i, ilc in enumerate(ilcs)]
+
+
+@pytest.mark.parametrize("batch", [False, True])
+def test_rounds_groups_stop_on_their_own_and_match_separate_runs(batch):
+    from mjilc.driver import rounds
+
+    # group 0 diverges at trial 1 (a 0.5 rad push), group 1 runs its 4 trials, group 2 only 2 (its own count)
+    make = lambda: [_Push(0.5), _Push(0.0)], lambda: [_Push(0.0), _Push(0.001)], lambda: [_Push(0.002)]  # noqa: E731
+    together = [L for f in make for L in _learners(f())]
+    labels = [0, 0, 1, 1, 2]
+    counts = [4, 4, 4, 4, 2]
+    done = list(rounds(together, counts, groups=labels, batch=batch))
+    assert done == [0, 1, 2, 3]
+    assert [L.k for L in together] == [2, 2, 4, 4, 2] and together[0].status == "diverged"
+    for f, g, n in zip(make, range(3), (4, 4, 2)):  # each group alone, by the plain rounds: the same bits
+        alone = _learners(f())
+        list(rounds(alone, n, batch=batch))
+        mine = [L for L, lab in zip(together, labels) if lab == g]
+        assert [L.norms for L in alone] == [L.norms for L in mine]
+
+
+@pytest.mark.parametrize("batch", [False, True])
+def test_rounds_on_error_stops_only_the_failing_group(batch):
+    from mjilc.driver import rounds
+
+    learners = _learners([_Push(0.0, fail_at=1), _Push(0.0), _Push(0.0)])
+    errors = []
+    list(rounds(learners, 3, groups=["x", "x", "y"], on_error=lambda g, exc: errors.append((g, str(exc))),
+                batch=batch))
+    assert errors == [("x", "the update failed")]  # once for the group
+    assert [L.k for L in learners][2] == 3 and learners[0].k == 2  # y went on; x stopped in round 1
+    with pytest.raises(RuntimeError, match="the update failed"):  # without on_error it propagates
+        list(rounds(_learners([_Push(0.0, fail_at=1)]), 3, batch=batch))
+
+
+def test_rounds_refuses_mismatched_groups_and_counts():
+    from mjilc.driver import rounds
+
+    with pytest.raises(ConfigError, match="one label per learner"):
+        list(rounds(_learners([_Push()]), 2, groups=[0, 1]))
+    with pytest.raises(ConfigError, match="one count or one per learner"):
+        list(rounds(_learners([_Push()]), [2, 2]))
