@@ -87,7 +87,10 @@ def test_structure(result):
 
 def test_every_figure_is_finite_and_positive(result):
     for name, value in result["summary"].items():
-        assert isinstance(value, float) and math.isfinite(value) and value > 0, name
+        assert isinstance(value, float) and math.isfinite(value), name
+        # a fitted exponent is a slope of timings: on a busy machine it can come out of any sign (measured -0.09
+        # for the conventional update at load 9), so asserting its sign would assert a timing (docs/testing.md)
+        assert name.endswith("_exponent") or value > 0, name
     for name, f in result["figures"].items():
         assert {"min", "median", "max", "unit", "repeats"} <= set(f), name
         assert all(math.isfinite(f[k]) and f[k] > 0 for k in ("min", "median", "max")), name
