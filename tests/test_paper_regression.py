@@ -1,5 +1,5 @@
 """The paper's numbers do not move: `mjilc paper --plant both --iterations 10 --seed 0 --no-rerun` against the
-values it wrote before the n-joint core (tests/data/, committed from that run)."""
+values main wrote before the one-robot refactoring (tests/data/, regenerated on main 31069ec, docs/architecture.md)."""
 
 import csv
 from pathlib import Path
@@ -27,6 +27,6 @@ def test_paper_error_norms_unchanged(tmp_path):
         h_new, v_new = _read(out / new)
         h_old, v_old = _read(DATA / old)
         assert h_new == h_old
-        # the same floating-point operations in the same order give the same numbers; 1e-12 relative leaves room
-        # only for a reordered sum (a few ulps over the 400-sample norm), nothing a physics change could hide in
-        np.testing.assert_allclose(v_new, v_old, rtol=1e-12, atol=0)
+        # the same floating-point operations in the same order give the same numbers: bit for bit (rtol = 0),
+        # against the values main 31069ec wrote (tests/data/regression/paper, docs/architecture.md)
+        np.testing.assert_array_equal(v_new, v_old)
