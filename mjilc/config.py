@@ -23,7 +23,7 @@ from .outputs import check_name
 from .approach import KINDS, PRESETS, Approach, ILCSpec, LearningContext, imported_spec, is_import_path
 from .loop import PAPER_NOISE_VARIANCE
 from .params import ControllerParams, JointParams
-from .plants.joint_friction import PlantFriction, plant_friction
+from .model.friction import PlantFriction, plant_friction
 from .plants.mujoco import LUGRE_SETTINGS, MujocoSettings
 from .stability import check_loop
 from .schema import PAPER_APPROACHES, SCHEMA, Key, _A, _show, _suggest, _table, check_value, schema_markdown

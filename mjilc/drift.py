@@ -39,7 +39,7 @@ from typing import Any, Callable
 import numpy as np
 
 from .errors import ConfigError, finite, require
-from .plants.joint_friction import Coulomb, PlantFriction, Stribeck
+from .model.friction import Coulomb, PlantFriction, Stribeck
 
 __all__ = ["DriftingPlant", "ScheduleDrift", "ThermalDrift", "scaled_friction", "friction_work"]
 

@@ -8,8 +8,9 @@ Conventions (both arms): standard (distal) Denavit-Hartenberg, the transform fro
 Rz(q_i) Tz(d_i) Tx(a_i) Rx(alpha_i); joint i turns about z_{i-1}; link i's centre of mass r_i and its inertia
 I_i about the centre of mass are expressed in frame i. Gravity is 9.81 m/s^2 along -z of the base frame.
 
-Joint friction (referred to the joint): tau_f = -(f_v qd + f_c+ ) when qd > 0, -(f_v qd - f_c-) when qd < 0;
-at rest the joint stays stuck while the torque that would hold it lies in [-f_c-, f_c+].
+Joint friction (referred to the joint): one law per joint, `Drive.friction` (`mjilc.model.friction`, the one
+sign convention M qdd + h = tau - tau_F): tau_F = f_v qd + f_c+ when qd > 0, f_v qd - f_c- when qd < 0; at rest
+the joint stays stuck while the torque that would hold it lies in [-f_c-, f_c+].
 """
 
 from __future__ import annotations
@@ -21,6 +22,7 @@ from typing import Literal
 import numpy as np
 
 from .errors import ConfigError, finite, require
+from .model.friction import STATIC_COULOMB, AsymmetricCoulomb, PerJointFriction, PlantFriction
 
 GRAVITY = 9.81  # [m/s^2], along -z of the base frame
 MAX_MASS_SCALE = 10.0  # a model error beyond 10x a link's mass is another robot, not an error
@@ -75,23 +77,25 @@ class Link:
 class Drive:
     """A joint's drive train referred to the joint side.
 
-    armature: reflected motor inertia G^2 Jm [kg m^2]; damping: viscous friction f_v = G^2 B [N m s/rad];
-    fc_pos, fc_neg: Coulomb friction |G| Tc+ when moving positive, |G| |Tc-| when moving negative (both
-    magnitudes) [N m]; limits (lower, upper) [rad]; gear: G (motor turns per joint turn, sign = direction).
+    armature: reflected motor inertia G^2 Jm [kg m^2]; friction: the joint's friction law (`mjilc.model.friction`;
+    the tables use `AsymmetricCoulomb(|G| Tc+, |G| |Tc-|, G^2 B)`: viscous f_v = G^2 B [N m s/rad], Coulomb
+    levels moving positive and negative, both magnitudes [N m]); limits (lower, upper) [rad]; gear: G (motor
+    turns per joint turn, sign = direction). `damping`, `fc_pos`, `fc_neg`, `frictionloss` and `offset` are
+    views of `friction` (the former fields).
     """
 
     armature: float
-    damping: float
-    fc_pos: float
-    fc_neg: float
+    friction: PlantFriction
     limits: tuple[float, float] = (-math.inf, math.inf)
     gear: float = 1.0
 
     def __post_init__(self) -> None:
-        for name, unit in (("armature", "kg m^2"), ("damping", "N m s/rad"), ("fc_pos", "N m"), ("fc_neg", "N m")):
-            v = finite(name, getattr(self, name), unit)
-            require(v >= 0, f"{name} must be >= 0 (a magnitude), got {v!r} {unit}")
-            object.__setattr__(self, name, v)
+        v = finite("armature", self.armature, "kg m^2")
+        require(v >= 0, f"armature must be >= 0 (a magnitude), got {v!r} kg m^2")
+        object.__setattr__(self, "armature", v)
+        require(isinstance(self.friction, STATIC_COULOMB),
+                f"a drive's friction must be Coulomb or AsymmetricCoulomb (a fixed band plus viscous), got "
+                f"{type(self.friction).__name__}")
         lo, hi = (float(x) for x in self.limits)
         require(not (math.isnan(lo) or math.isnan(hi)) and lo < hi, f"limits must be (lower < upper), got {self.limits!r}")
         object.__setattr__(self, "limits", (lo, hi))
@@ -100,14 +104,29 @@ class Drive:
         object.__setattr__(self, "gear", g)
 
     @property
+    def damping(self) -> float:
+        """f_v [N m s/rad]: the viscous coefficient (MuJoCo's joint damping)."""
+        return self.friction.fv
+
+    @property
+    def fc_pos(self) -> float:
+        """f_c+ [N m]: the Coulomb level moving positive."""
+        return self.friction.fc_pos  # type: ignore[attr-defined]
+
+    @property
+    def fc_neg(self) -> float:
+        """f_c- [N m]: the Coulomb magnitude moving negative."""
+        return self.friction.fc_neg  # type: ignore[attr-defined]
+
+    @property
     def frictionloss(self) -> float:
         """(f_c+ + f_c-)/2 [N m]: the symmetric level MuJoCo's frictionloss carries (half the band's width)."""
-        return 0.5 * (self.fc_pos + self.fc_neg)
+        return self.friction.symmetric  # type: ignore[attr-defined]
 
     @property
     def offset(self) -> float:
         """(f_c+ - f_c-)/2 [N m]: the band's centre; the constant torque -offset completes the asymmetry."""
-        return 0.5 * (self.fc_pos - self.fc_neg)
+        return self.friction.offset  # type: ignore[attr-defined]
 
 
 @dataclass(frozen=True)
@@ -124,8 +143,9 @@ class MotorSide:
 
     def drive(self) -> Drive:
         g2 = self.G * self.G
-        return Drive(armature=g2 * self.Jm, damping=g2 * self.B, fc_pos=abs(self.G) * self.Tc_pos,
-                     fc_neg=abs(self.G) * abs(self.Tc_neg),
+        return Drive(armature=g2 * self.Jm,
+                     friction=AsymmetricCoulomb(fc_pos=abs(self.G) * self.Tc_pos, fc_neg=abs(self.G) * abs(self.Tc_neg),
+                                                fv=g2 * self.B),
                      limits=(math.radians(self.limits_deg[0]), math.radians(self.limits_deg[1])), gear=self.G)
 
 
@@ -191,11 +211,15 @@ class ArmParams:
             raise ConfigError(f"{self.name} has no pose {name!r}; choose one of {sorted(self.poses)}")
         return self.poses[name].copy()
 
+    @property
+    def friction(self) -> PerJointFriction:
+        """The friction law of every joint (its drive's), `mjilc.model.friction.PerJointFriction`."""
+        return PerJointFriction(tuple(d.friction for d in self.drives))
+
     def friction_torque(self, qd: np.ndarray) -> np.ndarray:
-        """tau_f(qd) [N m] for a moving joint (0 Coulomb part at qd = 0): -(f_v qd + f_c+-) opposing motion."""
-        qd = np.asarray(qd, dtype=float)
-        coulomb = np.where(qd > 0, self.fc_pos, np.where(qd < 0, -self.fc_neg, 0.0))
-        return -(self.damping * qd + coulomb)
+        """The torque friction exerts on the joints [N m] at qd (n,) or (N, n) [rad/s]: -tau_F(qd), the sign of a
+        plant's `friction_torque` read-out (kept for old callers; the law is `friction.torque`, tau_F)."""
+        return -self.friction.torque(qd)
 
     def with_model_error(self, mass_scale=1.0, payload: float = 0.0) -> "ArmParams":
         """A learner's nominal model: each link's mass and inertia times `mass_scale` (a float, or one per link,
@@ -356,8 +380,8 @@ class TwoLinkParams:
             Link(d=0.0, a=self.l2, alpha=0.0, mass=self.m2, com=(self.lc2 - self.l2, 0, 0),
                  inertia=(1e-4, self.I2, self.I2)),
         )
-        drives = tuple(Drive(armature=self.armature[i], damping=self.damping[i], fc_pos=self.fc_pos[i],
-                             fc_neg=self.fc_neg[i]) for i in range(2))
+        drives = tuple(Drive(armature=self.armature[i], friction=AsymmetricCoulomb(
+            fc_pos=self.fc_pos[i], fc_neg=self.fc_neg[i], fv=self.damping[i])) for i in range(2))
         return ArmParams(name="two_link", links=links, drives=drives, tool=(0.0, 0.0, 0.0),
                          poses={"down": (-_HALF_PI, 0.0), "horizontal": (0.0, 0.0), "up": (_HALF_PI, 0.0)},
                          gravity=self.gravity, base_tilt=_HALF_PI)

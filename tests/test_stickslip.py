@@ -13,6 +13,7 @@ from scipy.optimize import lsq_linear
 from mjilc import AnalyticJoint, ConfigError, JointParams
 from mjilc.experiments.crosscheck import stick_slip_torques
 from mjilc.plants import AsymmetricCoulomb, IntegratedJoint
+from mjilc.model.friction import PerJointFriction
 from mjilc.plants.stickslip import ArmFriction, StickSlipArm, stick_qp
 
 T = 0.01
@@ -354,7 +355,7 @@ def test_state_round_trip_and_determinism():
     c.set_state(s)
     np.testing.assert_array_equal(run(c, u[20:]), ya[20:])
     assert s.shape == (4,) and c.n_joints == 2
-    assert isinstance(c.params, ArmFriction) and c.params.fc_neg == (0.15, 0.12)
+    assert isinstance(c.params, PerJointFriction) and c.params.fc_neg == (0.15, 0.12)
 
 
 def test_runs_in_the_closed_loop_as_a_plant():

@@ -74,10 +74,7 @@ def write_drift_csv(path: Path, log: dict[str, list[dict]]) -> None:
 def plant_friction_of(exp: Experiment):
     """The plant's friction model (Coulomb from `exp.joint` unless the file chose another)."""
     if exp.arm is not None:
-        from ..plants.stickslip import ArmFriction
-
-        p = exp.arm.params
-        return ArmFriction(tuple(p.damping), tuple(p.fc_pos), tuple(p.fc_neg))
+        return exp.arm.params.friction
     return exp.friction if exp.friction is not None else Coulomb.from_joint(exp.joint)
 
 
@@ -297,7 +294,7 @@ def _arm_learning_figures(exp: Experiment, primary: dict[str, LearningResult], f
         p = exp.arm.params
         n = p.n_joints
         curves = [{name: m[j].torque for name, m in learned.items()} for j in range(n)]
-        true = [(lambda v, j=j: -p.friction_torque(np.outer(np.asarray(v), np.eye(n)[j]))[:, j]) for j in range(n)]
+        true = [law.torque for law in p.friction]
         vmax = 1.1 * np.abs(exp.reference.velocity).max(axis=0)
         plots.arm_friction_grid(curves, true, vmax, output_path(folder, "friction_joints.png"),
                                 title=f"{exp.name}: learned (solid) and true (dashed) friction per joint")

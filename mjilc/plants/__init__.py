@@ -1,5 +1,5 @@
 """Plants: what produces the data. One protocol; the exact eq. 28-29 (`AnalyticJoint`), MuJoCo (`MujocoJoint`)
-and, for richer plant friction (`mjilc.plants.joint_friction`: Stribeck, asymmetric Coulomb), an accurate numerical
+and, for richer plant friction (`mjilc.model.friction`: Stribeck, asymmetric Coulomb), an accurate numerical
 integration with stick/slip events (`IntegratedJoint`); for LuGre friction (a bristle state) a stiff
 integration (`LuGreJoint`)."""
 
@@ -9,10 +9,11 @@ from ..core import Plant
 from ..params import JointParams
 from .analytic import AnalyticJoint
 from .arm import MujocoArm
-from .joint_friction import (
+from ..model.friction import (
     AsymmetricCoulomb,
     Coulomb,
     LuGre,
+    PerJointFriction,
     PlantFriction,
     Stribeck,
     as_plant_friction,
@@ -42,5 +43,5 @@ def analytic_plant(params: JointParams = JointParams(), friction: PlantFriction 
 
 
 __all__ = ["AnalyticJoint", "AsymmetricCoulomb", "Coulomb", "IntegratedJoint", "LuGre", "LuGreJoint", "MujocoArm",
-           "MujocoJoint", "Plant", "PlantFriction", "ReferenceArm", "StickSlipArm", "Stribeck", "analytic_plant",
+           "MujocoJoint", "PerJointFriction", "Plant", "PlantFriction", "ReferenceArm", "StickSlipArm", "Stribeck", "analytic_plant",
            "plant_friction"]

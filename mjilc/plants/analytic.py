@@ -24,7 +24,7 @@ import math
 from ..errors import ConfigError
 from .checks import StateJoint, check_duration, check_torque
 from ..params import JointParams
-from .joint_friction import Coulomb
+from ..model.friction import Coulomb
 
 _SERIES = tuple((1.0 / math.factorial(k + 1), 1.0 / math.factorial(k + 2)) for k in range(9, -1, -1))
 

@@ -18,7 +18,6 @@ timeconst / 2 of order 1e-8 rad/s for these inertias.
 from __future__ import annotations
 
 import math
-from dataclasses import dataclass
 from importlib import resources
 from pathlib import Path
 from typing import Literal
@@ -26,7 +25,8 @@ from typing import Literal
 import mujoco
 import numpy as np
 
-from ..errors import ConfigError, finite, require
+from ..errors import ConfigError, require
+from ..model.friction import PerJointFriction
 from ..robots import MUJOCO_MIN_MASS, ROBOTS, ArmParams, arm_params, dh_fixed, rot_x
 from .checks import check_duration
 from .mujoco import DEFAULT_TIMESTEP, INTEGRATORS, MujocoSettings
@@ -150,48 +150,12 @@ def asset_path(robot: str) -> Path:
     raise FileNotFoundError(f"{name} is neither in the mjilc package nor in ../assets; reinstall mjilc")
 
 
-@dataclass(frozen=True)
-class FrictionTable:
-    """Per-joint friction at the joint: fv [N m s/rad] (viscous), fc_pos and fc_neg [N m] (the Coulomb levels
-    moving positive and negative, both magnitudes). Same fields as `mjilc.plants.stickslip.ArmFriction`;
-    `MujocoArm` takes either (any object with these three per-joint sequences)."""
+class FrictionTable(PerJointFriction):
+    """Former name: `FrictionTable(fv, fc_pos, fc_neg)` is `PerJointFriction.from_levels(fv, fc_pos, fc_neg)`
+    (`mjilc.model.friction`); `FrictionTable.of`, `.none` and `.viscous_only` are `PerJointFriction`'s."""
 
-    fv: tuple[float, ...]
-    fc_pos: tuple[float, ...]
-    fc_neg: tuple[float, ...]
-
-    def __post_init__(self) -> None:
-        n = len(tuple(self.fv))
-        for name in ("fv", "fc_pos", "fc_neg"):
-            vals = tuple(finite(f"friction {name}", v) for v in getattr(self, name))
-            require(len(vals) == n, f"friction {name} has {len(vals)} entries, fv has {n}; give one per joint")
-            require(min(vals, default=0.0) >= 0, f"friction {name} must be >= 0 per joint, got {vals!r}")
-            object.__setattr__(self, name, vals)
-
-    @classmethod
-    def of(cls, params: ArmParams) -> "FrictionTable":
-        """The table's viscous and asymmetric Coulomb friction."""
-        return cls(tuple(params.damping), tuple(params.fc_pos), tuple(params.fc_neg))
-
-    @classmethod
-    def none(cls, n: int) -> "FrictionTable":
-        return cls((0.0,) * n, (0.0,) * n, (0.0,) * n)
-
-    @classmethod
-    def viscous_only(cls, params: ArmParams) -> "FrictionTable":
-        """The table's viscous friction, no Coulomb friction."""
-        n = params.n_joints
-        return cls(tuple(params.damping), (0.0,) * n, (0.0,) * n)
-
-    @property
-    def frictionloss(self) -> np.ndarray:
-        """(f_c+ + f_c-)/2 per joint [N m]."""
-        return 0.5 * (np.array(self.fc_pos) + np.array(self.fc_neg))
-
-    @property
-    def offset(self) -> np.ndarray:
-        """(f_c+ - f_c-)/2 per joint [N m]."""
-        return 0.5 * (np.array(self.fc_pos) - np.array(self.fc_neg))
+    def __new__(cls, fv, fc_pos, fc_neg):  # type: ignore[misc]
+        return PerJointFriction.from_levels(fv, fc_pos, fc_neg)
 
 
 def _first_line(exc: Exception) -> str:
@@ -206,8 +170,8 @@ class MujocoArm:
     model, `ArmParams.with_model_error`), compiled from `mjcf_text(params)`; mjcf: another MJCF file with
     the same joints (joint1..joint<n>, each driven by a gear-1 motor) and a site "tool"; default the bundled
     asset. friction: "table" (the viscous and asymmetric Coulomb friction of `params`, the default), "none"
-    (no damping, no Coulomb: the rigid body with armature only) or a `FrictionTable` (or any object with
-    per-joint fv, fc_pos, fc_neg, such as `mjilc.plants.stickslip.ArmFriction`). settings: timestep,
+    (no damping, no Coulomb: the rigid body with armature only), a `PerJointFriction` (or one Coulomb or
+    AsymmetricCoulomb law per joint, or any object with per-joint fv, fc_pos, fc_neg). settings: timestep,
     integrator and friction-solver options; the friction time constant is rewritten to 2 x timestep unless
     given.
 
@@ -221,7 +185,7 @@ class MujocoArm:
         *,
         params: ArmParams | None = None,
         mjcf: str | Path | None = None,
-        friction: FrictionName | FrictionTable = "table",
+        friction: FrictionName | PerJointFriction = "table",
         settings: MujocoSettings | None = None,
         timestep: float | None = None,
     ) -> None:
@@ -239,16 +203,7 @@ class MujocoArm:
         elif timestep is not None and timestep != settings.timestep:
             raise ConfigError(f"timestep={timestep!r} s disagrees with settings.timestep={settings.timestep!r} s")
         self.settings = settings
-        if isinstance(friction, str):
-            if friction not in ("table", "none"):
-                raise ConfigError(f"friction must be 'table', 'none' or per-joint fv, fc_pos, fc_neg, got {friction!r}")
-            self.friction = FrictionTable.of(self.params) if friction == "table" else FrictionTable.none(self.n_joints)
-        elif all(hasattr(friction, k) for k in ("fv", "fc_pos", "fc_neg")):
-            self.friction = FrictionTable(tuple(friction.fv), tuple(friction.fc_pos), tuple(friction.fc_neg))
-            require(len(self.friction.fv) == self.n_joints,
-                    f"friction has {len(self.friction.fv)} joints, {robot} has {self.n_joints}; give one per joint")
-        else:
-            raise ConfigError(f"friction must be 'table', 'none' or per-joint fv, fc_pos, fc_neg, got {friction!r}")
+        self.friction = PerJointFriction.coerce(friction, self.n_joints, table=self.params.friction, robot=robot)
         self.mjcf = Path(mjcf) if mjcf is not None else (None if params is not None else asset_path(robot))
         self.model = self._build()
         self.data = mujoco.MjData(self.model)

@@ -25,7 +25,7 @@ from scipy.integrate import solve_ivp
 from ..errors import ConfigError, finite, require
 from .checks import StateJoint, check_duration, check_torque
 from ..params import JointParams
-from .joint_friction import LuGre, PlantFriction, as_plant_friction
+from ..model.friction import LuGre, PlantFriction, as_plant_friction
 
 
 class IntegratedJoint(StateJoint):

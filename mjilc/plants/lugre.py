@@ -29,7 +29,7 @@ from scipy.integrate import odeint, solve_ivp
 from ..errors import ConfigError, finite, require
 from ..params import JointParams
 from .checks import check_duration, check_state, check_torque
-from .joint_friction import LuGre
+from ..model.friction import LuGre
 
 STATE_NAMES = ("x", "velocity", "z")  # the entries of `state()`: [rad], [rad/s], [rad]
 

@@ -36,7 +36,7 @@ import numpy as np
 from ..errors import ConfigError, finite, require
 from .checks import check_duration, check_state, check_torque
 from ..params import JointParams
-from .joint_friction import AsymmetricCoulomb, Coulomb, LuGre, PlantFriction, Stribeck, as_plant_friction
+from ..model.friction import AsymmetricCoulomb, Coulomb, LuGre, PlantFriction, Stribeck, as_plant_friction
 from .lugre import lugre_torque
 from .mjcf_checks import check_spec
 

@@ -16,7 +16,8 @@ import numpy as np
 from ..errors import ConfigError, require
 from ..robots import ROBOTS, ArmParams, arm_params
 from .pinocchio_arm import PinocchioArm
-from .stickslip import ArmFriction, StickSlipArm
+from ..model.friction import PerJointFriction
+from .stickslip import StickSlipArm
 
 __all__ = ["ReferenceArm"]
 
@@ -25,10 +26,11 @@ class ReferenceArm(StickSlipArm):
     """The independent reference arm, an `mjilc.core.Plant` with n_joints = 6 (PUMA 560) or 2 (two-link).
 
     robot: "puma560" or "two_link"; params: another table of that robot (e.g. with a payload); friction:
-    "table" (default), "none" (the rigid body with armature only) or an object with per-joint fv, fc_pos,
-    fc_neg; rtol, atol: the DOP853 tolerances between events.
+    "table" (default), "none" (the rigid body with armature only), a `PerJointFriction` (or one Coulomb or
+    AsymmetricCoulomb law per joint, or an object with per-joint fv, fc_pos, fc_neg); rtol, atol: the DOP853
+    tolerances between events.
 
-    `params` is the `ArmParams` (as for `MujocoArm`), `friction` the `ArmFriction` in effect, `rigid` the
+    `params` is the `ArmParams` (as for `MujocoArm`), `friction` the `PerJointFriction` in effect, `rigid` the
     `PinocchioArm` (M, g, bias, FK). `step(torque, duration)` holds the torque (n,) [N m] for duration [s].
     """
 
@@ -40,17 +42,7 @@ class ReferenceArm(StickSlipArm):
             require(isinstance(params, ArmParams) and params.name == robot,
                     f"params must be an ArmParams of {robot}, got {getattr(params, 'name', type(params).__name__)!r}")
         table = params if params is not None else arm_params(robot)
-        n = table.n_joints
-        if isinstance(friction, str):
-            if friction not in ("table", "none"):
-                raise ConfigError(f"friction must be 'table', 'none' or per-joint fv, fc_pos, fc_neg, got {friction!r}")
-            fr = (ArmFriction(tuple(table.damping), tuple(table.fc_pos), tuple(table.fc_neg)) if friction == "table"
-                  else ArmFriction((0.0,) * n, (0.0,) * n, (0.0,) * n))
-        elif all(hasattr(friction, k) for k in ("fv", "fc_pos", "fc_neg")):
-            fr = ArmFriction(tuple(friction.fv), tuple(friction.fc_pos), tuple(friction.fc_neg))
-            require(fr.n_joints == n, f"friction has {fr.n_joints} joints, {robot} has {n}; give one per joint")
-        else:
-            raise ConfigError(f"friction must be 'table', 'none' or per-joint fv, fc_pos, fc_neg, got {friction!r}")
+        fr = PerJointFriction.coerce(friction, table.n_joints, table=table.friction, robot=robot)
         self.rigid = PinocchioArm(robot, params=table)  # ConfigError with the install line without pinocchio
         super().__init__(self.rigid.mass_matrix, self.rigid.bias, fr.fv, fr.fc_pos, fr.fc_neg, rtol=rtol, atol=atol,
                          max_events=max_events)

@@ -72,6 +72,7 @@ from scipy.integrate import solve_ivp
 from scipy.linalg import LinAlgError, cho_factor, cho_solve, solve_triangular
 
 from ..errors import ConfigError, finite, require
+from ..model.friction import PerJointFriction
 from .checks import check_duration
 
 MassFn = Callable[[np.ndarray], np.ndarray]
@@ -81,45 +82,12 @@ _KKT_TOL = 1e-10  # relative to the problem's scale: rounding of a 6x6 solve is 
 _PGS_SWEEPS = 60
 
 
-def _per_joint(name: str, value, unit: str, n: int | None) -> tuple[float, ...]:
-    """`value` (a float, or a sequence of n floats) as a tuple of finite floats >= 0."""
-    arr = np.atleast_1d(np.asarray(value, dtype=object))
-    if arr.ndim != 1 or arr.size == 0:
-        raise ConfigError(f"{name} must be a number or a 1-D sequence (one value per joint), got {value!r}")
-    out = tuple(finite(f"{name}[{i}]", v, unit) for i, v in enumerate(arr))
-    if n is not None and len(out) != n:
-        raise ConfigError(f"{name} has {len(out)} values but the arm has {n} joints (from fv); give one per joint")
-    for i, v in enumerate(out):
-        require(v >= 0, f"{name}[{i}] must be >= 0, got {v!r} {unit}; friction levels are magnitudes")
-    return out
+class ArmFriction(PerJointFriction):
+    """Former name: `ArmFriction(fv, fc_pos, fc_neg)` is `PerJointFriction.from_levels(fv, fc_pos, fc_neg)`, one
+    `AsymmetricCoulomb` law per joint (`mjilc.model.friction`); the object made is a `PerJointFriction`."""
 
-
-@dataclass(frozen=True)
-class ArmFriction:
-    """Per-joint friction of an arm: tau_F,i = f_c+,i (qd_i > 0), -f_c-,i (qd_i < 0), plus f_v,i qd_i;
-    stuck at rest while the holding torque lies in [-f_c-,i, f_c+,i].
-
-    fv [N m s/rad], fc_pos [N m] and fc_neg [N m] (a magnitude) hold one value >= 0 per joint (a single float
-    means one joint).
-    """
-
-    fv: tuple[float, ...]
-    fc_pos: tuple[float, ...]
-    fc_neg: tuple[float, ...]
-
-    def __post_init__(self) -> None:
-        fv = _per_joint("fv", self.fv, "N m s/rad", None)
-        object.__setattr__(self, "fv", fv)
-        object.__setattr__(self, "fc_pos", _per_joint("fc_pos", self.fc_pos, "N m", len(fv)))
-        object.__setattr__(self, "fc_neg", _per_joint("fc_neg", self.fc_neg, "N m", len(fv)))
-
-    @property
-    def n_joints(self) -> int:
-        return len(self.fv)
-
-    def describe(self) -> dict:
-        """JSON-able: the three per-joint lists."""
-        return {"fv": list(self.fv), "fc_pos": list(self.fc_pos), "fc_neg": list(self.fc_neg)}
+    def __new__(cls, fv, fc_pos, fc_neg):  # type: ignore[misc]
+        return PerJointFriction.from_levels(fv, fc_pos, fc_neg)
 
 
 @dataclass(frozen=True)
@@ -267,7 +235,7 @@ class StickSlipArm:
         Events allowed within one `step` before it gives up (a guard against chattering).
 
     An `mjilc.core.Plant`: `n_joints`, `reset(q, qd)`, `step(torque, duration) -> (q, qd)`, `state()` (q then
-    qd, shape (2n,)), `set_state(s)`; `params` is the `ArmFriction`; `stats` counts solver calls, stops,
+    qd, shape (2n,)), `set_state(s)`; `params` is the `PerJointFriction` (one AsymmetricCoulomb per joint); `stats` counts solver calls, stops,
     break-aways and QPs.
     """
 
@@ -275,7 +243,7 @@ class StickSlipArm:
                  atol: float = 1e-12, max_events: int = 200) -> None:
         require(callable(mass), f"mass must be a callable q -> M(q), got {type(mass).__name__}")
         require(callable(bias), f"bias must be a callable (q, qd) -> h(q, qd), got {type(bias).__name__}")
-        self.params = ArmFriction(fv, fc_pos, fc_neg)
+        self.params = PerJointFriction.from_levels(fv, fc_pos, fc_neg)
         self.n_joints = n = self.params.n_joints
         self.rtol = finite("rtol", rtol)
         self.atol = finite("atol", atol)
