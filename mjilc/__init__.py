@@ -15,13 +15,16 @@ from .errors import ConfigError
 from .ilc import ConventionalILC, NormOptimalILC
 from .loop import Episode, run_episode
 from .params import ControllerParams, JointParams
+from .model.friction import AsymmetricCoulomb, Coulomb, LuGre, PerJointFriction, PlantFriction, Stribeck
 from .plants import AnalyticJoint, MujocoJoint
+from .robots import Robot, puma560, single_joint, two_link
 
 __version__ = "0.1.0"
 
 __all__ = [
-    "AnalyticJoint", "Approach", "ConfigError", "Controller", "ControllerParams", "ConventionalILC", "Episode",
+    "AnalyticJoint", "Approach", "AsymmetricCoulomb", "ConfigError", "Coulomb", "Controller", "ControllerParams", "ConventionalILC", "Episode",
     "FeedForward", "FrictionLearner", "ILCUpdate", "InertiaFeedForward", "JointParams", "Learner", "LearningResult",
-    "MujocoJoint", "NormOptimalILC", "PD", "PID", "Plant", "analysis", "core", "friction", "ilc", "learn",
-    "reference", "run_episode", "__version__",
+    "LuGre", "MujocoJoint", "NormOptimalILC", "PD", "PID", "PerJointFriction", "Plant", "PlantFriction", "Robot",
+    "Stribeck", "analysis", "core", "friction", "ilc", "learn", "puma560", "reference", "run_episode",
+    "single_joint", "two_link", "__version__",
 ]

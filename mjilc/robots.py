@@ -22,7 +22,8 @@ from typing import Literal
 import numpy as np
 
 from .errors import ConfigError, finite, require
-from .model.friction import STATIC_COULOMB, AsymmetricCoulomb, PerJointFriction, PlantFriction
+from .model.friction import AsymmetricCoulomb, Coulomb, PerJointFriction, PlantFriction
+from .params import JointParams
 
 GRAVITY = 9.81  # [m/s^2], along -z of the base frame
 MAX_MASS_SCALE = 10.0  # a model error beyond 10x a link's mass is another robot, not an error
@@ -93,8 +94,8 @@ class Drive:
         v = finite("armature", self.armature, "kg m^2")
         require(v >= 0, f"armature must be >= 0 (a magnitude), got {v!r} kg m^2")
         object.__setattr__(self, "armature", v)
-        require(isinstance(self.friction, STATIC_COULOMB),
-                f"a drive's friction must be Coulomb or AsymmetricCoulomb (a fixed band plus viscous), got "
+        require(isinstance(self.friction, PlantFriction),
+                f"a drive's friction must be a PlantFriction (Coulomb, AsymmetricCoulomb, Stribeck, LuGre), got "
                 f"{type(self.friction).__name__}")
         lo, hi = (float(x) for x in self.limits)
         require(not (math.isnan(lo) or math.isnan(hi)) and lo < hi, f"limits must be (lower < upper), got {self.limits!r}")
@@ -111,22 +112,22 @@ class Drive:
     @property
     def fc_pos(self) -> float:
         """f_c+ [N m]: the Coulomb level moving positive."""
-        return self.friction.fc_pos  # type: ignore[attr-defined]
+        return PerJointFriction((self.friction,)).fc_pos[0]
 
     @property
     def fc_neg(self) -> float:
         """f_c- [N m]: the Coulomb magnitude moving negative."""
-        return self.friction.fc_neg  # type: ignore[attr-defined]
+        return PerJointFriction((self.friction,)).fc_neg[0]
 
     @property
     def frictionloss(self) -> float:
         """(f_c+ + f_c-)/2 [N m]: the symmetric level MuJoCo's frictionloss carries (half the band's width)."""
-        return self.friction.symmetric  # type: ignore[attr-defined]
+        return float(PerJointFriction((self.friction,)).frictionloss[0])
 
     @property
     def offset(self) -> float:
         """(f_c+ - f_c-)/2 [N m]: the band's centre; the constant torque -offset completes the asymmetry."""
-        return self.friction.offset  # type: ignore[attr-defined]
+        return float(PerJointFriction((self.friction,)).offset[0])
 
 
 @dataclass(frozen=True)
@@ -150,10 +151,12 @@ class MotorSide:
 
 
 @dataclass(frozen=True)
-class ArmParams:
-    """A serial arm of revolute joints: DH links, drives, tool offset, reference poses.
+class Robot:
+    """A serial robot of n revolute joints: DH links, drives (each with its friction law), tool offset, poses.
 
-    name: "puma560" or "two_link". links, drives: one per joint. tool: the tool frame's origin [m] in the
+    The one description of what is simulated, for any n: `single_joint(J, friction)` is the paper's joint (one
+    link), `puma560()` and `two_link()` the arms (`ArmParams` is this class's former name, kept as an alias).
+    name: "single_joint", "puma560", "two_link" or your own. links, drives: one per joint. tool: the tool frame's origin [m] in the
     last DH frame (its axes are that frame's). poses: named joint vectors [rad]. gravity [m/s^2] along -z of
     the world. base_tilt [rad]: the DH base frame is the world frame turned by this angle about world x.
     """
@@ -221,7 +224,21 @@ class ArmParams:
         plant's `friction_torque` read-out (kept for old callers; the law is `friction.torque`, tau_F)."""
         return -self.friction.torque(qd)
 
-    def with_model_error(self, mass_scale=1.0, payload: float = 0.0) -> "ArmParams":
+    @property
+    def joint_params(self) -> JointParams:
+        """A one-link robot as `JointParams(J, fc, fv)` (the view the single-joint code reads): J the inertia
+        about the joint axis (the link's, moved to the axis, plus the drive's armature) [kg m^2], fc and fv the
+        Coulomb-viscous summary of the joint's friction law (`PlantFriction.joint_params`)."""
+        require(self.n_joints == 1, f"joint_params is the view of a one-link robot; {self.name} has "
+                                    f"{self.n_joints} joints")
+        link, drive = self.links[0], self.drives[0]
+        R, p = dh_fixed(link)
+        r = p + R @ np.array(link.com)  # centre of mass in the joint's frame (axis z)
+        I = R @ np.diag(link.inertia) @ R.T
+        J = float(I[2, 2] + link.mass * (r[0] * r[0] + r[1] * r[1]) + drive.armature)
+        return drive.friction.joint_params(J)
+
+    def with_model_error(self, mass_scale=1.0, payload: float = 0.0) -> "Robot":
         """A learner's nominal model: each link's mass and inertia times `mass_scale` (a float, or one per link,
         each in (0, MAX_MASS_SCALE]) and a point `payload` [kg] at the tool frame's origin, in
         [0, total link mass], merged into the last link (parallel axes).
@@ -255,11 +272,27 @@ class ArmParams:
             links[-1] = replace(last, mass=m, com=tuple(c), inertia=tuple(np.diag(inertia)))
         return replace(self, links=tuple(links))
 
-    def with_link_mass(self, index: int, mass: float) -> "ArmParams":
+    def with_link_mass(self, index: int, mass: float) -> "Robot":
         """A copy with link `index` (0-based) given `mass` [kg] (e.g. MuJoCo's minimum for a massless link)."""
         links = list(self.links)
         links[index] = replace(links[index], mass=mass)
         return replace(self, links=tuple(links))
+
+
+ArmParams = Robot  # the former name (an arm's table), kept for old callers
+
+
+def single_joint(J: float = JointParams.J, friction: PlantFriction | None = None) -> Robot:
+    """The paper's joint (eq. 28-29, Section 6) as a one-link robot: a body of inertia J [kg m^2] about the
+    vertical hinge axis (mass 1 kg on the axis, diagonal inertia (J, J, J), as assets/robot_joint.xml), no
+    armature, no gravity, and `friction` (default `Coulomb()`, the paper's f_c and f_v) as its drive's law.
+    `single_joint(J, friction).joint_params` is `JointParams(J, fc, fv)`."""
+    J = finite("J", J, "kg m^2")
+    require(J > 0, f"J must be > 0, got {J!r} kg m^2; use the joint's inertia about its axis")
+    law = Coulomb() if friction is None else friction
+    link = Link(d=0.0, a=0.0, alpha=0.0, mass=1.0, com=(0.0, 0.0, 0.0), inertia=(J, J, J))
+    return Robot(name="single_joint", links=(link,), drives=(Drive(armature=0.0, friction=law),),
+                 poses={"zero": (0.0,)}, gravity=0.0)
 
 
 # --- frames ------------------------------------------------------------------------------------------------
@@ -279,7 +312,7 @@ def dh_fixed(link: Link) -> tuple[np.ndarray, np.ndarray]:
     return rot_x(link.alpha), np.array([link.a, 0.0, link.d])
 
 
-def forward_kinematics(params: ArmParams, q) -> tuple[np.ndarray, np.ndarray]:
+def forward_kinematics(params: Robot, q) -> tuple[np.ndarray, np.ndarray]:
     """Tool frame (position [m], rotation matrix) in the world by the plain product of DH transforms."""
     q = np.asarray(q, dtype=float)
     R, p = rot_x(params.base_tilt), np.zeros(3)
@@ -326,9 +359,9 @@ PUMA560_HOLDING_TORQUE_QN = (0.0, 31.6399, 6.03514, 0.0, 0.0282528, 0.0)
 PUMA560_HOLDING_TORQUE_DIGITS = 6  # significant figures quoted in the source
 
 
-def puma560() -> ArmParams:
+def puma560() -> Robot:
     """The PUMA 560 (consistent inertias, link 1 massless as published, tool 0.1 m along z6)."""
-    return ArmParams(name="puma560", links=PUMA560_LINKS, drives=tuple(m.drive() for m in PUMA560_MOTORS),
+    return Robot(name="puma560", links=PUMA560_LINKS, drives=tuple(m.drive() for m in PUMA560_MOTORS),
                      tool=(0.0, 0.0, 0.1), poses=PUMA560_POSES)
 
 
@@ -367,7 +400,7 @@ class TwoLinkParams:
             require(min(vals) >= 0, f"{name} must be >= 0 per joint, got {vals!r}")
             object.__setattr__(self, name, vals)
 
-    def arm(self) -> ArmParams:
+    def arm(self) -> Robot:
         """The same arm as DH links (alpha = 0, a = l, theta about the planar normal) for the generic code.
 
         The DH base frame is the world rotated +90 deg about x, so that its z axis is world -y; the planar
@@ -382,7 +415,7 @@ class TwoLinkParams:
         )
         drives = tuple(Drive(armature=self.armature[i], friction=AsymmetricCoulomb(
             fc_pos=self.fc_pos[i], fc_neg=self.fc_neg[i], fv=self.damping[i])) for i in range(2))
-        return ArmParams(name="two_link", links=links, drives=drives, tool=(0.0, 0.0, 0.0),
+        return Robot(name="two_link", links=links, drives=drives, tool=(0.0, 0.0, 0.0),
                          poses={"down": (-_HALF_PI, 0.0), "horizontal": (0.0, 0.0), "up": (_HALF_PI, 0.0)},
                          gravity=self.gravity, base_tilt=_HALF_PI)
 
@@ -418,11 +451,11 @@ class TwoLinkParams:
         return np.array([x, 0.0, z])
 
 
-def two_link() -> ArmParams:
+def two_link() -> Robot:
     return TwoLinkParams().arm()
 
 
-def arm_params(robot: str) -> ArmParams:
+def arm_params(robot: str) -> Robot:
     """The parameter table of `robot` ("puma560" or "two_link")."""
     if robot == "puma560":
         return puma560()
@@ -433,4 +466,5 @@ def arm_params(robot: str) -> ArmParams:
 
 __all__ = ["ArmParams", "Drive", "GRAVITY", "Link", "MAX_MASS_SCALE", "MUJOCO_MIN_MASS", "MotorSide",
            "PUMA560_HOLDING_TORQUE_QN",
-           "ROBOTS", "TwoLinkParams", "arm_params", "forward_kinematics", "puma560", "two_link"]
+           "ROBOTS", "Robot", "TwoLinkParams", "arm_params", "forward_kinematics", "puma560", "single_joint",
+           "two_link"]

@@ -7,13 +7,16 @@ from __future__ import annotations
 
 import difflib
 import math
-from dataclasses import dataclass
+from dataclasses import dataclass, fields
 from typing import Any
 
 from .errors import ConfigError
 from .approach import KINDS, preset_options
+from .drift import ThermalDrift
 from .loop import INJECTIONS, PAPER_NOISE_VARIANCE
-from .plants.mujoco import DEFAULT_TIMESTEP, INTEGRATORS
+from .model.friction import AsymmetricCoulomb, Coulomb, LuGre, Stribeck
+from .params import ControllerParams, JointParams
+from .plants.mujoco import INTEGRATORS, MujocoSettings
 
 _A = {**preset_options("combined"), **preset_options("norm-optimal")}  # the learners' defaults (one place)
 
@@ -30,10 +33,19 @@ class Key:
     low: float | None = None  # inclusive lower bound
     above: float | None = None  # exclusive lower bound
     length: int | None = None  # for floats: required length (None = any, >= 1)
+    owner: str = ""  # "Class.field" whose default this key's is (read from it, never typed twice); "" = none
 
 
 def _f(default, unit="", doc="", **kw) -> Key:
     return Key("float", default, unit, doc, **kw)
+
+
+def _of(cls: type, name: str, unit: str = "", doc: str = "", *, type: str = "float", **kw) -> Key:
+    """The key whose default is the default of dataclass field `cls.name` (a tuple as a TOML list)."""
+    default = {f.name: f for f in fields(cls)}[name].default
+    if isinstance(default, tuple):
+        default = list(default)
+    return Key(type, default, unit, doc, owner=f"{cls.__name__}.{name}", **kw)
 
 
 SCHEMA: dict[str, dict[str, Key]] = {
@@ -48,34 +60,35 @@ SCHEMA: dict[str, dict[str, Key]] = {
         "robot": Key("choice", "", doc="an arm instead of the single joint: puma560 or two_link (its table's masses, "
                      "gears and friction; the single-joint keys J, fc, fv, friction, ... are then errors)",
                      choices=("", "puma560", "two_link")),
-        "J": _f(0.0094, "kg m^2", "inertia about the axis", above=0),
-        "fc": _f(0.2, "N m", "Coulomb friction f_c (MuJoCo frictionloss)", low=0),
-        "fv": _f(0.01, "N m s/rad", "viscous friction f_v (MuJoCo damping)", low=0),
+        "J": _of(JointParams, "J", "kg m^2", "inertia about the axis", above=0),
+        "fc": _of(Coulomb, "fc", "N m", "Coulomb friction f_c (MuJoCo frictionloss)", low=0),
+        "fv": _of(Coulomb, "fv", "N m s/rad", "viscous friction f_v (MuJoCo damping)", low=0),
         "friction": Key("choice", "coulomb", doc="plant friction: coulomb (eq. 28: fc, fv); stribeck (eq. 6: fc, fs, "
                         "vs, fv); asymmetric (fc_pos, fc_neg, fv); lugre (dynamic, docs/lugre.md: fc, fs, vs, "
                         "sigma0, sigma1, sigma2)", choices=("coulomb", "stribeck", "asymmetric", "lugre")),
-        "fs": _f(0.3, "N m", "stribeck, lugre: static (breakaway) friction f_s >= fc", low=0),
-        "vs": _f(0.1, "rad/s", "stribeck, lugre: Stribeck velocity v_s", above=0),
-        "sigma0": _f(2000.0, "N m/rad", "lugre: bristle stiffness sigma_0 (fc/sigma0 = pre-sliding deflection)",
+        "fs": _of(Stribeck, "fs", "N m", "stribeck, lugre: static (breakaway) friction f_s >= fc", low=0),
+        "vs": _of(Stribeck, "vs", "rad/s", "stribeck, lugre: Stribeck velocity v_s", above=0),
+        "sigma0": _of(LuGre, "sigma0", "N m/rad", "lugre: bristle stiffness sigma_0 (fc/sigma0 = pre-sliding deflection)",
                      above=0),
-        "sigma1": _f(8.66, "N m s/rad", "lugre: bristle damping sigma_1 (critical near rest: 2 sqrt(J sigma0) - "
+        "sigma1": _of(LuGre, "sigma1", "N m s/rad", "lugre: bristle damping sigma_1 (critical near rest: 2 sqrt(J sigma0) - "
                      "sigma2)", low=0),
-        "sigma2": _f(0.01, "N m s/rad", "lugre: viscous friction sigma_2 (replaces fv)", low=0),
-        "fc_pos": _f(0.25, "N m", "asymmetric: Coulomb level moving positive f_c+", low=0),
-        "fc_neg": _f(0.15, "N m", "asymmetric: Coulomb level moving negative f_c-", low=0),
+        "sigma2": _of(LuGre, "sigma2", "N m s/rad", "lugre: viscous friction sigma_2 (replaces fv)", low=0),
+        "fc_pos": _of(AsymmetricCoulomb, "fc_pos", "N m", "asymmetric: Coulomb level moving positive f_c+", low=0),
+        "fc_neg": _of(AsymmetricCoulomb, "fc_neg", "N m", "asymmetric: Coulomb level moving negative f_c-", low=0),
         "mjcf": Key("str", "", doc="another MJCF file (one hinge joint and a motor), relative to this file; "
                                     "empty = the bundled assets/robot_joint.xml"),
     },
     "plant.mujoco": {
-        "timestep": _f(DEFAULT_TIMESTEP, "s", "MuJoCo timestep; must divide controller.T (absent with lugre "
+        "timestep": _of(MujocoSettings, "timestep", "s", "MuJoCo timestep; must divide controller.T (absent with lugre "
                        "friction: 5e-05)", above=0),
-        "integrator": Key("choice", "implicitfast", doc="MuJoCo integrator (absent with lugre friction: euler)",
-                          choices=tuple(sorted(INTEGRATORS))),
+        "integrator": _of(MujocoSettings, "integrator", type="choice", doc="MuJoCo integrator (absent with lugre friction: "
+                          "euler)", choices=tuple(sorted(INTEGRATORS))),
         "solref_friction": Key("floats", [], "s, -", "friction constraint (timeconst, dampratio); "
                                                       "empty = (2 timestep, 1)", length=2),
-        "solimp_friction": Key("floats", [0.9999, 0.9999, 0.001, 0.5, 2.0], doc="friction constraint impedance "
+        "solimp_friction": _of(MujocoSettings, "solimp_friction", type="floats", doc="friction constraint impedance "
                                "(d0, dwidth, width, midpoint, power)", length=5),
-        "noslip_iterations": Key("int", 0, doc="MuJoCo noslip iterations (0 = off)", low=0),
+        "noslip_iterations": _of(MujocoSettings, "noslip_iterations", type="int", doc="MuJoCo noslip iterations (0 = off)",
+                                 low=0),
     },
     "plant.drift": {
         "kind": Key("choice", "none", doc="friction that drifts over trials (docs/drift.md; coulomb and stribeck "
@@ -88,20 +101,20 @@ SCHEMA: dict[str, dict[str, Key]] = {
         "fc_end": _f(None, "N m", "schedule: ramp f_c linearly from plant.fc (trial 0) to fc_end (trial trials - 1)"),
         "fv_end": _f(None, "N m s/rad", "schedule: ramp f_v linearly from plant.fv to fv_end"),
         "trials": Key("int", None, doc="schedule: length of the ramp (absent: experiment.iterations)"),
-        "C": _f(1.0, "J/K", "thermal: heat capacity C"),
-        "R": _f(200.0, "K/W", "thermal: thermal resistance R to ambient"),
-        "theta_amb": _f(20.0, "deg C", "thermal: ambient and initial temperature"),
-        "rest": _f(1.0, "s", "thermal: rest (cooling) time between trials"),
-        "alpha_c": _f(0.02, "1/K", "thermal: f_c = plant.fc exp(-alpha_c (Theta - theta_amb)); the defaults make "
+        "C": _of(ThermalDrift, "C", "J/K", "thermal: heat capacity C"),
+        "R": _of(ThermalDrift, "R", "K/W", "thermal: thermal resistance R to ambient"),
+        "theta_amb": _of(ThermalDrift, "theta_amb", "deg C", "thermal: ambient and initial temperature"),
+        "rest": _of(ThermalDrift, "rest", "s", "thermal: rest (cooling) time between trials"),
+        "alpha_c": _of(ThermalDrift, "alpha_c", "1/K", "thermal: f_c = plant.fc exp(-alpha_c (Theta - theta_amb)); the defaults make "
                       "f_c fall ~30 % over 50 paper trials"),
-        "alpha_v": _f(0.02, "1/K", "thermal: f_v = plant.fv exp(-alpha_v (Theta - theta_amb))"),
+        "alpha_v": _of(ThermalDrift, "alpha_v", "1/K", "thermal: f_v = plant.fv exp(-alpha_v (Theta - theta_amb))"),
     },
     "controller": {
-        "kp": _f(12.7, "N m/rad", "PD proportional gain K_P (eq. 31)"),
-        "kd": _f(0.4, "N m s/rad", "PD derivative gain K_D (eq. 31)"),
-        "T": _f(0.01, "s", "sample time of controller and learner", above=0),
-        "J_ff": _f(None, "kg m^2", "J* of the feed-forward (eq. 32); absent = the plant's J", low=0),
-        "ki": _f(0.0, "N m/(rad s)", "integral gain K_I: 0 = the paper's PD; > 0 a PID whose integral part u_I is "
+        "kp": _of(ControllerParams, "kp", "N m/rad", "PD proportional gain K_P (eq. 31)"),
+        "kd": _of(ControllerParams, "kd", "N m s/rad", "PD derivative gain K_D (eq. 31)"),
+        "T": _of(ControllerParams, "T", "s", "sample time of controller and learner", above=0),
+        "J_ff": _of(ControllerParams, "J_ff", "kg m^2", "J* of the feed-forward (eq. 32); absent = the plant's J", low=0),
+        "ki": _of(ControllerParams, "ki", "N m/(rad s)", "integral gain K_I: 0 = the paper's PD; > 0 a PID whose integral part u_I is "
                  "recorded and left out of the friction measurement u_p = u_fb - u_I + u_fric", low=0),
         "bandwidth": Key("floats", [], "rad/s", "arm: PID bandwidth w per joint (one number for all, or one per "
                          "joint); empty = 20 (puma560), 10 (two_link); gains kd = (1 + 2 zeta) m w, kp = (1 + 2 zeta) "

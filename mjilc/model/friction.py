@@ -96,8 +96,8 @@ class Coulomb(PlantFriction):
     """Coulomb and viscous friction (paper eq. 28-29): tau_F = f_c sign(v) + f_v v; stuck while |u| <= f_c."""
 
     kind: ClassVar[str] = "coulomb"
-    fc: float = 0.2  # Coulomb friction f_c [N m]
-    fv: float = 0.01  # viscous friction f_v [N m s/rad]
+    fc: float = JointParams.fc  # Coulomb friction f_c [N m] (the paper's, typed once in `JointParams`)
+    fv: float = JointParams.fv  # viscous friction f_v [N m s/rad]
 
     def __post_init__(self) -> None:
         object.__setattr__(self, "fc", _magnitude("fc", self.fc, "N m", "Coulomb friction is a magnitude"))
@@ -155,10 +155,10 @@ class Stribeck(PlantFriction):
     """
 
     kind: ClassVar[str] = "stribeck"
-    fc: float = 0.2  # Coulomb (kinetic) friction f_c [N m]
+    fc: float = JointParams.fc  # Coulomb (kinetic) friction f_c [N m]
     fs: float = 0.3  # static (breakaway) friction f_s [N m]
     vs: float = 0.1  # Stribeck velocity v_s [rad/s]
-    fv: float = 0.01  # viscous friction f_v [N m s/rad]
+    fv: float = JointParams.fv  # viscous friction f_v [N m s/rad]
 
     def __post_init__(self) -> None:
         object.__setattr__(self, "fc", _magnitude("fc", self.fc, "N m", "Coulomb friction is a magnitude"))
@@ -205,7 +205,7 @@ class AsymmetricCoulomb(PlantFriction):
     kind: ClassVar[str] = "asymmetric"
     fc_pos: float = 0.25  # Coulomb friction when moving positive f_c+ [N m]
     fc_neg: float = 0.15  # Coulomb friction when moving negative f_c- [N m] (a magnitude)
-    fv: float = 0.01  # viscous friction f_v [N m s/rad]
+    fv: float = JointParams.fv  # viscous friction f_v [N m s/rad]
 
     def __post_init__(self) -> None:
         object.__setattr__(self, "fc_pos", _magnitude("fc_pos", self.fc_pos, "N m", "Coulomb friction is a magnitude"))
@@ -256,12 +256,12 @@ class LuGre(PlantFriction):
     """
 
     kind: ClassVar[str] = "lugre"
-    fc: float = 0.2  # Coulomb (kinetic) friction f_c [N m]
-    fs: float = 0.3  # static (breakaway) friction f_s [N m]
-    vs: float = 0.1  # Stribeck velocity v_s [rad/s]
+    fc: float = JointParams.fc  # Coulomb (kinetic) friction f_c [N m]
+    fs: float = Stribeck.fs  # static (breakaway) friction f_s [N m]
+    vs: float = Stribeck.vs  # Stribeck velocity v_s [rad/s]
     sigma0: float = 2000.0  # bristle stiffness sigma_0 [N m/rad]: f_c/sigma0 = 1e-4 rad of pre-sliding
     sigma1: float = 8.66  # bristle damping sigma_1 [N m s/rad]: damping ratio 0.9998 at J = 0.0094 (docs/lugre.md)
-    sigma2: float = 0.01  # viscous friction sigma_2 [N m s/rad] (the paper's f_v)
+    sigma2: float = JointParams.fv  # viscous friction sigma_2 [N m s/rad] (the paper's f_v)
 
     def __post_init__(self) -> None:
         object.__setattr__(self, "fc", _magnitude("fc", self.fc, "N m", "Coulomb friction is a magnitude"))
@@ -306,8 +306,9 @@ class LuGre(PlantFriction):
         return self.sigma2 > self.sigma1 * (self.fs - self.fc) / self.fc
 
     @classmethod
-    def for_joint(cls, J: float = 0.0094, *, fc: float = 0.2, fs: float = 0.3, vs: float = 0.1,
-                  presliding: float = 1e-4, damping_ratio: float = 1.0, sigma2: float = 0.01) -> LuGre:
+    def for_joint(cls, J: float = JointParams.J, *, fc: float = JointParams.fc, fs: float = Stribeck.fs,
+                  vs: float = Stribeck.vs, presliding: float = 1e-4, damping_ratio: float = 1.0,
+                  sigma2: float = JointParams.fv) -> LuGre:
         """Parameters from physical choices (docs/lugre.md): sigma0 = f_c/presliding (the steady bristle
         deflection at f_c is `presliding` [rad]), sigma1 = 2 damping_ratio sqrt(J sigma0) - sigma2 (so the
         linearised bristle mode near rest has that damping ratio; 0 if sigma2 alone damps more), sigma2 the
