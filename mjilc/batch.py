@@ -401,10 +401,10 @@ def _mujoco_error() -> type:
 
 def _kind(plant: Any) -> str:
     from .plants.analytic import AnalyticJoint
-    from .plants.arm import MujocoArm
+    from .plants.arm import MujocoArm, MujocoPlant
     from .plants.mujoco import MujocoJoint
 
-    if type(plant) is MujocoArm:
+    if type(plant) in (MujocoArm, MujocoPlant):
         return "mujoco"
     if int(getattr(plant, "n_joints", 1)) != 1:
         return "serial"

@@ -238,6 +238,11 @@ class Robot:
         J = float(I[2, 2] + link.mass * (r[0] * r[0] + r[1] * r[1]) + drive.armature)
         return drive.friction.joint_params(J)
 
+    @property
+    def J(self) -> float:
+        """A one-link robot's inertia about its axis [kg m^2] (`joint_params.J`; eq. 32's J* by default)."""
+        return self.joint_params.J
+
     def with_model_error(self, mass_scale=1.0, payload: float = 0.0) -> "Robot":
         """A learner's nominal model: each link's mass and inertia times `mass_scale` (a float, or one per link,
         each in (0, MAX_MASS_SCALE]) and a point `payload` [kg] at the tool frame's origin, in

@@ -8,7 +8,7 @@ from __future__ import annotations
 from ..core import Plant
 from ..params import JointParams
 from .analytic import AnalyticJoint
-from .arm import MujocoArm
+from .arm import MujocoArm, MujocoPlant
 from ..model.friction import (
     AsymmetricCoulomb,
     Coulomb,
@@ -43,5 +43,5 @@ def analytic_plant(params: JointParams = JointParams(), friction: PlantFriction 
 
 
 __all__ = ["AnalyticJoint", "AsymmetricCoulomb", "Coulomb", "IntegratedJoint", "LuGre", "LuGreJoint", "MujocoArm",
-           "MujocoJoint", "PerJointFriction", "Plant", "PlantFriction", "ReferenceArm", "StickSlipArm", "Stribeck", "analytic_plant",
+           "MujocoJoint", "MujocoPlant", "PerJointFriction", "Plant", "PlantFriction", "ReferenceArm", "StickSlipArm", "Stribeck", "analytic_plant",
            "plant_friction"]

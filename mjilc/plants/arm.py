@@ -27,9 +27,10 @@ import numpy as np
 
 from ..errors import ConfigError, require
 from ..model.friction import PerJointFriction
-from ..robots import MUJOCO_MIN_MASS, ROBOTS, ArmParams, arm_params, dh_fixed, rot_x
+from ..robots import MUJOCO_MIN_MASS, ROBOTS, Robot, arm_params, dh_fixed, rot_x
 from .checks import check_duration
-from .mujoco import DEFAULT_TIMESTEP, INTEGRATORS, MujocoSettings
+from .mujoco import DEFAULT_TIMESTEP, MujocoSettings, write_friction, write_options
+from .mujoco import asset_path as _asset_path
 
 JOINT_NAMES = ("joint1", "joint2", "joint3", "joint4", "joint5", "joint6")
 TOOL_SITE = "tool"
@@ -55,7 +56,7 @@ def _vec(v) -> str:
     return " ".join(_num(x) for x in v)
 
 
-def mjcf_text(params: ArmParams, *, timestep: float = DEFAULT_TIMESTEP) -> str:
+def mjcf_text(params: Robot, *, timestep: float = DEFAULT_TIMESTEP) -> str:
     """The MJCF of `params` (deterministic text; the committed assets are its output)."""
     n = params.n_joints
     mass_floor = {i: MUJOCO_MIN_MASS for i, lk in enumerate(params.links) if lk.mass < MUJOCO_MIN_MASS}
@@ -138,16 +139,9 @@ def mjcf_text(params: ArmParams, *, timestep: float = DEFAULT_TIMESTEP) -> str:
 
 
 def asset_path(robot: str) -> Path:
-    """The bundled MJCF of `robot`: inside the installed wheel (mjilc/assets/), else the source tree's assets/."""
+    """The bundled MJCF of the arm `robot` ("puma560" or "two_link"): `mjilc.plants.mujoco.asset_path`."""
     require(robot in ROBOTS, f"unknown robot {robot!r}; choose one of {list(ROBOTS)}")
-    name = f"{robot}.xml"
-    packaged = resources.files("mjilc") / "assets" / name
-    if packaged.is_file():
-        return Path(str(packaged))
-    source = Path(__file__).resolve().parents[2] / "assets" / name
-    if source.is_file():
-        return source
-    raise FileNotFoundError(f"{name} is neither in the mjilc package nor in ../assets; reinstall mjilc")
+    return _asset_path(robot)
 
 
 class FrictionTable(PerJointFriction):
@@ -163,48 +157,54 @@ def _first_line(exc: Exception) -> str:
     return text.splitlines()[0] if text else type(exc).__name__
 
 
-class MujocoArm:
-    """A serial arm in MuJoCo with the `Plant` protocol of the n-joint core.
+class MujocoPlant:
+    """A serial robot of n joints in MuJoCo with the `Plant` protocol of the n-joint core.
 
-    robot: "puma560" or "two_link". params: another parameter table of that robot (e.g. a learner's nominal
-    model, `ArmParams.with_model_error`), compiled from `mjcf_text(params)`; mjcf: another MJCF file with
-    the same joints (joint1..joint<n>, each driven by a gear-1 motor) and a site "tool"; default the bundled
-    asset. friction: "table" (the viscous and asymmetric Coulomb friction of `params`, the default), "none"
-    (no damping, no Coulomb: the rigid body with armature only), a `PerJointFriction` (or one Coulomb or
-    AsymmetricCoulomb law per joint, or any object with per-joint fv, fc_pos, fc_neg). settings: timestep,
-    integrator and friction-solver options; the friction time constant is rewritten to 2 x timestep unless
-    given.
+    `MujocoPlant(robot)` compiles the MJCF generated from the `Robot` (`mjcf_text`: links, drives, tool) and writes
+    each joint's friction law into it (`write_friction`: frictionloss and damping, the asymmetric part as a
+    constant torque in `qfrc_applied`); `MujocoPlant.from_mjcf(path, robot)` loads another MJCF file with the
+    robot's joints (joint1..joint<n>, each driven by a gear-1 motor, and a site "tool") and writes the friction
+    into it; `MujocoPlant.bundled(name)` is the bundled asset of "puma560" or "two_link".
+    friction: "table" (the robot's own laws, the default), "none" (no damping, no Coulomb: the rigid body with
+    armature only), a `PerJointFriction` (or one Coulomb or AsymmetricCoulomb law per joint, or any object with
+    per-joint fv, fc_pos, fc_neg). settings: timestep, integrator and friction-solver options; the friction
+    time constant is rewritten to 2 x timestep unless given.
 
     `step(torque, duration)` holds `torque` (shape (n,), N m) for duration / timestep substeps through
-    `mujoco.mj_step(m, d, nstep)` and returns copies of (q, qd). `state()` is (q, qd) concatenated.
+    `mujoco.mj_step(m, d, nstep)` and returns copies of (q, qd). `state()` is (q, qd) concatenated. A one-link
+    `MujocoPlant(single_joint())` compiles to the model of `MujocoJoint` (tests/test_mujoco_plant.py); the
+    single joint keeps `MujocoJoint` for its scalar hot loop and its Stribeck and LuGre friction.
     """
 
-    def __init__(
-        self,
-        robot: str = "puma560",
-        *,
-        params: ArmParams | None = None,
-        mjcf: str | Path | None = None,
-        friction: FrictionName | PerJointFriction = "table",
-        settings: MujocoSettings | None = None,
-        timestep: float | None = None,
-    ) -> None:
-        if robot not in ROBOTS:
-            raise ConfigError(f"unknown robot {robot!r}; choose one of {list(ROBOTS)}")
-        self.robot = robot
-        if params is not None:
-            require(isinstance(params, ArmParams) and params.name == robot,
-                    f"params must be an ArmParams of {robot}, got {getattr(params, 'name', type(params).__name__)!r}")
-            require(mjcf is None, "give params or mjcf, not both (params are compiled to their own MJCF)")
-        self.params: ArmParams = params if params is not None else arm_params(robot)
-        self.n_joints = self.params.n_joints
-        if settings is None:
-            settings = MujocoSettings(timestep=DEFAULT_TIMESTEP if timestep is None else timestep)
-        elif timestep is not None and timestep != settings.timestep:
-            raise ConfigError(f"timestep={timestep!r} s disagrees with settings.timestep={settings.timestep!r} s")
-        self.settings = settings
-        self.friction = PerJointFriction.coerce(friction, self.n_joints, table=self.params.friction, robot=robot)
-        self.mjcf = Path(mjcf) if mjcf is not None else (None if params is not None else asset_path(robot))
+    def __init__(self, robot: Robot, *, settings: MujocoSettings | None = None,
+                 friction: FrictionName | PerJointFriction = "table") -> None:
+        self._setup(robot, settings, friction, None)
+
+    @classmethod
+    def from_mjcf(cls, path: str | Path, robot: Robot, *, settings: MujocoSettings | None = None,
+                  friction: FrictionName | PerJointFriction = "table") -> "MujocoPlant":
+        """The MJCF file `path` (its masses and geometry) with `robot`'s friction written in."""
+        self = cls.__new__(cls)
+        self._setup(robot, settings, friction, Path(path))
+        return self
+
+    @classmethod
+    def bundled(cls, name: str, *, settings: MujocoSettings | None = None,
+                friction: FrictionName | PerJointFriction = "table") -> "MujocoPlant":
+        """The bundled asset of the arm `name` ("puma560" or "two_link", `asset_path`) with its table."""
+        return cls.from_mjcf(asset_path(name), arm_params(name), settings=settings, friction=friction)
+
+    def _setup(self, robot: Robot, settings: MujocoSettings | None, friction, mjcf: Path | None) -> None:
+        require(isinstance(robot, Robot), f"robot must be a Robot (single_joint(), puma560(), two_link()), got "
+                                          f"{type(robot).__name__}")
+        require(settings is None or isinstance(settings, MujocoSettings),
+                f"settings must be a MujocoSettings, got {type(settings).__name__}")
+        self.robot = robot.name
+        self.params: Robot = robot
+        self.n_joints = robot.n_joints
+        self.settings = settings if settings is not None else MujocoSettings()
+        self.friction = PerJointFriction.coerce(friction, self.n_joints, table=robot.friction, robot=robot.name)
+        self.mjcf = mjcf
         self.model = self._build()
         self.data = mujoco.MjData(self.model)
         self._offset = -self.friction.offset
@@ -224,7 +224,7 @@ class MujocoArm:
         except Exception as exc:
             raise ConfigError(f"MJCF {str(path)!r} does not load: {_first_line(exc)}") from None
         names = [j.name for j in spec.joints]
-        want = list(JOINT_NAMES[:n])
+        want = [f"joint{i + 1}" for i in range(n)]
         require(names == want and all(j.type == mujoco.mjtJoint.mjJNT_HINGE for j in spec.joints),
                 f"MJCF {str(path)!r} must have exactly the hinge joints {want} of {self.robot}, it has {names}")
         motors = {a.target: a for a in spec.actuators}
@@ -233,20 +233,9 @@ class MujocoArm:
                 f"<motor joint=\"{missing[0] if missing else ''}\" gear=\"1\"/>")
         require(any(s.name == TOOL_SITE for s in spec.sites),
                 f"MJCF {str(path)!r} needs a site named {TOOL_SITE!r} at the tool frame")
-        fr = self.friction
-        for i, joint in enumerate(spec.joints):
-            damping = np.zeros(np.shape(joint.damping)) if np.ndim(joint.damping) else 0.0
-            if np.ndim(damping):
-                damping[0] = fr.fv[i]  # MuJoCo 4: [linear, quadratic, cubic]; only the linear term
-            else:
-                damping = fr.fv[i]
-            joint.damping = damping
-            joint.frictionloss = float(fr.frictionloss[i])
-            joint.solref_friction = list(self.settings.resolved_solref())
-            joint.solimp_friction = list(self.settings.solimp_friction)
-        spec.option.timestep = self.settings.timestep
-        spec.option.integrator = INTEGRATORS[self.settings.integrator]
-        spec.option.noslip_iterations = self.settings.noslip_iterations
+        for joint, law in zip(spec.joints, self.friction):
+            write_friction(joint, law, self.settings)
+        write_options(spec, self.settings)
         try:
             model = spec.compile()
         except Exception as exc:
@@ -257,7 +246,7 @@ class MujocoArm:
             require(act == i and model.actuator_trnid[i, 0] == i
                     and model.actuator_biastype[i] == mujoco.mjtBias.mjBIAS_NONE
                     and model.actuator_gainprm[i, 0] == 1.0 and model.actuator_gear[i, 0] == 1.0,
-                    f"MJCF {str(path)!r}: actuator {i} must be motor{i + 1}, gear 1, no bias, on {JOINT_NAMES[i]}")
+                    f"MJCF {str(path)!r}: actuator {i} must be motor{i + 1}, gear 1, no bias, on {want[i]}")
         model.actuator_ctrllimited[:] = 0
         model.actuator_forcelimited[:] = 0
         return model
@@ -270,6 +259,8 @@ class MujocoArm:
 
     def _vector(self, name: str, value, unit: str) -> np.ndarray:
         arr = np.asarray(value, dtype=float) if not isinstance(value, str) else None
+        if arr is not None and arr.ndim == 0 and self.n_joints == 1:  # a float for one joint (mjilc.core)
+            arr = arr.reshape(1)
         if arr is None or arr.shape != (self.n_joints,):
             raise ConfigError(f"{name} must have shape ({self.n_joints},) for {self.robot}, got {value!r}")
         if not np.all(np.isfinite(arr)):
@@ -287,14 +278,12 @@ class MujocoArm:
         mujoco.mj_forward(self.model, self.data)
 
     def substeps(self, duration: float) -> int:
+        """duration / timestep as a whole number, or `ConfigError` (`MujocoSettings.substeps`, the one check)."""
         cached_duration, cached_n = self._nstep_cache
         if duration == cached_duration:
             return cached_n
         check_duration(duration)
-        n = round(duration / self.timestep)
-        if n < 1 or abs(n * self.timestep - duration) > 1e-9 * duration:
-            raise ConfigError(f"duration {duration!r} s is not a whole number of MuJoCo timesteps ({self.timestep!r} s); "
-                              "choose a timestep that divides it")
+        n = self.settings.substeps(duration)
         self._nstep_cache = (duration, n)
         return n
 
@@ -385,4 +374,40 @@ class MujocoArm:
         }
 
 
-__all__ = ["FrictionTable", "JOINT_NAMES", "MujocoArm", "TOOL_SITE", "asset_path", "mjcf_text"]
+
+class MujocoArm(MujocoPlant):
+    """The former constructor of `MujocoPlant` by arm name, kept: `MujocoArm(robot, *, params, mjcf, friction,
+    settings, timestep)`.
+
+    robot: "puma560" or "two_link". params: another table of that robot (e.g. a learner's nominal model,
+    `Robot.with_model_error`), compiled from `mjcf_text(params)` (= `MujocoPlant(params)`); mjcf: another MJCF
+    file with the same joints (= `MujocoPlant.from_mjcf(mjcf, table)`); default the bundled asset
+    (= `MujocoPlant.bundled(robot)`). timestep: shorthand for settings=MujocoSettings(timestep=...).
+    """
+
+    def __init__(
+        self,
+        robot: str = "puma560",
+        *,
+        params: Robot | None = None,
+        mjcf: str | Path | None = None,
+        friction: FrictionName | PerJointFriction = "table",
+        settings: MujocoSettings | None = None,
+        timestep: float | None = None,
+    ) -> None:
+        if robot not in ROBOTS:
+            raise ConfigError(f"unknown robot {robot!r}; choose one of {list(ROBOTS)}")
+        if params is not None:
+            require(isinstance(params, Robot) and params.name == robot,
+                    f"params must be an ArmParams of {robot}, got {getattr(params, 'name', type(params).__name__)!r}")
+            require(mjcf is None, "give params or mjcf, not both (params are compiled to their own MJCF)")
+        if settings is None:
+            settings = MujocoSettings(timestep=DEFAULT_TIMESTEP if timestep is None else timestep)
+        elif timestep is not None and timestep != settings.timestep:
+            raise ConfigError(f"timestep={timestep!r} s disagrees with settings.timestep={settings.timestep!r} s")
+        table = params if params is not None else arm_params(robot)
+        path = Path(mjcf) if mjcf is not None else (None if params is not None else asset_path(robot))
+        self._setup(table, settings, friction, path)
+
+
+__all__ = ["FrictionTable", "JOINT_NAMES", "MujocoArm", "MujocoPlant", "TOOL_SITE", "asset_path", "mjcf_text"]

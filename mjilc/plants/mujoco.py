@@ -51,15 +51,23 @@ INTEGRATORS = {
 }
 
 
-def asset_path() -> Path:
-    """The bundled MJCF: inside the installed wheel (mjilc/assets/), else at the source tree's top level."""
-    packaged = resources.files("mjilc") / "assets" / "robot_joint.xml"
+#: the bundled MJCF of each named robot (assets/): the paper's joint and the two arms
+ROBOT_ASSETS = {"single_joint": "robot_joint.xml", "puma560": "puma560.xml", "two_link": "two_link.xml"}
+
+
+def asset_path(robot: str = "single_joint") -> Path:
+    """The bundled MJCF of `robot` ("single_joint", the default: robot_joint.xml; "puma560"; "two_link"): inside
+    the installed wheel (mjilc/assets/), else at the source tree's top level. The one asset lookup (the arm's
+    `mjilc.plants.arm.asset_path` is this function)."""
+    require(robot in ROBOT_ASSETS, f"unknown robot {robot!r}; choose one of {list(ROBOT_ASSETS)[1:]}")
+    name = ROBOT_ASSETS[robot]
+    packaged = resources.files("mjilc") / "assets" / name
     if packaged.is_file():
         return Path(str(packaged))
-    source = Path(__file__).resolve().parents[2] / "assets" / "robot_joint.xml"
+    source = Path(__file__).resolve().parents[2] / "assets" / name
     if source.is_file():
         return source
-    raise FileNotFoundError("robot_joint.xml is neither in the mjilc package nor in ../assets; reinstall mjilc")
+    raise FileNotFoundError(f"{name} is neither in the mjilc package nor in ../assets; reinstall mjilc")
 
 
 @dataclass(frozen=True)
@@ -109,8 +117,8 @@ class MujocoSettings:
         timestep against a sample time)."""
         n = round(duration / self.timestep)
         if n < 1 or abs(n * self.timestep - duration) > 1e-9 * duration:
-            raise ConfigError(f"timestep = {self.timestep!r} s does not divide {what} = {duration!r} s; choose "
-                              f"{what}/n, e.g. {duration / max(1, n):.6g}")
+            raise ConfigError(f"timestep = {self.timestep!r} s does not divide {what} = {duration!r} s (not a whole "
+                              f"number of MuJoCo timesteps); choose {what}/n, e.g. {duration / max(1, n):.6g}")
         return n
 
     def resolved_solref(self) -> tuple[float, float]:
@@ -127,6 +135,31 @@ class MujocoSettings:
 # (docs/lugre.md): explicit Euler at T/200 is ~4e-5 rad off (first order in the timestep); implicitfast and
 # implicit are ~1.5e-3 rad off at 1e-4 s, RK4 ~9e-5 rad at four times Euler's cost per step.
 LUGRE_SETTINGS = MujocoSettings(timestep=5e-5, integrator="euler")
+
+
+def write_friction(joint, law: PlantFriction, settings: MujocoSettings) -> None:
+    """The one MjSpec editor of a joint's friction, for the single joint and every arm joint: frictionloss =
+    f_c and damping (its linear term) = f_v of the law's Coulomb-viscous summary (`PlantFriction.joint_params`:
+    (f_c+ + f_c-)/2 for asymmetric Coulomb, whose offset the plant applies as a constant torque; Stribeck's f_c,
+    which the plant raises to the current level before each substep; LuGre's, which `add_lugre` then moves to
+    its element), and the friction constraint's solref/solimp from `settings`."""
+    summary = law.joint_params(1.0)  # J is not read
+    joint.frictionloss = summary.fc
+    damping = np.zeros(np.shape(joint.damping)) if np.ndim(joint.damping) else 0.0
+    if np.ndim(damping):
+        damping[0] = summary.fv  # MuJoCo 4: [linear, quadratic, cubic]; only the linear term
+    else:
+        damping = summary.fv
+    joint.damping = damping
+    joint.solref_friction = list(settings.resolved_solref())
+    joint.solimp_friction = list(settings.solimp_friction)
+
+
+def write_options(spec: mujoco.MjSpec, settings: MujocoSettings) -> None:
+    """The simulation options of `settings` written into `spec`: timestep, integrator, noslip iterations."""
+    spec.option.timestep = settings.timestep
+    spec.option.integrator = INTEGRATORS[settings.integrator]
+    spec.option.noslip_iterations = settings.noslip_iterations
 
 
 def add_lugre(spec: mujoco.MjSpec, joint, friction: LuGre) -> None:
@@ -185,16 +218,8 @@ def build_model(
         f"<motor joint=\"{joint.name or 'NAME'}\" gear=\"1\"/>",
     )
     body = joint.parent
-    joint.frictionloss = params.fc
-    damping = np.zeros(np.shape(joint.damping)) if np.ndim(joint.damping) else 0.0
-    if np.ndim(damping):
-        damping[0] = params.fv  # MuJoCo 4: [linear, quadratic, cubic]; only the linear term
-    else:
-        damping = params.fv
-    joint.damping = damping
+    write_friction(joint, Coulomb.from_joint(params), settings)
     joint.armature = 0.0
-    joint.solref_friction = list(settings.resolved_solref())
-    joint.solimp_friction = list(settings.solimp_friction)
     body.explicitinertial = True
     body.ipos = list(joint.pos)
     body.iquat = [1.0, 0.0, 0.0, 0.0]
@@ -204,9 +229,7 @@ def build_model(
         body.mass = 1.0
     if lugre is not None:
         add_lugre(spec, joint, lugre)
-    spec.option.timestep = settings.timestep
-    spec.option.integrator = INTEGRATORS[settings.integrator]
-    spec.option.noslip_iterations = settings.noslip_iterations
+    write_options(spec, settings)
     try:
         model = spec.compile()
     except Exception as exc:
@@ -405,5 +428,5 @@ class MujocoJoint:
         }
 
 
-__all__ = ["LUGRE_SETTINGS", "MujocoJoint", "MujocoSettings", "add_lugre", "asset_path", "build_model", "joint_inertia",
-           "DEFAULT_TIMESTEP"]
+__all__ = ["LUGRE_SETTINGS", "MujocoJoint", "MujocoSettings", "ROBOT_ASSETS", "add_lugre", "asset_path", "build_model",
+           "joint_inertia", "write_friction", "write_options", "DEFAULT_TIMESTEP"]
