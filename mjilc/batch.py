@@ -22,6 +22,12 @@ the sample:
   `IntegratedJoint` and `LuGreJoint`, the exact arms (`ReferenceArm`, `PinocchioArm`, `StickSlipArm`),
   `DriftingPlant`, users' own plants, and any controller that is not `ControllerParams`, `PD` or `PID`.
 
+Which stepper a member takes is the plant's own offer, `Plant.lockstep()` (`mjilc.core`): `MujocoLanes` (the
+MuJoCo plants: motor, qpos and qvel addresses, the asymmetric offset, the warm-start policy) or `ExactJointLanes`
+(`AnalyticJoint`: J, f_c, f_v), None or no method for one at a time; a controller's vectorised gains are its
+`lockstep_gains()` (PD, PID). Nothing is recognised by its type or read through private attributes, and a
+subclass that overrides `step` is offered nothing (`lockstep_kind`).
+
 A member that fails (a non-finite state or torque, which `run_episode` raises as an error; a MuJoCo error; a
 sample time that is not a whole number of its MuJoCo timesteps) gets its exception in place of its episode;
 the others go on.
@@ -37,12 +43,13 @@ from typing import Any
 import numpy as np
 
 from .controllers import PD, PID, InertiaFeedForward, resolve
+from .core import ExactJointLanes, MujocoLanes
 from .errors import ConfigError, finite, require
 from .loop import INJECTIONS, PAPER_NOISE_VARIANCE, Episode, measurement_noise, run_episode, signal
 from .params import ControllerParams
 from .reference import Reference
 
-__all__ = ["AnalyticBatch", "MujocoBatch", "default_threads", "run_episodes", "run_trials"]
+__all__ = ["AnalyticBatch", "MujocoBatch", "default_threads", "lockstep_kind", "run_episodes", "run_trials"]
 
 
 def default_threads() -> int:
@@ -69,13 +76,21 @@ def _per_member(name: str, value: Any, B: int) -> list:
     return [value] * B
 
 
+def _place(plant: Any, x: float, v: float) -> bool:
+    """Put an exact joint at (x, v) through its public `reset`, if both are finite; False otherwise."""
+    if math.isfinite(x) and math.isfinite(v):
+        plant.reset(x, v)
+        return True
+    return False
+
+
 class AnalyticBatch:
     """B `AnalyticJoint`s stepped together: the closed form of `mjilc.plants.analytic` over arrays, with the
     operations in the order of `AnalyticJoint.step`, so that each member gets the serial result to rounding
     (docs/batch.md, "The exact plant")."""
 
     def __init__(self, plants: Sequence[Any], T: float) -> None:
-        from .plants.analytic import _g_h
+        from .plants.analytic import interval_factors as _g_h
 
         self.plants = list(plants)
         self.T = float(T)
@@ -122,7 +137,8 @@ class AnalyticBatch:
         self.scalar_events = 8
 
     def positions(self) -> tuple[np.ndarray, np.ndarray]:
-        return (np.array([p._x for p in self.plants], dtype=float), np.array([p._v for p in self.plants], dtype=float))
+        return (np.array([p.position for p in self.plants], dtype=float),
+                np.array([p.velocity for p in self.plants], dtype=float))
 
     def step(self, x: np.ndarray, v: np.ndarray, u: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
         """Hold u (B,) for T from (x, v); return the new (x, v) (new arrays).
@@ -231,8 +247,10 @@ class AnalyticBatch:
         if n_ok < n:
             for k in ev[~ok].tolist():
                 p = self.plants[k]
-                p._x, p._v = float(x[k]), float(v[k])
-                x_new[k], v_new[k] = p.step(float(u[k]), self.T)
+                if _place(p, float(x[k]), float(v[k])):
+                    x_new[k], v_new[k] = p.step(float(u[k]), self.T)
+                else:  # a failed member (non-finite state) stays non-finite, as its serial step would give
+                    x_new[k] = v_new[k] = math.nan
 
     def _events_scalar(self, ks, us, x, v, net, x_new, v_new) -> None:
         """The array pass of `_step_events` for a few members in Python floats, the same operations in the same
@@ -248,8 +266,10 @@ class AnalyticBatch:
             t = -vk * Jl[k] / nk if fv == 0.0 else lg * taul[k]
             if not t < T:
                 p = self.plants[k]
-                p._x, p._v = float(x[k]), vk
-                x_new[k], v_new[k] = p.step(uk, T)
+                if _place(p, float(x[k]), vk):
+                    x_new[k], v_new[k] = p.step(uk, T)
+                else:
+                    x_new[k] = v_new[k] = math.nan
                 continue
             r = T - t
             done.append((k, uk, vk, nk, t, r))
@@ -268,9 +288,10 @@ class AnalyticBatch:
             x_new[k] = vk * tg1 + float(x[k]) + nk / J * th1 + th2 * b2
 
     def finish(self, x: np.ndarray, v: np.ndarray) -> None:
-        """Leave every plant in its final state."""
+        """Leave every plant in its final state (a failed member's plant, whose state is not finite, is left
+        where its episode started: its episode is the exception)."""
         for p, xi, vi in zip(self.plants, x.tolist(), v.tolist()):
-            p._x, p._v = xi, vi
+            _place(p, xi, vi)
 
 
 class MujocoBatch:
@@ -291,8 +312,6 @@ class MujocoBatch:
         import mujoco
         import mujoco.batch
 
-        from .plants.mujoco import MujocoJoint
-
         self.mujoco = mujoco
         self.plants = list(plants)
         self.threads = threads
@@ -305,7 +324,7 @@ class MujocoBatch:
             n = int(getattr(p, "n_joints", 1))
             lanes.append(np.arange(offset, offset + n))
             offset += n
-            key = (type(p).__name__, m.nq, m.nv, m.nu, m.na, m.nbody, m.njnt, m.nsensordata, m.narena, m.nbuffer,
+            key = (type(p).__name__, p.lockstep().zero_warmstart, m.nq, m.nv, m.nu, m.na, m.nbody, m.njnt, m.nsensordata, m.narena, m.nbuffer,
                    p.substeps(T))
             groups.setdefault(key, []).append(j)
         self.n_lanes = offset
@@ -319,24 +338,20 @@ class MujocoBatch:
                 mujoco.mj_getState(p.model, p.data, batch.state[i], self.spec)
             # asymmetric Coulomb: the constant offset torque, rewritten every sample as `MujocoJoint.step` does
             # (a MuJoCo reset after a bad acceleration zeroes it)
-            offsets = [(i, p._dadr, p._offset) for i, p in enumerate(ps) if type(p) is MujocoJoint and p._offset]
+            offered = [p.lockstep() for p in ps]  # each plant's lanes (`mjilc.core.MujocoLanes`)
+            offsets = [(i, dof, value) for i, o in enumerate(offered) for dof, value in o.offsets]
             rows, ctrl_i, qpos_i, qvel_i = [], [], [], []
-            for i, p in enumerate(ps):
-                if type(p) is MujocoJoint:
-                    lane_rows, c, q, d = [i], [p._act], [p._qadr], [p._dadr]
-                else:  # MujocoArm: motor k drives joint k (checked when it is built), q = qpos, qd = qvel
-                    c = q = d = list(range(p.n_joints))
-                    lane_rows = [i] * p.n_joints
-                rows.append(lane_rows)
-                ctrl_i.append(c)
-                qpos_i.append(q)
-                qvel_i.append(d)
+            for i, o in enumerate(offered):
+                rows.append([i] * len(o.ctrl))
+                ctrl_i.append(list(o.ctrl))
+                qpos_i.append(list(o.qpos))
+                qvel_i.append(list(o.qvel))
             self.groups.append({
                 "members": members, "plants": ps, "batch": batch, "nstep": key[-1],
                 "lanes": np.concatenate([lanes[j] for j in members]), "rows": np.concatenate(rows),
                 "ctrl_i": np.concatenate(ctrl_i), "qpos_i": np.concatenate(qpos_i), "qvel_i": np.concatenate(qvel_i),
                 "ctrl": batch.bind("ctrl"), "qpos": batch.bind("qpos"), "qvel": batch.bind("qvel"),
-                "warm": batch.bind("qacc_warmstart") if key[0] == "MujocoJoint" else None,
+                "warm": batch.bind("qacc_warmstart") if offered[0].zero_warmstart else None,
                 "offsets": offsets, "qfrc": batch.bind("qfrc_applied") if offsets else None})
         self.B = len(self.plants)
         self.errors: dict[int, str] = {}  # member -> the MuJoCo error its simulation raised
@@ -382,14 +397,22 @@ class MujocoBatch:
         self.groups = []
 
 
-def _gains(ctl: Any, n: int, preload: Any) -> tuple[np.ndarray, np.ndarray, np.ndarray, np.ndarray] | None:
-    """(kp, kd/T, ki T, u_I[-1]) per joint of a PD or PID after `reset(n, preload)` (which validates the preload
-    as run_episode does), else None: any other controller runs serially."""
-    if type(ctl) not in (PD, PID):
-        return None
+def _gains(ctl: Any, n: int, preload: Any) -> tuple[np.ndarray, np.ndarray, np.ndarray, np.ndarray]:
+    """(kp, kd/T, ki T, u_I[-1]) per joint of a controller that offers `lockstep_gains` (PD, PID), after
+    `reset(n, preload)` (which validates the preload as run_episode does)."""
     ctl.reset(n, preload)
+    kp, kd_T, ki_T, integral = ctl.lockstep_gains()
     one = np.ones(n)
-    return (one * ctl._kp, one * ctl._kd_T, one * getattr(ctl, "_ki_T", 0.0), one * getattr(ctl, "_I", 0.0))
+    return (one * kp, one * kd_T, one * ki_T, one * integral)
+
+
+def _offers_gains(ctl: Any, n: int) -> bool:
+    """True when the controller's `lockstep_gains()` (after a reset) describes its `step`: it runs vectorised."""
+    offer = getattr(ctl, "lockstep_gains", None)
+    if not callable(offer):
+        return False
+    ctl.reset(n)
+    return offer() is not None
 
 
 def _mujoco_error() -> type:
@@ -399,19 +422,15 @@ def _mujoco_error() -> type:
     return mujoco.FatalError
 
 
-def _kind(plant: Any) -> str:
-    from .plants.analytic import AnalyticJoint
-    from .plants.arm import MujocoArm, MujocoPlant
-    from .plants.mujoco import MujocoJoint
-
-    if type(plant) in (MujocoArm, MujocoPlant):
+def lockstep_kind(plant: Any) -> str:
+    """How a member is stepped: by the lanes its `lockstep()` offers (`mjilc.core.Plant`), "mujoco" for
+    `MujocoLanes`, "analytic" for `ExactJointLanes`, else "serial" (one at a time, through `step`)."""
+    offer = getattr(plant, "lockstep", None)
+    lanes = offer() if callable(offer) else None
+    if isinstance(lanes, MujocoLanes):
         return "mujoco"
-    if int(getattr(plant, "n_joints", 1)) != 1:
-        return "serial"
-    if type(plant) is AnalyticJoint:
+    if isinstance(lanes, ExactJointLanes):
         return "analytic"
-    if type(plant) is MujocoJoint and plant._stribeck is None:
-        return "mujoco"
     return "serial"
 
 
@@ -458,7 +477,7 @@ def run_episodes(
         if not isinstance(ref, Reference):
             raise ConfigError(f"references[{j}] must be an mjilc.reference.Reference, got {type(ref).__name__}")
         require(inj in INJECTIONS, f"injections[{j}] must be one of {INJECTIONS}, got {inj!r}")
-        kind = _kind(plant)
+        kind = lockstep_kind(plant)
         n = int(getattr(plant, "n_joints", 1))
         ctl = ff = gains = None
         if kind != "serial" and n == 1 and isinstance(ctls[j], ControllerParams):  # the paper's PD / PID
@@ -466,7 +485,7 @@ def run_episodes(
             ff = ffs[j] if ffs[j] is not None else InertiaFeedForward(c.J_ff)
         elif kind != "serial":
             ctl, ff = resolve(ctls[j], ffs[j], n)
-            if type(ctl) not in (PD, PID):
+            if not _offers_gains(ctl, n):
                 kind = "serial"
         if kind == "serial":
             fast.append({"j": j, "kind": "serial"})
@@ -660,15 +679,9 @@ def _lockstep(plants: list, items: list[dict], T: float, N: int, threads: int) -
         def member(a: np.ndarray) -> np.ndarray:
             return a[:, sl].reshape(shape)  # a view of the stacked lanes (copied where it is kept)
 
-        r, x, v = it["ref"].r, member(X).copy(), it["v"]
-        u_fb, u_I = member(UFB).copy(), member(UI).copy()
-        y = x + v
-        arrays = {"t": it["ref"].t, "r": r, "x": x, "y": y, "e": r - y, "velocity": member(XD).copy(),
-                  "u": u_fb + it["u_open"], "u_fb": u_fb, "u_ff": it["u_ff"], "u_fric": it["u_fric"],
-                  "u_ilc": it["u_ilc"], "u_I": u_I, "u_p": u_fb - u_I + it["u_fric"]}
-        for a in arrays.values():
-            a.setflags(write=False)
-        result.append(Episode(**arrays, injection=it["inj"]))
+        result.append(Episode.assemble(it["ref"], x=member(X).copy(), velocity=member(XD).copy(), noise=it["v"],
+                                       u_fb=member(UFB).copy(), u_I=member(UI).copy(), u_open=it["u_open"],
+                                       u_ff=it["u_ff"], u_fric=it["u_fric"], u_ilc=it["u_ilc"], injection=it["inj"]))
     return result
 
 

@@ -72,6 +72,13 @@ class PD:
         self._prev = e_c
         return fb, 0.0
 
+    def lockstep_gains(self) -> tuple[Any, Any, Any, Any] | None:
+        """(K_P, K_D/T, K_I T, u_I[-1]) as `step` uses them after `reset` (floats or per joint), for the lock-step
+        batch's vectorised controller; None for a subclass that overrides `step`."""
+        if type(self).step is not PD.step:
+            return None
+        return self._kp, self._kd_T, 0.0, 0.0
+
     def describe(self) -> dict:
         return {"kind": "pd", "kp": self.kp, "kd": self.kd, "T": self.T}
 
@@ -97,6 +104,11 @@ class PID(PD):
             require(I0.size == n_joints and bool(np.all(np.isfinite(I0))),
                     f"integral preload must be {n_joints} finite values, got {integral!r}")
             self._I = float(I0[0]) if n_joints == 1 else I0.copy()
+
+    def lockstep_gains(self) -> tuple[Any, Any, Any, Any] | None:
+        if type(self).step is not PID.step:
+            return None
+        return self._kp, self._kd_T, self._ki_T, self._I
 
     def step(self, e_c: Any) -> tuple[Any, Any]:
         self._I = self._I + self._ki_T * e_c

@@ -14,11 +14,41 @@ stepped in lock-step), a controller holds only its own filter memory, and learne
 
 from __future__ import annotations
 
+from dataclasses import dataclass
 from typing import Any, Protocol, runtime_checkable
 
 import numpy as np
 
-__all__ = ["Controller", "FeedForward", "FrictionLearnerProtocol", "ILCUpdate", "Plant"]
+__all__ = ["Controller", "ExactJointLanes", "FeedForward", "FrictionLearnerProtocol", "ILCUpdate", "MujocoLanes",
+           "Plant"]
+
+
+@dataclass(frozen=True)
+class MujocoLanes:
+    """What a MuJoCo plant offers the lock-step batch through `Plant.lockstep()`: its `model` and `data` and, per
+    joint j, the actuator `ctrl[j]` that drives it and its `qpos[j]`, `qvel[j]` addresses; `offsets`, (dof,
+    torque) pairs written into `qfrc_applied` before every sample (asymmetric Coulomb's constant part); and
+    `zero_warmstart`: every sample starts from a zero solver warm start (as `mujoco.rollout` does) rather than
+    carrying it. The batch then steps the plant as its own `step` does (docs/batch.md)."""
+
+    model: Any
+    data: Any
+    ctrl: tuple[int, ...]
+    qpos: tuple[int, ...]
+    qvel: tuple[int, ...]
+    offsets: tuple[tuple[int, float], ...] = ()
+    zero_warmstart: bool = False
+
+
+@dataclass(frozen=True)
+class ExactJointLanes:
+    """What an exact Coulomb-viscous joint offers the lock-step batch through `Plant.lockstep()`: J [kg m^2], f_c
+    [N m], f_v [N m s/rad] of eq. 28-29, whose closed form the batch evaluates over arrays; the state is read
+    and written through the plant's public `position`, `velocity` and `reset`."""
+
+    J: float
+    fc: float
+    fv: float
 
 
 @runtime_checkable
@@ -36,6 +66,10 @@ class Plant(Protocol):
       plant's `reset` places the joint and keeps the state it carries across trials (a temperature).
     - `params`: the plant's own parameters (a `JointParams` for the single joint). The learner's *model* is a
       separate argument of `learn(..., model=)`, so plant-model mismatch is one argument.
+    - `lockstep()` (optional): the plant's fast stepper for `run_episodes`, a `MujocoLanes` or an
+      `ExactJointLanes`, or None to be stepped one at a time through `step` (the default for a plant without
+      the method). A plant offers it only when its `step` is the one the lanes describe (a subclass that
+      overrides `step` gets None).
 
     A plant friction that a plant cannot represent raises `ConfigError` at construction.
     """

@@ -78,6 +78,23 @@ class Episode:
     def n_joints(self) -> int:
         return 1 if self.x.ndim == 1 else int(self.x.shape[1])
 
+    @classmethod
+    def assemble(cls, reference: Reference, *, x: np.ndarray, velocity: np.ndarray, noise: np.ndarray,
+                 u_fb: np.ndarray, u_I: np.ndarray, u_open: np.ndarray, u_ff: np.ndarray, u_fric: np.ndarray,
+                 u_ilc: np.ndarray, injection: Injection) -> "Episode":
+        """The one Episode assembly of the closed loops (`run_episode`, `run_episodes`): y = x + v, e = r - y,
+        u = u_fb + u_open, u_p = u_fb - u_I + u_fric (Section 3), every array made read-only."""
+        r = reference.r
+        y = x + noise
+        out = {
+            "t": reference.t, "r": r, "x": x, "y": y, "e": r - y, "velocity": velocity,
+            "u": u_fb + u_open, "u_fb": u_fb, "u_ff": u_ff, "u_fric": u_fric, "u_ilc": u_ilc, "u_I": u_I,
+            "u_p": u_fb - u_I + u_fric,
+        }
+        for a in out.values():
+            a.setflags(write=False)
+        return cls(**out, injection=injection)
+
     def as_2d(self, name: str) -> np.ndarray:
         """The signal `name` with shape (N, n), whatever n (a view for n = 1)."""
         a = getattr(self, name)
@@ -233,12 +250,5 @@ def run_episode(
         final = pos
     if not (np.all(np.isfinite(x)) and np.all(np.isfinite(final))):
         raise FloatingPointError("the closed loop produced a non-finite state; check gains and sample time")
-    y = x + v
-    out = {
-        "t": reference.t, "r": r, "x": x, "y": y, "e": r - y, "velocity": xd,
-        "u": u_fb + u_open, "u_fb": u_fb, "u_ff": u_ff, "u_fric": u_fric, "u_ilc": u_ilc, "u_I": u_I,
-        "u_p": u_fb - u_I + u_fric,
-    }
-    for a in out.values():
-        a.setflags(write=False)
-    return Episode(**out, injection=injection)
+    return Episode.assemble(reference, x=x, velocity=xd, noise=v, u_fb=u_fb, u_I=u_I, u_open=u_open, u_ff=u_ff,
+                            u_fric=u_fric, u_ilc=u_ilc, injection=injection)

@@ -21,6 +21,7 @@ from __future__ import annotations
 
 import math
 
+from ..core import ExactJointLanes
 from ..errors import ConfigError
 from .checks import StateJoint, check_duration, check_torque
 from ..params import JointParams
@@ -60,6 +61,14 @@ class AnalyticJoint(StateJoint):
         """The plant friction, Coulomb(params.fc, params.fv) (see `mjilc.plants.joint_friction`)."""
         return Coulomb.from_joint(self.params)
 
+    def lockstep(self) -> ExactJointLanes | None:
+        """J, f_c, f_v for the lock-step batch's vectorised closed form (`mjilc.core.ExactJointLanes`), or None
+        for a subclass that overrides `step`."""
+        if type(self).step is not AnalyticJoint.step:
+            return None
+        p = self.params
+        return ExactJointLanes(p.J, p.fc, p.fv)
+
     def step(self, torque: float, duration: float) -> tuple[float, float]:
         """Hold `torque` [N m] for `duration` [s]; return the new (position, velocity)."""
         check_torque(torque)
@@ -94,4 +103,6 @@ class AnalyticJoint(StateJoint):
         return x, v
 
 
-__all__ = ["AnalyticJoint"]
+interval_factors = _g_h  # the public name of g(a), h(a) (the lock-step batch evaluates the same factors)
+
+__all__ = ["AnalyticJoint", "interval_factors"]

@@ -25,6 +25,7 @@ from typing import Literal
 import mujoco
 import numpy as np
 
+from ..core import MujocoLanes
 from ..errors import ConfigError, require
 from ..model.friction import PerJointFriction
 from ..robots import MUJOCO_MIN_MASS, ROBOTS, Robot, arm_params, dh_fixed, rot_x
@@ -259,7 +260,7 @@ class MujocoPlant:
 
     def _vector(self, name: str, value, unit: str) -> np.ndarray:
         arr = np.asarray(value, dtype=float) if not isinstance(value, str) else None
-        if arr is not None and arr.ndim == 0 and self.n_joints == 1:  # a float for one joint (mjilc.core)
+        if arr is not None and arr.ndim == 0:  # a float: one joint's value (mjilc.core; any other n is refused below)
             arr = arr.reshape(1)
         if arr is None or arr.shape != (self.n_joints,):
             raise ConfigError(f"{name} must have shape ({self.n_joints},) for {self.robot}, got {value!r}")
@@ -293,6 +294,15 @@ class MujocoPlant:
         self.data.ctrl[:] = self._vector("torque", torque, "N m")
         mujoco.mj_step(self.model, self.data, n)
         return self.data.qpos.copy(), self.data.qvel.copy()
+
+    def lockstep(self) -> MujocoLanes | None:
+        """The lanes the lock-step batch steps this plant through (`mjilc.core.MujocoLanes`: motor k drives joint
+        k, checked when the model is built; q = qpos, qd = qvel; the warm start carried, as `mj_step` does), or
+        None for a subclass that overrides `step`."""
+        if type(self).step is not MujocoPlant.step:
+            return None
+        lanes = tuple(range(self.n_joints))
+        return MujocoLanes(self.model, self.data, lanes, lanes, lanes)
 
     def state(self) -> np.ndarray:
         """(q, qd) as one flat vector of length 2n."""

@@ -33,6 +33,7 @@ from pathlib import Path
 import mujoco
 import numpy as np
 
+from ..core import MujocoLanes
 from ..errors import ConfigError, finite, require
 from .checks import check_duration, check_state, check_torque
 from ..params import JointParams
@@ -407,6 +408,16 @@ class MujocoJoint:
         else:
             self._step_stribeck(n)
         return self._qpos.item(self._qadr), self._qvel.item(self._dadr)
+
+    def lockstep(self) -> MujocoLanes | None:
+        """The lanes the lock-step batch steps this joint through (`mjilc.core.MujocoLanes`: motor, qpos and qvel
+        addresses, the asymmetric offset, a zero warm start per sample), or None for Stribeck friction (its
+        per-substep update runs in `step`) and for a subclass that overrides `step`."""
+        if self._stribeck is not None or type(self).step is not MujocoJoint.step:
+            return None
+        offsets = ((self._dadr, self._offset),) if self._offset else ()
+        return MujocoLanes(self.model, self.data, (self._act,), (self._qadr,), (self._dadr,), offsets,
+                           zero_warmstart=True)
 
     def _step_stribeck(self, n: int) -> None:
         """n substeps, each after setting frictionloss to f_c + (f_s - f_c) e^{-(v/v_s)^2} at the current v."""
