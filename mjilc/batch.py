@@ -45,7 +45,7 @@ import numpy as np
 from .controllers import PD, PID, InertiaFeedForward, resolve
 from .core import ExactJointLanes, MujocoLanes
 from .errors import ConfigError, finite, require
-from .loop import INJECTIONS, PAPER_NOISE_VARIANCE, Episode, measurement_noise, run_episode, signal
+from .episode import INJECTIONS, PAPER_NOISE_VARIANCE, Episode, measurement_noise, serial_episode, signal
 from .params import ControllerParams
 from .reference import Reference
 
@@ -153,6 +153,33 @@ class AnalyticBatch:
         with np.errstate(all="ignore"):  # the event pass takes log1p and 0/0 where it discards the result
             self._step_rows(Z[0], Z[1], Z[2], Z[1:], np.asarray(u, dtype=float), Zn[0], Zn[1], Zn)
         return Zn[0], Zn[1]
+
+    def scalar_step(self) -> Any:
+        """For a batch of one member: `step(x, v, u) -> (x_new, v_new)` on Python floats, `_step_rows`'s
+        operations in its order (the closed form over the interval, the friction torque s f_c or clip(u, -f_c,
+        f_c) at rest, an event redone by `_events_scalar`), so that it gives the array pass's bits."""
+        require(len(self.plants) == 1, "scalar_step is the stepper of a batch of one member")
+        fc, mfc = float(self.fc[0]), float(self._mfc[0])
+        cx, cxn, decay, cvn = float(self.cx[0]), float(self.cxn[0]), float(self.decay_full[0]), float(self.cvn[0])
+        copysign, isfinite, events = math.copysign, math.isfinite, self._events_scalar
+        xa, va, na, xn, vn = np.empty(1), np.empty(1), np.empty(1), np.empty(1), np.empty(1)
+
+        def step(x: float, v: float, u: float) -> tuple[float, float]:
+            if v == 0.0:
+                net = u - min(max(u, mfc), fc)  # at rest: exactly 0 when stuck (eq. 29)
+            else:
+                net = u - copysign(fc, v)
+            x_new = x + (cx * v + cxn * net)
+            v_new = decay * v + cvn * net
+            if v != 0.0 and v * v_new <= 0.0:  # an event: the velocity reaches zero within the sample
+                if not isfinite(u):
+                    return math.nan, math.nan  # (a non-finite torque fails the member)
+                xa[0], va[0], na[0] = x, v, net
+                events([0], [u], xa, va, na, xn, vn)
+                return float(xn[0]), float(vn[0])
+            return x_new, v_new
+
+        return step
 
     def _step_rows(self, x, v, net, A, u, x_new, v_new, Zn) -> None:
         """`step` on rows, under the caller's `np.errstate(all="ignore")`: from x, v (rows 0 and 1 of a (3, B)
@@ -445,13 +472,16 @@ def run_episodes(
     friction_feedforwards: Any = None,
     noise_variances: Any = PAPER_NOISE_VARIANCE,
     seeds: Any = 0,
+    noises: Any = None,
     threads: int | None = None,
 ) -> list[Episode | Exception]:
     """One trial on each of the B `plants`, in lock-step (module docstring): member j is
     `run_episode(plants[j], references[j], controller=controllers[j], ...)`.
 
     Every keyword takes one value for all members or a `list` of B values (a tuple is one value, e.g. the seed
-    (seed, k)). `threads`: MuJoCo's threads (default: the cores). Returns B entries in order, each the member's
+    (seed, k)). `noises`: explicit measurement noise per member (None: eq. 30 from the variance and the seed).
+    `threads`: MuJoCo's threads (default: the cores). A group of one single-joint member whose plant offers a
+    scalar stepper (`MujocoLanes.scalar`) runs the batch's operations in Python floats (`_scalar_episode`). Returns B entries in order, each the member's
     `Episode` or, if that member failed (a non-finite state or torque), the exception `run_episode` would have
     raised. Bad arguments raise `ConfigError` before anything runs.
     """
@@ -465,8 +495,9 @@ def run_episodes(
     ilcs = _per_member("ilc_inputs", ilc_inputs, B)
     injs = _per_member("injections", injections, B)
     frics = _per_member("friction_feedforwards", friction_feedforwards, B)
-    noises = _per_member("noise_variances", noise_variances, B)
+    variances = _per_member("noise_variances", noise_variances, B)
     seeds_ = _per_member("seeds", seeds, B)
+    explicit = _per_member("noises", noises, B)
     require(len({id(p) for p in plants}) == B, "run_episodes needs B distinct plant objects (each holds its state)")
 
     out: list[Episode | Exception | None] = [None] * B
@@ -475,8 +506,9 @@ def run_episodes(
     for j, plant in enumerate(plants):
         ref, inj = refs[j], injs[j]
         if not isinstance(ref, Reference):
-            raise ConfigError(f"references[{j}] must be an mjilc.reference.Reference, got {type(ref).__name__}")
-        require(inj in INJECTIONS, f"injections[{j}] must be one of {INJECTIONS}, got {inj!r}")
+            raise ConfigError(f"{_arg('references', j, B)} must be an mjilc.reference.Reference, got "
+                              f"{type(ref).__name__}")
+        require(inj in INJECTIONS, f"{_arg('injections', j, B)} must be one of {INJECTIONS}, got {inj!r}")
         kind = lockstep_kind(plant)
         n = int(getattr(plant, "n_joints", 1))
         ctl = ff = gains = None
@@ -493,11 +525,13 @@ def run_episodes(
         T = finite("controller T", ctl.T, "s")
         require(abs(ref.T - T) <= 1e-12 * T,
                 f"reference sample time {ref.T!r} s differs from controller T = {T!r} s; build the reference at T")
-        require(ref.n_joints == n, f"references[{j}] has {ref.n_joints} joint(s), the plant {n}")
+        require(ref.n_joints == n, f"{_arg('references', j, B)} has {ref.n_joints} joint(s), the plant {n}; build "
+                                   "the reference with one column per joint")
         N = ref.N
         u_ilc = signal("ilc_input", ilcs[j], N, n)
         u_fric = signal("friction_feedforward", frics[j], N, n)
-        v = measurement_noise(N, noises[j], seeds_[j], n)
+        v = measurement_noise(N, variances[j], seeds_[j], n) if explicit[j] is None else \
+            signal("noise", explicit[j], N, n)
         if type(ff) is InertiaFeedForward and n == 1:  # eq. 32 depends only on the reference and J*: once per pair
             J = ff.J if ff.J is not None else plant.params.J
             key = (id(ref), J) if isinstance(J, (int, float)) else None  # (an array J: computed, not cached)
@@ -525,16 +559,17 @@ def run_episodes(
             except ConfigError as exc:
                 out[j] = exc
                 continue
-        fast.append({"j": j, "kind": kind, "n": n, "ref": ref, "T": T, "N": N, "r_c": r_c, "v": v,
+        scalar = kind == "mujoco" and bool(getattr(plant.lockstep(), "scalar", False))  # (one joint: MujocoLanes)
+        fast.append({"j": j, "kind": kind, "n": n, "ref": ref, "T": T, "N": N, "r_c": r_c, "v": v, "scalar": scalar,
                      "u_open": u_open, "u_ff": u_ff, "u_fric": u_fric, "u_ilc": u_ilc, "gains": gains, "inj": inj})
 
-    for item in fast:  # the members that cannot be batched: serially, exactly run_episode
+    for item in fast:  # the members that cannot be batched: one at a time through their own `step`
         if item["kind"] == "serial":
             j = item["j"]
             try:
-                out[j] = run_episode(plants[j], refs[j], controller=ctls[j], feedforward=ffs[j],
-                                     ilc_input=ilcs[j], injection=injs[j], friction_feedforward=frics[j],
-                                     noise_variance=noises[j], seed=seeds_[j])
+                out[j] = serial_episode(plants[j], refs[j], controller=ctls[j], feedforward=ffs[j],
+                                        ilc_input=ilcs[j], injection=injs[j], friction_feedforward=frics[j],
+                                        noise_variance=variances[j], seed=seeds_[j], noise=explicit[j])
             except (FloatingPointError, ConfigError, _mujoco_error()) as exc:  # what fails this member alone
                 out[j] = exc
     # the batched members, grouped by (T, N): one lock-step loop per group
@@ -543,9 +578,80 @@ def run_episodes(
         if item["kind"] != "serial":
             groups.setdefault((item["T"], item["N"]), []).append(item)
     for (T, N), items in groups.items():
+        if len(items) == 1 and (items[0]["scalar"] or items[0]["kind"] == "analytic"):  # one single joint:
+            out[items[0]["j"]] = _scalar_episode(plants[items[0]["j"]], items[0])  # the scalar stepper, same bits
+            continue
         for item, ep in zip(items, _lockstep([plants[it["j"]] for it in items], items, T, N, threads)):
             out[item["j"]] = ep
     return out  # type: ignore[return-value]
+
+
+def _arg(plural: str, j: int, B: int) -> str:
+    """How a message names member j's argument: "reference" for one member (run_episode), "references[j]"."""
+    return plural[:-1] if B == 1 else f"{plural}[{j}]"
+
+
+def _scalar_episode(plant: Any, it: dict) -> Episode | Exception:
+    """`_lockstep` for one single-joint member in Python floats: the same operations in the same order
+    (e_c = (r_c - v) - x; the PD as (-(kd/T)) e_prev + (kp + kd/T) e; the PID's u_I += ki T e, then u_fb += u_I;
+    u = u_fb + u_open; a non-finite torque fails the member and zero is held instead), each sample stepped by
+    the plant's own `step`, which runs what `MujocoBatch.step` runs for its lanes (`MujocoLanes`: the zero warm
+    start, the offsets). So the episode is the batch's bit for bit, at the speed of a scalar loop."""
+    N, T = it["N"], it["T"]
+    kp, kdT, kiT, integ = (float(g[0]) for g in it["gains"])
+    K0, K1 = -kdT, kp + kdT
+    pd_only = kiT == 0.0 and integ == 0.0
+    rcv = (it["r_c"] - it["v"]).tolist()
+    uo = it["u_open"].tolist()
+    x, xd, u_fb, u_I = np.empty(N), np.empty(N), np.empty(N), np.zeros(N)
+    plant.reset(float(it["ref"].r[0]), 0.0)
+    pos, vel = float(plant.position), float(plant.velocity)
+    isfinite, error = math.isfinite, _mujoco_error()
+    exact = it["kind"] == "analytic"
+    if exact:  # the vectorised closed form's operations on floats; the plant's state written back at the end
+        exact_step = AnalyticBatch([plant], T).scalar_step()
+
+        def step(u: float, T: float) -> tuple[float, float]:
+            return exact_step(pos, vel, u)
+    else:
+        step = plant.step
+    failed: str | None = None
+    mj_error: Exception | None = None
+    e_prev = 0.0
+    for i in range(N):
+        x[i] = pos
+        xd[i] = vel
+        e = rcv[i] - pos
+        fb = K0 * e_prev + K1 * e
+        if not pd_only:
+            integ = integ + kiT * e
+            u_I[i] = integ
+            fb = fb + integ
+        u_fb[i] = fb
+        u = fb + uo[i]
+        if failed is not None or not isfinite(u):
+            if failed is None:
+                failed = f"torque must be finite, got {u!r} N m"
+            if exact:  # the exact batch carries the non-finite torque on (the member has failed)
+                pos, vel = math.nan, math.nan
+                continue
+            u = 0.0
+        if mj_error is None:
+            try:
+                pos, vel = step(u, T)
+            except error as exc:  # the member keeps its state, as in the batch
+                mj_error = exc
+        e_prev = e
+    if exact:
+        _place(plant, pos, vel)  # the final state (a failed member's plant stays where it started)
+    if failed is not None:
+        return ConfigError(failed)
+    if mj_error is not None:
+        return mj_error
+    if not (np.all(np.isfinite(x)) and isfinite(pos)):
+        return FloatingPointError("the closed loop produced a non-finite state; check gains and sample time")
+    return Episode.assemble(it["ref"], x=x, velocity=xd, noise=it["v"], u_fb=u_fb, u_I=u_I, u_open=it["u_open"],
+                            u_ff=it["u_ff"], u_fric=it["u_fric"], u_ilc=it["u_ilc"], injection=it["inj"])
 
 
 def _lockstep(plants: list, items: list[dict], T: float, N: int, threads: int) -> list[Episode | Exception]:

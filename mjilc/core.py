@@ -38,6 +38,8 @@ class MujocoLanes:
     qvel: tuple[int, ...]
     offsets: tuple[tuple[int, float], ...] = ()
     zero_warmstart: bool = False
+    scalar: bool = False  # one joint whose `step(float, T)` returns floats and has `position`, `velocity`: a batch of
+    # one such member runs the batch's operations in Python floats (the scalar stepper), the same bits
 
 
 @dataclass(frozen=True)

@@ -95,9 +95,18 @@ def test_stribeck_keeps_its_shape_and_a_ramp_is_linear():
     assert p.friction.fs == pytest.approx(0.15) and p.friction.vs == 0.1  # f_s / f_c kept
 
 
+class SerialJoint(type(analytic_plant())):
+    """The plain plant stepped, like every wrapper, through its own `step` (it overrides it, so it offers no fast
+    stepper: `Plant.lockstep()` is None)."""
+
+    def step(self, torque, duration):
+        return super().step(torque, duration)
+
+
 def test_a_constant_schedule_is_the_plain_plant_bit_for_bit():
+    # both run through their own step (the serial stepper): the same operations on the same numbers
     ref = paper(duration=2.0)
-    plain = Learner("combined", plant=analytic_plant(), reference=ref)
+    plain = Learner("combined", plant=SerialJoint(), reference=ref)
     drifting = Learner("combined", plant=DriftingPlant(BUILDS["analytic"], Coulomb(), ScheduleDrift()), reference=ref)
     drive([plain, drifting], 4)
     assert plain.norms == drifting.norms

@@ -132,3 +132,26 @@ def test_the_order_and_the_company_do_not_matter(order):
     b = _run(names[::-1])[::-1]
     for x, y, name in zip(a, b, names):
         _assert_identical(x, y, name)
+
+
+def test_run_episode_is_the_batch_of_one_bit_for_bit():
+    from mjilc.loop import run_episode
+
+    for i, (name, m) in enumerate(MEMBERS.items()):
+        ep = run_episode(m[0](), m[1], controller=m[2](), feedforward=m[3](), ilc_input=m[4], seed=(11, i))
+        _assert_identical(ep, _run([name], threads=1)[0], name)
+
+
+def test_the_scalar_stepper_is_the_lockstep_loop():
+    # a group of one single MuJoCo joint runs in Python floats (MujocoLanes.scalar); with a second member in the
+    # group the same member runs in the NumPy lock-step loop: the same doubles, also for a PID with a preload
+    from mjilc.batch import run_episodes as batch
+
+    pid = PID(kp=12.7, kd=0.4, ki=20.0, T=0.01)
+    u = 2e-3 * np.random.default_rng(3).standard_normal(SHORT.N)
+    alone = batch([MujocoJoint(friction=AsymmetricCoulomb())], SHORT, controllers=[pid], ilc_inputs=[u], seeds=4)[0]
+    pair = batch([MujocoJoint(friction=AsymmetricCoulomb()), MujocoJoint()], SHORT,
+                 controllers=[PID(kp=12.7, kd=0.4, ki=20.0, T=0.01), ControllerParams()], ilc_inputs=[u, None],
+                 seeds=4)[0]
+    _assert_identical(alone, pair, "pid")
+    assert np.any(alone.u_I != 0.0)

@@ -417,7 +417,7 @@ class MujocoJoint:
             return None
         offsets = ((self._dadr, self._offset),) if self._offset else ()
         return MujocoLanes(self.model, self.data, (self._act,), (self._qadr,), (self._dadr,), offsets,
-                           zero_warmstart=True)
+                           zero_warmstart=True, scalar=True)
 
     def _step_stribeck(self, n: int) -> None:
         """n substeps, each after setting frictionloss to f_c + (f_s - f_c) e^{-(v/v_s)^2} at the current v."""
