@@ -38,7 +38,7 @@ from scipy.linalg import expm
 
 from .controllers import PID
 from .errors import ConfigError, finite, require
-from .reference import Reference, _quintic, samples_in
+from .reference import Reference, out_and_back, paper, point_to_point, samples_in
 from .robots import ArmParams, arm_params, forward_kinematics
 
 __all__ = ["ARM_SAMPLE_TIME", "ARM_TRIAL_DURATION", "ArmReference", "DEFAULT_BANDWIDTH", "InverseDynamicsFeedForward", "PIDDesign",
@@ -264,9 +264,10 @@ def _arm_inputs(params: ArmParams, q0, amplitude, T) -> tuple[np.ndarray, np.nda
 
 def cosine_reference(params: ArmParams, q0, *, amplitude: Any = None, period: float = DEFAULT_PERIOD,
                      duration: float = ARM_TRIAL_DURATION, T: float = ARM_SAMPLE_TIME) -> ArmReference:
-    """The paper's out-and-back per joint: r_j = q0_j + A_j (1 - cos(2 pi t / P)) / 2, every velocity crossing
-    zero at t = P/2, P, 3P/2, ...; the amplitudes A_j [rad] (default `default_amplitudes`) must keep every joint
-    within its limits."""
+    """The paper's out-and-back per joint: r_j = q0_j + A_j (1 - cos(2 pi t / P)) / 2 (`mjilc.reference.paper`
+    with per-joint amplitudes and start), every velocity crossing zero at t = P/2, P, 3P/2, ...; the amplitudes
+    A_j [rad] (default `default_amplitudes`) must keep every joint within its limits; with the acceleration
+    A_j w^2 cos(w t) / 2 for the inverse-dynamics feed-forward."""
     q0, A, T = _arm_inputs(params, q0, amplitude, T)
     P = finite("period", period, "s")
     require(P > 0, f"period must be > 0, got {P!r} s")
@@ -274,19 +275,20 @@ def cosine_reference(params: ArmParams, q0, *, amplitude: Any = None, period: fl
     require(N * params.n_joints <= MAX_LIFTED, f"duration {duration!r} s gives N * n = {N * params.n_joints} > "
                                                f"{MAX_LIFTED}; shorten the trial (N = duration / T)")
     _check_limits(params, q0 + np.minimum(A, 0), q0 + np.maximum(A, 0), "reference")
+    ref = paper(T, amplitude=A, period=P, duration=duration, start=q0)
     t = (np.arange(N) * T)[:, None]
     w = 2 * math.pi / P
-    r = q0 + A * (1 - np.cos(w * t)) / 2
-    v = A * w * np.sin(w * t) / 2
     a = A * w * w * np.cos(w * t) / 2
-    return ArmReference(T, r, v, "arm_cosine", {"robot": params.name, "start": q0.tolist(), "amplitudes": A.tolist(),
-                                                "period": P, "duration": N * T}, acceleration=a)
+    return ArmReference(T, ref.r, ref.velocity, "arm_cosine", {"robot": params.name, "start": q0.tolist(),
+                                                               "amplitudes": A.tolist(), "period": P,
+                                                               "duration": N * T}, acceleration=a)
 
 
 def quintic_reference(params: ArmParams, q0, *, amplitude: Any = None, move_time: float = 1.0, dwell: float = 0.5,
                       T: float = ARM_SAMPLE_TIME) -> ArmReference:
-    """Point to point and back per joint: rest `dwell`, a quintic (minimum-jerk) move by A_j in `move_time`,
-    rest, the move back, rest (3 dwell + 2 move_time in all); zero velocity and acceleration at the ends."""
+    """Point to point and back per joint (`mjilc.reference.point_to_point` with per-joint moves and start): rest
+    `dwell`, a quintic (minimum-jerk) move by A_j in `move_time`, rest, the move back, rest (3 dwell + 2 move_time
+    in all); zero velocity and acceleration at the ends."""
     q0, A, T = _arm_inputs(params, q0, amplitude, T)
     tm = finite("move_time", move_time, "s")
     tw = finite("dwell", dwell, "s")
@@ -296,20 +298,9 @@ def quintic_reference(params: ArmParams, q0, *, amplitude: Any = None, move_time
     require(N * params.n_joints <= MAX_LIFTED, f"3 dwell + 2 move_time gives N * n = {N * params.n_joints} > {MAX_LIFTED}; "
                                                "shorten the trial")
     _check_limits(params, q0 + np.minimum(A, 0), q0 + np.maximum(A, 0), "reference")
-    t = np.arange(N) * T
-    s = np.zeros(N)
-    ds = np.zeros(N)
-    dds = np.zeros(N)
-    for t0, sign, base in ((tw, 1.0, 0.0), (2 * tw + tm, -1.0, 1.0)):
-        inside = (t >= t0) & (t < t0 + tm)
-        x = (t[inside] - t0) / tm
-        p, dp = _quintic(x)
-        s[inside] = base + sign * p
-        ds[inside] = sign * dp / tm
-        dds[inside] = sign * 60 * x * (1 - x) * (1 - 2 * x) / tm ** 2
-        s[t >= t0 + tm] = base + sign
-    r = q0 + A * s[:, None]
-    return ArmReference(T, r, A * ds[:, None], "arm_quintic",
+    ref = point_to_point(T, distance=A, move_time=tm, dwell=tw, start=q0)
+    _, _, dds = out_and_back(T, tm, tw)
+    return ArmReference(T, ref.r, ref.velocity, "arm_quintic",
                         {"robot": params.name, "start": q0.tolist(), "amplitudes": A.tolist(), "move_time": tm,
                          "dwell": tw}, acceleration=A * dds[:, None])
 

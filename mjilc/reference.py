@@ -8,6 +8,7 @@ learned friction feed-forward, paper Section 5-6). The default is the paper's ba
 from __future__ import annotations
 
 import math
+from typing import Any
 from dataclasses import dataclass, field
 
 import numpy as np
@@ -77,36 +78,107 @@ class Reference:
         return {"name": self.name, "T": self.T, "N": self.N, **self.params}
 
 
-def paper(T: float = 0.01, *, amplitude: float = 1.0, period: float = 2.0, duration: float = 4.0) -> Reference:
-    """The paper's back-and-forth motion: r = (A/2)(1 - cos 2 pi t/P), r' = (A pi/P) sin 2 pi t/P."""
+def _per_joint_values(name: str, value: Any, unit: str) -> np.ndarray:
+    """A 1-D sequence of finite values (one per joint) as a float array, or `ConfigError` naming `name`."""
+    a = np.asarray(value, dtype=float)
+    require(a.ndim == 1 and a.size >= 1, f"{name} must be a number or one number per joint, got {value!r}")
+    for j, x in enumerate(a.tolist()):
+        finite(f"{name}[{j}]", x, unit)
+    return a
+
+
+def _joints(amplitude: Any, start: Any, what: str) -> tuple[np.ndarray, np.ndarray] | None:
+    """(A, q0) per joint when either is a sequence (the other broadcast), None for the single joint's floats."""
+    if np.ndim(amplitude) == 0 and np.ndim(start) == 0:
+        return None
+    A = _per_joint_values(what, amplitude, "rad") if np.ndim(amplitude) else None
+    q0 = _per_joint_values("start", start, "rad") if np.ndim(start) else None
+    n = (A if A is not None else q0).size
+    A = A if A is not None else np.full(n, finite(what, amplitude, "rad"))
+    q0 = q0 if q0 is not None else np.full(n, finite("start", start, "rad"))
+    require(A.size == q0.size, f"{what} has {A.size} values and start {q0.size}; give one per joint")
+    return A, q0
+
+
+def paper(T: float = 0.01, *, amplitude: Any = 1.0, period: float = 2.0, duration: float = 4.0,
+          start: Any = 0.0) -> Reference:
+    """The paper's back-and-forth motion: r = (A/2)(1 - cos 2 pi t/P), r' = (A pi/P) sin 2 pi t/P, shape (N,).
+
+    Per joint when `amplitude` or `start` is a sequence (one value per joint, the other broadcast): r_j = q0_j +
+    A_j (1 - cos 2 pi t/P) / 2, shape (N, n), what the arm's `cosine_reference` builds (the same doubles: the
+    halving is exact, so (A/2) x and (A x)/2 agree to the bit)."""
     T = finite("T", T, "s")
     require(T > 0, f"T must be > 0, got {T!r} s")
-    A = finite("amplitude", amplitude, "rad")
     P = finite("period", period, "s")
     require(P > 0, f"period must be > 0, got {P!r} s")
+    joints = _joints(amplitude, start, "amplitude")
+    if joints is not None:
+        A, q0 = joints
+        N = samples_in(finite("duration", duration, "s"), T)
+        t = (np.arange(N) * T)[:, None]
+        w = 2 * math.pi / P
+        return Reference(T, q0 + A * (1 - np.cos(w * t)) / 2, A * w * np.sin(w * t) / 2, "paper",
+                         {"amplitude": A.tolist(), "start": q0.tolist(), "period": P, "duration": N * T})
+    A = finite("amplitude", amplitude, "rad")
+    x0 = finite("start", start, "rad")
     n = samples_in(finite("duration", duration, "s"), T)
     t = np.arange(n) * T
     w = 2 * math.pi / P
-    return Reference(
-        T, 0.5 * A * (1 - np.cos(w * t)), 0.5 * A * w * np.sin(w * t), "paper",
-        {"amplitude": A, "period": P, "duration": n * T},
-    )
+    r = 0.5 * A * (1 - np.cos(w * t))
+    params = {"amplitude": A, "period": P, "duration": n * T}
+    if x0 != 0.0:  # (a start at 0 adds nothing, not even to the description)
+        r = x0 + r
+        params["start"] = x0
+    return Reference(T, r, 0.5 * A * w * np.sin(w * t), "paper", params)
 
 
-def _quintic(s: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+def quintic(s: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
     """Minimum-jerk blend on s in [0, 1]: p = 10 s^3 - 15 s^4 + 6 s^5 and dp/ds."""
     return s**3 * (10 - 15 * s + 6 * s * s), 30 * s * s * (1 - s) ** 2
 
 
+_quintic = quintic  # (the former private name)
+
+
+def out_and_back(T: float, move_time: float, dwell: float) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+    """The normalised point-to-point profile s(t) in [0, 1] and its first and second time derivatives over
+    3 dwell + 2 move_time: rest, a quintic move 0 -> 1 in `move_time`, rest, the move back, rest."""
+    tm = finite("move_time", move_time, "s")
+    tw = finite("dwell", dwell, "s")
+    require(tm > 0, f"move_time must be > 0, got {tm!r} s")
+    require(tw >= 0, f"dwell must be >= 0, got {tw!r} s")
+    N = samples_in(3 * tw + 2 * tm, T, "3 dwell + 2 move_time")
+    t = np.arange(N) * T
+    s, ds, dds = np.zeros(N), np.zeros(N), np.zeros(N)
+    for t0, sign, base in ((tw, 1.0, 0.0), (2 * tw + tm, -1.0, 1.0)):
+        inside = (t >= t0) & (t < t0 + tm)
+        x = (t[inside] - t0) / tm
+        p, dp = quintic(x)
+        s[inside] = base + sign * p
+        ds[inside] = sign * dp / tm
+        dds[inside] = sign * 60 * x * (1 - x) * (1 - 2 * x) / tm ** 2
+        s[t >= t0 + tm] = base + sign
+    return s, ds, dds
+
+
 def point_to_point(
-    T: float = 0.01, *, distance: float = 1.0, move_time: float = 1.0, dwell: float = 0.5, start: float = 0.0
+    T: float = 0.01, *, distance: Any = 1.0, move_time: float = 1.0, dwell: float = 0.5, start: Any = 0.0
 ) -> Reference:
     """Out and back with dwells: rest `dwell`, quintic move of `distance` in `move_time`, rest, move back, rest.
 
-    Starts and ends at `start` [rad] with zero velocity and acceleration; total 3 dwell + 2 move_time.
+    Starts and ends at `start` [rad] with zero velocity and acceleration; total 3 dwell + 2 move_time. Per joint
+    when `distance` or `start` is a sequence: r_j = q0_j + D_j s(t) (`out_and_back`), shape (N, n), what the
+    arm's `quintic_reference` builds.
     """
     T = finite("T", T, "s")
     require(T > 0, f"T must be > 0, got {T!r} s")
+    joints = _joints(distance, start, "distance")
+    if joints is not None:
+        D, q0 = joints
+        s, ds, _ = out_and_back(T, move_time, dwell)
+        return Reference(T, q0 + D * s[:, None], D * ds[:, None], "point_to_point",
+                         {"distance": D.tolist(), "move_time": float(move_time), "dwell": float(dwell),
+                          "start": q0.tolist()})
     D = finite("distance", distance, "rad")
     tm = finite("move_time", move_time, "s")
     tw = finite("dwell", dwell, "s")
@@ -119,7 +191,7 @@ def point_to_point(
     v = np.zeros(n)
     for t0, sign, base in ((tw, 1.0, x0), (2 * tw + tm, -1.0, x0 + D)):
         inside = (t >= t0) & (t < t0 + tm)
-        p, dp = _quintic((t[inside] - t0) / tm)
+        p, dp = quintic((t[inside] - t0) / tm)
         r[inside] = base + sign * D * p
         v[inside] = sign * D * dp / tm
         r[t >= t0 + tm] = base + sign * D
@@ -201,4 +273,5 @@ def load_csv(path: str, T: float | None = None) -> Reference:
     return from_samples(np.frombuffer(cols["r"], dtype=float), spacing, velocity=vel, name=f"csv:{path}")
 
 
-__all__ = ["MAX_SAMPLES", "Reference", "from_samples", "load_csv", "paper", "point_to_point", "samples_in"]
+__all__ = ["MAX_SAMPLES", "Reference", "from_samples", "load_csv", "out_and_back", "paper", "point_to_point", "quintic",
+           "samples_in"]
