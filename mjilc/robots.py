@@ -8,8 +8,9 @@ Conventions (both arms): standard (distal) Denavit-Hartenberg, the transform fro
 Rz(q_i) Tz(d_i) Tx(a_i) Rx(alpha_i); joint i turns about z_{i-1}; link i's centre of mass r_i and its inertia
 I_i about the centre of mass are expressed in frame i. Gravity is 9.81 m/s^2 along -z of the base frame.
 
-Joint friction (referred to the joint): tau_f = -(f_v qd + f_c+ ) when qd > 0, -(f_v qd - f_c-) when qd < 0;
-at rest the joint stays stuck while the torque that would hold it lies in [-f_c-, f_c+].
+Joint friction (referred to the joint): one law per joint, `Drive.friction` (`mjilc.model.friction`, the one
+sign convention M qdd + h = tau - tau_F): tau_F = f_v qd + f_c+ when qd > 0, f_v qd - f_c- when qd < 0; at rest
+the joint stays stuck while the torque that would hold it lies in [-f_c-, f_c+].
 """
 
 from __future__ import annotations
@@ -21,6 +22,8 @@ from typing import Literal
 import numpy as np
 
 from .errors import ConfigError, finite, require
+from .model.friction import AsymmetricCoulomb, Coulomb, PerJointFriction, PlantFriction
+from .params import JointParams
 
 GRAVITY = 9.81  # [m/s^2], along -z of the base frame
 MAX_MASS_SCALE = 10.0  # a model error beyond 10x a link's mass is another robot, not an error
@@ -75,23 +78,25 @@ class Link:
 class Drive:
     """A joint's drive train referred to the joint side.
 
-    armature: reflected motor inertia G^2 Jm [kg m^2]; damping: viscous friction f_v = G^2 B [N m s/rad];
-    fc_pos, fc_neg: Coulomb friction |G| Tc+ when moving positive, |G| |Tc-| when moving negative (both
-    magnitudes) [N m]; limits (lower, upper) [rad]; gear: G (motor turns per joint turn, sign = direction).
+    armature: reflected motor inertia G^2 Jm [kg m^2]; friction: the joint's friction law (`mjilc.model.friction`;
+    the tables use `AsymmetricCoulomb(|G| Tc+, |G| |Tc-|, G^2 B)`: viscous f_v = G^2 B [N m s/rad], Coulomb
+    levels moving positive and negative, both magnitudes [N m]); limits (lower, upper) [rad]; gear: G (motor
+    turns per joint turn, sign = direction). `damping`, `fc_pos`, `fc_neg`, `frictionloss` and `offset` are
+    views of `friction` (the former fields).
     """
 
     armature: float
-    damping: float
-    fc_pos: float
-    fc_neg: float
+    friction: PlantFriction
     limits: tuple[float, float] = (-math.inf, math.inf)
     gear: float = 1.0
 
     def __post_init__(self) -> None:
-        for name, unit in (("armature", "kg m^2"), ("damping", "N m s/rad"), ("fc_pos", "N m"), ("fc_neg", "N m")):
-            v = finite(name, getattr(self, name), unit)
-            require(v >= 0, f"{name} must be >= 0 (a magnitude), got {v!r} {unit}")
-            object.__setattr__(self, name, v)
+        v = finite("armature", self.armature, "kg m^2")
+        require(v >= 0, f"armature must be >= 0 (a magnitude), got {v!r} kg m^2")
+        object.__setattr__(self, "armature", v)
+        require(isinstance(self.friction, PlantFriction),
+                f"a drive's friction must be a PlantFriction (Coulomb, AsymmetricCoulomb, Stribeck, LuGre), got "
+                f"{type(self.friction).__name__}")
         lo, hi = (float(x) for x in self.limits)
         require(not (math.isnan(lo) or math.isnan(hi)) and lo < hi, f"limits must be (lower < upper), got {self.limits!r}")
         object.__setattr__(self, "limits", (lo, hi))
@@ -100,14 +105,29 @@ class Drive:
         object.__setattr__(self, "gear", g)
 
     @property
+    def damping(self) -> float:
+        """f_v [N m s/rad]: the viscous coefficient (MuJoCo's joint damping)."""
+        return self.friction.fv
+
+    @property
+    def fc_pos(self) -> float:
+        """f_c+ [N m]: the Coulomb level moving positive."""
+        return PerJointFriction((self.friction,)).fc_pos[0]
+
+    @property
+    def fc_neg(self) -> float:
+        """f_c- [N m]: the Coulomb magnitude moving negative."""
+        return PerJointFriction((self.friction,)).fc_neg[0]
+
+    @property
     def frictionloss(self) -> float:
         """(f_c+ + f_c-)/2 [N m]: the symmetric level MuJoCo's frictionloss carries (half the band's width)."""
-        return 0.5 * (self.fc_pos + self.fc_neg)
+        return float(PerJointFriction((self.friction,)).frictionloss[0])
 
     @property
     def offset(self) -> float:
         """(f_c+ - f_c-)/2 [N m]: the band's centre; the constant torque -offset completes the asymmetry."""
-        return 0.5 * (self.fc_pos - self.fc_neg)
+        return float(PerJointFriction((self.friction,)).offset[0])
 
 
 @dataclass(frozen=True)
@@ -124,16 +144,19 @@ class MotorSide:
 
     def drive(self) -> Drive:
         g2 = self.G * self.G
-        return Drive(armature=g2 * self.Jm, damping=g2 * self.B, fc_pos=abs(self.G) * self.Tc_pos,
-                     fc_neg=abs(self.G) * abs(self.Tc_neg),
+        return Drive(armature=g2 * self.Jm,
+                     friction=AsymmetricCoulomb(fc_pos=abs(self.G) * self.Tc_pos, fc_neg=abs(self.G) * abs(self.Tc_neg),
+                                                fv=g2 * self.B),
                      limits=(math.radians(self.limits_deg[0]), math.radians(self.limits_deg[1])), gear=self.G)
 
 
 @dataclass(frozen=True)
-class ArmParams:
-    """A serial arm of revolute joints: DH links, drives, tool offset, reference poses.
+class Robot:
+    """A serial robot of n revolute joints: DH links, drives (each with its friction law), tool offset, poses.
 
-    name: "puma560" or "two_link". links, drives: one per joint. tool: the tool frame's origin [m] in the
+    The one description of what is simulated, for any n: `single_joint(J, friction)` is the paper's joint (one
+    link), `puma560()` and `two_link()` the arms (`ArmParams` is this class's former name, kept as an alias).
+    name: "single_joint", "puma560", "two_link" or your own. links, drives: one per joint. tool: the tool frame's origin [m] in the
     last DH frame (its axes are that frame's). poses: named joint vectors [rad]. gravity [m/s^2] along -z of
     the world. base_tilt [rad]: the DH base frame is the world frame turned by this angle about world x.
     """
@@ -191,13 +214,36 @@ class ArmParams:
             raise ConfigError(f"{self.name} has no pose {name!r}; choose one of {sorted(self.poses)}")
         return self.poses[name].copy()
 
-    def friction_torque(self, qd: np.ndarray) -> np.ndarray:
-        """tau_f(qd) [N m] for a moving joint (0 Coulomb part at qd = 0): -(f_v qd + f_c+-) opposing motion."""
-        qd = np.asarray(qd, dtype=float)
-        coulomb = np.where(qd > 0, self.fc_pos, np.where(qd < 0, -self.fc_neg, 0.0))
-        return -(self.damping * qd + coulomb)
+    @property
+    def friction(self) -> PerJointFriction:
+        """The friction law of every joint (its drive's), `mjilc.model.friction.PerJointFriction`."""
+        return PerJointFriction(tuple(d.friction for d in self.drives))
 
-    def with_model_error(self, mass_scale=1.0, payload: float = 0.0) -> "ArmParams":
+    def friction_torque(self, qd: np.ndarray) -> np.ndarray:
+        """The torque friction exerts on the joints [N m] at qd (n,) or (N, n) [rad/s]: -tau_F(qd), the sign of a
+        plant's `friction_torque` read-out (kept for old callers; the law is `friction.torque`, tau_F)."""
+        return -self.friction.torque(qd)
+
+    @property
+    def joint_params(self) -> JointParams:
+        """A one-link robot as `JointParams(J, fc, fv)` (the view the single-joint code reads): J the inertia
+        about the joint axis (the link's, moved to the axis, plus the drive's armature) [kg m^2], fc and fv the
+        Coulomb-viscous summary of the joint's friction law (`PlantFriction.joint_params`)."""
+        require(self.n_joints == 1, f"joint_params is the view of a one-link robot; {self.name} has "
+                                    f"{self.n_joints} joints")
+        link, drive = self.links[0], self.drives[0]
+        R, p = dh_fixed(link)
+        r = p + R @ np.array(link.com)  # centre of mass in the joint's frame (axis z)
+        I = R @ np.diag(link.inertia) @ R.T
+        J = float(I[2, 2] + link.mass * (r[0] * r[0] + r[1] * r[1]) + drive.armature)
+        return drive.friction.joint_params(J)
+
+    @property
+    def J(self) -> float:
+        """A one-link robot's inertia about its axis [kg m^2] (`joint_params.J`; eq. 32's J* by default)."""
+        return self.joint_params.J
+
+    def with_model_error(self, mass_scale=1.0, payload: float = 0.0) -> "Robot":
         """A learner's nominal model: each link's mass and inertia times `mass_scale` (a float, or one per link,
         each in (0, MAX_MASS_SCALE]) and a point `payload` [kg] at the tool frame's origin, in
         [0, total link mass], merged into the last link (parallel axes).
@@ -231,11 +277,27 @@ class ArmParams:
             links[-1] = replace(last, mass=m, com=tuple(c), inertia=tuple(np.diag(inertia)))
         return replace(self, links=tuple(links))
 
-    def with_link_mass(self, index: int, mass: float) -> "ArmParams":
+    def with_link_mass(self, index: int, mass: float) -> "Robot":
         """A copy with link `index` (0-based) given `mass` [kg] (e.g. MuJoCo's minimum for a massless link)."""
         links = list(self.links)
         links[index] = replace(links[index], mass=mass)
         return replace(self, links=tuple(links))
+
+
+ArmParams = Robot  # the former name (an arm's table), kept for old callers
+
+
+def single_joint(J: float = JointParams.J, friction: PlantFriction | None = None) -> Robot:
+    """The paper's joint (eq. 28-29, Section 6) as a one-link robot: a body of inertia J [kg m^2] about the
+    vertical hinge axis (mass 1 kg on the axis, diagonal inertia (J, J, J), as assets/robot_joint.xml), no
+    armature, no gravity, and `friction` (default `Coulomb()`, the paper's f_c and f_v) as its drive's law.
+    `single_joint(J, friction).joint_params` is `JointParams(J, fc, fv)`."""
+    J = finite("J", J, "kg m^2")
+    require(J > 0, f"J must be > 0, got {J!r} kg m^2; use the joint's inertia about its axis")
+    law = Coulomb() if friction is None else friction
+    link = Link(d=0.0, a=0.0, alpha=0.0, mass=1.0, com=(0.0, 0.0, 0.0), inertia=(J, J, J))
+    return Robot(name="single_joint", links=(link,), drives=(Drive(armature=0.0, friction=law),),
+                 poses={"zero": (0.0,)}, gravity=0.0)
 
 
 # --- frames ------------------------------------------------------------------------------------------------
@@ -255,7 +317,7 @@ def dh_fixed(link: Link) -> tuple[np.ndarray, np.ndarray]:
     return rot_x(link.alpha), np.array([link.a, 0.0, link.d])
 
 
-def forward_kinematics(params: ArmParams, q) -> tuple[np.ndarray, np.ndarray]:
+def forward_kinematics(params: Robot, q) -> tuple[np.ndarray, np.ndarray]:
     """Tool frame (position [m], rotation matrix) in the world by the plain product of DH transforms."""
     q = np.asarray(q, dtype=float)
     R, p = rot_x(params.base_tilt), np.zeros(3)
@@ -302,9 +364,9 @@ PUMA560_HOLDING_TORQUE_QN = (0.0, 31.6399, 6.03514, 0.0, 0.0282528, 0.0)
 PUMA560_HOLDING_TORQUE_DIGITS = 6  # significant figures quoted in the source
 
 
-def puma560() -> ArmParams:
+def puma560() -> Robot:
     """The PUMA 560 (consistent inertias, link 1 massless as published, tool 0.1 m along z6)."""
-    return ArmParams(name="puma560", links=PUMA560_LINKS, drives=tuple(m.drive() for m in PUMA560_MOTORS),
+    return Robot(name="puma560", links=PUMA560_LINKS, drives=tuple(m.drive() for m in PUMA560_MOTORS),
                      tool=(0.0, 0.0, 0.1), poses=PUMA560_POSES)
 
 
@@ -343,7 +405,7 @@ class TwoLinkParams:
             require(min(vals) >= 0, f"{name} must be >= 0 per joint, got {vals!r}")
             object.__setattr__(self, name, vals)
 
-    def arm(self) -> ArmParams:
+    def arm(self) -> Robot:
         """The same arm as DH links (alpha = 0, a = l, theta about the planar normal) for the generic code.
 
         The DH base frame is the world rotated +90 deg about x, so that its z axis is world -y; the planar
@@ -356,9 +418,9 @@ class TwoLinkParams:
             Link(d=0.0, a=self.l2, alpha=0.0, mass=self.m2, com=(self.lc2 - self.l2, 0, 0),
                  inertia=(1e-4, self.I2, self.I2)),
         )
-        drives = tuple(Drive(armature=self.armature[i], damping=self.damping[i], fc_pos=self.fc_pos[i],
-                             fc_neg=self.fc_neg[i]) for i in range(2))
-        return ArmParams(name="two_link", links=links, drives=drives, tool=(0.0, 0.0, 0.0),
+        drives = tuple(Drive(armature=self.armature[i], friction=AsymmetricCoulomb(
+            fc_pos=self.fc_pos[i], fc_neg=self.fc_neg[i], fv=self.damping[i])) for i in range(2))
+        return Robot(name="two_link", links=links, drives=drives, tool=(0.0, 0.0, 0.0),
                          poses={"down": (-_HALF_PI, 0.0), "horizontal": (0.0, 0.0), "up": (_HALF_PI, 0.0)},
                          gravity=self.gravity, base_tilt=_HALF_PI)
 
@@ -394,11 +456,11 @@ class TwoLinkParams:
         return np.array([x, 0.0, z])
 
 
-def two_link() -> ArmParams:
+def two_link() -> Robot:
     return TwoLinkParams().arm()
 
 
-def arm_params(robot: str) -> ArmParams:
+def arm_params(robot: str) -> Robot:
     """The parameter table of `robot` ("puma560" or "two_link")."""
     if robot == "puma560":
         return puma560()
@@ -409,4 +471,5 @@ def arm_params(robot: str) -> ArmParams:
 
 __all__ = ["ArmParams", "Drive", "GRAVITY", "Link", "MAX_MASS_SCALE", "MUJOCO_MIN_MASS", "MotorSide",
            "PUMA560_HOLDING_TORQUE_QN",
-           "ROBOTS", "TwoLinkParams", "arm_params", "forward_kinematics", "puma560", "two_link"]
+           "ROBOTS", "Robot", "TwoLinkParams", "arm_params", "forward_kinematics", "puma560", "single_joint",
+           "two_link"]

@@ -18,7 +18,6 @@ timeconst / 2 of order 1e-8 rad/s for these inertias.
 from __future__ import annotations
 
 import math
-from dataclasses import dataclass
 from importlib import resources
 from pathlib import Path
 from typing import Literal
@@ -26,10 +25,13 @@ from typing import Literal
 import mujoco
 import numpy as np
 
-from ..errors import ConfigError, finite, require
-from ..robots import MUJOCO_MIN_MASS, ROBOTS, ArmParams, arm_params, dh_fixed, rot_x
+from ..core import MujocoLanes
+from ..errors import ConfigError, require
+from ..model.friction import PerJointFriction
+from ..robots import MUJOCO_MIN_MASS, ROBOTS, Robot, arm_params, dh_fixed, rot_x
 from .checks import check_duration
-from .mujoco import DEFAULT_TIMESTEP, INTEGRATORS, MujocoSettings
+from .mujoco import DEFAULT_TIMESTEP, MujocoSettings, write_friction, write_options
+from .mujoco import asset_path as _asset_path
 
 JOINT_NAMES = ("joint1", "joint2", "joint3", "joint4", "joint5", "joint6")
 TOOL_SITE = "tool"
@@ -55,7 +57,7 @@ def _vec(v) -> str:
     return " ".join(_num(x) for x in v)
 
 
-def mjcf_text(params: ArmParams, *, timestep: float = DEFAULT_TIMESTEP) -> str:
+def mjcf_text(params: Robot, *, timestep: float = DEFAULT_TIMESTEP) -> str:
     """The MJCF of `params` (deterministic text; the committed assets are its output)."""
     n = params.n_joints
     mass_floor = {i: MUJOCO_MIN_MASS for i, lk in enumerate(params.links) if lk.mass < MUJOCO_MIN_MASS}
@@ -138,60 +140,17 @@ def mjcf_text(params: ArmParams, *, timestep: float = DEFAULT_TIMESTEP) -> str:
 
 
 def asset_path(robot: str) -> Path:
-    """The bundled MJCF of `robot`: inside the installed wheel (mjilc/assets/), else the source tree's assets/."""
+    """The bundled MJCF of the arm `robot` ("puma560" or "two_link"): `mjilc.plants.mujoco.asset_path`."""
     require(robot in ROBOTS, f"unknown robot {robot!r}; choose one of {list(ROBOTS)}")
-    name = f"{robot}.xml"
-    packaged = resources.files("mjilc") / "assets" / name
-    if packaged.is_file():
-        return Path(str(packaged))
-    source = Path(__file__).resolve().parents[2] / "assets" / name
-    if source.is_file():
-        return source
-    raise FileNotFoundError(f"{name} is neither in the mjilc package nor in ../assets; reinstall mjilc")
+    return _asset_path(robot)
 
 
-@dataclass(frozen=True)
-class FrictionTable:
-    """Per-joint friction at the joint: fv [N m s/rad] (viscous), fc_pos and fc_neg [N m] (the Coulomb levels
-    moving positive and negative, both magnitudes). Same fields as `mjilc.plants.stickslip.ArmFriction`;
-    `MujocoArm` takes either (any object with these three per-joint sequences)."""
+class FrictionTable(PerJointFriction):
+    """Former name: `FrictionTable(fv, fc_pos, fc_neg)` is `PerJointFriction.from_levels(fv, fc_pos, fc_neg)`
+    (`mjilc.model.friction`); `FrictionTable.of`, `.none` and `.viscous_only` are `PerJointFriction`'s."""
 
-    fv: tuple[float, ...]
-    fc_pos: tuple[float, ...]
-    fc_neg: tuple[float, ...]
-
-    def __post_init__(self) -> None:
-        n = len(tuple(self.fv))
-        for name in ("fv", "fc_pos", "fc_neg"):
-            vals = tuple(finite(f"friction {name}", v) for v in getattr(self, name))
-            require(len(vals) == n, f"friction {name} has {len(vals)} entries, fv has {n}; give one per joint")
-            require(min(vals, default=0.0) >= 0, f"friction {name} must be >= 0 per joint, got {vals!r}")
-            object.__setattr__(self, name, vals)
-
-    @classmethod
-    def of(cls, params: ArmParams) -> "FrictionTable":
-        """The table's viscous and asymmetric Coulomb friction."""
-        return cls(tuple(params.damping), tuple(params.fc_pos), tuple(params.fc_neg))
-
-    @classmethod
-    def none(cls, n: int) -> "FrictionTable":
-        return cls((0.0,) * n, (0.0,) * n, (0.0,) * n)
-
-    @classmethod
-    def viscous_only(cls, params: ArmParams) -> "FrictionTable":
-        """The table's viscous friction, no Coulomb friction."""
-        n = params.n_joints
-        return cls(tuple(params.damping), (0.0,) * n, (0.0,) * n)
-
-    @property
-    def frictionloss(self) -> np.ndarray:
-        """(f_c+ + f_c-)/2 per joint [N m]."""
-        return 0.5 * (np.array(self.fc_pos) + np.array(self.fc_neg))
-
-    @property
-    def offset(self) -> np.ndarray:
-        """(f_c+ - f_c-)/2 per joint [N m]."""
-        return 0.5 * (np.array(self.fc_pos) - np.array(self.fc_neg))
+    def __new__(cls, fv, fc_pos, fc_neg):  # type: ignore[misc]
+        return PerJointFriction.from_levels(fv, fc_pos, fc_neg)
 
 
 def _first_line(exc: Exception) -> str:
@@ -199,57 +158,54 @@ def _first_line(exc: Exception) -> str:
     return text.splitlines()[0] if text else type(exc).__name__
 
 
-class MujocoArm:
-    """A serial arm in MuJoCo with the `Plant` protocol of the n-joint core.
+class MujocoPlant:
+    """A serial robot of n joints in MuJoCo with the `Plant` protocol of the n-joint core.
 
-    robot: "puma560" or "two_link". params: another parameter table of that robot (e.g. a learner's nominal
-    model, `ArmParams.with_model_error`), compiled from `mjcf_text(params)`; mjcf: another MJCF file with
-    the same joints (joint1..joint<n>, each driven by a gear-1 motor) and a site "tool"; default the bundled
-    asset. friction: "table" (the viscous and asymmetric Coulomb friction of `params`, the default), "none"
-    (no damping, no Coulomb: the rigid body with armature only) or a `FrictionTable` (or any object with
-    per-joint fv, fc_pos, fc_neg, such as `mjilc.plants.stickslip.ArmFriction`). settings: timestep,
-    integrator and friction-solver options; the friction time constant is rewritten to 2 x timestep unless
-    given.
+    `MujocoPlant(robot)` compiles the MJCF generated from the `Robot` (`mjcf_text`: links, drives, tool) and writes
+    each joint's friction law into it (`write_friction`: frictionloss and damping, the asymmetric part as a
+    constant torque in `qfrc_applied`); `MujocoPlant.from_mjcf(path, robot)` loads another MJCF file with the
+    robot's joints (joint1..joint<n>, each driven by a gear-1 motor, and a site "tool") and writes the friction
+    into it; `MujocoPlant.bundled(name)` is the bundled asset of "puma560" or "two_link".
+    friction: "table" (the robot's own laws, the default), "none" (no damping, no Coulomb: the rigid body with
+    armature only), a `PerJointFriction` (or one Coulomb or AsymmetricCoulomb law per joint, or any object with
+    per-joint fv, fc_pos, fc_neg). settings: timestep, integrator and friction-solver options; the friction
+    time constant is rewritten to 2 x timestep unless given.
 
     `step(torque, duration)` holds `torque` (shape (n,), N m) for duration / timestep substeps through
-    `mujoco.mj_step(m, d, nstep)` and returns copies of (q, qd). `state()` is (q, qd) concatenated.
+    `mujoco.mj_step(m, d, nstep)` and returns copies of (q, qd). `state()` is (q, qd) concatenated. A one-link
+    `MujocoPlant(single_joint())` compiles to the model of `MujocoJoint` (tests/test_mujoco_plant.py); the
+    single joint keeps `MujocoJoint` for its scalar hot loop and its Stribeck and LuGre friction.
     """
 
-    def __init__(
-        self,
-        robot: str = "puma560",
-        *,
-        params: ArmParams | None = None,
-        mjcf: str | Path | None = None,
-        friction: FrictionName | FrictionTable = "table",
-        settings: MujocoSettings | None = None,
-        timestep: float | None = None,
-    ) -> None:
-        if robot not in ROBOTS:
-            raise ConfigError(f"unknown robot {robot!r}; choose one of {list(ROBOTS)}")
-        self.robot = robot
-        if params is not None:
-            require(isinstance(params, ArmParams) and params.name == robot,
-                    f"params must be an ArmParams of {robot}, got {getattr(params, 'name', type(params).__name__)!r}")
-            require(mjcf is None, "give params or mjcf, not both (params are compiled to their own MJCF)")
-        self.params: ArmParams = params if params is not None else arm_params(robot)
-        self.n_joints = self.params.n_joints
-        if settings is None:
-            settings = MujocoSettings(timestep=DEFAULT_TIMESTEP if timestep is None else timestep)
-        elif timestep is not None and timestep != settings.timestep:
-            raise ConfigError(f"timestep={timestep!r} s disagrees with settings.timestep={settings.timestep!r} s")
-        self.settings = settings
-        if isinstance(friction, str):
-            if friction not in ("table", "none"):
-                raise ConfigError(f"friction must be 'table', 'none' or per-joint fv, fc_pos, fc_neg, got {friction!r}")
-            self.friction = FrictionTable.of(self.params) if friction == "table" else FrictionTable.none(self.n_joints)
-        elif all(hasattr(friction, k) for k in ("fv", "fc_pos", "fc_neg")):
-            self.friction = FrictionTable(tuple(friction.fv), tuple(friction.fc_pos), tuple(friction.fc_neg))
-            require(len(self.friction.fv) == self.n_joints,
-                    f"friction has {len(self.friction.fv)} joints, {robot} has {self.n_joints}; give one per joint")
-        else:
-            raise ConfigError(f"friction must be 'table', 'none' or per-joint fv, fc_pos, fc_neg, got {friction!r}")
-        self.mjcf = Path(mjcf) if mjcf is not None else (None if params is not None else asset_path(robot))
+    def __init__(self, robot: Robot, *, settings: MujocoSettings | None = None,
+                 friction: FrictionName | PerJointFriction = "table") -> None:
+        self._setup(robot, settings, friction, None)
+
+    @classmethod
+    def from_mjcf(cls, path: str | Path, robot: Robot, *, settings: MujocoSettings | None = None,
+                  friction: FrictionName | PerJointFriction = "table") -> "MujocoPlant":
+        """The MJCF file `path` (its masses and geometry) with `robot`'s friction written in."""
+        self = cls.__new__(cls)
+        self._setup(robot, settings, friction, Path(path))
+        return self
+
+    @classmethod
+    def bundled(cls, name: str, *, settings: MujocoSettings | None = None,
+                friction: FrictionName | PerJointFriction = "table") -> "MujocoPlant":
+        """The bundled asset of the arm `name` ("puma560" or "two_link", `asset_path`) with its table."""
+        return cls.from_mjcf(asset_path(name), arm_params(name), settings=settings, friction=friction)
+
+    def _setup(self, robot: Robot, settings: MujocoSettings | None, friction, mjcf: Path | None) -> None:
+        require(isinstance(robot, Robot), f"robot must be a Robot (single_joint(), puma560(), two_link()), got "
+                                          f"{type(robot).__name__}")
+        require(settings is None or isinstance(settings, MujocoSettings),
+                f"settings must be a MujocoSettings, got {type(settings).__name__}")
+        self.robot = robot.name
+        self.params: Robot = robot
+        self.n_joints = robot.n_joints
+        self.settings = settings if settings is not None else MujocoSettings()
+        self.friction = PerJointFriction.coerce(friction, self.n_joints, table=robot.friction, robot=robot.name)
+        self.mjcf = mjcf
         self.model = self._build()
         self.data = mujoco.MjData(self.model)
         self._offset = -self.friction.offset
@@ -269,7 +225,7 @@ class MujocoArm:
         except Exception as exc:
             raise ConfigError(f"MJCF {str(path)!r} does not load: {_first_line(exc)}") from None
         names = [j.name for j in spec.joints]
-        want = list(JOINT_NAMES[:n])
+        want = [f"joint{i + 1}" for i in range(n)]
         require(names == want and all(j.type == mujoco.mjtJoint.mjJNT_HINGE for j in spec.joints),
                 f"MJCF {str(path)!r} must have exactly the hinge joints {want} of {self.robot}, it has {names}")
         motors = {a.target: a for a in spec.actuators}
@@ -278,20 +234,9 @@ class MujocoArm:
                 f"<motor joint=\"{missing[0] if missing else ''}\" gear=\"1\"/>")
         require(any(s.name == TOOL_SITE for s in spec.sites),
                 f"MJCF {str(path)!r} needs a site named {TOOL_SITE!r} at the tool frame")
-        fr = self.friction
-        for i, joint in enumerate(spec.joints):
-            damping = np.zeros(np.shape(joint.damping)) if np.ndim(joint.damping) else 0.0
-            if np.ndim(damping):
-                damping[0] = fr.fv[i]  # MuJoCo 4: [linear, quadratic, cubic]; only the linear term
-            else:
-                damping = fr.fv[i]
-            joint.damping = damping
-            joint.frictionloss = float(fr.frictionloss[i])
-            joint.solref_friction = list(self.settings.resolved_solref())
-            joint.solimp_friction = list(self.settings.solimp_friction)
-        spec.option.timestep = self.settings.timestep
-        spec.option.integrator = INTEGRATORS[self.settings.integrator]
-        spec.option.noslip_iterations = self.settings.noslip_iterations
+        for joint, law in zip(spec.joints, self.friction):
+            write_friction(joint, law, self.settings)
+        write_options(spec, self.settings)
         try:
             model = spec.compile()
         except Exception as exc:
@@ -302,7 +247,7 @@ class MujocoArm:
             require(act == i and model.actuator_trnid[i, 0] == i
                     and model.actuator_biastype[i] == mujoco.mjtBias.mjBIAS_NONE
                     and model.actuator_gainprm[i, 0] == 1.0 and model.actuator_gear[i, 0] == 1.0,
-                    f"MJCF {str(path)!r}: actuator {i} must be motor{i + 1}, gear 1, no bias, on {JOINT_NAMES[i]}")
+                    f"MJCF {str(path)!r}: actuator {i} must be motor{i + 1}, gear 1, no bias, on {want[i]}")
         model.actuator_ctrllimited[:] = 0
         model.actuator_forcelimited[:] = 0
         return model
@@ -315,6 +260,8 @@ class MujocoArm:
 
     def _vector(self, name: str, value, unit: str) -> np.ndarray:
         arr = np.asarray(value, dtype=float) if not isinstance(value, str) else None
+        if arr is not None and arr.ndim == 0:  # a float: one joint's value (mjilc.core; any other n is refused below)
+            arr = arr.reshape(1)
         if arr is None or arr.shape != (self.n_joints,):
             raise ConfigError(f"{name} must have shape ({self.n_joints},) for {self.robot}, got {value!r}")
         if not np.all(np.isfinite(arr)):
@@ -332,14 +279,12 @@ class MujocoArm:
         mujoco.mj_forward(self.model, self.data)
 
     def substeps(self, duration: float) -> int:
+        """duration / timestep as a whole number, or `ConfigError` (`MujocoSettings.substeps`, the one check)."""
         cached_duration, cached_n = self._nstep_cache
         if duration == cached_duration:
             return cached_n
         check_duration(duration)
-        n = round(duration / self.timestep)
-        if n < 1 or abs(n * self.timestep - duration) > 1e-9 * duration:
-            raise ConfigError(f"duration {duration!r} s is not a whole number of MuJoCo timesteps ({self.timestep!r} s); "
-                              "choose a timestep that divides it")
+        n = self.settings.substeps(duration)
         self._nstep_cache = (duration, n)
         return n
 
@@ -349,6 +294,15 @@ class MujocoArm:
         self.data.ctrl[:] = self._vector("torque", torque, "N m")
         mujoco.mj_step(self.model, self.data, n)
         return self.data.qpos.copy(), self.data.qvel.copy()
+
+    def lockstep(self) -> MujocoLanes | None:
+        """The lanes the lock-step batch steps this plant through (`mjilc.core.MujocoLanes`: motor k drives joint
+        k, checked when the model is built; q = qpos, qd = qvel; the warm start carried, as `mj_step` does), or
+        None for a subclass that overrides `step`."""
+        if type(self).step is not MujocoPlant.step:
+            return None
+        lanes = tuple(range(self.n_joints))
+        return MujocoLanes(self.model, self.data, lanes, lanes, lanes)
 
     def state(self) -> np.ndarray:
         """(q, qd) as one flat vector of length 2n."""
@@ -430,4 +384,40 @@ class MujocoArm:
         }
 
 
-__all__ = ["FrictionTable", "JOINT_NAMES", "MujocoArm", "TOOL_SITE", "asset_path", "mjcf_text"]
+
+class MujocoArm(MujocoPlant):
+    """The former constructor of `MujocoPlant` by arm name, kept: `MujocoArm(robot, *, params, mjcf, friction,
+    settings, timestep)`.
+
+    robot: "puma560" or "two_link". params: another table of that robot (e.g. a learner's nominal model,
+    `Robot.with_model_error`), compiled from `mjcf_text(params)` (= `MujocoPlant(params)`); mjcf: another MJCF
+    file with the same joints (= `MujocoPlant.from_mjcf(mjcf, table)`); default the bundled asset
+    (= `MujocoPlant.bundled(robot)`). timestep: shorthand for settings=MujocoSettings(timestep=...).
+    """
+
+    def __init__(
+        self,
+        robot: str = "puma560",
+        *,
+        params: Robot | None = None,
+        mjcf: str | Path | None = None,
+        friction: FrictionName | PerJointFriction = "table",
+        settings: MujocoSettings | None = None,
+        timestep: float | None = None,
+    ) -> None:
+        if robot not in ROBOTS:
+            raise ConfigError(f"unknown robot {robot!r}; choose one of {list(ROBOTS)}")
+        if params is not None:
+            require(isinstance(params, Robot) and params.name == robot,
+                    f"params must be an ArmParams of {robot}, got {getattr(params, 'name', type(params).__name__)!r}")
+            require(mjcf is None, "give params or mjcf, not both (params are compiled to their own MJCF)")
+        if settings is None:
+            settings = MujocoSettings(timestep=DEFAULT_TIMESTEP if timestep is None else timestep)
+        elif timestep is not None and timestep != settings.timestep:
+            raise ConfigError(f"timestep={timestep!r} s disagrees with settings.timestep={settings.timestep!r} s")
+        table = params if params is not None else arm_params(robot)
+        path = Path(mjcf) if mjcf is not None else (None if params is not None else asset_path(robot))
+        self._setup(table, settings, friction, path)
+
+
+__all__ = ["FrictionTable", "JOINT_NAMES", "MujocoArm", "MujocoPlant", "TOOL_SITE", "asset_path", "mjcf_text"]
