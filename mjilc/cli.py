@@ -87,6 +87,26 @@ def _replay(args: argparse.Namespace) -> int:
     return 0
 
 
+def _identify(args: argparse.Namespace) -> int:
+    from .servo.identify import format_identify, identify
+
+    result = identify(args.logs, model=args.model, validate_kp=args.validate_kp, loto=args.loto, out=args.out,
+                      force=args.force, progress=True if args.progress else None)
+    print(format_identify(result))
+    print(f"wrote {Path(args.out) / 'identified.toml'}, identify.json, identify.rrd and "
+          f"{len(result['training']) + len(result['held_out'])} figure(s) in {args.out}")
+    return 0 if result["converged"] and all(lo["converged"] for lo in result.get("loto", [])) else 1
+
+
+def kp_or_none(text: str) -> float | None:
+    if text.strip().lower() == "none":
+        return None
+    value = finite_float(text)
+    if value < 0:
+        raise argparse.ArgumentTypeError(f"expected a kp >= 0 or 'none', got {text!r}")
+    return value
+
+
 def nonnegative_int(text: str) -> int:
     try:
         value = int(text)
@@ -357,6 +377,18 @@ def build_parser() -> argparse.ArgumentParser:
     _add_output_options(p, "results/replay")
     p.set_defaults(func=_replay)
 
+    p = sub.add_parser("identify", help="fit the XL330 servo model to BAM's logs by least squares: identified.toml, "
+                                         "identify.json, figures, .rrd (docs/servo.md)")
+    p.add_argument("logs", metavar="LOG", nargs="+", help="BAM log files (.json or .json.gz, raw or processed)")
+    p.add_argument("--model", choices=("m1", "m2", "m3", "m4", "m5", "m6", "ours"), default="ours",
+                   help="the model to fit (default ours: M3 and a temperature-dependent R, docs/servo.md)")
+    p.add_argument("--validate-kp", type=kp_or_none, default=800.0, metavar="KP",
+                   help="hold out the logs at this kp (default 800), or 'none' to fit on all")
+    p.add_argument("--loto", action="store_true", help="also fit leaving each trajectory out in turn")
+    p.add_argument("--progress", action="store_true", help="progress lines on stderr even when it is not a terminal")
+    _add_output_options(p, "results/identify")
+    p.set_defaults(func=_identify)
+
     p = sub.add_parser("run", help="run an experiment file (TOML); see the README for the schema")
     p.add_argument("experiment", help="EXPERIMENT.toml")
     p.add_argument("--plant", choices=("mujoco", "analytic", "both"), default=None,
@@ -389,5 +421,5 @@ if __name__ == "__main__":
     sys.exit(main())
 
 
-__all__ = ["build_parser", "cutoff_arg", "finite_float", "main", "nonnegative_int", "positive_float",
+__all__ = ["build_parser", "cutoff_arg", "finite_float", "kp_or_none", "main", "nonnegative_int", "positive_float",
            "positive_int"]

@@ -74,7 +74,7 @@ def test_coefficient_arrays_pass_through_for_perturbed_sets(batch):
     q = rollout(c2, batch)
     np.testing.assert_array_equal(q[0], q[2])
     assert not np.allclose(q[1], q[0]) and not np.allclose(q[3], q[0])
-    with pytest.raises(ConfigError, match=r"shape \(P, 15\)"):
+    with pytest.raises(ConfigError, match=r"shape \(P, 17\)"):
         rollout(np.zeros((2, 3)), batch)
 
 

@@ -30,7 +30,7 @@ import numpy as np
 
 from ..errors import ConfigError
 from .logs import ServoLog
-from .model import (ALPHA, ARMATURE, COEFFICIENTS, FV, KT, Q_OFFSET, R_, VELOCITY_LIMIT, ServoParams,
+from .model import (ALPHA, ARMATURE, COEFFICIENTS, FV, IMAX, KT, Q_OFFSET, R_, RTEMP, T_REF, VELOCITY_LIMIT, ServoParams,
                     firmware_duty, friction_budget, gravity_torque, motor_torque)
 
 
@@ -40,7 +40,9 @@ class LogBatch:
 
     goal [rad], enable (bool), position [rad] (the measurement, NaN-free, padded with the last value), mask
     (True on real samples); q0 [rad], v0 [rad/s] (entry 0); kp, vin [V], mass [kg], length [m], dt [s];
-    names: the files' basenames."""
+    names: the files' basenames; supply [V]: the logged input_volts (the header's vin where absent), read only
+    by `rollout(..., supply="measured")`; temp [deg C]: the logged temperature (T_REF where absent), read when a
+    parameter set has r_temp != 0."""
 
     names: tuple[str, ...]
     goal: np.ndarray
@@ -54,6 +56,8 @@ class LogBatch:
     mass: np.ndarray
     length: np.ndarray
     dt: np.ndarray
+    supply: np.ndarray | None = None
+    temp: np.ndarray | None = None
 
     @classmethod
     def of(cls, logs: Sequence[ServoLog]) -> LogBatch:
@@ -77,7 +81,10 @@ class LogBatch:
                    kp=np.array([log.kp for log in logs], dtype=float),
                    vin=np.array([log.vin for log in logs], dtype=float),
                    mass=np.array([log.mass for log in logs]), length=np.array([log.length for log in logs]),
-                   dt=np.array([log.dt for log in logs], dtype=float))
+                   dt=np.array([log.dt for log in logs], dtype=float),
+                   supply=np.stack([pad(np.where(np.isfinite(log.input_volts), log.input_volts, log.vin))
+                                    for log in logs]),
+                   temp=np.stack([pad(np.where(np.isfinite(log.temp), log.temp, T_REF)) for log in logs]))
 
     @property
     def L(self) -> int:
@@ -89,7 +96,7 @@ class LogBatch:
 
 
 def coefficient_matrix(params: ServoParams | Sequence[ServoParams] | np.ndarray) -> np.ndarray:
-    """Parameter sets as an array (P, 15) of `COEFFICIENTS` (an array is checked and passed through)."""
+    """Parameter sets as an array (P, 16) of `COEFFICIENTS` (an array is checked and passed through)."""
     if isinstance(params, ServoParams):
         return params.coefficients()[None, :]
     if isinstance(params, np.ndarray):
@@ -100,24 +107,31 @@ def coefficient_matrix(params: ServoParams | Sequence[ServoParams] | np.ndarray)
             raise ConfigError(f"coefficients must have shape (P, {len(COEFFICIENTS)}), got {params.shape}")
         if not np.all(np.isfinite(c)):
             raise ConfigError("coefficients must be finite")
-        if np.any(c[:, [KT, R_]] <= 0) or np.any(c[:, ALPHA] <= 0):
-            raise ConfigError("coefficients need kt, R, alpha > 0")
+        if np.any(c[:, [KT, R_, IMAX]] <= 0) or np.any(c[:, ALPHA] <= 0):
+            raise ConfigError("coefficients need kt, R, alpha, i_max > 0")
         return c
     sets = list(params)
     if not sets or not all(isinstance(p, ServoParams) for p in sets):
-        raise ConfigError("params must be a ServoParams, a non-empty sequence of them, or a (P, 15) array")
+        raise ConfigError(f"params must be a ServoParams, a non-empty sequence of them, or a (P, {len(COEFFICIENTS)}) "
+                          "array")
     return np.stack([p.coefficients() for p in sets])
 
 
 def rollout(params: ServoParams | Sequence[ServoParams] | np.ndarray, logs: LogBatch | Sequence[ServoLog], *,
-            velocities: bool = False) -> np.ndarray | tuple[np.ndarray, np.ndarray]:
+            velocities: bool = False, supply: str = "header") -> np.ndarray | tuple[np.ndarray, np.ndarray]:
     """Free-run every parameter set on every log with BAM's discretisation (module docstring).
 
+    supply: "header" (BAM's: the log header's vin throughout) or "measured" (the logged input_volts of each
+    sample, in the duty's current window and in V = vin * duty: a candidate of docs/servo.md "Ours").
     Returns q_sim of shape (P, L, N) [rad] (and v_sim [rad/s] when `velocities`), sample n before step n."""
+    if supply not in ("header", "measured"):
+        raise ConfigError(f"supply must be 'header' or 'measured', got {supply!r}")
     batch = logs if isinstance(logs, LogBatch) else LogBatch.of(logs)
     c = coefficient_matrix(params)[:, None, :]  # (P, 1, K): broadcast over logs
     P, L, N = c.shape[0], batch.L, batch.N
-    kt, R, off, fv = c[..., KT], c[..., R_], c[..., Q_OFFSET], c[..., FV]
+    r_temp = c[..., RTEMP]  # (P, 1)
+    thermal = bool(np.any(r_temp != 0))
+    kt, R, off, fv, i_max = c[..., KT], c[..., R_], c[..., Q_OFFSET], c[..., FV], c[..., IMAX]
     inertia = batch.mass * batch.length**2 + c[..., ARMATURE]  # (P, L)
     dt = batch.dt
     kp, vin, mass, length = batch.kp, batch.vin, batch.mass, batch.length
@@ -130,7 +144,11 @@ def rollout(params: ServoParams | Sequence[ServoParams] | np.ndarray, logs: LogB
         q_sim[:, :, n] = q
         if v_sim is not None:
             v_sim[:, :, n] = v
-        volts = vin * firmware_duty(batch.goal[:, n], q, v, kp, vin, kt, R)
+        if supply == "measured":
+            vin = batch.supply[:, n]
+        if thermal:
+            R = c[..., R_] * (1.0 + r_temp * (batch.temp[:, n] - T_REF))
+        volts = vin * firmware_duty(batch.goal[:, n], q, v, kp, vin, kt, R, i_max)
         tau_m = motor_torque(volts, v, kt, R, batch.enable[:, n])
         tau_e = gravity_torque(q, off, mass, length)
         budget = friction_budget(c, tau_m, tau_e, v) + fv * np.abs(v)

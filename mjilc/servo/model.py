@@ -54,10 +54,12 @@ MAX_DUTY = 1.0  # the physical PWM limit, as a duty cycle
 GRAVITY = 9.80665  # [m/s^2] BAM's pendulum (bam/testbench.py)
 VELOCITY_LIMIT = 100.0  # [rad/s] 1.0.2's simulator clips the speed to this after every step
 
-ModelName = Literal["m1", "m2", "m3", "m4", "m5", "m6"]
-MODELS: tuple[str, ...] = ("m1", "m2", "m3", "m4", "m5", "m6")
+ModelName = Literal["m1", "m2", "m3", "m4", "m5", "m6", "ours"]
+MODELS: tuple[str, ...] = ("m1", "m2", "m3", "m4", "m5", "m6")  # BAM's six
+ALL_MODELS: tuple[str, ...] = MODELS + ("ours",)  # and ours (docs/servo.md "Ours")
 TITLES = {"m1": "Coulomb-viscous", "m2": "Stribeck", "m3": "load-dependent", "m4": "Stribeck load-dependent",
-          "m5": "directional load", "m6": "directional load + quadratic"}
+          "m5": "directional load", "m6": "directional load + quadratic",
+          "ours": "load-dependent + temperature-dependent R"}
 
 _MOTOR = ("kt", "R", "armature", "q_offset", "friction_base", "friction_viscous")
 _STRIBECK = ("friction_stribeck", "dtheta_stribeck", "alpha")
@@ -71,19 +73,26 @@ MODEL_PARAMETERS: dict[str, tuple[str, ...]] = {
     "m6": _MOTOR + _STRIBECK + ("load_friction_motor", "load_friction_external", "load_friction_motor_stribeck",
                                 "load_friction_external_stribeck", "load_friction_motor_quad",
                                 "load_friction_external_quad"),
+    # ours (docs/servo.md "Ours"): M3's load-dependent friction and a winding resistance that rises with the
+    # logged temperature, R (1 + r_temp (T - T_REF)); the current window stays BAM's 1.75 A
+    "ours": _MOTOR + ("load_friction_base", "r_temp"),
 }
 UNITS = {
     "kt": "N m/A", "R": "ohm", "armature": "kg m^2", "q_offset": "rad", "friction_base": "N m",
     "friction_viscous": "N m s/rad", "friction_stribeck": "N m", "dtheta_stribeck": "rad/s", "alpha": "1",
     "load_friction_base": "1", "load_friction_stribeck": "1", "load_friction_motor": "1",
     "load_friction_external": "1", "load_friction_motor_stribeck": "1", "load_friction_external_stribeck": "1",
-    "load_friction_motor_quad": "1/(N m)", "load_friction_external_quad": "1/(N m)",
+    "load_friction_motor_quad": "1/(N m)", "load_friction_external_quad": "1/(N m)", "max_current": "A",
+    "r_temp": "1/K",
 }
 
 # the coefficient vector every integrator reads (index -> meaning in the module docstring's formula)
+# (i_max: the firmware's current-limit window [A], MAX_CURRENT for BAM's six models; r_temp: the winding
+# resistance's temperature coefficient [1/K], R(T) = R (1 + r_temp (T - T_REF)), 0 for BAM's six models)
 COEFFICIENTS = ("kt", "R", "armature", "q_offset", "f_b", "f_v", "f_s", "l_e", "l_m", "l_es", "l_ms", "q_e", "q_m",
-                "v_s", "alpha")
-KT, R_, ARMATURE, Q_OFFSET, FB, FV, FS, LE, LM, LES, LMS, QE, QM, VS, ALPHA = range(len(COEFFICIENTS))
+                "v_s", "alpha", "i_max", "r_temp")
+KT, R_, ARMATURE, Q_OFFSET, FB, FV, FS, LE, LM, LES, LMS, QE, QM, VS, ALPHA, IMAX, RTEMP = range(len(COEFFICIENTS))
+T_REF = 30.0  # [deg C] the temperature at which R is stated when r_temp != 0 (the logs span 27-40 deg C)
 
 
 @dataclass(frozen=True)
@@ -112,18 +121,20 @@ class ServoParams:
     load_friction_external_stribeck: float | None = None
     load_friction_motor_quad: float | None = None
     load_friction_external_quad: float | None = None
+    max_current: float | None = None
+    r_temp: float | None = None
     source: str = "<params>"
 
     def __post_init__(self) -> None:
         src = self.source
-        if self.model not in MODELS:
-            raise ConfigError(f"{src}: model must be one of {', '.join(MODELS)}, got {self.model!r}")
+        if self.model not in ALL_MODELS:
+            raise ConfigError(f"{src}: model must be one of {', '.join(ALL_MODELS)}, got {self.model!r}")
         wanted = MODEL_PARAMETERS[self.model]
         for name in UNITS:
             value = getattr(self, name)
             if name not in wanted:
                 if value is not None:
-                    owners = ", ".join(m for m in MODELS if name in MODEL_PARAMETERS[m])
+                    owners = ", ".join(m for m in ALL_MODELS if name in MODEL_PARAMETERS[m])
                     raise ConfigError(f"{src}: {name} is not a parameter of {self.model} (it is of {owners}); "
                                       "remove it or change the model")
                 continue
@@ -134,9 +145,9 @@ class ServoParams:
             value = float(value)
             if not math.isfinite(value):
                 raise ConfigError(f"{src}: {name} must be finite, got {value!r} {UNITS[name]}")
-            if name in ("kt", "R", "dtheta_stribeck", "alpha") and not value > 0:
+            if name in ("kt", "R", "dtheta_stribeck", "alpha", "max_current") and not value > 0:
                 raise ConfigError(f"{src}: {name} must be > 0, got {value!r} {UNITS[name]}")
-            if name != "q_offset" and value < 0:
+            if name not in ("q_offset", "r_temp") and value < 0:
                 raise ConfigError(f"{src}: {name} must be >= 0, got {value!r} {UNITS[name]}")
             object.__setattr__(self, name, value)
 
@@ -149,11 +160,14 @@ class ServoParams:
         return ServoParams(model=self.model, **{**self.values(), **changes}, source=self.source)
 
     def coefficients(self) -> np.ndarray:
-        """The coefficient vector (`COEFFICIENTS`) of the unified friction budget, shape (15,)."""
+        """The coefficient vector (`COEFFICIENTS`) of the unified friction budget and the current limit, shape
+        (17,)."""
         c = np.zeros(len(COEFFICIENTS))
         c[[KT, R_, ARMATURE, Q_OFFSET, FB, FV]] = [self.kt, self.R, self.armature, self.q_offset,
                                                     self.friction_base, self.friction_viscous]
         c[VS], c[ALPHA] = 1.0, 1.0  # harmless when every Stribeck-weighted coefficient is 0
+        c[IMAX] = MAX_CURRENT if self.max_current is None else self.max_current
+        c[RTEMP] = 0.0 if self.r_temp is None else self.r_temp
         if self.friction_stribeck is not None:
             c[FS], c[VS], c[ALPHA] = self.friction_stribeck, self.dtheta_stribeck, self.alpha
         if self.load_friction_base is not None:  # M3/M4: l_b |tau_e - tau_m| = |l_b tau_e - l_b tau_m|
@@ -201,11 +215,12 @@ class Bench:
 
 # ---- the model's pieces, elementwise over numpy arrays (broadcasting) ------------------------------------------
 
-def firmware_duty(goal: Any, q: Any, v: Any, kp: Any, vin: Any, kt: Any, R: Any) -> Any:
-    """The firmware's duty cycle in [-1, 1] (module docstring), from the goal and the measured q, v."""
+def firmware_duty(goal: Any, q: Any, v: Any, kp: Any, vin: Any, kt: Any, R: Any, i_max: Any = MAX_CURRENT) -> Any:
+    """The firmware's duty cycle in [-1, 1] (module docstring), from the goal and the measured q, v; i_max [A] the
+    current-limit window (1.75 A in BAM's models, fitted in ours)."""
     duty = (goal - q) * kp * ERROR_GAIN
     center = kt * v / vin
-    span = R * MAX_CURRENT / vin
+    span = R * i_max / vin
     return np.clip(np.clip(duty, center - span, center + span), -MAX_DUTY, MAX_DUTY)
 
 
@@ -232,6 +247,18 @@ def friction_budget(c: np.ndarray, tau_m: Any, tau_e: Any, v: Any) -> Any:
     return budget + s * quad * (np.sign(tau_e) != np.sign(tau_m))
 
 
+def at_temperature(params: ServoParams, temperature: float) -> ServoParams:
+    """`params` with R = R (1 + r_temp (temperature - T_REF)) and r_temp = 0: the model at one temperature
+    [deg C] (unchanged for a model without r_temp). The bam engine reads each sample's logged temperature; the
+    plants (MuJoCo, reference) run at one temperature through this."""
+    if params.r_temp is None or params.r_temp == 0:
+        return params
+    R = params.R * (1.0 + params.r_temp * (temperature - T_REF))
+    if not R > 0:
+        raise ConfigError(f"{params.source}: R({temperature!r} deg C) = {R!r} ohm is not > 0")
+    return params.with_values(R=R, r_temp=0.0)
+
+
 # ---- parameter files ----------------------------------------------------------------------------------------
 
 def params_from_mapping(data: Any, source: str) -> ServoParams:
@@ -239,8 +266,8 @@ def params_from_mapping(data: Any, source: str) -> ServoParams:
     if not isinstance(data, dict):
         raise ConfigError(f"{source}: a parameter file must hold a table/object, got {type(data).__name__}")
     model = data.get("model")
-    if model not in MODELS:
-        raise ConfigError(f"{source}: model must be one of {', '.join(MODELS)}, got {model!r}")
+    if model not in ALL_MODELS:
+        raise ConfigError(f"{source}: model must be one of {', '.join(ALL_MODELS)}, got {model!r}")
     actuator = data.get("actuator", "xl330")
     if actuator != "xl330":
         raise ConfigError(f"{source}: actuator {actuator!r} is not modelled; only BAM's 'xl330' is")
@@ -304,7 +331,7 @@ def params_toml(params: ServoParams, fit: dict[str, Any] | None = None) -> str:
     return "\n".join(lines) + "\n"
 
 
-__all__ = ["ALPHA", "ARMATURE", "COEFFICIENTS", "ENCODER_COUNTS", "ERROR_GAIN", "FB", "FS", "FV", "GRAVITY",
+__all__ = ["ALL_MODELS", "ALPHA", "ARMATURE", "IMAX", "RTEMP", "T_REF", "at_temperature", "COEFFICIENTS", "ENCODER_COUNTS", "ERROR_GAIN", "FB", "FS", "FV", "GRAVITY",
            "KP_DIVISOR", "KT", "LE", "LES", "LM", "LMS", "MAX_CURRENT", "MAX_DUTY", "MODELS", "MODEL_PARAMETERS",
            "Bench", "ModelName", "PWM_LIMIT", "QE", "QM", "Q_OFFSET", "R_", "ServoParams", "TITLES", "UNITS",
            "VELOCITY_LIMIT", "VS", "firmware_duty", "friction_budget", "gravity_torque", "motor_torque",

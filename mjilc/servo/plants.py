@@ -29,7 +29,7 @@ from scipy.integrate import solve_ivp
 
 from ..errors import ConfigError
 from .logs import ServoLog
-from .model import (ALPHA, ARMATURE, ERROR_GAIN, FB, FS, FV, GRAVITY, KT, LE, LES, LM, LMS, MAX_CURRENT, MAX_DUTY,
+from .model import (ALPHA, ARMATURE, ERROR_GAIN, FB, FS, FV, GRAVITY, IMAX, KT, LE, LES, LM, LMS, MAX_DUTY,
                     QE, QM, Q_OFFSET, R_, VELOCITY_LIMIT, VS, Bench, ServoParams, firmware_duty, friction_budget,
                     gravity_torque, motor_torque)
 
@@ -66,7 +66,7 @@ class _Servo:
         c, b = self._c, self.bench
         kt, R = c[KT], c[R_]
         duty = (goal - q) * b.kp * ERROR_GAIN
-        center, span = kt * v / b.vin, R * MAX_CURRENT / b.vin
+        center, span = kt * v / b.vin, R * c[IMAX] / b.vin
         duty = min(max(duty, center - span), center + span)
         duty = min(max(duty, -MAX_DUTY), MAX_DUTY)
         volts = b.vin * duty
@@ -121,7 +121,7 @@ class BamServo(_Servo):
         goal, dt = self._check(goal, duration)
         c, b = self._coef, self.bench
         q, v = self._q, self._v
-        volts = b.vin * firmware_duty(goal, q, v, b.kp, b.vin, c[KT], c[R_])
+        volts = b.vin * firmware_duty(goal, q, v, b.kp, b.vin, c[KT], c[R_], c[IMAX])
         tau_m = motor_torque(volts, v, c[KT], c[R_], bool(torque_enable))
         tau_e = gravity_torque(q, c[Q_OFFSET], b.mass, b.length)
         budget = friction_budget(c, tau_m, tau_e, v) + c[FV] * abs(v)

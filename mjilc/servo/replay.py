@@ -20,7 +20,7 @@ from ..errors import ConfigError
 from ..outputs import check_output_dir, prepare_output_dir, write_json
 from .bam import LogBatch, mae, rollout
 from .logs import ServoLog, load_logs
-from .model import Bench, ServoParams, read_params
+from .model import T_REF, Bench, ServoParams, at_temperature, read_params
 from .plants import DEFAULT_TIMESTEP, MujocoServo, ReferenceServo, simulate_log
 
 Integrator = Literal["bam", "mujoco", "reference"]
@@ -38,8 +38,10 @@ def simulate(params: ServoParams, logs: Sequence[ServoLog], integrator: str = "b
         return [q[i, : log.N] for i, log in enumerate(logs)]
     out = []
     for log in logs:
-        plant = (MujocoServo(params, Bench.of(log), timestep=timestep) if integrator == "mujoco"
-                 else ReferenceServo(params, Bench.of(log)))
+        # a model with a temperature-dependent R runs at the log's mean temperature (the plants hold one R)
+        p = at_temperature(params, float(np.nanmean(log.temp)) if np.isfinite(log.temp).any() else T_REF)
+        plant = (MujocoServo(p, Bench.of(log), timestep=timestep) if integrator == "mujoco"
+                 else ReferenceServo(p, Bench.of(log)))
         out.append(simulate_log(plant, log))
     return out
 
