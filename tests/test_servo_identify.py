@@ -172,3 +172,20 @@ def test_the_shipped_model_is_what_the_documented_command_makes(tmp_path):
     made = read_params(tmp_path / "id" / "identified.toml").values()
     for k, v in read_params(SHIPPED).values().items():
         assert made[k] == pytest.approx(v, rel=1e-4), k
+
+
+def test_r_of_t_in_the_engine_is_at_temperature_for_a_constant_temperature():
+    # a log held at 40 deg C: the engine's per-sample R(T) must equal the model at that one temperature, exactly
+    # R (1 + r_temp * 10 K) in both (the same multiplication: equal to rounding, 1e-12 rad)
+    from mjilc.servo.model import T_REF, at_temperature
+
+    ours = read_params(SHIPPED)
+    log = load_logs([PROCESSED / TRAIN[0]])[0]
+    hot = replace(log, temp=np.full(log.N, 40.0))
+    q_t = rollout(ours, [hot])[0, 0]
+    fixed = at_temperature(ours, 40.0)
+    assert fixed.R == pytest.approx(ours.R * (1 + ours.r_temp * (40.0 - T_REF)), rel=1e-15) and fixed.r_temp == 0
+    np.testing.assert_allclose(rollout(fixed, [hot])[0, 0], q_t, rtol=0, atol=1e-12)
+    assert not np.allclose(rollout(ours, [log])[0, 0], q_t, atol=1e-3)  # the logged temperature matters
+    assert at_temperature(read_params(data_dir() / "bam-params" / "m3.json"), 40.0).R == pytest.approx(
+        read_params(data_dir() / "bam-params" / "m3.json").R, rel=0)  # BAM's models have no R(T)

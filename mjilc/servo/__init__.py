@@ -9,11 +9,11 @@ timing row, `twin` the paper's approaches on the identified servo through mjilc'
 
 from .bam import LogBatch, mae, rollout
 from .logs import ServoLog, load_logs, read_log, resample
-from .identify import fit, identify
+from .identify import fit
 from .model import Bench, ServoParams, at_temperature, params_toml, read_params
 from .plants import BamServo, MujocoServo, ReferenceServo, make_plant, simulate_log
 from .replay import replay
 
 __all__ = ["BamServo", "Bench", "LogBatch", "MujocoServo", "ReferenceServo", "ServoLog", "ServoParams",
-           "at_temperature", "fit", "identify", "load_logs", "mae", "make_plant", "params_toml", "read_log", "read_params", "replay", "resample", "rollout",
+           "at_temperature", "fit", "load_logs", "mae", "make_plant", "params_toml", "read_log", "read_params", "replay", "resample", "rollout",
            "simulate_log"]
