@@ -15,7 +15,7 @@ from typing import Any
 from .identify import fit, split_logs
 from .logs import data_dir, load_logs
 
-GOAL_S = 60.0  # [s] the goal for this row
+GOAL_S = 60.0  # [s] the goal of this row (docs/servo.md, Fit times)
 
 
 def bench_identify_m1() -> dict[str, Any]:

@@ -15,7 +15,7 @@ The split of the XL330 into mjilc's controller and plant:
 * **friction feed-forward**: the loop adds u_fric to the commanded voltage, which is the goal offset
       Delta q = u_fric / K   (u_fric in V),   i.e.  Delta q = u_fric_Nm / (K k_t / R)  with u_fric_Nm = u_fric k_t / R
   the torque it stands for at rest; the friction learner regresses u_p = u_fb + u_fric [V] on the velocity, so
-  its Coulomb level is in volts. |duty| <= 1 is enforced by the plant's PWM limit (the clip the issue asks for).
+  its Coulomb level is in volts. |duty| <= 1 is enforced by the plant's PWM limit (the clip docs/servo.md names).
 
 The share of samples at the duty limit (|V_c| >= vin, or V_c outside the current window at the sample's
 velocity) is reported per trial (`duty_limited_share`).
