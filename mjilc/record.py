@@ -224,10 +224,10 @@ def write_recording(path: str | os.PathLike, results: Mapping[str, LearningResul
             if other != name:
                 log_trajectories(rec, other, res)
 
-    return _write_rrd(path, application_id, recording_id, blueprint(results), content)
+    return write_rrd(path, application_id, recording_id, blueprint(results), content)
 
 
-def _write_rrd(path: str | os.PathLike, application_id: str, recording_id: str | None, default_blueprint,
+def write_rrd(path: str | os.PathLike, application_id: str, recording_id: str | None, default_blueprint,
                content: Callable[[rr.RecordingStream], None]) -> Path:
     """The one writer of `.rrd` files: a fresh recording stream (no log time or tick timelines) saved to a
     temporary file beside `path` with `default_blueprint`, filled by `content(rec)`, flushed, checked complete
@@ -446,7 +446,7 @@ def write_arm_recording(path: str | os.PathLike, results: Mapping[str, LearningR
         log_arm_iterations(rec, model, results)
 
     blueprint_ = arm_blueprint(results, next(iter(results)), getattr(params, "name", "arm"))
-    return _write_rrd(path, application_id, recording_id, blueprint_, content)
+    return write_rrd(path, application_id, recording_id, blueprint_, content)
 
 
 def read_entity_paths(path: str | os.PathLike) -> set[str]:
@@ -540,4 +540,4 @@ __all__ = ["PALETTE", "RRD_FOOTER", "SIGNALS", "SIGNAL_COLORS", "TIMELINE", "TRU
            "blueprint", "geom_poses", "log_arm", "log_arm_iterations", "log_config", "log_error_norms",
            "log_friction", "log_trajectories", "part", "read_bar_charts", "read_blueprint", "read_entity_paths",
            "read_scalars", "selected_iterations", "shown", "view_entities", "write_arm_recording",
-           "write_recording"]
+           "write_recording", "write_rrd"]

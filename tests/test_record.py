@@ -166,6 +166,9 @@ def test_bad_config_and_missing_folder(results, tmp_path):
 @pytest.mark.skipif(shutil.which("rerun") is None, reason="the rerun executable is not on PATH")
 def test_rerun_cli_verifies_and_compares(rrd, results, tmp_path):
     again = record.write_recording(tmp_path / "again.rrd", results, true_friction=true_friction, config=CONFIG)
-    for args in (["verify", str(rrd)], ["compare", str(rrd), str(again)]):
+    # --unordered: the SDK writes chunks from background threads, so two recordings of the same data may hold
+    # them in another order, more so on a busy machine (rerun rrd compare --help; measured: a 1-row chunk met a
+    # 400-row one at load 9); the comparison is of the data, as the Rerun data model is unordered
+    for args in (["verify", str(rrd)], ["compare", "--unordered", str(rrd), str(again)]):
         done = subprocess.run(["rerun", "rrd", *args], capture_output=True, text=True, timeout=DEADLINE_S)
         assert done.returncode == 0, done.stderr

@@ -323,7 +323,7 @@ def write_identify_recording(path: str | os.PathLike, logs: Sequence[ServoLog], 
     import rerun as rr
     import rerun.blueprint as rrb
 
-    from ..record import _write_rrd
+    from ..record import write_rrd
 
     stems = [log.name.removesuffix(".gz").removesuffix(".json") for log in logs]
 
@@ -341,7 +341,7 @@ def write_identify_recording(path: str | os.PathLike, logs: Sequence[ServoLog], 
                                 origin=f"servo/{stem}") for log, stem, role in zip(logs, stems, roles)]
     bp = rrb.Blueprint(rrb.Grid(*views), rrb.TimePanel(timeline="time", state="collapsed"),
                        rrb.BlueprintPanel(state="collapsed"), rrb.SelectionPanel(state="collapsed"))
-    return _write_rrd(path, "mjilc-identify", None, bp, content)
+    return write_rrd(path, "mjilc-identify", None, bp, content)
 
 
 def format_identify(result: dict[str, Any]) -> str:
