@@ -48,6 +48,7 @@ from .errors import ConfigError, finite, require
 from .episode import INJECTIONS, PAPER_NOISE_VARIANCE, Episode, measurement_noise, serial_episode, signal
 from .params import ControllerParams
 from .reference import Reference
+from .sensors import check_sensor, measure
 
 __all__ = ["AnalyticBatch", "MujocoBatch", "default_threads", "lockstep_kind", "run_episodes", "run_trials"]
 
@@ -473,6 +474,7 @@ def run_episodes(
     noise_variances: Any = PAPER_NOISE_VARIANCE,
     seeds: Any = 0,
     noises: Any = None,
+    sensors: Any = None,
     threads: int | None = None,
 ) -> list[Episode | Exception]:
     """One trial on each of the B `plants`, in lock-step (module docstring): member j is
@@ -480,6 +482,8 @@ def run_episodes(
 
     Every keyword takes one value for all members or a `list` of B values (a tuple is one value, e.g. the seed
     (seed, k)). `noises`: explicit measurement noise per member (None: eq. 30 from the variance and the seed).
+    `sensors`: an `mjilc.sensors` sensor per member (None: `GaussianNoise(noise_variance)`); it replaces the
+    member's noise variance, and an encoder's reading q round((x + v)/q) is formed inside every stepper alike.
     `threads`: MuJoCo's threads (default: the cores). A group of one single-joint member whose plant offers a
     scalar stepper (`MujocoLanes.scalar`) runs the batch's operations in Python floats (`_scalar_episode`). Returns B entries in order, each the member's
     `Episode` or, if that member failed (a non-finite state or torque), the exception `run_episode` would have
@@ -498,6 +502,8 @@ def run_episodes(
     variances = _per_member("noise_variances", noise_variances, B)
     seeds_ = _per_member("seeds", seeds, B)
     explicit = _per_member("noises", noises, B)
+    sens = [None if s_ is None else check_sensor(s_, _arg("sensors", j, B))
+            for j, s_ in enumerate(_per_member("sensors", sensors, B))]
     require(len({id(p) for p in plants}) == B, "run_episodes needs B distinct plant objects (each holds its state)")
 
     out: list[Episode | Exception | None] = [None] * B
@@ -530,8 +536,10 @@ def run_episodes(
         N = ref.N
         u_ilc = signal("ilc_input", ilcs[j], N, n)
         u_fric = signal("friction_feedforward", frics[j], N, n)
-        v = measurement_noise(N, variances[j], seeds_[j], n) if explicit[j] is None else \
-            signal("noise", explicit[j], N, n)
+        var, quantum = variances[j], None
+        if sens[j] is not None:
+            var, quantum = sens[j].noise_variance(n), sens[j].quanta(n)
+        v = measurement_noise(N, var, seeds_[j], n) if explicit[j] is None else signal("noise", explicit[j], N, n)
         if type(ff) is InertiaFeedForward and n == 1:  # eq. 32 depends only on the reference and J*: once per pair
             J = ff.J if ff.J is not None else plant.params.J
             key = (id(ref), J) if isinstance(J, (int, float)) else None  # (an array J: computed, not cached)
@@ -561,6 +569,7 @@ def run_episodes(
                 continue
         scalar = kind == "mujoco" and bool(getattr(plant.lockstep(), "scalar", False))  # (one joint: MujocoLanes)
         fast.append({"j": j, "kind": kind, "n": n, "ref": ref, "T": T, "N": N, "r_c": r_c, "v": v, "scalar": scalar,
+                     "q": quantum, "sensor": sens[j],
                      "u_open": u_open, "u_ff": u_ff, "u_fric": u_fric, "u_ilc": u_ilc, "gains": gains, "inj": inj})
 
     for item in fast:  # the members that cannot be batched: one at a time through their own `step`
@@ -569,7 +578,8 @@ def run_episodes(
             try:
                 out[j] = serial_episode(plants[j], refs[j], controller=ctls[j], feedforward=ffs[j],
                                         ilc_input=ilcs[j], injection=injs[j], friction_feedforward=frics[j],
-                                        noise_variance=variances[j], seed=seeds_[j], noise=explicit[j])
+                                        noise_variance=variances[j], seed=seeds_[j], noise=explicit[j],
+                                        sensor=sens[j])
             except (FloatingPointError, ConfigError, _mujoco_error()) as exc:  # what fails this member alone
                 out[j] = exc
     # the batched members, grouped by (T, N): one lock-step loop per group
@@ -602,6 +612,9 @@ def _scalar_episode(plant: Any, it: dict) -> Episode | Exception:
     K0, K1 = -kdT, kp + kdT
     pd_only = kiT == 0.0 and integ == 0.0
     rcv = (it["r_c"] - it["v"]).tolist()
+    q = None if it["q"] is None else float(it["q"][0])
+    if q is not None:  # an encoder: e = r_c - q round((x + v) / q), as `mjilc.sensors.measure`
+        rcs, vs = it["r_c"].tolist(), it["v"].tolist()
     uo = it["u_open"].tolist()
     x, xd, u_fb, u_I = np.empty(N), np.empty(N), np.empty(N), np.zeros(N)
     plant.reset(float(it["ref"].r[0]), 0.0)
@@ -621,7 +634,7 @@ def _scalar_episode(plant: Any, it: dict) -> Episode | Exception:
     for i in range(N):
         x[i] = pos
         xd[i] = vel
-        e = rcv[i] - pos
+        e = rcv[i] - pos if q is None else rcs[i] - q * round((pos + vs[i]) / q)
         fb = K0 * e_prev + K1 * e
         if not pd_only:
             integ = integ + kiT * e
@@ -651,7 +664,13 @@ def _scalar_episode(plant: Any, it: dict) -> Episode | Exception:
     if not (np.all(np.isfinite(x)) and isfinite(pos)):
         return FloatingPointError("the closed loop produced a non-finite state; check gains and sample time")
     return Episode.assemble(it["ref"], x=x, velocity=xd, noise=it["v"], u_fb=u_fb, u_I=u_I, u_open=it["u_open"],
-                            u_ff=it["u_ff"], u_fric=it["u_fric"], u_ilc=it["u_ilc"], injection=it["inj"])
+                            u_ff=it["u_ff"], u_fric=it["u_fric"], u_ilc=it["u_ilc"], injection=it["inj"],
+                            y=_reading(it, x))
+
+
+def _reading(it: dict, x: np.ndarray) -> np.ndarray | None:
+    """An encoder member's readings y = q round((x + v) / q) (the operations the loop used); None: y = x + v."""
+    return None if it["q"] is None else measure(it["sensor"], x, it["v"])
 
 
 def _lockstep(plants: list, items: list[dict], T: float, N: int, threads: int) -> list[Episode | Exception]:
@@ -681,6 +700,11 @@ def _lockstep(plants: list, items: list[dict], T: float, N: int, threads: int) -
 
     rcv = lanes_of("r_c") - lanes_of("v")  # e_c = (r_c - v) - x: run_episode's r_c - (x + v) to rounding
     uo = lanes_of("u_open")
+    # the encoders' lanes: e_c = r_c - q round((x + v) / q) (`mjilc.sensors.measure`), written over those lanes
+    iq = np.concatenate([lanes[b] for b in range(B) if items[b]["q"] is not None] or [np.zeros(0, dtype=int)])
+    if iq.size:
+        Qq = np.concatenate([np.broadcast_to(it["q"], (it["n"],)) for it in items if it["q"] is not None])
+        RCq, Vq = lanes_of("r_c")[:, iq], lanes_of("v")[:, iq]
     kp, kdT, kiT, integ = (np.concatenate([it["gains"][g] for it in items]) for g in range(4))
     # the records, written in place sample by sample: W[i] = (x, v, the exact plant's net torque) at sample i,
     # (3, L) as `AnalyticBatch._step_rows` takes it (W[N]: the final state); ES[i + 1] the control error of sample i
@@ -716,6 +740,8 @@ def _lockstep(plants: list, items: list[dict], T: float, N: int, threads: int) -
             step = ana._step_rows
             for i, (e, e2, fb, ui, rc, uoi, x, v, nt, A, xn, vn, Zn) in enumerate(rows):
                 np.subtract(rc, x, out=e)
+                if iq.size:
+                    e[iq] = RCq[i] - Qq * np.round((x[iq] + Vq[i]) / Qq)
                 np.multiply(K, e2, out=KE)
                 np.add(KE0, KE1, out=fb)  # the PD: (kp + kd/T) e - (kd/T) e_prev
                 if not pd_only:  # the PID: + the integral, u_I[n] = u_I[n - 1] + ki T e (the PD adds none)
@@ -728,6 +754,8 @@ def _lockstep(plants: list, items: list[dict], T: float, N: int, threads: int) -
             for i in range(N):
                 pos, e, fb = XS[i], ES[i + 1], UFB[i]
                 np.subtract(rcv[i], pos, out=e)
+                if iq.size:
+                    e[iq] = RCq[i] - Qq * np.round((pos[iq] + Vq[i]) / Qq)
                 np.multiply(K, ES[i:i + 2], out=KE)
                 np.add(KE0, KE1, out=fb)
                 if not pd_only:
@@ -785,20 +813,24 @@ def _lockstep(plants: list, items: list[dict], T: float, N: int, threads: int) -
         def member(a: np.ndarray) -> np.ndarray:
             return a[:, sl].reshape(shape)  # a view of the stacked lanes (copied where it is kept)
 
-        result.append(Episode.assemble(it["ref"], x=member(X).copy(), velocity=member(XD).copy(), noise=it["v"],
+        x_b = member(X).copy()
+        result.append(Episode.assemble(it["ref"], x=x_b, velocity=member(XD).copy(), noise=it["v"],
                                        u_fb=member(UFB).copy(), u_I=member(UI).copy(), u_open=it["u_open"],
-                                       u_ff=it["u_ff"], u_fric=it["u_fric"], u_ilc=it["u_ilc"], injection=it["inj"]))
+                                       u_ff=it["u_ff"], u_fric=it["u_fric"], u_ilc=it["u_ilc"], injection=it["inj"],
+                                       y=_reading(it, x_b)))
     return result
 
 
 def run_trials(trials: Sequence[dict[str, Any]], *, threads: int | None = None) -> list[Episode | Exception]:
     """`run_episodes` over a list of `run_episode` keyword dictionaries (each with "plant" and "reference"), e.g.
     `[L.trial() for L in learners]` (`mjilc.driver.Learner.trial`)."""
-    keys = ("controller", "feedforward", "ilc_input", "injection", "friction_feedforward", "noise_variance", "seed")
+    keys = ("controller", "feedforward", "ilc_input", "injection", "friction_feedforward", "noise_variance", "seed",
+            "sensor")
     defaults = {"controller": ControllerParams(), "feedforward": None, "ilc_input": None, "injection": "reference",
-                "friction_feedforward": None, "noise_variance": PAPER_NOISE_VARIANCE, "seed": 0}
+                "friction_feedforward": None, "noise_variance": PAPER_NOISE_VARIANCE, "seed": 0, "sensor": None}
     per = {k: [t.get(k, defaults[k]) for t in trials] for k in keys}
     return run_episodes([t["plant"] for t in trials], [t["reference"] for t in trials],
                         controllers=per["controller"], feedforwards=per["feedforward"], ilc_inputs=per["ilc_input"],
                         injections=per["injection"], friction_feedforwards=per["friction_feedforward"],
-                        noise_variances=per["noise_variance"], seeds=per["seed"], threads=threads)
+                        noise_variances=per["noise_variance"], seeds=per["seed"], sensors=per["sensor"],
+                        threads=threads)

@@ -21,7 +21,7 @@ from . import reference as refs
 from .errors import ConfigError
 from .outputs import check_name
 from .approach import KINDS, PRESETS, Approach, ILCSpec, LearningContext, imported_spec, is_import_path
-from .loop import PAPER_NOISE_VARIANCE
+from .sensors import PAPER_NOISE_VARIANCE, Encoder, GaussianNoise, Sensor
 from .params import ControllerParams, JointParams
 from .model.friction import PlantFriction, plant_friction
 from .plants.mujoco import LUGRE_SETTINGS, MujocoSettings
@@ -54,13 +54,14 @@ class Experiment:
     mujoco: MujocoSettings
     mjcf: Path | None
     controller: ControllerParams
-    noise_variance: Any  # [rad^2]: a float, or one per joint (an arm with noise.per_joint)
+    noise_variance: Any  # [rad^2]: a float, or one per joint: the sensor's Gaussian part (`sensor.noise_variance`)
     reference: refs.Reference
     approaches: tuple[Approach, ...]
     outputs: dict[str, bool]
     config: dict[str, Any] = field(repr=False)
     drift: Any = None  # a `mjilc.drift` law (ScheduleDrift, ThermalDrift) or None: friction that drifts
     arm: "ArmSetup | None" = None  # plant.robot set: the arm, its learner's model and its controller
+    sensor: Sensor = GaussianNoise()  # what the joints' sensors read ([sensor], docs/sensors.md)
 
     @property
     def robot(self) -> str:
@@ -360,7 +361,7 @@ def _check_approaches_run(approaches, T: float, N: int) -> None:
 
 
 def _check_magnitudes(reference, controller: ControllerParams, joint: JointParams, kind: str,
-                      noise_variance: float, plant: dict[str, Any]) -> None:
+                      sensor: Sensor, plant: dict[str, Any]) -> None:
     """The reference, the friction levels, the PD's answer to the noise and the inertia feed-forward (eq. 32)
     within MAX_ANGLE and MAX_TORQUE: past them the loop's torques overflow to inf mid-run ("torque must be
     finite", naming no key), or MuJoCo meets a control past its 1e10 limit and resets the simulation."""
@@ -377,10 +378,15 @@ def _check_magnitudes(reference, controller: ControllerParams, joint: JointParam
     if peak > MAX_ANGLE:
         raise ConfigError(f"the reference reaches |r| = {peak:.3g} rad, above the bound of {MAX_ANGLE:g} rad; "
                           f"check {keys} (radians)")
-    # the PD's answer to the measurement noise: (|K_P| + 2 |K_D|/T) times 5 standard deviations
-    noise_torque = (abs(controller.kp) + 2 * abs(controller.kd) / controller.T) * 5 * math.sqrt(noise_variance)
+    # the PD's answer to the measurement: (|K_P| + 2 |K_D|/T) times 5 standard deviations of eq. 30's noise, or
+    # times an encoder's error bound q (1/2 + 5 noise_counts) (`Sensor.noise_torque`, docs/sensors.md)
+    noise_torque = sensor.noise_torque(controller.kp, controller.kd / controller.T)
     if not noise_torque <= MAX_TORQUE:
-        raise ConfigError(f"noise.variance = {noise_variance!r} rad^2 makes the PD's torque reach ~{noise_torque:.3g} N m "
+        if isinstance(sensor, Encoder):
+            raise ConfigError(f"sensor counts_per_rev = {sensor.counts_per_rev!r} (quantum {sensor.quanta(1)[0]:.3g} "
+                              f"rad) with noise_counts = {sensor.noise_counts!r} makes the PD's torque reach "
+                              f"~{noise_torque:.3g} N m, above the bound of {MAX_TORQUE:g} N m; use more counts")
+        raise ConfigError(f"noise.variance = {sensor.variance!r} rad^2 makes the PD's torque reach ~{noise_torque:.3g} N m "
                           f"(5 standard deviations), above the bound of {MAX_TORQUE:g} N m; the paper's is "
                           f"{PAPER_NOISE_VARIANCE!r}")
     J_ff = controller.feedforward_inertia(joint)
@@ -458,7 +464,7 @@ def build(raw: dict[str, Any], *, base: Path | None = None) -> Experiment:
     """Validate a parsed TOML document (a dict) and resolve it into an `Experiment`.
 
     `base`: the folder relative paths (plant.mjcf, reference.file) are taken from."""
-    known = {"experiment", "plant", "controller", "noise", "reference", "approach", "outputs"}
+    known = {"experiment", "plant", "controller", "sensor", "noise", "reference", "approach", "outputs"}
     for name in raw:
         if name == "sweep":
             raise ConfigError("[sweep] belongs to a sweep file; run it with: mjilc sweep FILE.toml")
@@ -473,7 +479,7 @@ def build(raw: dict[str, Any], *, base: Path | None = None) -> Experiment:
                                  SCHEMA["plant.mujoco"])
     drift_raw = plant_raw.get("drift", {}) if isinstance(plant_raw, dict) else {}
     cfg["plant.drift"] = _table("plant.drift", drift_raw, SCHEMA["plant.drift"])
-    for name in ("controller", "noise", "reference", "outputs"):
+    for name in ("controller", "sensor", "noise", "reference", "outputs"):
         cfg[name] = _table(name, raw.get(name, {}), SCHEMA[name])
 
     robot = cfg["plant"]["robot"]
@@ -594,9 +600,14 @@ def build(raw: dict[str, Any], *, base: Path | None = None) -> Experiment:
             raise ConfigError(f"noise.per_joint = {per_joint!r} rad^2 must be {n} variances >= 0 (one per joint of "
                               f"{arm.robot})")
         noise_variance = tuple(per_joint)
+    sensor = _sensor(raw, cfg, noise_variance, arm)
+    noise_variance = sensor.noise_variance(1 if arm is None else arm.params.n_joints)
+    sensor_config = cfg.pop("sensor")
+    if _given(raw, "sensor") or isinstance(sensor, Encoder):  # (absent and Gaussian: the file's [noise], as before)
+        cfg["sensor"] = sensor_config
     _check_approaches_run(approaches, T, reference.N)
     if arm is None:  # the single joint's PD and eq. 32; an arm's gains are checked by its design rule
-        _check_magnitudes(reference, controller, joint, r["kind"], cfg["noise"]["variance"], cfg["plant"])
+        _check_magnitudes(reference, controller, joint, r["kind"], sensor, cfg["plant"])
     if cfg["controller"]["J_ff"] is None:
         cfg["controller"]["J_ff"] = "plant J" if arm is None else "inverse dynamics"
     check_resources(reference.N, cfg["experiment"]["iterations"], approaches, controller=controller, joint=joint)
@@ -604,8 +615,67 @@ def build(raw: dict[str, Any], *, base: Path | None = None) -> Experiment:
         name=cfg["experiment"]["name"], iterations=cfg["experiment"]["iterations"], seed=cfg["experiment"]["seed"],
         plant_kind=cfg["plant"]["kind"], joint=joint, friction=friction, mujoco=mujoco_settings, mjcf=mjcf, controller=controller,
         noise_variance=noise_variance, reference=reference, approaches=tuple(approaches),
-        outputs=dict(cfg["outputs"]), config=cfg, arm=arm, drift=drift,
+        outputs=dict(cfg["outputs"]), config=cfg, arm=arm, drift=drift, sensor=sensor,
     )
+
+
+def _sensor(raw: dict[str, Any], cfg: dict[str, Any], noise_variance: Any, arm: "ArmSetup | None") -> Sensor:
+    """The joints' sensor: [sensor] if given (its kind's keys only), else [noise] (the Gaussian sensor's former
+    table) if given, else the robot's own (`Robot.sensor`: the single joint's eq. 30, the PUMA 560's encoders).
+    `cfg["sensor"]` is filled in with what was resolved."""
+    import numpy as np
+
+    s, given = cfg["sensor"], _given(raw, "sensor")
+    n = 1 if arm is None else arm.params.n_joints
+    if given and _given(raw, "noise"):
+        raise ConfigError("give [sensor] or its former table [noise], not both; e.g. [sensor] kind = \"noise\", "
+                          "variance = [2.5e-5]")
+    if given and not s["kind"]:
+        raise ConfigError('sensor.kind is required with [sensor]: "noise" (eq. 30) or "encoder"')
+    own = arm.params.sensor if arm is not None else GaussianNoise()
+    kind = s["kind"] or ("noise" if _given(raw, "noise") or not isinstance(own, Encoder) else "encoder")
+    foreign = ("counts_per_rev", "counts_per_degree", "noise_counts") if kind == "noise" else ("variance",)
+    for key in foreign:
+        if key in given:
+            raise ConfigError(f"sensor.{key} is not a key of kind = \"{kind}\"; remove it, or set sensor.kind = "
+                              f"\"{'encoder' if kind == 'noise' else 'noise'}\"")
+    for key in ("variance", "counts_per_rev", "counts_per_degree"):
+        if s[key] and len(s[key]) not in (1, n):
+            raise ConfigError(f"sensor.{key} = {s[key]!r} must have one value or {n} (one per joint)")
+    one = (lambda v: v[0] if len(v) == 1 else tuple(v))
+    try:
+        if kind == "noise":
+            if "variance" in given:
+                if any(v < 0 for v in s["variance"]) or not s["variance"]:
+                    raise ConfigError(f"sensor.variance = {s['variance']!r} rad^2 must be >= 0, one value or one "
+                                      "per joint, e.g. [2.5e-5]")
+                sensor = GaussianNoise(one(s["variance"]))
+            else:
+                sensor = GaussianNoise(noise_variance) if not isinstance(own, GaussianNoise) or _given(raw, "noise") \
+                    else own
+            s["kind"], s["variance"] = "noise", list(np.atleast_1d(sensor.variance).astype(float).tolist())
+            return sensor
+        if s["counts_per_rev"] and s["counts_per_degree"]:
+            raise ConfigError("give sensor.counts_per_rev or sensor.counts_per_degree, not both")
+        base = own if isinstance(own, Encoder) else None
+        noise_counts = s["noise_counts"] if s["noise_counts"] is not None else (base.noise_counts if base else 0.0)
+        if s["counts_per_rev"] or "counts_per_rev" in given:
+            sensor = Encoder(one(s["counts_per_rev"]) if s["counts_per_rev"] else 0.0, noise_counts)
+        elif s["counts_per_degree"] or "counts_per_degree" in given:
+            sensor = Encoder.per_degree(one(s["counts_per_degree"]) if s["counts_per_degree"] else 0.0, noise_counts)
+        elif base is not None:
+            sensor = Encoder(base.counts_per_rev, noise_counts)
+        else:
+            raise ConfigError("sensor.counts_per_rev or sensor.counts_per_degree is required for kind = \"encoder\" "
+                              "(this robot has no encoder table); e.g. counts_per_rev = [4096]")
+        sensor.quanta(n)  # one value or one per joint
+    except ConfigError as exc:
+        msg = str(exc)
+        raise ConfigError(msg if msg.startswith("sensor.") else f"[sensor]: {msg}") from None
+    s["kind"], s["noise_counts"] = "encoder", float(sensor.noise_counts)
+    s["counts_per_rev"] = [float(c) for c in np.broadcast_to(np.atleast_1d(sensor.counts_per_rev), (n,))]
+    s["counts_per_degree"] = [c / 360.0 for c in s["counts_per_rev"]]
+    return sensor
 
 
 def load(path: str | Path) -> Experiment:

@@ -30,6 +30,7 @@ import numpy as np
 from .approach import Approach, LearningContext
 from .errors import ConfigError, finite, require
 from .loop import PAPER_NOISE_VARIANCE, Episode, run_episode
+from .sensors import check_sensor
 from .params import ControllerParams, JointParams
 from .reference import Reference
 
@@ -145,7 +146,7 @@ class Learner:
     def __init__(self, approach: Approach | str, *, plant: Any, reference: Reference, seed: int = 0,
                  controller: Any = ControllerParams(), feedforward: Any = None,
                  noise_variance: Any = PAPER_NOISE_VARIANCE, model: Any = None,
-                 divergence_factor: float = 10.0) -> None:
+                 divergence_factor: float = 10.0, sensor: Any = None) -> None:
         if isinstance(approach, str):
             approach = Approach(approach)
         if not isinstance(approach, Approach):
@@ -160,6 +161,7 @@ class Learner:
         T = controller.T
         self.approach, self.plant, self.reference = approach, plant, reference
         self.controller, self.feedforward, self.noise_variance = controller, feedforward, noise_variance
+        self.sensor = None if sensor is None else check_sensor(sensor)
         model = model if model is not None else getattr(plant, "params", JointParams())
         self.context = LearningContext(T=T, N=N, n_joints=n, model=model, controller=controller,
                                        injection=approach.injection, start=reference.r[0])
@@ -189,7 +191,7 @@ class Learner:
         return {"plant": self.plant, "reference": self.reference, "controller": self.controller,
                 "feedforward": self.feedforward, "ilc_input": self.u_ilc, "injection": self.approach.injection,
                 "friction_feedforward": self.u_fric, "noise_variance": self.noise_variance,
-                "seed": (self.seed, self.k)}
+                "seed": (self.seed, self.k), "sensor": self.sensor}
 
     def run_iteration(self) -> Episode:
         """Run trial k with the current inputs, record it, and learn the inputs of trial k + 1.
@@ -381,6 +383,7 @@ def learn(
     model: Any = None,
     divergence_factor: float = 10.0,
     on_iteration: Callable[[int, Episode], None] | None = None,
+    sensor: Any = None,
 ) -> LearningResult:
     """Run `iterations` trials of `approach` on `plant` (an `mjilc.core.Plant`; see the module docstring).
 
@@ -389,11 +392,12 @@ def learn(
     controller, feedforward: as for `run_episode`. A run stops early with status "diverged" when ||r - x_k||
     exceeds `divergence_factor` times its iteration-0 value or becomes non-finite, and with status "interrupted"
     on SIGINT or SIGTERM; the iterations done are kept. `on_iteration(k, episode)` is called after each trial.
+    sensor: an `mjilc.sensors` sensor (None: `GaussianNoise(noise_variance)`), as for `run_episode`.
     """
     iterations = _int("iterations", iterations, 1)
     learner = Learner(approach, plant=plant, reference=reference, seed=seed, controller=controller,
                       feedforward=feedforward, noise_variance=noise_variance, model=model,
-                      divergence_factor=divergence_factor)
+                      divergence_factor=divergence_factor, sensor=sensor)
     hook = None if on_iteration is None else (lambda L, k: on_iteration(k, L.episodes[-1]))
     drive([learner], iterations, on_trial=hook)
     return learner.result()

@@ -5,6 +5,7 @@ feed-forward (eq. 32, or any `mjilc.core.FeedForward`) + learning inputs, on n j
 At each sample n (t[n] = n T), before the torque u[n] acts:
 
     y[n]    = x[n] + v[n]                                  measured output, v ~ N(0, sigma^2)   (eq. 30)
+              (an encoder: y[n] = q round((x[n] + v[n]) / q), `mjilc.sensors`, docs/sensors.md)
     e_c[n]  = r[n] + u_ilc[n] - y[n]                       (reference injection; e_c = r - y for torque)
     u_fb[n], u_I[n] = controller.step(e_c[n])              PD: K_P e_c[n] + (K_D/T)(e_c[n] - e_c[n-1]) (eq. 31)
     u_ff[n] = feedforward.torque(reference)[n]             eq. 32: J*/T^2 (r[n] - 2 r[n-1] + r[n-2])
@@ -32,13 +33,13 @@ from .controllers import resolve
 from .errors import ConfigError, finite, require
 from .params import ControllerParams
 from .reference import Reference
+from .sensors import PAPER_NOISE_VARIANCE, check_sensor, measure, quantize
 
 __all__ = ["ARRAY_FIELDS", "Episode", "INJECTIONS", "Injection", "PAPER_NOISE_VARIANCE", "measurement_noise",
            "serial_episode", "signal"]
 
 Injection = Literal["reference", "torque"]
 INJECTIONS: tuple[Injection, ...] = ("reference", "torque")
-PAPER_NOISE_VARIANCE = 2.5e-5  # [rad^2], paper Section 6
 
 
 @dataclass(frozen=True)
@@ -82,11 +83,12 @@ class Episode:
     @classmethod
     def assemble(cls, reference: Reference, *, x: np.ndarray, velocity: np.ndarray, noise: np.ndarray,
                  u_fb: np.ndarray, u_I: np.ndarray, u_open: np.ndarray, u_ff: np.ndarray, u_fric: np.ndarray,
-                 u_ilc: np.ndarray, injection: Injection) -> "Episode":
-        """The one Episode assembly of the closed loops (`run_episode`, `run_episodes`): y = x + v, e = r - y,
-        u = u_fb + u_open, u_p = u_fb - u_I + u_fric (Section 3), every array made read-only."""
+                 u_ilc: np.ndarray, injection: Injection, y: np.ndarray | None = None) -> "Episode":
+        """The one Episode assembly of the closed loops (`run_episode`, `run_episodes`): y = x + v (or the
+        sensor's reading `y`, e.g. an encoder's, docs/sensors.md), e = r - y, u = u_fb + u_open,
+        u_p = u_fb - u_I + u_fric (Section 3), every array made read-only."""
         r = reference.r
-        y = x + noise
+        y = x + noise if y is None else y
         out = {
             "t": reference.t, "r": r, "x": x, "y": y, "e": r - y, "velocity": velocity,
             "u": u_fb + u_open, "u_fb": u_fb, "u_ff": u_ff, "u_fric": u_fric, "u_ilc": u_ilc, "u_I": u_I,
@@ -179,6 +181,7 @@ def serial_episode(
     seed: int | tuple[int, ...] | np.random.SeedSequence = 0,
     noise: np.ndarray | None = None,
     friction_torque: np.ndarray | None = None,
+    sensor: Any = None,
 ) -> Episode:
     """One trial of `reference` on `plant` through the plant's own `step`, one sample at a time: the stepper of
     `run_episodes` for members that offer no fast stepper (`Plant.lockstep()` None), and the loop of the
@@ -190,7 +193,9 @@ def serial_episode(
     controller (`injection="reference"`, [rad]) or added to the torque (`"torque"`, [N m]).
     friction_feedforward: u_fric [N m] (`friction_torque` is its former name, still accepted).
     Signals have shape (N,) for one joint, (N, n) for n. The noise is `measurement_noise(N, noise_variance, seed, n)`
-    unless an explicit `noise` is given.
+    unless an explicit `noise` is given. sensor: an `mjilc.sensors` sensor (None: `GaussianNoise(noise_variance)`,
+    eq. 30); it replaces `noise_variance` (its Gaussian part's variance is drawn instead) and an encoder's reading
+    y = q round((x + v)/q) is what the controller sees (docs/sensors.md).
     """
     if not isinstance(reference, Reference):
         raise ConfigError(f"reference must be an mjilc.reference.Reference, got {type(reference).__name__}")
@@ -213,6 +218,10 @@ def serial_episode(
     u_ilc = signal("ilc_input", ilc_input, N, n)
     u_fric = signal("friction_torque" if friction_torque is not None else "friction_feedforward",
                     friction_feedforward, N, n)
+    quantum = None
+    if sensor is not None:
+        sensor = check_sensor(sensor)
+        noise_variance, quantum = sensor.noise_variance(n), sensor.quanta(n)
     v = measurement_noise(N, noise_variance, seed, n) if noise is None else signal("noise", noise, N, n)
     u_ff = signal("feed-forward torque", ff.torque(reference, plant), N, n)
     preload = ff.integral_preload(reference, plant)
@@ -231,10 +240,11 @@ def serial_episode(
         plant.reset(float(r[0]), 0.0)
         pos, vel = _initial_state(plant, 1)
         # The hot loop: plain floats (tolist) are several times cheaper to index than numpy scalars.
+        q = None if quantum is None else float(quantum[0])
         for i, (rc_i, v_i, uo_i) in enumerate(zip(r_c.tolist(), v.tolist(), u_open.tolist())):
             x[i] = pos
             xd[i] = vel
-            fb, ui = ctl_step(rc_i - (pos + v_i))
+            fb, ui = ctl_step(rc_i - (pos + v_i) if q is None else rc_i - q * round((pos + v_i) / q))
             u_fb[i] = fb
             u_I[i] = ui
             pos, vel = step(fb + uo_i, T)
@@ -245,7 +255,7 @@ def serial_episode(
         for i in range(N):
             x[i] = pos
             xd[i] = vel
-            fb, ui = ctl_step(r_c[i] - (pos + v[i]))
+            fb, ui = ctl_step(r_c[i] - (pos + v[i] if quantum is None else quantize(pos + v[i], quantum)))
             u_fb[i] = fb
             u_I[i] = ui
             pos, vel = step(u_fb[i] + u_open[i], T)
@@ -253,5 +263,6 @@ def serial_episode(
         final = pos
     if not (np.all(np.isfinite(x)) and np.all(np.isfinite(final))):
         raise FloatingPointError("the closed loop produced a non-finite state; check gains and sample time")
+    y = None if quantum is None else measure(sensor, x, v)  # the readings the loop used, the same operations
     return Episode.assemble(reference, x=x, velocity=xd, noise=v, u_fb=u_fb, u_I=u_I, u_open=u_open, u_ff=u_ff,
-                            u_fric=u_fric, u_ilc=u_ilc, injection=injection)
+                            u_fric=u_fric, u_ilc=u_ilc, injection=injection, y=y)

@@ -47,6 +47,7 @@ def run_episode(
     seed: int | tuple[int, ...] | np.random.SeedSequence = 0,
     noise: np.ndarray | None = None,
     friction_torque: np.ndarray | None = None,
+    sensor: Any = None,
 ) -> Episode:
     """Run one trial of `reference` on `plant` (an `mjilc.core.Plant`) in closed loop (equations: `mjilc.episode`):
     `run_episodes([plant], [reference], ...)[0]`, raising the member's exception if it failed.
@@ -57,7 +58,8 @@ def run_episode(
     controller (`injection="reference"`, [rad]) or added to the torque (`"torque"`, [N m]).
     friction_feedforward: u_fric [N m] (`friction_torque` is its former name, still accepted).
     Signals have shape (N,) for one joint, (N, n) for n. The noise is `measurement_noise(N, noise_variance, seed, n)`
-    unless an explicit `noise` is given.
+    unless an explicit `noise` is given. sensor: an `mjilc.sensors` sensor (None: `GaussianNoise(noise_variance)`,
+    eq. 30), replacing `noise_variance`; an encoder quantises the reading on every plant alike (docs/sensors.md).
     """
     if friction_torque is not None:
         require(friction_feedforward is None, "give friction_feedforward or its former name friction_torque, not both")
@@ -66,7 +68,8 @@ def run_episode(
         friction_feedforward = friction_torque
     out = run_episodes([plant], [reference], controllers=[controller], feedforwards=[feedforward],
                        ilc_inputs=[ilc_input], injections=[injection], friction_feedforwards=[friction_feedforward],
-                       noise_variances=[noise_variance], seeds=[seed], noises=[noise], threads=1)[0]
+                       noise_variances=[noise_variance], seeds=[seed], noises=[noise], sensors=[sensor],
+                       threads=1)[0]
     if isinstance(out, Exception):
         raise out
     return out

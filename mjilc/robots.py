@@ -24,6 +24,7 @@ import numpy as np
 from .errors import ConfigError, finite, require
 from .model.friction import AsymmetricCoulomb, Coulomb, PerJointFriction, PlantFriction
 from .params import JointParams
+from .sensors import GaussianNoise, Sensor, check_sensor, puma560_encoders
 
 GRAVITY = 9.81  # [m/s^2], along -z of the base frame
 MAX_MASS_SCALE = 10.0  # a model error beyond 10x a link's mass is another robot, not an error
@@ -159,6 +160,9 @@ class Robot:
     name: "single_joint", "puma560", "two_link" or your own. links, drives: one per joint. tool: the tool frame's origin [m] in the
     last DH frame (its axes are that frame's). poses: named joint vectors [rad]. gravity [m/s^2] along -z of
     the world. base_tilt [rad]: the DH base frame is the world frame turned by this angle about world x.
+    sensor: what its joints' sensors read (`mjilc.sensors`: `GaussianNoise`, eq. 30, or `Encoder`, one value or
+    one per joint), an experiment's default measurement (docs/sensors.md); the PUMA 560's encoders by default
+    on `puma560()`, the paper's noise on the others.
     """
 
     name: str
@@ -168,6 +172,7 @@ class Robot:
     poses: dict = field(default_factory=dict)
     gravity: float = GRAVITY
     base_tilt: float = 0.0
+    sensor: Sensor = GaussianNoise()
 
     def __post_init__(self) -> None:
         require(len(self.links) >= 1 and len(self.links) == len(self.drives),
@@ -183,6 +188,8 @@ class Robot:
         for arr in poses.values():
             arr.setflags(write=False)
         object.__setattr__(self, "poses", poses)
+        check_sensor(self.sensor, "a robot's sensor")
+        self.sensor.quanta(len(self.links)), self.sensor.variances(len(self.links))  # one value or one per joint
 
     @property
     def n_joints(self) -> int:
@@ -287,17 +294,18 @@ class Robot:
 ArmParams = Robot  # the former name (an arm's table), kept for old callers
 
 
-def single_joint(J: float = JointParams.J, friction: PlantFriction | None = None) -> Robot:
+def single_joint(J: float = JointParams.J, friction: PlantFriction | None = None,
+                 sensor: Sensor = GaussianNoise()) -> Robot:
     """The paper's joint (eq. 28-29, Section 6) as a one-link robot: a body of inertia J [kg m^2] about the
     vertical hinge axis (mass 1 kg on the axis, diagonal inertia (J, J, J), as assets/robot_joint.xml), no
     armature, no gravity, and `friction` (default `Coulomb()`, the paper's f_c and f_v) as its drive's law.
-    `single_joint(J, friction).joint_params` is `JointParams(J, fc, fv)`."""
+    `single_joint(J, friction).joint_params` is `JointParams(J, fc, fv)`; sensor: eq. 30's noise by default."""
     J = finite("J", J, "kg m^2")
     require(J > 0, f"J must be > 0, got {J!r} kg m^2; use the joint's inertia about its axis")
     law = Coulomb() if friction is None else friction
     link = Link(d=0.0, a=0.0, alpha=0.0, mass=1.0, com=(0.0, 0.0, 0.0), inertia=(J, J, J))
     return Robot(name="single_joint", links=(link,), drives=(Drive(armature=0.0, friction=law),),
-                 poses={"zero": (0.0,)}, gravity=0.0)
+                 poses={"zero": (0.0,)}, gravity=0.0, sensor=sensor)
 
 
 # --- frames ------------------------------------------------------------------------------------------------
@@ -365,9 +373,11 @@ PUMA560_HOLDING_TORQUE_DIGITS = 6  # significant figures quoted in the source
 
 
 def puma560() -> Robot:
-    """The PUMA 560 (consistent inertias, link 1 massless as published, tool 0.1 m along z6)."""
+    """The PUMA 560 (consistent inertias, link 1 massless as published, tool 0.1 m along z6), its joints read by
+    their encoders (`mjilc.sensors.puma560_encoders`: the published counts per degree, a Gaussian part of
+    `PUMA560_NOISE_COUNTS` counts; docs/sensors.md)."""
     return Robot(name="puma560", links=PUMA560_LINKS, drives=tuple(m.drive() for m in PUMA560_MOTORS),
-                     tool=(0.0, 0.0, 0.1), poses=PUMA560_POSES)
+                 tool=(0.0, 0.0, 0.1), poses=PUMA560_POSES, sensor=puma560_encoders())
 
 
 # --- the two-link planar arm -------------------------------------------------------------------------------

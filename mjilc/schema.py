@@ -131,8 +131,23 @@ SCHEMA: dict[str, dict[str, Key]] = {
                           "this (one for all, or one per link), in (0, 10]"),
         "payload": _f(0.0, "kg", "arm: the learner's model error, a point mass at the tool frame", low=0),
     },
+    "sensor": {
+        "kind": Key("choice", "", doc="what the joints' sensors read (docs/sensors.md): noise = y = x + v (eq. 30), "
+                    "encoder = y = q round((x + v)/q); empty = the robot's own (the single joint: noise; puma560: its "
+                    "encoders with 0.25 counts of Gaussian noise; two_link: noise). [noise] is the Gaussian sensor's "
+                    "former table, still accepted", choices=("", "noise", "encoder")),
+        "variance": Key("floats", [], "rad^2", "noise: sigma^2, one for every joint or one per joint; empty = "
+                        f"{PAPER_NOISE_VARIANCE!r} (the paper's)"),
+        "counts_per_rev": Key("floats", [], "", "encoder: counts per joint revolution, one for all joints or one "
+                              "per joint, > 0; empty = counts_per_degree, or the robot's encoders"),
+        "counts_per_degree": Key("floats", [], "", "encoder: counts per joint degree (e.g. the PUMA 560's 173.92, "
+                                 "...), one for all or one per joint, > 0"),
+        "noise_counts": Key("float", None, "counts", "encoder: standard deviation of the Gaussian part before "
+                            "quantisation, in counts (>= 0); absent = the robot's encoders' (puma560: 0.25), else 0"),
+    },
     "noise": {
-        "variance": _f(PAPER_NOISE_VARIANCE, "rad^2", "measurement-noise variance (eq. 30)", low=0),
+        "variance": _f(PAPER_NOISE_VARIANCE, "rad^2", "measurement-noise variance (eq. 30); the Gaussian sensor "
+                       "(alias of [sensor] kind = \"noise\")", low=0),
         "per_joint": Key("floats", [], "rad^2", "arm: one variance per joint instead of `variance` for all; "
                          "empty = `variance` on every joint"),
     },

@@ -29,7 +29,9 @@ import numpy as np
 
 from .errors import ConfigError, require
 
-PAPER_NOISE_VARIANCE = 2.5e-5  # [rad^2], paper Section 6 (eq. 30's variance)
+PAPER_NOISE_VARIANCE: float = 2.5e-5  # [rad^2], paper Section 6 (eq. 30's variance); typed here only
+# The PUMA 560's default sensor's Gaussian part, in counts (docs/sensors.md, "The arm's default sensor")
+PUMA560_NOISE_COUNTS: float = 0.25
 
 # The PUMA 560's encoder counts per joint degree, joints 1-6, from the Unimate controller's conversion table
 # (docs/sensors.md gives the source and its caveats; magnitudes: the table's signs are directions).
@@ -72,6 +74,15 @@ class GaussianNoise:
     def quanta(self, n: int) -> None:
         """No quantisation."""
         return None
+
+    def noise_variance(self, n: int) -> Any:
+        """The variance as `measurement_noise` takes it: `variance` as given (a number or n values) [rad^2]."""
+        return self.variance if np.ndim(self.variance) == 0 else tuple(float(x) for x in self.variance)
+
+    def noise_torque(self, kp: float, kd_T: float, n: int = 1) -> float:
+        """What the PD answers to this sensor's error, (|K_P| + 2 |K_D|/T) times 5 standard deviations [N m]
+        (the largest over joints): the up-front bound of `mjilc.config`."""
+        return (abs(kp) + 2 * abs(kd_T)) * 5 * float(np.sqrt(np.max(self.variances(n))))
 
 
 @dataclass(frozen=True)
@@ -123,8 +134,33 @@ class Encoder:
         """The Gaussian part's variance per joint [rad^2]: (noise_counts q)^2, shape (n,)."""
         return (self.noise_counts * self.quanta(n)) ** 2
 
+    def noise_variance(self, n: int) -> Any:
+        """The Gaussian part's variance as `measurement_noise` takes it: a float for n = 1, else (n,) [rad^2]."""
+        v = self.variances(n)
+        return float(v[0]) if n == 1 else v
+
+    def noise_torque(self, kp: float, kd_T: float, n: int = 1) -> float:
+        """What the PD answers to the reading [N m], the largest over joints: the reading's error is at most half
+        a quantum q plus 5 standard deviations of the Gaussian part, |y - x| <= q (1/2 + 5 noise_counts), so the
+        PD's answer is (|K_P| + 2 |K_D|/T) q (1/2 + 5 noise_counts): the quantum, not 5 sigma of eq. 30."""
+        q = float(np.max(self.quanta(n)))
+        return (abs(kp) + 2 * abs(kd_T)) * q * (0.5 + 5.0 * self.noise_counts)
+
 
 Sensor = GaussianNoise | Encoder
+SENSOR_KINDS: tuple[str, ...] = ("noise", "encoder")
+
+
+def check_sensor(sensor: Any, name: str = "sensor") -> Sensor:
+    """`sensor` if it is a `GaussianNoise` or an `Encoder`, else ConfigError naming `name`."""
+    if not isinstance(sensor, (GaussianNoise, Encoder)):
+        raise ConfigError(f"{name} must be an mjilc.sensors.GaussianNoise or Encoder, got {type(sensor).__name__}")
+    return sensor
+
+
+def puma560_encoders(noise_counts: float = PUMA560_NOISE_COUNTS) -> Encoder:
+    """The PUMA 560's encoders (`PUMA560_COUNTS_PER_DEGREE`) with a Gaussian part of `noise_counts` counts."""
+    return Encoder.per_degree(PUMA560_COUNTS_PER_DEGREE, noise_counts=noise_counts)
 
 
 def quantize(y: np.ndarray, quantum: np.ndarray | float) -> np.ndarray:
@@ -144,5 +180,5 @@ def measure(sensor: Sensor, x: np.ndarray, v: np.ndarray) -> np.ndarray:
     return quantize(y, q if x.ndim >= 2 else q[0])
 
 
-__all__ = ["Encoder", "GaussianNoise", "PAPER_NOISE_VARIANCE", "PUMA560_COUNTS_PER_DEGREE", "Sensor", "measure",
-           "quantize"]
+__all__ = ["Encoder", "GaussianNoise", "PAPER_NOISE_VARIANCE", "PUMA560_COUNTS_PER_DEGREE", "PUMA560_NOISE_COUNTS",
+           "SENSOR_KINDS", "Sensor", "check_sensor", "measure", "puma560_encoders", "quantize"]

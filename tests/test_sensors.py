@@ -8,7 +8,7 @@ import pytest
 
 from mjilc.errors import ConfigError
 from mjilc.loop import measurement_noise
-from mjilc.sensors import PUMA560_COUNTS_PER_DEGREE, Encoder, GaussianNoise, measure, quantize
+from mjilc.sensors import PAPER_NOISE_VARIANCE, PUMA560_COUNTS_PER_DEGREE, Encoder, GaussianNoise, measure, quantize
 
 
 def test_a_ramp_reads_as_a_staircase_of_one_count_per_quantum():
@@ -108,3 +108,27 @@ def test_bad_variance_is_one_line(variance):
 def test_per_joint_counts_must_match_the_joints():
     with pytest.raises(ConfigError, match="must be a number or 6 values"):
         Encoder(counts_per_rev=(4096, 4096)).quanta(6)
+
+
+def test_the_velocity_estimate_from_encoder_readings_is_within_its_closed_form_bound():
+    # estimate_velocity is linear in y (a Savitzky-Golay derivative), so est(y) - est(x) = H (y - x) with H its
+    # matrix (columns: the estimates of unit impulses); with noise_counts = 0 the reading's error is at most q/2
+    # in every sample, hence |est(y) - est(x)| <= max_n sum_m |H[n, m]| q/2 sample by sample (a hard bound)
+    from mjilc.friction import estimate_velocity
+
+    T, N = 0.01, 400
+    t = np.arange(N) * T
+    x = 0.5 * (1 - np.cos(np.pi * t))  # the paper's reference (docs/sensors.md, "The velocity estimate")
+    H = np.stack([estimate_velocity(np.eye(N)[k], T) for k in range(N)], axis=1)
+    for counts in PUMA560_COUNTS_PER_DEGREE:
+        enc = Encoder.per_degree(counts)
+        q = enc.quanta(1)[0]
+        y = measure(enc, x, np.zeros(N))
+        np.testing.assert_allclose(estimate_velocity(y, T) - estimate_velocity(x, T), H @ (y - x), rtol=0,
+                                   atol=1e-12)  # linearity, to rounding (|H| ~ 1/T, |y - x| ~ 1e-4)
+        bound = np.abs(H).sum(axis=1) * q / 2
+        assert np.all(np.abs(estimate_velocity(y, T) - estimate_velocity(x, T)) <= bound * (1 + 1e-9))
+        # the paper's sigma = 5 mrad gives an estimate error of sigma ||H[n]||_2 (RMS): the encoder's bound is
+        # below it at every interior sample (the ends use one-sided fits with larger gains, but so does the noise)
+        sigma = math.sqrt(PAPER_NOISE_VARIANCE)
+        assert np.all(bound < sigma * np.sqrt((H ** 2).sum(axis=1)))

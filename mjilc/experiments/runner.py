@@ -211,9 +211,10 @@ def learners_for(exp: Experiment, plant_kind: str) -> list[Learner]:
         arm = exp.arm
         return [Learner(a, plant=make_plant(exp, plant_kind), reference=exp.reference, seed=exp.seed,
                         controller=arm.controller(), feedforward=arm.feedforward(), model=arm.nominal,
-                        noise_variance=exp.noise_variance) for a in exp.approaches]
+                        noise_variance=exp.noise_variance, sensor=exp.sensor) for a in exp.approaches]
     return [Learner(a, plant=make_plant(exp, plant_kind), reference=exp.reference, seed=exp.seed,
-                    controller=exp.controller, noise_variance=exp.noise_variance) for a in exp.approaches]
+                    controller=exp.controller, noise_variance=exp.noise_variance, sensor=exp.sensor)
+            for a in exp.approaches]
 
 
 def simulate(exp: Experiment, plant_kind: str | None = None, *, threads: int | None = None,
