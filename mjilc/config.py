@@ -674,7 +674,7 @@ def _sensor(raw: dict[str, Any], cfg: dict[str, Any], noise_variance: Any, arm: 
         raise ConfigError(msg if msg.startswith("sensor.") else f"[sensor]: {msg}") from None
     s["kind"], s["noise_counts"] = "encoder", float(sensor.noise_counts)
     s["counts_per_rev"] = [float(c) for c in np.broadcast_to(np.atleast_1d(sensor.counts_per_rev), (n,))]
-    s["counts_per_degree"] = [c / 360.0 for c in s["counts_per_rev"]]
+    s["counts_per_degree"] = [float(f"{c / 360.0:.12g}") for c in s["counts_per_rev"]]  # (as typed: 239.59)
     return sensor
 
 
