@@ -20,6 +20,10 @@ The paper's approaches (Section 6) and two more are presets of these parts (`PRE
     combined (III-1/2)     both, ILC after the estimations
     norm-optimal           ilc = NormOptimalILC (eq. 15) on the learner's model of the friction-free loop
     two-step               friction, then norm-optimal on top
+    constrained            ilc = ConstrainedILC: eq. 15 under box bounds on a, u and du/dt, a QP per iteration
+    gradient               ilc = GradientILC: a <- a + beta T^T e on the learner's lifted model
+    model-free             ilc = ModelFreeILC (Huo et al.): three trials per iteration in two batched rounds
+                           (`mjilc.driver.Learner`); the single joint only, as are constrained and gradient
 
 `Approach("conventional", cutoff=None)` builds a preset with options; an option its parts do not use is an error.
 `Approach(name="mine", ilc=MyUpdate(...))` composes one of your own. From TOML, `kind = "package.module:Class"`
@@ -69,6 +73,7 @@ class LearningContext:
     controller: Any
     injection: str
     start: Any = None  # the reference's first sample r[0] (the start pose of an arm) [rad], None if unknown
+    reference: Any = None  # the trial's Reference (the constrained ILC checks its torque bound against it)
 
 
 @dataclass(frozen=True)
@@ -243,6 +248,49 @@ def _norm_optimal(ctx: LearningContext, options: dict):
                                     Q=w.q, R1=w.r1, R2=w.r2)
 
 
+def _single_joint_pd(ctx: LearningContext, who: str) -> ControllerParams:
+    """The single joint's PD (`ControllerParams`, ki = 0) that the lifted loop model of `who` is built from."""
+    controller = ctx.controller if isinstance(ctx.controller, ControllerParams) else None
+    require(controller is not None and ctx.n_joints == 1,
+            f"{who} ILC builds its lifted model from the single joint's PD loop (ControllerParams); for an arm "
+            "give one ILCUpdate per axis of your own (docs/constrained.md, the arm)")
+    return controller
+
+
+def _constrained(ctx: LearningContext, options: dict):
+    from .ilc_constrained import ConstrainedILC
+
+    controller = _single_joint_pd(ctx, "constrained")
+    return ConstrainedILC(ctx.T, ctx.N, ctx.n_joints, ctx.model, controller=controller, injection=ctx.injection,
+                          reference=ctx.reference, **options)
+
+
+def _gradient(ctx: LearningContext, options: dict):
+    from .ilc_gradient import GradientILC
+
+    controller = _single_joint_pd(ctx, "gradient")
+    return GradientILC(ctx.T, ctx.N, ctx.n_joints, ctx.model, controller=controller, injection=ctx.injection,
+                       **options)
+
+
+def _model_free(ctx: LearningContext, options: dict):
+    from .ilc_gradient import ModelFreeILC
+
+    controller = _single_joint_pd(ctx, "model-free")
+    return ModelFreeILC(ctx.T, ctx.N, ctx.n_joints, ctx.model, controller=controller, injection=ctx.injection,
+                        **options)
+
+
+def _gradient_key(ctx: LearningContext) -> tuple:
+    return (ctx.T, ctx.N, ctx.n_joints, ctx.injection, ctx.model, _gains(ctx.controller))
+
+
+_CONSTRAINED_DEFAULTS: dict[str, Any] = {"q": 1.0, "r1": 0.0, "r2": 10.0, "a_min": None, "a_max": None,
+                                         "u_min": None, "u_max": None, "du_min": None, "du_max": None,
+                                         "base_cutoff": None}  # ConstrainedILC's keyword defaults
+_GRADIENT_DEFAULTS: dict[str, Any] = {"beta": None}  # None: 1/sigma_max(T)^2 by the guard's Lanczos
+_MODEL_FREE_DEFAULTS: dict[str, Any] = {"alpha": 1.0, "beta": None}
+
 _CONVENTIONAL_DEFAULTS = {f.name: f.default for f in fields(ConventionalILC) if f.init and f.name != "T"}
 _NORM_OPTIMAL_DEFAULTS = {f.name: f.default for f in fields(NormOptimalSpec)}
 _FRICTION_DEFAULTS = {f.name: (fr.CoulombBasis() if f.name == "basis" else f.default) for f in fields(FrictionLearner)}
@@ -292,7 +340,8 @@ class ILCSpec:
     def build(self, ctx: LearningContext):
         ilc = self.built_for(self.key(ctx), lambda: self.factory(ctx, dict(self.options))) if self.key is not None \
             else self.factory(ctx, dict(self.options))
-        if not callable(getattr(ilc, "update", None)):
+        experiments = callable(getattr(ilc, "inputs_for_round", None)) and callable(getattr(ilc, "take", None))
+        if not callable(getattr(ilc, "update", None)) and not experiments:  # model-free: its experiments instead
             raise ConfigError(f"ILC {self.kind!r} built a {type(ilc).__name__} without an update(u_k, e_k) method")
         check_length = getattr(ilc, "check_length", None)
         if check_length is not None:
@@ -328,6 +377,10 @@ def _plain(v: Any) -> Any:
 ILC_KINDS: dict[str, tuple[Callable, dict, Callable]] = {  # kind -> (factory, option defaults, cache key)
     "conventional": (_conventional, _CONVENTIONAL_DEFAULTS, _conventional_key),
     "norm-optimal": (_norm_optimal, _NORM_OPTIMAL_DEFAULTS, _norm_optimal_key),
+    # the constrained QP keeps its solver (warm start) and the model-free ILC its experiments: one per learner
+    "constrained": (_constrained, _CONSTRAINED_DEFAULTS, None),
+    "gradient": (_gradient, _GRADIENT_DEFAULTS, _gradient_key),  # stateless: shared per loop
+    "model-free": (_model_free, _MODEL_FREE_DEFAULTS, None),
 }
 
 # The presets, one table: preset name -> (learns friction, ILC kind or None)
@@ -337,6 +390,9 @@ PRESETS: dict[str, tuple[bool, str | None]] = {
     "combined": (True, "conventional"),
     "norm-optimal": (False, "norm-optimal"),
     "two-step": (True, "norm-optimal"),
+    "constrained": (False, "constrained"),
+    "gradient": (False, "gradient"),
+    "model-free": (False, "model-free"),
 }
 KINDS = tuple(PRESETS)
 
@@ -418,6 +474,26 @@ def imported_spec(path: str, options: dict, *, base: Path | None = None, key: st
     return ILCSpec(resolved, dict(options), factory)
 
 
+def _check_new_options(kind: str, opts: dict) -> None:
+    """The options of a constrained, gradient or model-free preset checked before anything is built: finite
+    numbers, the bound pairs ordered (`mjilc.ilc_constrained.InputBounds`), alpha and beta > 0."""
+    if kind == "constrained":
+        from .ilc_constrained import InputBounds
+
+        for key in ("q", "r1", "r2"):
+            value = finite(key, opts[key])
+            require(value >= 0, f"{key} must be >= 0, got {value!r}")
+        InputBounds(*(opts[k] for k in ("a_min", "a_max", "u_min", "u_max", "du_min", "du_max")))
+        if opts["base_cutoff"] is not None:
+            c = finite("base_cutoff", opts["base_cutoff"], "rad/s")
+            require(c > 0, f"base_cutoff must be > 0, got {c!r} rad/s")
+        return
+    for key in ("alpha", "beta"):
+        if opts.get(key) is not None:
+            value = finite(key, opts[key])
+            require(value > 0, f"{key} must be > 0, got {value!r}")
+
+
 class Approach:
     """One learner: an optional friction learner, an optional ILC update and a schedule (module docstring).
 
@@ -452,8 +528,10 @@ class Approach:
                 if ilc_kind == "conventional":
                     # checked now, nothing built; the cut-off against Nyquist (pi/T) once built at the loop's T
                     ConventionalILC.check_options(**ilc_opts)
-                else:
+                elif ilc_kind == "norm-optimal":
                     NormOptimalSpec(**ilc_opts)
+                else:
+                    _check_new_options(ilc_kind, ilc_opts)
                 ilc = ILCSpec(ilc_kind, ilc_opts, factory, key)
             if name is None:
                 name = f"{kind}-{friction.estimations}" if learns else kind

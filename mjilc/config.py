@@ -61,6 +61,9 @@ class Experiment:
     config: dict[str, Any] = field(repr=False)
     drift: Any = None  # a `mjilc.drift` law (ScheduleDrift, ThermalDrift) or None: friction that drifts
     arm: "ArmSetup | None" = None  # plant.robot set: the arm, its learner's model and its controller
+    drive_limit: tuple[float, float] | None = None  # [plant] u_min, u_max [N m]: the drive clips the torque
+    cogging: Any = None  # [plant] cogging: a `mjilc.plants.disturbances.Cogging` or None
+    delay: int = 0  # [plant] delay (or delay_time / T): the actuator delay [samples]
 
     @property
     def robot(self) -> str:
@@ -126,7 +129,9 @@ _FRICTION_KEYS = ("estimations", "basis", "V", "W1", "W2", "velocity_window", "W
 _BASIS_KEYS = {"coulomb": (), "coulomb_viscous": (), "asymmetric": (), "asymmetric_viscous": (),
                "bspline": ("breakpoints", "v_max", "n_breakpoints", "concentration", "degree"),
                "signed_bspline": ("breakpoints", "v_max", "n_breakpoints", "v_min", "symmetric", "degree")}
-_ILC_KEYS = {"conventional": ("cutoff", "order", "gamma", "delta"), "norm-optimal": ("q", "r1", "r2")}
+_ILC_KEYS = {"conventional": ("cutoff", "order", "gamma", "delta"), "norm-optimal": ("q", "r1", "r2"),
+             "constrained": ("q", "r1", "r2", "a_min", "a_max", "u_min", "u_max", "du_min", "du_max", "base_cutoff"),
+             "gradient": ("beta",), "model-free": ("alpha", "beta")}
 @dataclass(frozen=True)
 class ArmSetup:
     """An arm experiment's plant table, the learner's nominal model and the controller built from them.
@@ -293,8 +298,10 @@ def _approach(path: str, a_raw: Any, N: int, T: float, base: Path | None,
         options["basis"] = _basis(path, a)
     try:
         ap = Approach(kind, a["name"] or None, injection=a["injection"], **options)
-        if ap.ilc_kind == "conventional":
-            ap.build_ilc(replace(context, injection=a["injection"]))  # cut-off below Nyquist at T, delta < N
+        if ap.ilc_kind in ("conventional", "constrained", "gradient", "model-free"):
+            # conventional: cut-off below Nyquist at T, delta < N; the others: the single joint's PD, the torque
+            # bound against the reference's need, beta sigma^2 < 2 (their guard)
+            ap.build_ilc(replace(context, injection=a["injection"]))
     except ConfigError as exc:  # the owners validate; the message gets the key's path
         raise ConfigError(f"{path}.{exc}") from None
     resolved = {k: a[k] for k in uses}
@@ -499,8 +506,13 @@ def build(raw: dict[str, Any], *, base: Path | None = None) -> Experiment:
     drift = _drift(cfg["plant.drift"], drift_raw, pl, cfg["experiment"]["iterations"])
     c = cfg["controller"]
     controller = ControllerParams(c["kp"], c["kd"], c["T"], c["J_ff"], c["ki"])
+    cogging, delay = _disturbances(pl, controller, robot)
+    if drift is not None and (cogging is not None or delay):
+        raise ConfigError("plant.drift with plant.cogging or plant.delay is not supported (the drifting plant "
+                          "rebuilds the joint each trial); remove one")
     if not robot:  # an arm's sampled loop is checked by its design rule (`mjilc.arm_control.design_pid`)
-        check_loop(joint, controller)  # closed-loop poles inside the unit circle (PD or PID), before simulating
+        # closed-loop poles inside the unit circle (PD or PID, with the actuator delay), before simulating
+        check_loop(joint, controller, delay=delay)
     T = controller.T
     m = cfg["plant.mujoco"]
     if pl["friction"] == "lugre":  # the LuGre element's integrator unless the file chooses (docs/lugre.md)
@@ -568,9 +580,11 @@ def build(raw: dict[str, Any], *, base: Path | None = None) -> Experiment:
         raise ConfigError("approach must be one or more [[approach]] tables")
     approaches, resolved = [], []
     context = LearningContext(T=T, N=reference.N, n_joints=1, model=joint, controller=controller,
-                              injection="reference") if arm is None else \
+                              injection="reference", reference=reference) if arm is None else \
         LearningContext(T=T, N=reference.N, n_joints=arm.params.n_joints, model=arm.nominal,
-                        controller=arm.controller(), injection="reference", start=reference.r[0])
+                        controller=arm.controller(), injection="reference", start=reference.r[0],
+                        reference=reference)
+    drive_limit = _drive_limit(pl, reference, joint, controller, arm)
     for i, a_raw in enumerate(approaches_raw):
         ap, entry = _approach(f"approach[{i}]", a_raw, reference.N, T, base, context)
         approaches.append(ap)
@@ -604,8 +618,63 @@ def build(raw: dict[str, Any], *, base: Path | None = None) -> Experiment:
         name=cfg["experiment"]["name"], iterations=cfg["experiment"]["iterations"], seed=cfg["experiment"]["seed"],
         plant_kind=cfg["plant"]["kind"], joint=joint, friction=friction, mujoco=mujoco_settings, mjcf=mjcf, controller=controller,
         noise_variance=noise_variance, reference=reference, approaches=tuple(approaches),
-        outputs=dict(cfg["outputs"]), config=cfg, arm=arm, drift=drift,
+        outputs=dict(cfg["outputs"]), config=cfg, arm=arm, drift=drift, drive_limit=drive_limit,
+        cogging=cogging, delay=delay,
     )
+
+
+def _disturbances(pl: dict[str, Any], controller: ControllerParams, robot: str):
+    """[plant] cogging, cogging_gear, delay, delay_time -> (Cogging or None, delay in samples)."""
+    from .plants.disturbances import Cogging
+
+    if robot and (pl["cogging"] or pl["delay"] or pl["delay_time"] is not None):
+        raise ConfigError(f"plant.cogging and plant.delay are the single joint's; remove them or plant.robot = "
+                          f"\"{robot}\"")
+    cogging = None
+    if pl["cogging"]:
+        if pl["friction"] == "lugre":
+            raise ConfigError("plant.cogging with plant.friction = \"lugre\": the exact LuGre plant has no cogging "
+                              "term; choose another friction or remove plant.cogging")
+        A, p, phi = pl["cogging"]
+        try:
+            cogging = Cogging(A, p, phi, gear=pl["cogging_gear"])
+        except ConfigError as exc:
+            raise ConfigError(f"plant.{exc} (plant.cogging = [A, p, phi])") from None
+    delay = pl["delay"]
+    if pl["delay_time"] is not None:
+        if delay:
+            raise ConfigError(f"plant.delay = {delay} and plant.delay_time = {pl['delay_time']!r} ms both given; "
+                              "give one")
+        samples = pl["delay_time"] * 1e-3 / controller.T
+        delay = round(samples)
+        if abs(samples - delay) > 1e-9 * max(1.0, samples):
+            raise ConfigError(f"plant.delay_time = {pl['delay_time']!r} ms is {samples:.6g} samples of controller.T = "
+                              f"{controller.T!r} s; give a whole number of samples, e.g. {max(delay, 1) * controller.T * 1e3:.6g} ms")
+    return cogging, int(delay)
+
+
+def _drive_limit(pl: dict[str, Any], reference, joint: JointParams, controller: ControllerParams, arm):
+    """[plant] u_min, u_max -> (u_min, u_max) [N m] or None, refused when it excludes the torque the reference's
+    feed-forward needs (eq. 32's inertia term + the model's friction at r', `feedforward_need`): the drive
+    could then not follow r even with perfect learning."""
+    import numpy as np
+
+    from .ilc_constrained import feedforward_need
+    from .plants.drive import drive_limits
+
+    limits = drive_limits(pl["u_min"], pl["u_max"])
+    if limits is None:
+        return None
+    if arm is not None:
+        raise ConfigError(f"plant.u_max is the single joint's drive limit; remove it or plant.robot = \"{arm.robot}\"")
+    need = feedforward_need(reference, joint, controller)
+    for side, i, bound in (("u_max", int(np.argmax(need)), limits[1]), ("u_min", int(np.argmin(need)), limits[0])):
+        v = float(need[i])
+        if (v > bound) if side == "u_max" else (v < bound):
+            raise ConfigError(f"plant.{side} = {bound!r} N m excludes the {v:.6g} N m the reference's feed-forward "
+                              f"needs at t = {i * controller.T:.6g} s (eq. 32 + the friction at r'); "
+                              f"{'raise' if side == 'u_max' else 'lower'} plant.{side} past {v:.6g} N m")
+    return limits
 
 
 def load(path: str | Path) -> Experiment:

@@ -18,6 +18,7 @@ approach sees the same noise realisations, and a longer run extends a shorter on
 
 from __future__ import annotations
 
+import copy
 import math
 import signal
 from collections.abc import Callable, Iterator, Sequence
@@ -162,8 +163,10 @@ class Learner:
         self.controller, self.feedforward, self.noise_variance = controller, feedforward, noise_variance
         model = model if model is not None else getattr(plant, "params", JointParams())
         self.context = LearningContext(T=T, N=N, n_joints=n, model=model, controller=controller,
-                                       injection=approach.injection, start=reference.r[0])
+                                       injection=approach.injection, start=reference.r[0], reference=reference)
         self.ilc = approach.build_ilc(self.context)
+        # Huo et al.'s model-free ILC runs experiments 1 and 2 together: on this plant and a twin of it
+        self.twin = copy.deepcopy(plant) if self.model_free else None
         self.friction = approach.friction
         shape = (N,) if n == 1 else (N, n)
         self.u_ilc, self.u_fric = np.zeros(shape), np.zeros(shape)
@@ -174,6 +177,12 @@ class Learner:
         self.estimates: list[Any] = []
         self.status: Status = "running"
         self.message = ""
+
+    @property
+    def model_free(self) -> bool:
+        """Whether the ILC measures its gradient by experiments (`inputs_for_round`/`take`, no `update`):
+        an iteration is then three trials in two lock-step rounds (`run_model_free_iteration`)."""
+        return callable(getattr(self.ilc, "inputs_for_round", None)) and callable(getattr(self.ilc, "take", None))
 
     @property
     def k(self) -> int:
@@ -197,9 +206,40 @@ class Learner:
         Sets `status` to "diverged" (and learns nothing more) when ||r - x_k|| is non-finite or exceeds
         `divergence_factor` x its iteration-0 value."""
         require(self.status == "running", f"learner {self.approach.name!r} has stopped ({self.status})")
+        if self.model_free:
+            return self.run_model_free_iteration()
         trial = self.trial()
         ep = run_episode(trial.pop("plant"), trial.pop("reference"), **trial)
         return self.learn_from(ep)
+
+    def run_model_free_iteration(self) -> Episode:
+        """One model-free iteration k (`mjilc.ilc_gradient.ModelFreeILC`): round 0 runs a_k on the plant and
+        the constant mean(a_k) on its twin in one lock-step `run_episodes` call, round 1 runs
+        mean(a_k) + alpha reverse(e_1) on the plant; the noise of experiment j is drawn from (seed, k, j), as in
+        `mjilc.ilc_gradient.run_model_free`. Experiment 1's episode is the iteration's record."""
+        from .batch import run_episodes
+
+        trial = self.trial()
+        plant, reference = trial.pop("plant"), trial.pop("reference")
+        begin_trial = getattr(self.twin, "begin_trial", None)
+        if begin_trial is not None:
+            begin_trial(self.k)
+        common = {"controllers": trial["controller"], "feedforwards": trial["feedforward"],
+                  "injections": trial["injection"], "friction_feedforwards": trial["friction_feedforward"],
+                  "noise_variances": trial["noise_variance"]}
+        k = self.k
+        eps = run_episodes([plant, self.twin], reference, ilc_inputs=self.ilc.inputs_for_round(0),
+                           seeds=[(self.seed, k, 0), (self.seed, k, 1)], **common)
+        for ep in eps:
+            if isinstance(ep, Exception):
+                raise ep
+        self.ilc.take(0, [eps[0].e, eps[1].e])
+        ep3 = run_episodes([plant], reference, ilc_inputs=self.ilc.inputs_for_round(1), seeds=[(self.seed, k, 2)],
+                           **common)[0]
+        if isinstance(ep3, Exception):
+            raise ep3
+        self.ilc.take(1, [ep3.e])
+        return self.learn_from(eps[0])
 
     def learn_from(self, ep: Episode) -> Episode:
         """Record trial k's episode `ep` (run elsewhere, e.g. in a batch, from `trial()`) and learn the inputs of
@@ -220,8 +260,13 @@ class Learner:
             self.theta = self.friction.estimate(ep, prev)
             self.estimates.append(self.theta)
             self.u_fric = self.friction.feedforward(self.reference, self.theta)
-        if self.ilc is not None and k >= a.ilc_start:
-            self.u_ilc = np.asarray(self.ilc.update(self.u_ilc, ep.e), dtype=float)
+        if self.model_free:  # the update was taken from the iteration's experiments
+            self.u_ilc = np.asarray(self.ilc.input, dtype=float).reshape(self.u_ilc.shape)
+        elif self.ilc is not None and k >= a.ilc_start:
+            if getattr(self.ilc, "needs_total_input", False):  # the torque asked for, before the drive clips
+                self.u_ilc = np.asarray(self.ilc.update(self.u_ilc, ep.e, u_total=ep.u), dtype=float)
+            else:
+                self.u_ilc = np.asarray(self.ilc.update(self.u_ilc, ep.e), dtype=float)
             require(self.u_ilc.shape == ep.e.shape,
                     f"{a.name}: the ILC update returned shape {self.u_ilc.shape}, expected {ep.e.shape}")
         return ep
@@ -289,6 +334,16 @@ that many further trials. on_error: with
         if batch:
             from .batch import run_trials
 
+            own = [(g, L) for g, L in running if L.model_free]  # two lock-step rounds of their own per iteration
+            for g, L in own:
+                try:
+                    L.run_iteration()
+                except Exception as exc:  # noqa: BLE001 -- that group's failure (re-raised without on_error)
+                    fail(g, exc)
+                    continue
+                if on_trial is not None:
+                    on_trial(L, k)
+            running = [(g, L) for g, L in running if not L.model_free]
             episodes = run_trials([L.trial() for _, L in running], threads=threads)
             for (g, _), ep in zip(running, episodes):
                 if isinstance(ep, Exception):  # a trial that raised serially raises here

@@ -234,6 +234,26 @@ class ConstrainedILC:
         self.predicted_total_input: np.ndarray | None = None
 
     @property
+    def guard(self):
+        """The divergence guard's report (`mjilc.guard.GuardReport`) of the unconstrained update on the model:
+        each singular direction i of G scales the input's change by r2/(r1 + r2 + q sigma_i^2) < 1 (r1 + r2 > 0),
+        so the error decreases monotonically in ||e|| for r1 = 0 (docs/constrained.md). The value is the top
+        direction's factor, sigma_max(G) by the guard's Lanczos (`mjilc.ilc_gradient.lifted_sigma_max`). With
+        active bounds the iterates stay feasible; the first-order prediction's limits are docs/constrained.md's."""
+        from .guard import GuardReport
+        from .ilc_gradient import lifted_sigma_max
+
+        t0 = time.perf_counter()
+        sigma, converged = lifted_sigma_max(self.loop, self.N)
+        top = self.r2 / (self.r1 + self.r2 + self.q * sigma**2)
+        text = (f"converges: unconstrained norm-optimal on the model, every direction's input change scaled by "
+                f"r2/(r1 + r2 + q sigma^2) <= {self.r2 / (self.r1 + self.r2):.3g}, the top one's {top:.3g} "
+                f"(sigma_max(G) = {sigma:.6g}); bounds {self.bounds.describe()}")
+        return GuardReport("converges", "norm_optimal_factor", float(top), time.perf_counter() - t0, [], "",
+                           self.N, self.N, {"sigma_max": sigma, "sigma_max_converged": converged,
+                                            "bounds": self.bounds.describe(), "law": "constrained"}, text)
+
+    @property
     def needs_total_input(self) -> bool:
         """Whether `update` needs u_total= (the last trial's `Episode.u`): with a total-input or rate bound."""
         return self.bounds.u is not None or self.bounds.du is not None  # type: ignore[attr-defined]

@@ -18,7 +18,8 @@ from .model.friction import AsymmetricCoulomb, Coulomb, LuGre, Stribeck
 from .params import ControllerParams, JointParams
 from .plants.mujoco import INTEGRATORS, MujocoSettings
 
-_A = {**preset_options("combined"), **preset_options("norm-optimal")}  # the learners' defaults (one place)
+_A = {**preset_options("combined"), **preset_options("norm-optimal"), **preset_options("constrained"),
+      **preset_options("gradient"), **preset_options("model-free")}  # the learners' defaults (one place)
 
 
 @dataclass(frozen=True)
@@ -77,6 +78,16 @@ SCHEMA: dict[str, dict[str, Key]] = {
         "fc_neg": _of(AsymmetricCoulomb, "fc_neg", "N m", "asymmetric: Coulomb level moving negative f_c-", low=0),
         "mjcf": Key("str", "", doc="another MJCF file (one hinge joint and a motor), relative to this file; "
                                     "empty = the bundled assets/robot_joint.xml"),
+        "u_max": _f(None, "N m", "drive limit: the drive clips the torque to [u_min, u_max] (absent: no limit; "
+                    "docs/constrained.md)", above=0),
+        "u_min": _f(None, "N m", "drive limit's lower side (absent: -u_max)"),
+        "cogging": Key("floats", [], "N m, -, rad", "cogging torque G A sin(p G q + phi) as [A, p, phi] "
+                       "(docs/disturbances.md; MuJoCo: a dcmotor input=\"none\"); empty = none", length=3),
+        "cogging_gear": _f(1.0, "", "cogging: the gear G (motor angle G q)", above=0),
+        "delay": Key("int", 0, "samples", "actuator delay: the torque asked for at sample n acts over sample n + "
+                     "delay (MuJoCo: the actuator's delay and nsample); 0 = none", low=0),
+        "delay_time": _f(None, "ms", "actuator delay in ms instead of samples (a whole number of controller.T)",
+                         low=0),
     },
     "plant.mujoco": {
         "timestep": _of(MujocoSettings, "timestep", "s", "MuJoCo timestep; must divide controller.T (absent with lugre "
@@ -190,6 +201,18 @@ SCHEMA: dict[str, dict[str, Key]] = {
         "q": _f(_A["q"], "", "norm-optimal error weight Q (eq. 15)", low=0),
         "r1": _f(_A["r1"], "", "norm-optimal input weight R1 (eq. 15)", low=0),
         "r2": _f(_A["r2"], "", "norm-optimal change weight R2 (eq. 15)", low=0),
+        "a_min": _f(None, "rad or N m", "constrained: lower bound of the learned input (absent: -a_max)"),
+        "a_max": _f(None, "rad or N m", "constrained: bound of the learned input (alone: +-a_max)"),
+        "u_min": _f(None, "N m", "constrained: lower bound of the total plant input (absent: -u_max)"),
+        "u_max": _f(None, "N m", "constrained: bound of the total plant input (alone: +-u_max; typically "
+                    "plant.u_max)"),
+        "du_min": _f(None, "N m/s", "constrained: lower bound of the total input's rate (absent: -du_max)"),
+        "du_max": _f(None, "N m/s", "constrained: bound of the total input's rate (alone: +-du_max)"),
+        "base_cutoff": _f(None, "rad/s", "constrained: zero-phase low-pass of the measured input before it is the "
+                          "prediction's base (absent: as measured)", above=0),
+        "alpha": _f(_A["alpha"], "", "model-free: probing scale of experiment 3", above=0),
+        "beta": _f(None, "", "gradient, model-free: step (absent: 1/sigma_max(T)^2 of the learner's model)",
+                   above=0),
     },
     "outputs": {
         "csv": Key("bool", True, doc="error_norms.csv"),

@@ -10,6 +10,11 @@ loop the paper tunes (docs/faults.md).
 
 With an integral gain K_I (the PID of `mjilc.controllers`, u_I[n] = u_I[n-1] + K_I T e_c[n]) the state
 gains u_I[n-1]; `closed_loop_matrix` builds that case from the same ZOH plant.
+
+An actuator delay of d samples (`[plant] delay`, docs/disturbances.md: the torque asked for at sample n acts
+over sample n + d) adds the d torques in flight, u[n-1] ... u[n-d], to the state (`delayed_loop_matrix`). With
+the paper's PD the loop is stable for d <= 1 and unstable from d = 2 (largest pole 1.10); `check_loop` refuses
+an unstable delay naming the largest stable one.
 """
 
 from __future__ import annotations
@@ -22,7 +27,10 @@ import numpy as np
 from .errors import ConfigError
 from .params import ControllerParams, JointParams
 
-__all__ = ["LoopPoles", "closed_loop_matrix", "loop_poles", "check_loop"]
+__all__ = ["LoopPoles", "closed_loop_matrix", "delayed_loop_matrix", "loop_poles", "check_loop",
+           "largest_stable_delay"]
+
+MAX_DELAY = 1000  # samples: the largest delay `largest_stable_delay` searches (far beyond any stable one)
 
 MARGIN = 1e-9  # |z| <= 1 + MARGIN counts as on the circle: a PD with K_P = 0 has an exact pole at z = 1
 
@@ -69,10 +77,47 @@ def closed_loop_matrix(params: JointParams, controller: ControllerParams, ki: fl
     return A4
 
 
-def loop_poles(params: JointParams, controller: ControllerParams, ki: float = 0.0) -> LoopPoles:
-    """Eigenvalues of `closed_loop_matrix` and their largest modulus."""
-    poles = np.linalg.eigvals(closed_loop_matrix(params, controller, ki))
+def delayed_loop_matrix(params: JointParams, controller: ControllerParams, delay: int, ki: float = 0.0) -> np.ndarray:
+    """A of the regulation loop whose torque acts `delay` samples late (module docstring): the state is that of
+    `closed_loop_matrix` followed by the torques in flight w_i = u[n-i], i = 1 ... delay; the plant is driven by
+    w_delay instead of u[n], and w_1 <- u[n], w_{i+1} <- w_i. delay = 0 is `closed_loop_matrix` itself."""
+    A0 = closed_loop_matrix(params, controller, ki)
+    d = int(delay)
+    if d == 0:
+        return A0
+    from .lifted import plant_zoh
+
+    Ap, Bp = plant_zoh(params, controller.T)
+    m = A0.shape[0]
+    # the loop's own torque u[n] = K s[n] (s the loop state): read off A0, whose plant rows are Ap + Bp K
+    K = np.zeros(m)
+    K[:2] = np.linalg.lstsq(Bp.reshape(2, 1), (A0[:2, :2] - Ap), rcond=None)[0].ravel()
+    K[2:] = np.linalg.lstsq(Bp.reshape(2, 1), A0[:2, 2:], rcond=None)[0].ravel()
+    A = np.zeros((m + d, m + d))
+    A[:m, :m] = A0
+    A[:2, :m] -= np.outer(Bp, K)  # the plant no longer sees u[n] ...
+    A[:2, m + d - 1] = Bp  # ... but w_d = u[n-d]
+    A[m, :m] = K  # w_1 <- u[n]
+    for i in range(1, d):
+        A[m + i, m + i - 1] = 1.0  # w_{i+1} <- w_i
+    return A
+
+
+def loop_poles(params: JointParams, controller: ControllerParams, ki: float = 0.0, *, delay: int = 0) -> LoopPoles:
+    """Eigenvalues of `closed_loop_matrix` (with `delay` samples of actuator delay: `delayed_loop_matrix`) and
+    their largest modulus."""
+    poles = np.linalg.eigvals(delayed_loop_matrix(params, controller, delay, ki))
     return LoopPoles(poles, float(np.max(np.abs(poles))))
+
+
+def largest_stable_delay(params: JointParams, controller: ControllerParams, ki: float = 0.0) -> int | None:
+    """The largest d such that the loop is stable with every delay 0 ... d samples, or None if d = 0 is not."""
+    last = None
+    for d in range(MAX_DELAY + 1):
+        if not loop_poles(params, controller, ki, delay=d).stable:
+            return last
+        last = d
+    return last
 
 
 def _stable_kp_bound(params: JointParams, controller: ControllerParams, ki: float) -> float | None:
@@ -101,11 +146,12 @@ def _stable_kp_bound(params: JointParams, controller: ControllerParams, ki: floa
 
 
 def check_loop(params: JointParams, controller: ControllerParams, *, ki: float | None = None,
-               keys: dict[str, str] | None = None) -> LoopPoles:
+               keys: dict[str, str] | None = None, delay: int = 0) -> LoopPoles:
     """The closed-loop poles, or `ConfigError` (one line naming the keys) if the loop is unstable or degenerate.
 
     `ki`: the integral gain K_I (default `controller.ki`, 0 for the paper's PD). `keys` maps J, fv, kp, kd, T,
-    ki to the names used in the message (default: the experiment file's keys)."""
+    ki to the names used in the message (default: the experiment file's keys). `delay`: the actuator delay in
+    samples; a stable loop that the delay makes unstable is refused naming the largest stable delay."""
     if ki is None:
         ki = float(getattr(controller, "ki", 0.0))
     k = {"J": "plant.J", "fv": "plant.fv", "kp": "controller.kp", "kd": "controller.kd", "T": "controller.T",
@@ -128,4 +174,13 @@ def check_loop(params: JointParams, controller: ControllerParams, *, ki: float |
         raise ConfigError(
             f"{gains} on {plant} at {k['T']} = {controller.T!r} s give an unstable loop (closed-loop pole "
             f"|z| = {result.radius:.4g} > 1); {fix}, or shorten {k['T']}")
+    if delay:
+        delayed = loop_poles(params, controller, ki, delay=delay)
+        if not delayed.stable:
+            d_max = largest_stable_delay(params, controller, ki)
+            raise ConfigError(
+                f"plant.delay = {delay} samples with {gains} at {k['T']} = {controller.T!r} s gives an unstable loop "
+                f"(closed-loop pole |z| = {delayed.radius:.4g} > 1); the largest stable delay is {d_max} samples "
+                f"({d_max * controller.T * 1e3:.6g} ms): lower plant.delay or retune {k['kp']} and {k['kd']}")
+        return delayed
     return result

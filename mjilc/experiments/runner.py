@@ -43,10 +43,26 @@ def make_plant(exp: Experiment, kind: str) -> Plant:
     if kind not in PLANTS:
         raise ConfigError(f"plant must be one of {PLANTS}, got {kind!r}")
     if exp.drift is not None:
-        return drifting_plant(exp, kind)
-    if kind == "analytic":
-        return analytic_plant(exp.joint, exp.friction)
-    return MujocoJoint(exp.joint, settings=exp.mujoco, mjcf=exp.mjcf, friction=exp.friction)
+        plant = drifting_plant(exp, kind)
+    elif kind == "analytic":
+        if exp.cogging is not None:  # no closed form with cogging: the integrated exact plant carries it
+            from ..plants.integrated import IntegratedJoint
+
+            plant = IntegratedJoint(exp.joint, exp.friction, cogging=exp.cogging)
+        else:
+            plant = analytic_plant(exp.joint, exp.friction)
+        if exp.delay:  # the exact plants' delay: a queue of torques (mjilc.plants.disturbances.DelayedDrive)
+            from ..plants.disturbances import DelayedDrive
+
+            plant = DelayedDrive(plant, exp.delay)
+    else:  # MuJoCo carries both natively (a cogging dcmotor, the motor's delay and nsample)
+        plant = MujocoJoint(exp.joint, settings=exp.mujoco, mjcf=exp.mjcf, friction=exp.friction,
+                            cogging=exp.cogging, delay=exp.delay, T=exp.controller.T)
+    if exp.drive_limit is not None:  # [plant] u_max: the drive clips the torque (mjilc.plants.drive)
+        from ..plants.drive import ClippedDrive
+
+        plant = ClippedDrive(plant, *exp.drive_limit)
+    return plant
 
 
 def drifting_plant(exp: Experiment, kind: str):
@@ -194,6 +210,9 @@ def check_convergence(exp: Experiment) -> list[tuple[str, Any]]:
     if exp.arm is not None:  # the lifted single-joint model does not describe an arm
         return out
     for a in exp.approaches:
+        if a.ilc_kind in ("gradient", "model-free", "constrained"):
+            out.append((a.name, _guard_of(exp, a)))
+            continue
         if a.ilc_kind != "conventional":
             continue
         key = (a.cutoff, a.order, a.gamma, a.delta, a.injection)
@@ -202,6 +221,17 @@ def check_convergence(exp: Experiment) -> list[tuple[str, Any]]:
             cache[key] = guard_conventional(a.conventional(exp.controller.T), model, exp.reference.N)
         out.append((a.name, cache[key]))
     return out
+
+
+def _guard_of(exp: Experiment, a) -> Any:
+    """The guard's report of a gradient, model-free or constrained approach on the learner's model: the
+    gradient laws' own (beta sigma_max(T)^2 < 2, `mjilc.ilc_gradient`), the constrained one's unconstrained
+    norm-optimal contraction (`mjilc.ilc_constrained.ConstrainedILC.guard`)."""
+    from ..approach import LearningContext
+
+    ctx = LearningContext(T=exp.controller.T, N=exp.reference.N, n_joints=1, model=exp.joint,
+                          controller=exp.controller, injection=a.injection, reference=exp.reference)
+    return a.build_ilc(ctx).guard
 
 
 def learners_for(exp: Experiment, plant_kind: str) -> list[Learner]:

@@ -28,6 +28,9 @@ from ..params import JointParams
 from ..model.friction import LuGre, PlantFriction, as_plant_friction
 
 
+MAX_COGGING_EVENTS = 64  # stick/slip events per sample with cogging (the paper joint's reversals take 2-3)
+
+
 class IntegratedJoint(StateJoint):
     """The joint J x'' = u - tau_F(x') with any `PlantFriction`, integrated accurately (see the module docstring).
 
@@ -46,7 +49,7 @@ class IntegratedJoint(StateJoint):
     """
 
     def __init__(self, params: JointParams = JointParams(), friction: PlantFriction | None = None, *,
-                 rtol: float = 1e-12, atol: float = 1e-13) -> None:
+                 rtol: float = 1e-12, atol: float = 1e-13, cogging=None) -> None:
         if not isinstance(params, JointParams):
             raise ConfigError(f"params must be a JointParams, got {type(params).__name__}")
         self.friction = as_plant_friction(friction, params)
@@ -60,6 +63,7 @@ class IntegratedJoint(StateJoint):
         self._J = self.params.J
         self._branch = {1: self.friction.branch(1), -1: self.friction.branch(-1)}
         self._band = (-self.friction.breakaway(-1), self.friction.breakaway(1))
+        self.cogging = cogging  # a `mjilc.plants.disturbances.Cogging` or None: tau_cog(x) joins u
         self._x = 0.0
         self._v = 0.0
         self.stats = {"solves": 0, "evaluations": 0, "stops": 0}
@@ -71,12 +75,16 @@ class IntegratedJoint(StateJoint):
         u = float(torque)
         lo, hi = self._band
         x, v, rest = self._x, self._v, float(duration)
-        for _ in range(4):  # at most stop + reverse per sample (v is monotone between events)
+        cog = self.cogging
+        # without cogging at most stop + reverse per sample (v is monotone between events); with cogging the
+        # drive u + tau_cog(x) moves with x, v is no longer monotone, and a sample may hold more events
+        for _ in range(4 if cog is None else MAX_COGGING_EVENTS):
             if v == 0.0:
-                if lo <= u <= hi:  # stuck for the rest of the interval: nothing to integrate
+                net = u if cog is None else u + cog.torque(x)  # at rest x is fixed: the torque is constant
+                if lo <= net <= hi:  # stuck for the rest of the interval: nothing to integrate
                     break
-                s = 1 if u > hi else -1  # breakaway in the direction of u
-                if s * (u - self._branch[s](0.0)) <= 0.0:  # u beyond the band by rounding only: stays stuck
+                s = 1 if net > hi else -1  # breakaway in the direction of the net torque
+                if s * (net - self._branch[s](0.0)) <= 0.0:  # beyond the band by rounding only: stays stuck
                     break
             else:
                 s = 1 if v > 0 else -1
@@ -85,14 +93,18 @@ class IntegratedJoint(StateJoint):
                 break
             rest -= used  # the stop event: exactly at rest, then stick or reverse
         else:
-            raise RuntimeError(f"more than 3 stick/slip events in one sample (u = {u!r} N m); please report")
+            raise RuntimeError(f"more than {3 if cog is None else MAX_COGGING_EVENTS - 1} stick/slip events in one "
+                               f"sample (u = {u!r} N m); please report")
         self._x, self._v = x, v
         return x, v
 
     def describe(self) -> dict:
         """JSON-able: the plant, the method and its tolerances, the friction."""
-        return {"plant": "integrated", "method": "DOP853 with stop events", "rtol": self.rtol, "atol": self.atol,
-                "J": self.params.J, "friction": self.friction.describe()}
+        out = {"plant": "integrated", "method": "DOP853 with stop events", "rtol": self.rtol, "atol": self.atol,
+               "J": self.params.J, "friction": self.friction.describe()}
+        if self.cogging is not None:
+            out["cogging"] = self.cogging.describe()
+        return out
 
     # --- the moving mode ------------------------------------------------------------------------------------
 
@@ -101,9 +113,11 @@ class IntegratedJoint(StateJoint):
 
         Returns (x, v, time used): time used < duration means the stop event, with v = 0.0 exactly.
         """
-        tau, J = self._branch[s], self._J
+        tau, J, cog = self._branch[s], self._J, self.cogging
 
         def rhs(_t: float, z) -> list[float]:
+            if cog is not None:
+                return [z[1], (u + cog.torque(float(z[0])) - tau(z[1])) / J]
             return [z[1], (u - tau(z[1])) / J]
 
         def stop(_t: float, z) -> float:
@@ -131,4 +145,4 @@ class IntegratedJoint(StateJoint):
         return float(sol.y[0, -1]), float(sol.y[1, -1]), duration
 
 
-__all__ = ["IntegratedJoint"]
+__all__ = ["IntegratedJoint", "MAX_COGGING_EVENTS"]

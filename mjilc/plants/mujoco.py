@@ -188,12 +188,35 @@ def add_lugre(spec: mujoco.MjSpec, joint, friction: LuGre) -> None:
     act.gear = [1.0, 0, 0, 0, 0, 0]
 
 
+def add_cogging(spec: mujoco.MjSpec, joint, cogging) -> None:
+    """Add cogging (`mjilc.plants.disturbances.Cogging`) to `joint` of `spec`: the XML equivalent is
+    `<dcmotor name="cogging" joint=J input="none" resistance="1" motorconst="K K" cogging="A p phi" gear="G"/>`
+    with K = `COGGING_MOTORCONST`; MuJoCo applies G A sin(p G q + phi) on the joint (tests/test_disturbances.py
+    measures it). Written as `add_lugre` writes its dcmotor (the compiler's slots: biasprm[0:3] = A, p, phi)."""
+    from .disturbances import COGGING_MOTORCONST
+
+    act = spec.add_actuator(name="cogging", target=joint.name, trntype=mujoco.mjtTrn.mjTRN_JOINT)
+    act.dyntype = mujoco.mjtDyn.mjDYN_DCMOTOR  # as the XML compiler writes it (no state without inductance)
+    act.actdim = 0
+    act.gaintype = mujoco.mjtGain.mjGAIN_DCMOTOR
+    act.biastype = mujoco.mjtBias.mjBIAS_DCMOTOR
+    act.ctrlspec = int(mujoco.mjtCtrlInput.mjINPUT_NONE)  # no control input (`input="none"`)
+    act.actearly = True
+    gain, bias = np.zeros(10), np.zeros(10)
+    gain[0], gain[1] = 1.0, COGGING_MOTORCONST  # resistance 1, motor constant ~0: no back-EMF braking
+    bias[0], bias[1], bias[2] = cogging.A, cogging.p, cogging.phi
+    act.gainprm, act.biasprm, act.dynprm = gain, bias, np.zeros(10)  # dynprm 0: no inductance, no state
+    act.gear = [cogging.gear, 0, 0, 0, 0, 0]
+
+
 def build_model(
     params: JointParams, settings: MujocoSettings, mjcf: str | Path | None = None, *,
-    lugre: LuGre | None = None,
+    lugre: LuGre | None = None, cogging=None, delay: tuple[float, int] = (0.0, 0),
 ) -> tuple[mujoco.MjModel, int, int, int]:
     """Compile the MJCF with `params` and `settings` written in; return (model, qpos adr, dof adr, actuator).
-    `lugre`: add MuJoCo's LuGre element with these parameters (`add_lugre`).
+    `lugre`: add MuJoCo's LuGre element with these parameters (`add_lugre`); `cogging`: a
+    `mjilc.plants.disturbances.Cogging` (`add_cogging`); `delay`: the motor's (delay [s], nsample)
+    (`mjilc.plants.disturbances.mujoco_delay`), (0, 0) for none.
 
     Raises `ConfigError` for a file that does not load, lacks a single hinge joint driven by a motor, or
     whose inertia about the axis does not come out as J (e.g. extra bodies below the joint).
@@ -230,6 +253,10 @@ def build_model(
         body.mass = 1.0
     if lugre is not None:
         add_lugre(spec, joint, lugre)
+    if cogging is not None:
+        add_cogging(spec, joint, cogging)
+    if delay[1]:
+        motors[0].delay, motors[0].nsample = float(delay[0]), int(delay[1])
     write_options(spec, settings)
     try:
         model = spec.compile()
@@ -290,9 +317,13 @@ class MujocoJoint:
         settings: MujocoSettings | None = None,
         mjcf: str | Path | None = None,
         friction: PlantFriction | None = None,
+        cogging=None,
+        delay: int = 0,
+        T: float | None = None,
     ) -> None:
         if not isinstance(params, JointParams):
             raise ConfigError(f"params must be a JointParams, got {type(params).__name__}")
+        require(delay == 0 or T is not None, "a delay in samples needs T= (the sample time) [s]")
         self.friction = as_plant_friction(friction, params)
         if type(self.friction) not in REPRESENTABLE:
             raise ConfigError(f"MujocoJoint cannot represent plant friction {type(self.friction).__name__}; it models "
@@ -310,7 +341,12 @@ class MujocoJoint:
         self.settings = settings
         self.mjcf = mjcf
         lugre = self.friction if isinstance(self.friction, LuGre) else None
-        self.model, self._qadr, self._dadr, self._act = build_model(params, settings, mjcf, lugre=lugre)
+        from .disturbances import mujoco_delay
+
+        self.cogging, self.delay = cogging, int(delay)
+        self.model, self._qadr, self._dadr, self._act = build_model(
+            params, settings, mjcf, lugre=lugre, cogging=cogging,
+            delay=mujoco_delay(delay, T, settings.timestep) if delay else (0.0, 0))
         # LuGre: the address of the bristle state z in d.act (the element's only state), else None
         self._zadr = None if lugre is None else int(
             self.model.actuator_actadr[mujoco.mj_name2id(self.model, mujoco.mjtObj.mjOBJ_ACTUATOR, "lugre")])
@@ -436,8 +472,10 @@ class MujocoJoint:
             "mjcf": str(self.mjcf) if self.mjcf is not None else "bundled:robot_joint.xml",
             **self.settings.as_dict(),
             "friction": self.friction.describe(),
+            **({"cogging": self.cogging.describe()} if self.cogging is not None else {}),
+            **({"delay_samples": self.delay} if self.delay else {}),
         }
 
 
-__all__ = ["LUGRE_SETTINGS", "MujocoJoint", "MujocoSettings", "ROBOT_ASSETS", "add_lugre", "asset_path", "build_model",
+__all__ = ["LUGRE_SETTINGS", "MujocoJoint", "MujocoSettings", "ROBOT_ASSETS", "add_cogging", "add_lugre", "asset_path", "build_model",
            "joint_inertia", "write_friction", "write_options", "DEFAULT_TIMESTEP"]
