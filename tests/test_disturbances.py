@@ -1,0 +1,168 @@
+"""Issue 29: cogging and actuator delay as plant options (docs/disturbances.md), the drive limit, and the
+constrained, gradient and model-free approach kinds through the driver and the CLI (docs/constrained.md)."""
+
+import numpy as np
+import pytest
+import scipy.signal as sps
+
+from mjilc.approach import Approach
+from mjilc.cli import main
+from mjilc.driver import Learner, learn
+from mjilc.ilc_gradient import ModelFreeILC, run_model_free
+from mjilc.params import ControllerParams, JointParams
+from mjilc.plants.analytic import AnalyticJoint
+from mjilc.plants.disturbances import Cogging, DelayedDrive
+from mjilc.plants.drive import ClippedDrive
+from mjilc.plants.integrated import IntegratedJoint
+from mjilc.plants.mujoco import MujocoJoint, MujocoSettings
+from mjilc.reference import paper
+from mjilc.stability import largest_stable_delay, loop_poles
+
+T = ControllerParams().T
+
+
+def test_mujoco_cogging_is_the_formula():
+    # the dcmotor's cogging on the joint at rest is G A sin(p G q + phi); both sides are the same few float
+    # operations (MuJoCo: sin of p (G q) + phi, times A, times the gear), so a few ulp of 0.1 N m bound them
+    c = Cogging(0.05, 6.0, 0.3, gear=2.0)
+    plant = MujocoJoint(JointParams(fc=0.0), cogging=c)
+    assert plant.model.nu == 1  # input="none": no control added
+    for q in np.linspace(-3.0, 3.0, 13):
+        plant.reset(float(q), 0.0)
+        assert plant.data.qfrc_actuator[0] == pytest.approx(2.0 * 0.05 * np.sin(6.0 * 2.0 * q + 0.3), abs=1e-15)
+
+
+def _drive(plant, u):
+    plant.reset(0.0, 0.0)
+    return np.array([plant.step(float(x), T) for x in u])
+
+
+@pytest.mark.parametrize("d", [1, 2, 3])
+def test_mujoco_delay_is_a_shift(d):
+    # a delayed actuator's response is the undelayed one driven by the torques d samples late (zeros first):
+    # the same substeps with the same controls, so bit for bit
+    u = np.random.default_rng(d).normal(scale=0.3, size=400)
+    delayed = _drive(MujocoJoint(JointParams(), delay=d, T=T), u)
+    shifted = _drive(MujocoJoint(JointParams()), np.r_[np.zeros(d), u[:-d]])
+    np.testing.assert_array_equal(delayed, shifted)
+
+
+def test_delayed_drive_is_a_shift_and_resets():
+    u = np.random.default_rng(7).normal(scale=0.3, size=200)
+    plant = DelayedDrive(AnalyticJoint(JointParams()), 2)
+    first = _drive(plant, u)
+    again = _drive(plant, u)  # reset empties the queue
+    shifted = _drive(AnalyticJoint(JointParams()), np.r_[0.0, 0.0, u[:-2]])
+    np.testing.assert_array_equal(first, shifted)
+    np.testing.assert_array_equal(again, shifted)
+
+
+def test_cogging_mujoco_against_integrated():
+    # frictionless joint with cogging (f_c = 0, so MuJoCo's soft frictionloss plays no part), MuJoCo's RK4 at
+    # 1e-4 s against DOP853 at rtol 1e-12: measured 2.7e-14 rad over 2 s (2.2 rad of travel); the bound 1e-10 rad
+    # leaves DOP853's per-step tolerance accumulated over 200 samples (~1e-11) room. (implicitfast, the paper's
+    # integrator, is first order: 9.9e-5 rad at 1e-4 s, 9.9e-6 at 1e-5, the same as without cogging, 9.2e-5.)
+    c = Cogging(0.02, 6.0, 0.4)
+    u = 0.05 * np.sin(np.arange(200) * T * 3.0)
+    mj = _drive(MujocoJoint(JointParams(fc=0.0), settings=MujocoSettings(1e-4, "rk4"), cogging=c), u)
+    ex = _drive(IntegratedJoint(JointParams(fc=0.0), cogging=c), u)
+    assert np.max(np.abs(mj[:, 0] - ex[:, 0])) < 1e-10
+    # and the cogging is felt: without it the trajectory differs by far more
+    free = _drive(IntegratedJoint(JointParams(fc=0.0)), u)
+    assert np.max(np.abs(free[:, 0] - ex[:, 0])) > 1e-2
+
+
+def test_integrated_cogging_sticks_in_the_band():
+    # at rest with u + tau_cog(x) inside +-f_c the joint stays put; outside it breaks away
+    c = Cogging(0.1, 6.0, np.pi / 2)  # tau_cog(0) = 0.1 N m
+    plant = IntegratedJoint(JointParams(fc=0.2), cogging=c)
+    plant.reset(0.0, 0.0)
+    assert plant.step(0.05, T) == (0.0, 0.0)  # 0.15 N m < 0.2
+    plant.reset(0.0, 0.0)
+    assert plant.step(0.15, T)[1] > 0  # 0.25 N m > 0.2
+
+
+def test_delay_poles_match_the_transfer_function():
+    # independent computation: ZOH of 1/(s (J s + f_v)) by scipy, the PD (g0 z - g1)/z, the delay z^-d;
+    # closed-loop characteristic polynomial den(z) z^(d+1) + num(z) (g0 z - g1); its roots' largest modulus
+    p, c = JointParams(), ControllerParams()
+    num, den, _ = sps.cont2discrete(([1.0], [p.J, p.fv, 0.0]), c.T, method="zoh")
+    num = np.trim_zeros(np.ravel(num), "f")
+    g0, g1 = c.kp + c.kd / c.T, c.kd / c.T
+    for d in range(5):
+        char = np.polyadd(np.polymul(den, np.r_[1.0, np.zeros(d + 1)]), np.polymul(num, [g0, -g1]))
+        radius = np.max(np.abs(np.roots(char)))
+        # rounding of the eigen- and root solvers on a well-conditioned degree <= 7 polynomial: 1e-9
+        assert loop_poles(p, c, delay=d).radius == pytest.approx(radius, rel=1e-9)
+    assert loop_poles(p, c, delay=2).radius == pytest.approx(1.10, abs=0.005)  # the issue's 1.10
+    assert largest_stable_delay(p, c) == 1
+
+
+SMALL = '[experiment]\niterations = 2\n[plant]\nkind = "analytic"\n{plant}\n[outputs]\nfigures = false\nrerun = false\n'
+
+
+@pytest.mark.parametrize("plant, approach, fragment", [
+    ("delay = 2", "", "the largest stable delay is 1 samples (10 ms)"),
+    ("delay_time = 15.0", "", "plant.delay_time = 15.0 ms is 1.5 samples"),
+    ("u_max = 0.2", "", "plant.u_max = 0.2 N m excludes the 0.249434 N m"),
+    ("u_max = 0.3\nu_min = 0.4", "", "plant.u_min = 0.4 N m is not below plant.u_max = 0.3 N m"),
+    ("u_max = nan", "", "plant.u_max = nan"),
+    ("u_max = inf", "", "plant.u_max = inf"),
+    ("", '[[approach]]\nkind = "constrained"\nu_max = 0.2\n', "approach[0].u_max = 0.2 N m excludes"),
+    ("", '[[approach]]\nkind = "constrained"\nu_min = 0.3\nu_max = 0.25\n', "u_min = 0.3 N m is not below"),
+    ("", '[[approach]]\nkind = "gradient"\nbeta = 1.0\n', "beta sigma^2 = 3.09"),
+    ("cogging = [0.1, 0.0, 0.0]", "", "cogging p must be > 0"),
+    ("cogging = [0.1, 6.0]", "", "plant.cogging"),
+])
+def test_bad_limits_and_disturbances_are_one_line(tmp_path, capsys, plant, approach, fragment):
+    path = tmp_path / "exp.toml"
+    path.write_text(SMALL.format(plant=plant) + approach)
+    out = tmp_path / "out"
+    assert main(["run", str(path), "--out", str(out), "--quiet"]) == 2
+    err = capsys.readouterr().err
+    assert err.count("\n") == 1 and err.startswith("mjilc: error: "), err
+    assert fragment in err, err
+    assert not out.exists()
+
+
+def test_driver_model_free_is_run_model_free():
+    # the driver's two lock-step rounds per iteration are run_model_free's, with the same noise seeds: bit for bit
+    ref = paper(T)
+    got = learn("model-free", plant=AnalyticJoint(JointParams()), reference=ref, iterations=3, seed=4)
+    ilc = ModelFreeILC(T, ref.N, 1, JointParams(), controller=ControllerParams())
+    run = run_model_free(ilc, [AnalyticJoint(JointParams()), AnalyticJoint(JointParams())], ref, iterations=3,
+                         seed=4)
+    np.testing.assert_array_equal(got.error_norms, run.error_norms)
+    np.testing.assert_array_equal(got.u_ilc, run.inputs[-1])
+
+
+def test_driver_model_free_equals_gradient_on_the_linear_plant():
+    # f_c = 0, no noise: the exact plant is the learner's linear loop, so the measured gradient is T^T e and
+    # model-free ILC is gradient ILC with the true T (module docstring of mjilc.ilc_gradient); the two differ
+    # by the rounding of three simulated trials against one filter pass: 1e-10 relative
+    ref, p = paper(T), JointParams(fc=0.0)
+    mf = learn("model-free", plant=AnalyticJoint(p), reference=ref, iterations=5, noise_variance=0.0)
+    gr = learn("gradient", plant=AnalyticJoint(p), reference=ref, iterations=5, noise_variance=0.0)
+    np.testing.assert_allclose(mf.error_norms, gr.error_norms, rtol=1e-10)
+    np.testing.assert_allclose(mf.u_ilc, gr.u_ilc, rtol=1e-10, atol=1e-10 * np.max(np.abs(gr.u_ilc)))
+    assert gr.error_norms[-1] < 0.3 * gr.error_norms[0]  # and it learns
+
+
+def test_driver_passes_the_total_input_to_constrained():
+    # the driver calls update(u_k, e_k, u_total=episode.u): the QP's predicted total input of the next trial
+    # stays within u_max to the solver's tolerance (1e-10 on residuals, times the input's scale ~1 N m: 1e-8)
+    ref = paper(T)
+    learner = Learner(Approach("constrained", u_max=0.3), plant=ClippedDrive(AnalyticJoint(JointParams()), None, 0.3),
+                      reference=ref, noise_variance=0.0)
+    for _ in range(4):
+        learner.run_iteration()
+        pred = learner.ilc.predicted_total_input
+        assert pred is not None and np.max(np.abs(pred)) <= 0.3 + 1e-8
+        assert learner.ilc.last["status"] == "PIQP_SOLVED"
+    assert learner.result().error_norms[-1] < learner.result().error_norms[0]
+
+
+def test_clipped_drive_clips():
+    plant = ClippedDrive(AnalyticJoint(JointParams(fc=0.0)), -0.1, 0.2)
+    np.testing.assert_array_equal(_drive(plant, [1.0, -1.0, 0.15]),
+                                  _drive(AnalyticJoint(JointParams(fc=0.0)), [0.2, -0.1, 0.15]))
