@@ -134,6 +134,36 @@ def loop_model(params: JointParams = JointParams(), controller: ControllerParams
     return LoopModel(A, B, np.array([1.0, 0.0, 0.0]), T, injection)
 
 
+def delayed_loop_model(params: JointParams = JointParams(), controller: ControllerParams = ControllerParams(),
+                       injection: str = "reference", delay: int = 0) -> LoopModel:
+    """`loop_model` with an actuator delay of `delay` samples (docs/disturbances.md): the torque u[n] the PD asks
+    for acts over sample n + delay. State (x, x', q, w_1 ... w_delay), w_i = u[n - i]; the plant is driven by
+    w_delay, w_1 <- u[n] = -g0 x - g1 q + b a (b = g0 for reference injection, 1 for torque), w_{i+1} <- w_i.
+    delay = 0 is `loop_model` itself."""
+    base = loop_model(params, controller, injection)
+    d = int(delay)
+    require(d >= 0, f"delay must be >= 0 samples, got {delay!r}")
+    if d == 0:
+        return base
+    T = controller.T
+    Ap, Bp = plant_zoh(params, T)
+    g0, g1 = controller.kp + controller.kd / T, controller.kd / T
+    n = 3 + d
+    A = np.zeros((n, n))
+    A[:2, :2] = Ap
+    A[:2, n - 1] = Bp  # the plant is driven by w_delay = u[n - delay]
+    A[2, 0] = -1.0  # q <- e_c[n] = -x (+ a with reference injection, in B)
+    A[3, 0], A[3, 2] = -g0, -g1  # w_1 <- u[n]
+    for i in range(4, n):
+        A[i, i - 1] = 1.0
+    B = np.zeros(n)
+    B[2] = 1.0 if injection == "reference" else 0.0
+    B[3] = g0 if injection == "reference" else 1.0
+    C = np.zeros(n)
+    C[0] = 1.0
+    return LoopModel(A, B, C, T, injection)
+
+
 def axis_loop_model(inertia: float, damping: float, kp: float, kd: float, ki: float, T: float,
                     injection: str = "reference") -> LoopModel:
     """One axis alone under its own discrete PID (`mjilc.controllers.PID`), friction-free: the map from the ILC
@@ -205,5 +235,5 @@ def lifted_tr(N: int, *, params: JointParams = JointParams(), controller: Contro
     return Tr
 
 
-__all__ = ["DENSE_MAX_N", "LoopModel", "axis_loop_model", "lifted_matrix", "lifted_tr", "lifted_tu", "loop_model", "markov_parameters",
+__all__ = ["delayed_loop_model", "DENSE_MAX_N", "LoopModel", "axis_loop_model", "lifted_matrix", "lifted_tr", "lifted_tu", "loop_model", "markov_parameters",
            "plant_zoh", "state_space", "require_dense_size"]

@@ -23,6 +23,7 @@ SUMMARY_KEYS = {
     "norm_optimal_construct_N40000_s", "norm_optimal_r2_10_update_N40000_s",
     "norm_optimal_r2_10_construct_N40000_s", "protocol_peak_rss_bytes", "protocol_rss_after_imports_bytes",
     "guard_paper_N40000_s", "guard_paper_exponent", "guard_q1_N4000_s",
+    "constrained_solve_N400_s", "constrained_solve_N4000_s",  # one constrained ILC iteration's QP
     # serial against lock-step batched (mjilc.batch)
     "protocol_mujoco_batched_over_serial_physics", "protocol_mujoco_serial_over_serial_physics",
     "sweep64_mujoco_batched_over_serial_physics", "sweep64_mujoco_serial_over_serial_physics",
@@ -49,6 +50,7 @@ FIGURE_KEYS = {
     "batch_analytic_speedup_B64",
     *(f"batch_mechanism_{m}_B{B}_threads{t}_over_mj_step" for m in ("batch", "rollout") for B in (5, 64) for t in (1, 2)),
     *(f"batch_arm_puma560_{k}" for k in ("serial", "batched", "batched_over_serial")),
+    "constrained_solve_N400", "constrained_solve_N4000",
 }
 
 

@@ -166,3 +166,31 @@ def test_clipped_drive_clips():
     plant = ClippedDrive(AnalyticJoint(JointParams(fc=0.0)), -0.1, 0.2)
     np.testing.assert_array_equal(_drive(plant, [1.0, -1.0, 0.15]),
                                   _drive(AnalyticJoint(JointParams(fc=0.0)), [0.2, -0.1, 0.15]))
+
+
+@pytest.mark.parametrize("injection", ["reference", "torque"])
+def test_delayed_loop_model_is_the_delayed_loop(injection):
+    # the guard's model under delay (mjilc.lifted.delayed_loop_model) against the simulated loop: on the
+    # friction-free exact plant behind a one-sample DelayedDrive, the response to an ILC input is linear and
+    # equals the model's T_u a; rounding of 400 samples of the loop and of the filter, ~1e-15 rad (bound 1e-12)
+    from mjilc.lifted import delayed_loop_model
+    from mjilc.loop import run_episode
+
+    ref, p = paper(T), JointParams(fc=0.0)
+    a = np.random.default_rng(0).normal(scale=1e-2, size=ref.N)
+    plant = DelayedDrive(AnalyticJoint(p), 1)
+    y0 = run_episode(plant, ref, noise_variance=0.0, injection=injection).y
+    y1 = run_episode(plant, ref, noise_variance=0.0, ilc_input=a, injection=injection).y
+    model = delayed_loop_model(p, ControllerParams(), injection, 1)
+    assert np.max(np.abs((y1 - y0) - model.apply(a))) < 1e-12
+
+
+def test_mujoco_deepcopy_is_an_independent_twin():
+    # the model-free learner's twin plant: a deep copy steps as the original does, and on its own MjData
+    import copy
+
+    plant = MujocoJoint(JointParams(), cogging=Cogging(0.02, 6.0, 0.0), delay=1, T=T)
+    twin = copy.deepcopy(plant)
+    assert twin.data is not plant.data
+    u = np.random.default_rng(3).normal(scale=0.3, size=50)
+    np.testing.assert_array_equal(_drive(twin, u), _drive(plant, u))

@@ -894,6 +894,18 @@ def bench_scheduler(settings: dict[str, Any]) -> dict[str, Any]:
         times, "s", "run_sweep refusing a closed local port with scheduler_timeout = 0.5 s")}
 
 
+def bench_constrained_solve(settings: dict[str, Any]) -> dict[str, Any]:
+    """One constrained ILC iteration's QP solve (warm, after setup) at N = 400 and N = 4000 on the clipped paper
+    joint (`mjilc.experiments.bench_constrained`: u_max = 0.3 N m, du_max = 5 N m/s, PIQP)."""
+    from .bench_constrained import bench_constrained
+
+    res = bench_constrained((400, 4000), repeats=settings["guard_repeats"] + 2)
+    return {f"constrained_solve_N{N}": _stats(res[str(N)]["solve_times_s"], "s",
+                                              f"one constrained ILC iteration (PIQP, warm) at N = {N}, "
+                                              f"{res[str(N)]['variables']} QP variables")
+            for N in (400, 4000)}
+
+
 def run_bench(*, quick: bool = False) -> dict[str, Any]:
     """Run every benchmark (module docstring) and return the result as a JSON-ready dict.
 
@@ -923,6 +935,7 @@ def run_bench(*, quick: bool = False) -> dict[str, Any]:
     arm = bench_arm(settings)
     figures.update(arm)
     figures.update(bench_scheduler(settings))
+    figures.update(bench_constrained_solve(settings))
     result["arm"] = {
         "closed_loop_ratio": arm["arm_mujoco_closed_loop_ratio"]["median"],
         "closed_over_replay_ratio": arm["arm_mujoco_replay_episode"]["median"] / arm["arm_mujoco_closed_episode"]["median"],
@@ -958,6 +971,8 @@ def run_bench(*, quick: bool = False) -> dict[str, Any]:
         f"guard_paper_N{N_max}_s": figures[f"guard_paper_N{N_max}"]["median"],
         "guard_paper_exponent": guard["exponent"],
         "guard_q1_N4000_s": figures["guard_q1_N4000"]["median"],
+        "constrained_solve_N400_s": figures["constrained_solve_N400"]["median"],
+        "constrained_solve_N4000_s": figures["constrained_solve_N4000"]["median"],
         "protocol_peak_rss_bytes": figures["protocol_peak_rss"]["median"],
         "protocol_rss_after_imports_bytes": figures["protocol_rss_after_imports"]["median"],
         # serial against lock-step batched (`bench_batch`): minimum of repeats

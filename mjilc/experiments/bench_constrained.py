@@ -114,7 +114,7 @@ def bench_constrained(sizes: tuple[int, ...] = (400, 4000), *, repeats: int = 5)
             fresh.update(a_k, e_k, u_total=u_k)
             times.append(time.perf_counter() - t0)
             iters.append(fresh.last["iterations"])
-        out[str(N)] = {"setup_and_first_solve_s": first, "solve_min_s": min(times),
+        out[str(N)] = {"setup_and_first_solve_s": first, "solve_times_s": times, "solve_min_s": min(times),
                        "solve_median_s": float(np.median(times)), "solver_iterations": int(np.median(iters)),
                        "variables": int(fresh._nv), "load_before": load0, "load_after": _load()}
     return out

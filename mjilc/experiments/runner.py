@@ -203,7 +203,7 @@ def check_convergence(exp: Experiment) -> list[tuple[str, Any]]:
     """The divergence guard (`mjilc.guard`) for every conventional-ILC approach on the learner's friction-free
     model: (approach name, `GuardReport`), one guard per distinct design."""
     from ..guard import guard_conventional
-    from ..lifted import loop_model
+    from ..lifted import delayed_loop_model, loop_model
 
     out = []
     cache: dict[tuple, Any] = {}
@@ -217,7 +217,9 @@ def check_convergence(exp: Experiment) -> list[tuple[str, Any]]:
             continue
         key = (a.cutoff, a.order, a.gamma, a.delta, a.injection)
         if key not in cache:
-            model = loop_model(exp.joint, exp.controller, a.injection)
+            # with an actuator delay the guard's model has it (docs/disturbances.md): eq. 4 then predicts the lead
+            model = delayed_loop_model(exp.joint, exp.controller, a.injection, exp.delay) if exp.delay else \
+                loop_model(exp.joint, exp.controller, a.injection)
             cache[key] = guard_conventional(a.conventional(exp.controller.T), model, exp.reference.N)
         out.append((a.name, cache[key]))
     return out

@@ -344,6 +344,8 @@ class MujocoJoint:
         from .disturbances import mujoco_delay
 
         self.cogging, self.delay = cogging, int(delay)
+        # what `__deepcopy__` rebuilds from (the MjData views bound below would not follow a plain deep copy)
+        self._init = (params, settings, mjcf, friction, cogging, int(delay), T)
         self.model, self._qadr, self._dadr, self._act = build_model(
             params, settings, mjcf, lugre=lugre, cogging=cogging,
             delay=mujoco_delay(delay, T, settings.timestep) if delay else (0.0, 0))
@@ -365,6 +367,15 @@ class MujocoJoint:
     @property
     def timestep(self) -> float:
         return self.settings.timestep
+
+    def __deepcopy__(self, memo: dict) -> "MujocoJoint":
+        """A new joint built from the same arguments, in the state of this one (e.g. the twin plant of a model-free
+        learner, `mjilc.driver.Learner`): a plain deep copy would keep the ctrl/qpos/qvel views of the old MjData."""
+        params, settings, mjcf, friction, cogging, delay, T = self._init
+        twin = type(self)(params, settings=settings, mjcf=mjcf, friction=friction, cogging=cogging, delay=delay, T=T)
+        twin.set_state(self.state())
+        memo[id(self)] = twin
+        return twin
 
     def reset(self, position: float = 0.0, velocity: float = 0.0, bristle: float = 0.0) -> None:
         """Place the joint at `position` [rad] with `velocity` [rad/s]; `bristle`: the LuGre deflection z [rad]
