@@ -252,8 +252,8 @@ def _single_joint_pd(ctx: LearningContext, who: str) -> ControllerParams:
     """The single joint's PD (`ControllerParams`, ki = 0) that the lifted loop model of `who` is built from."""
     controller = ctx.controller if isinstance(ctx.controller, ControllerParams) else None
     require(controller is not None and ctx.n_joints == 1,
-            f"{who} ILC builds its lifted model from the single joint's PD loop (ControllerParams); for an arm "
-            "give one ILCUpdate per axis of your own (docs/constrained.md, the arm)")
+            f"kind = \"{who}\" is the single joint's: its lifted model is the paper PD's loop (ControllerParams); "
+            "for an arm compose one ILCUpdate per axis (docs/constrained.md, section 6)")
     return controller
 
 
