@@ -614,6 +614,9 @@ def build(raw: dict[str, Any], *, base: Path | None = None) -> Experiment:
     if cfg["controller"]["J_ff"] is None:
         cfg["controller"]["J_ff"] = "plant J" if arm is None else "inverse dynamics"
     check_resources(reference.N, cfg["experiment"]["iterations"], approaches, controller=controller, joint=joint)
+    for key in _DISTURBANCE_KEYS:  # absent from the resolved file at their defaults: earlier summaries stay as they were
+        if cfg["plant"].get(key) == SCHEMA["plant"][key].default:
+            del cfg["plant"][key]
     return Experiment(
         name=cfg["experiment"]["name"], iterations=cfg["experiment"]["iterations"], seed=cfg["experiment"]["seed"],
         plant_kind=cfg["plant"]["kind"], joint=joint, friction=friction, mujoco=mujoco_settings, mjcf=mjcf, controller=controller,
@@ -621,6 +624,9 @@ def build(raw: dict[str, Any], *, base: Path | None = None) -> Experiment:
         outputs=dict(cfg["outputs"]), config=cfg, arm=arm, drift=drift, drive_limit=drive_limit,
         cogging=cogging, delay=delay,
     )
+
+
+_DISTURBANCE_KEYS = ("u_max", "u_min", "cogging", "cogging_gear", "delay", "delay_time")  # [plant], issue 29
 
 
 def _disturbances(pl: dict[str, Any], controller: ControllerParams, robot: str):
