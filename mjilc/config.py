@@ -626,7 +626,7 @@ def build(raw: dict[str, Any], *, base: Path | None = None) -> Experiment:
     )
 
 
-_DISTURBANCE_KEYS = ("u_max", "u_min", "cogging", "cogging_gear", "delay", "delay_time")  # [plant], issue 29
+_DISTURBANCE_KEYS = ("u_max", "u_min", "cogging", "cogging_gear", "delay", "delay_time")  # [plant]: drive limit and disturbances (docs/disturbances.md)
 
 
 def _disturbances(pl: dict[str, Any], controller: ControllerParams, robot: str):

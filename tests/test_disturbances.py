@@ -1,4 +1,4 @@
-"""Issue 29: cogging and actuator delay as plant options (docs/disturbances.md), the drive limit, and the
+"""Cogging and actuator delay as plant options (docs/disturbances.md), the drive limit, and the
 constrained, gradient and model-free approach kinds through the driver and the CLI (docs/constrained.md)."""
 
 import numpy as np
@@ -94,7 +94,7 @@ def test_delay_poles_match_the_transfer_function():
         radius = np.max(np.abs(np.roots(char)))
         # rounding of the eigen- and root solvers on a well-conditioned degree <= 7 polynomial: 1e-9
         assert loop_poles(p, c, delay=d).radius == pytest.approx(radius, rel=1e-9)
-    assert loop_poles(p, c, delay=2).radius == pytest.approx(1.10, abs=0.005)  # the issue's 1.10
+    assert loop_poles(p, c, delay=2).radius == pytest.approx(1.10, abs=0.005)  # 1.10, as docs/disturbances.md states
     assert largest_stable_delay(p, c) == 1
 
 
