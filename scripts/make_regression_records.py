@@ -48,6 +48,8 @@ def cases() -> dict[str, tuple[str, Path | None]]:
     """Case name -> (command, example file or None), in a fixed order."""
     out: dict[str, tuple[str, Path | None]] = {"paper": ("paper", None)}
     for path in sorted(EXAMPLES.glob("*.toml")):
+        if 'robot = "xl330"' in path.read_text():
+            continue  # the servo's twin: `mjilc run` does not read it yet (docs/servo.md, "What mjilc run needs")
         if _is_sweep(path):
             out[f"sweep-{path.stem}"] = ("sweep", path)
         else:
