@@ -32,14 +32,14 @@ import math
 from dataclasses import dataclass
 from typing import Any
 
-import mujoco
 import numpy as np
 from scipy.linalg import expm
 
-from .controllers import PID
+from .controllers import InverseDynamicsFeedForward  # noqa: F401 (re-exported: it moved to mjilc.controllers)
 from .errors import ConfigError, finite, require
+from .params import ControllerDesign
 from .reference import Reference, out_and_back, paper, point_to_point, samples_in
-from .robots import ArmParams, arm_params, forward_kinematics
+from .robots import ArmParams, forward_kinematics
 
 __all__ = ["ARM_SAMPLE_TIME", "ARM_TRIAL_DURATION", "ArmReference", "DEFAULT_BANDWIDTH", "InverseDynamicsFeedForward", "PIDDesign",
            "ToolPathError", "cosine_reference", "default_amplitudes", "design_pid", "quintic_reference",
@@ -88,29 +88,7 @@ def sampled_spectral_radius(M: np.ndarray, damping: np.ndarray, kp, kd, ki, T: f
     return float(np.max(np.abs(np.linalg.eigvals(A))))
 
 
-@dataclass(frozen=True)
-class PIDDesign:
-    """The PID of the design rule (module docstring) for one arm at one start pose.
-
-    inertia: m_j = M̂(q0)_jj [kg m^2]; bandwidth w_j [rad/s]; damping_ratio zeta_j; kp [N m/rad],
-    kd [N m s/rad], ki [N m/(rad s)] per joint; T [s]; spectral_radius of the sampled linearised loop."""
-
-    inertia: tuple[float, ...]
-    bandwidth: tuple[float, ...]
-    damping_ratio: tuple[float, ...]
-    kp: tuple[float, ...]
-    kd: tuple[float, ...]
-    ki: tuple[float, ...]
-    T: float
-    spectral_radius: float
-
-    def controller(self) -> PID:
-        return PID(kp=self.kp, kd=self.kd, ki=self.ki, T=self.T)
-
-    def describe(self) -> dict:
-        return {"rule": "m_j (s + w)(s^2 + 2 zeta w s + w^2), m_j = M(q0)_jj with armature",
-                **{k: list(getattr(self, k)) for k in ("inertia", "bandwidth", "damping_ratio", "kp", "kd", "ki")},
-                "T": self.T, "spectral_radius": self.spectral_radius}
+PIDDesign = ControllerDesign  # former name of the arm's design (`design_pid` returns a `ControllerDesign`)
 
 
 def _nominal_mass(params: ArmParams, q0: np.ndarray) -> np.ndarray:
@@ -120,8 +98,8 @@ def _nominal_mass(params: ArmParams, q0: np.ndarray) -> np.ndarray:
 
 
 def design_pid(params: ArmParams, q0, *, bandwidth: Any = None, damping_ratio: Any = DEFAULT_DAMPING,
-               T: float = ARM_SAMPLE_TIME, kp: Any = None, kd: Any = None, ki: Any = None) -> PIDDesign:
-    """Gains by the design rule for `params` (the learner's nominal table) at the start pose `q0` [rad];
+               T: float = ARM_SAMPLE_TIME, kp: Any = None, kd: Any = None, ki: Any = None) -> ControllerDesign:
+    """The `ControllerDesign` of the design rule (module docstring): gains for `params` (the learner's nominal table) at the start pose `q0` [rad];
     `bandwidth` None: `DEFAULT_BANDWIDTH` of the robot; `kp`, `kd`, `ki` (a number or one per joint) replace the
     rule's where given. Raises `ConfigError` when the
     sampled loop linearised at q0 is not stable (spectral radius >= 1)."""
@@ -147,73 +125,8 @@ def design_pid(params: ArmParams, q0, *, bandwidth: Any = None, damping_ratio: A
                           f"ki {np.round(gains['ki'], 4).tolist()}) makes the sampled loop of {params.name} at T = {T:g} s "
                           f"unstable (spectral radius {rho:.4g} >= 1); lower controller.bandwidth or the gains")
     tup = lambda a: tuple(float(x) for x in a)  # noqa: E731
-    return PIDDesign(tup(m), tup(w), tup(z), tup(gains["kp"]), tup(gains["kd"]), tup(gains["ki"]), T, rho)
-
-
-# --- the learner's inverse-dynamics feed-forward ---------------------------------------------------------
-
-class InverseDynamicsFeedForward:
-    """M̂(r) r'' + ĉ(r, r') (+ ĝ(r) with `gravity_in_feedforward`) of the nominal model (module docstring), an
-    `mjilc.core.FeedForward`.
-
-    nominal: the learner's `ArmParams` (e.g. `arm_params("puma560").with_model_error(1.1, 0.5)`), or a robot
-    name for the exact table. `integral_preload` is ĝ(r[0]) when gravity is left to the integral part, else
-    None (the feed-forward then holds the arm at r[0] itself)."""
-
-    def __init__(self, nominal: ArmParams | str, *, gravity_in_feedforward: bool = False) -> None:
-        from .plants.arm import MujocoArm
-
-        params = arm_params(nominal) if isinstance(nominal, str) else nominal
-        require(isinstance(params, ArmParams), f"nominal must be an ArmParams or a robot name, got {nominal!r}")
-        require(isinstance(gravity_in_feedforward, bool), f"gravity_in_feedforward must be true or false, got "
-                                                           f"{gravity_in_feedforward!r}")
-        self.params = params
-        self.gravity_in_feedforward = gravity_in_feedforward
-        self.model = MujocoArm(params.name, params=params, friction="none").model
-        self.data = mujoco.MjData(self.model)
-        self.n_joints = params.n_joints
-
-    def _inverse(self, q: np.ndarray, qd: np.ndarray, qdd: np.ndarray, gravity: bool) -> np.ndarray:
-        m, d = self.model, self.data
-        saved = m.opt.disableflags
-        m.opt.disableflags = saved | (0 if gravity else mujoco.mjtDisableBit.mjDSBL_GRAVITY)
-        try:
-            out = np.empty_like(q)
-            for i in range(q.shape[0]):
-                d.qpos[:], d.qvel[:], d.qacc[:] = q[i], qd[i], qdd[i]
-                mujoco.mj_inverse(m, d)
-                out[i] = d.qfrc_inverse
-        finally:
-            m.opt.disableflags = saved
-        return out
-
-    def _check(self, reference: Reference) -> None:
-        require(isinstance(reference, Reference) and reference.n_joints == self.n_joints,
-                f"the inverse-dynamics feed-forward of {self.params.name} needs a reference with {self.n_joints} "
-                f"joints, got {getattr(reference, 'n_joints', type(reference).__name__)}")
-
-    def torque(self, reference: Reference, plant: Any = None) -> np.ndarray:
-        """(N, n) [N m] along the reference."""
-        self._check(reference)
-        acc = getattr(reference, "acceleration", None)
-        if acc is None:
-            acc = np.gradient(reference.velocity, reference.T, axis=0)
-        return self._inverse(reference.r, reference.velocity, np.asarray(acc), self.gravity_in_feedforward)
-
-    def gravity_torque(self, q) -> np.ndarray:
-        """ĝ(q) [N m] of the nominal model."""
-        q = np.asarray(q, dtype=float).reshape(1, -1)
-        z = np.zeros_like(q)
-        return self._inverse(q, z, z, True)[0]
-
-    def integral_preload(self, reference: Reference, plant: Any = None) -> np.ndarray | None:
-        self._check(reference)
-        return None if self.gravity_in_feedforward else self.gravity_torque(reference.r[0])
-
-    def describe(self) -> dict:
-        return {"kind": "inverse_dynamics", "robot": self.params.name,
-                "gravity_in_feedforward": self.gravity_in_feedforward,
-                "link_masses": [lk.mass for lk in self.params.links]}
+    return ControllerDesign(kp=tup(gains["kp"]), kd=tup(gains["kd"]), T=T, ki=tup(gains["ki"]), inertia=tup(m),
+                            bandwidth=tup(w), damping_ratio=tup(z), spectral_radius=rho)
 
 
 # --- arm references ------------------------------------------------------------------------------------------

@@ -42,7 +42,7 @@ from typing import Any
 
 import numpy as np
 
-from .controllers import PD, PID, InertiaFeedForward, resolve
+from .controllers import InertiaFeedForward, resolve
 from .core import ExactJointLanes, MujocoLanes
 from .errors import ConfigError, finite, require
 from .episode import INJECTIONS, PAPER_NOISE_VARIANCE, Episode, measurement_noise, serial_episode, signal
@@ -513,8 +513,8 @@ def run_episodes(
         n = int(getattr(plant, "n_joints", 1))
         ctl = ff = gains = None
         if kind != "serial" and n == 1 and isinstance(ctls[j], ControllerParams):  # the paper's PD / PID
-            c = ctl = ctls[j]
-            ff = ffs[j] if ffs[j] is not None else InertiaFeedForward(c.J_ff)
+            ctl = ctls[j]
+            ff = ffs[j] if ffs[j] is not None else ctl.feedforward()
         elif kind != "serial":
             ctl, ff = resolve(ctls[j], ffs[j], n)
             if not _offers_gains(ctl, n):
@@ -543,12 +543,12 @@ def run_episodes(
         else:
             u_ff = signal("feed-forward torque", ff.torque(ref, plant), N, n)
         preload = ff.integral_preload(ref, plant)
-        if isinstance(ctl, ControllerParams) and preload is None:  # the integral (if any) starts at 0
+        if isinstance(ctl, ControllerParams) and not ctl.per_joint and preload is None:  # the integral starts at 0
             one = np.ones(1)
             gains = (one * ctl.kp, one * (float(ctl.kd) / ctl.T), one * (float(ctl.ki) * ctl.T), one * 0.0)
         else:
             if isinstance(ctl, ControllerParams):
-                ctl = PD(ctl.kp, ctl.kd, ctl.T) if ctl.ki == 0 else PID(ctl.kp, ctl.kd, ctl.ki, ctl.T)
+                ctl = ctl.controller()
             gains = _gains(ctl, n, preload)
         r = ref.r
         r_c = r + u_ilc if inj == "reference" else r

@@ -1,5 +1,6 @@
-"""Feedback laws and feed-forwards: the discrete PD of eq. 31, a PID with its integral part recorded, and the
-inertia feed-forward of eq. 32 (`mjilc.core` states the contracts).
+"""Feedback laws and feed-forwards: the discrete PD of eq. 31, a PID with its integral part recorded, the
+inverse-dynamics feed-forward of a robot and its one-link case, the inertia feed-forward of eq. 32 (`mjilc.core`
+states the contracts; `mjilc.params.ControllerDesign` holds the gains and makes the controller).
 
 PD (eq. 31), F(z) = K_P + (K_D/T)(z - 1)/z on the control error e_c:
 
@@ -26,9 +27,14 @@ from typing import Any
 import numpy as np
 
 from .errors import ConfigError, finite, require
-from .params import ControllerParams
+from .params import ControllerDesign, ControllerParams
+from .reference import Reference
+from .robots import Robot, arm_params
 
-__all__ = ["PD", "PID", "InertiaFeedForward", "NoFeedForward", "inertia_feedforward", "resolve"]
+__all__ = ["ACCELERATIONS", "PD", "PID", "InertiaFeedForward", "InverseDynamicsFeedForward", "NoFeedForward",
+           "inertia_feedforward", "resolve", "second_difference"]
+
+ACCELERATIONS = ("reference", "backward")  # r'' of the inverse-dynamics feed-forward
 
 
 def _gains(name: str, value: Any, unit: str) -> float | tuple[float, ...]:
@@ -120,17 +126,113 @@ class PID(PD):
         return {"kind": "pid", "kp": self.kp, "kd": self.kd, "ki": self.ki, "T": self.T}
 
 
+def second_difference(r: np.ndarray, T: float) -> np.ndarray:
+    """(r[n] - 2 r[n-1] + r[n-2])/T^2 along axis 0 with r[-1] = r[-2] = r[0]: eq. 32's (z - 1)^2/(T^2 z^2)."""
+    ext = np.concatenate(([r[0], r[0]], r))
+    return (ext[2:] - 2 * ext[1:-1] + ext[:-2]) / (T * T)
+
+
 def inertia_feedforward(r: np.ndarray, T: float, J_ff: float) -> np.ndarray:
     """Eq. 32 on r (along axis 0) with r[-1] = r[-2] = r[0]: J*/T^2 (r[n] - 2 r[n-1] + r[n-2])."""
     ext = np.concatenate(([r[0], r[0]], r))
     return J_ff * (ext[2:] - 2 * ext[1:-1] + ext[:-2]) / (T * T)
 
 
+class InverseDynamicsFeedForward:
+    """M̂(r) r'' + ĉ(r, r') (+ ĝ(r) with `gravity_in_feedforward`) of the nominal robot (docs/arm.md), an
+    `mjilc.core.FeedForward`, evaluated by `mujoco.mj_inverse` on a model compiled without friction or damping.
+
+    nominal: the learner's `Robot` (e.g. `puma560().with_model_error(1.1, 0.5)`), or a robot name for the exact
+    table. acceleration: r'' as "reference", the reference's own acceleration (`ArmReference.acceleration`,
+    else the central difference of its velocity), or "backward", eq. 32's (z - 1)^2/(T^2 z^2) on r:
+    (r[n] - 2 r[n-1] + r[n-2])/T^2 with r[-1] = r[-2] = r[0].
+    `integral_preload` is ĝ(r[0]) when gravity is left to the integral part, else None (the feed-forward then
+    holds the arm at r[0] itself).
+
+    Eq. 32 is the one-link case: for `single_joint(J)` (a vertical axis, no gravity) M̂ = J and ĉ = ĝ = 0, so
+    with acceleration="backward" the torque is J/T^2 (r[n] - 2 r[n-1] + r[n-2]), which `InertiaFeedForward`
+    computes in closed form (tests/test_controller_design.py holds the two equal to rounding)."""
+
+    def __init__(self, nominal: Robot | str, *, gravity_in_feedforward: bool = False,
+                 acceleration: str = "reference") -> None:
+        import mujoco
+
+        from .plants.arm import MujocoPlant
+
+        params = arm_params(nominal) if isinstance(nominal, str) else nominal
+        require(isinstance(params, Robot), f"nominal must be a Robot or a robot name, got {nominal!r}")
+        require(isinstance(gravity_in_feedforward, bool), f"gravity_in_feedforward must be true or false, got "
+                                                           f"{gravity_in_feedforward!r}")
+        require(acceleration in ACCELERATIONS, f"acceleration must be one of {ACCELERATIONS}, got {acceleration!r}")
+        self.params = params
+        self.gravity_in_feedforward = gravity_in_feedforward
+        self.acceleration = acceleration
+        self.model = MujocoPlant(params, friction="none").model
+        self.data = mujoco.MjData(self.model)
+        self.n_joints = params.n_joints
+
+    def _inverse(self, q: np.ndarray, qd: np.ndarray, qdd: np.ndarray, gravity: bool) -> np.ndarray:
+        import mujoco
+
+        m, d = self.model, self.data
+        saved = m.opt.disableflags
+        m.opt.disableflags = saved | (0 if gravity else mujoco.mjtDisableBit.mjDSBL_GRAVITY)
+        try:
+            out = np.empty_like(q)
+            for i in range(q.shape[0]):
+                d.qpos[:], d.qvel[:], d.qacc[:] = q[i], qd[i], qdd[i]
+                mujoco.mj_inverse(m, d)
+                out[i] = d.qfrc_inverse
+        finally:
+            m.opt.disableflags = saved
+        return out
+
+    def _check(self, reference: Reference) -> None:
+        require(isinstance(reference, Reference) and reference.n_joints == self.n_joints,
+                f"the inverse-dynamics feed-forward of {self.params.name} needs a reference with {self.n_joints} "
+                f"joints, got {getattr(reference, 'n_joints', type(reference).__name__)}")
+
+    def torque(self, reference: Reference, plant: Any = None) -> np.ndarray:
+        """[N m] along the reference, of its shape ((N,) for one joint, (N, n))."""
+        self._check(reference)
+        acc = getattr(reference, "acceleration", None)
+        if self.acceleration == "backward":
+            acc = second_difference(reference.r, reference.T)
+        elif acc is None:
+            acc = np.gradient(reference.velocity, reference.T, axis=0)
+        r = reference.r
+        two_d = lambda a: np.asarray(a, dtype=float).reshape(r.shape[0], -1)  # noqa: E731 (one joint's (N,) as (N, 1))
+        u = self._inverse(two_d(r), two_d(reference.velocity), two_d(acc), self.gravity_in_feedforward)
+        return u.reshape(r.shape)
+
+    def gravity_torque(self, q) -> np.ndarray:
+        """ĝ(q) [N m] of the nominal model."""
+        q = np.asarray(q, dtype=float).reshape(1, -1)
+        z = np.zeros_like(q)
+        return self._inverse(q, z, z, True)[0]
+
+    def integral_preload(self, reference: Reference, plant: Any = None) -> np.ndarray | None:
+        self._check(reference)
+        return None if self.gravity_in_feedforward else self.gravity_torque(reference.r[0])
+
+    def describe(self) -> dict:
+        out = {"kind": "inverse_dynamics", "robot": self.params.name,
+               "gravity_in_feedforward": self.gravity_in_feedforward,
+               "link_masses": [lk.mass for lk in self.params.links]}
+        if self.acceleration != "reference":
+            out["acceleration"] = self.acceleration
+        return out
+
+
 @dataclass(frozen=True)
-class InertiaFeedForward:
-    """Eq. 32 with J* = `J` [kg m^2] (a float, or one per joint); None = the plant's J (`plant.params.J`)."""
+class InertiaFeedForward(InverseDynamicsFeedForward):
+    """Eq. 32, the one-link case of `InverseDynamicsFeedForward` in closed form: M̂ = J* [kg m^2] (a float, or
+    one per joint), ĉ = ĝ = 0, r'' the backward second difference, so u_ff = J*/T^2 (r[n] - 2 r[n-1] + r[n-2]).
+    J = None: the plant's J (`plant.params.J`). No MuJoCo model is compiled; the integral starts at 0."""
 
     J: Any = None
+    gravity_in_feedforward = False
+    acceleration = "backward"
 
     def torque(self, reference, plant) -> np.ndarray:
         J = self.J
@@ -144,6 +246,9 @@ class InertiaFeedForward:
         if not (np.all(np.isfinite(J)) and np.all(J >= 0)):  # the message only when needed: repr costs ~70 us
             raise ConfigError(f"feed-forward J* must be finite and >= 0, got {J!r}")
         return inertia_feedforward(reference.r, reference.T, float(J) if J.ndim == 0 else J)
+
+    def gravity_torque(self, q) -> np.ndarray:
+        return np.zeros_like(np.asarray(q, dtype=float))
 
     def integral_preload(self, reference, plant) -> None:
         return None
@@ -169,17 +274,15 @@ class NoFeedForward:
 def resolve(controller: Any, feedforward: Any, n_joints: int):
     """(Controller, FeedForward) from what `run_episode` was given.
 
-    A `ControllerParams` is the paper's loop: a PID(kp, kd, ki, T) (a PD when ki = 0) and, unless a feed-forward is
-    given, eq. 32 with J* = `J_ff` (None: the plant's J). A controller object is used as it is, with the given
+    A `ControllerDesign` (`ControllerParams`) gives its `controller()` (the paper's PD when ki = 0, a PID
+    otherwise) and, unless a feed-forward is given, its `feedforward()`, eq. 32 with J* = `J_ff` (None: the plant's
+    J). A controller object is used as it is, with the given
     feed-forward or, when None, eq. 32 with the plant's J for one joint and none for several."""
-    if isinstance(controller, ControllerParams):
-        c = controller
-        ctl = PD(c.kp, c.kd, c.T) if c.ki == 0 else PID(c.kp, c.kd, c.ki, c.T)
-        ff = feedforward if feedforward is not None else InertiaFeedForward(c.J_ff)
-        return ctl, ff
+    if isinstance(controller, ControllerDesign):
+        return controller.controller(), feedforward if feedforward is not None else controller.feedforward()
     for attr in ("T", "reset", "step"):
         if not hasattr(controller, attr):
-            raise ConfigError(f"controller must be a ControllerParams or implement mjilc.core.Controller "
+            raise ConfigError(f"controller must be a ControllerDesign or implement mjilc.core.Controller "
                               f"(T, reset, step); {type(controller).__name__} has no {attr!r}")
     if feedforward is None:
         feedforward = InertiaFeedForward() if n_joints == 1 else NoFeedForward()

@@ -1,4 +1,4 @@
-"""Frozen, validated parameters of the joint (paper eq. 28-29) and its controller (eq. 31-32).
+"""Frozen, validated parameters of the joint (paper eq. 28-29) and of the controller of any robot (eq. 31-32).
 
 Every field is checked once, at construction; a bad value raises `mjilc.ConfigError` (a `ValueError`)
 naming the field, the value and its unit.
@@ -7,6 +7,9 @@ naming the field, the value and its unit.
 from __future__ import annotations
 
 from dataclasses import dataclass
+from typing import Any
+
+import numpy as np
 
 from .errors import finite, require
 
@@ -31,35 +34,111 @@ class JointParams:
         require(self.fv >= 0, f"fv must be >= 0, got {self.fv!r} N m s/rad; viscous friction is dissipative")
 
 
-@dataclass(frozen=True)
-class ControllerParams:
-    """Discrete PD (eq. 31), or a PID when ki > 0, and inertia feed-forward (eq. 32) at sample time T.
+def _gain(name: str, value: Any, unit: str, *, nonnegative: bool = False) -> float | tuple[float, ...]:
+    """A gain: a finite number (the same for every joint) or a non-empty tuple of them (one per joint)."""
+    if np.ndim(value) == 0:
+        out: float | tuple[float, ...] = finite(name, value, unit)
+        vals: tuple[float, ...] = (out,)
+        shown = repr(out)
+    else:
+        vals = tuple(finite(f"{name}[{i}]", v, unit) for i, v in enumerate(np.asarray(value, dtype=object).ravel()))
+        require(len(vals) >= 1, f"{name} must be a number or a non-empty sequence, got {value!r} {unit}")
+        out = vals
+        shown = repr(list(vals))
+    if nonnegative:
+        require(all(v >= 0 for v in vals), f"{name} must be >= 0, got {shown} {unit}; 0 is the paper's PD")
+    return out
 
-    F(z) = K_P + (K_D/T)(z - 1)/z on the control error (+ K_I T z/(z - 1) for a PID, `mjilc.controllers`);
-    F_f(z) = J*(z - 1)^2/(T^2 z^2) on the reference.
-    `J_ff` is J* [kg m^2]; None means "equal to the plant's J".
+
+def _floats(name: str, value: Any) -> tuple[float, ...] | None:
+    return None if value is None else tuple(finite(f"{name}[{i}]", v, "") for i, v in enumerate(value))
+
+
+@dataclass(frozen=True)
+class ControllerDesign:
+    """The feedback controller of any robot: a discrete PID at sample time T (the paper's PD of eq. 31 is
+    ki = 0), the feed-forward inertia of eq. 32, and, for gains chosen by a design rule, how they were chosen.
+
+    F(z) = K_P + (K_D/T)(z - 1)/z (+ K_I T z/(z - 1)) on the control error, per joint (`mjilc.controllers`);
+    F_f(z) = J*(z - 1)^2/(T^2 z^2) on the reference for the single joint (eq. 32).
+
+    kp [N m/rad], kd [N m s/rad], ki [N m/(rad s)]: a number (the same for every joint) or one per joint.
+    T [s]. `J_ff` is J* [kg m^2] of eq. 32; None means "equal to the plant's J".
+    inertia, bandwidth, damping_ratio, spectral_radius: the design rule's m_j = M̂(q0)_jj [kg m^2], w_j [rad/s],
+    zeta_j and the spectral radius of the sampled linearised loop (`mjilc.arm_control.design_pid`, docs/arm.md);
+    None for gains given directly (the paper's).
+
+    `controller()` is the `PD` when ki is the number 0 (the paper's loop) and a `PID` otherwise (per-joint gains
+    are always a PID, whose integral part can be preloaded with the gravity torque). The positional order
+    (kp, kd, T, J_ff, ki) is that of the former `ControllerParams`; `ControllerParams` and
+    `mjilc.arm_control.PIDDesign` are this class under their former names.
     """
 
-    kp: float = 12.7  # proportional gain K_P [N m/rad]
-    kd: float = 0.4  # derivative gain K_D [N m s/rad]
+    kp: float | tuple[float, ...] = 12.7  # proportional gain K_P [N m/rad]
+    kd: float | tuple[float, ...] = 0.4  # derivative gain K_D [N m s/rad]
     T: float = 0.01  # sample time [s]
     J_ff: float | None = None  # feed-forward inertia J* [kg m^2]; None = the plant's J
-    ki: float = 0.0  # integral gain K_I [N m/(rad s)]; 0 = the paper's PD (a PID otherwise, `mjilc.controllers.PID`)
+    ki: float | tuple[float, ...] = 0.0  # integral gain K_I [N m/(rad s)]; 0 = the paper's PD
+    inertia: tuple[float, ...] | None = None  # design rule: m_j = M̂(q0)_jj [kg m^2]
+    bandwidth: tuple[float, ...] | None = None  # design rule: w_j [rad/s]
+    damping_ratio: tuple[float, ...] | None = None  # design rule: zeta_j
+    spectral_radius: float | None = None  # design rule: rho of the sampled linearised loop
 
     def __post_init__(self) -> None:
-        object.__setattr__(self, "kp", finite("kp", self.kp, "N m/rad"))
-        object.__setattr__(self, "kd", finite("kd", self.kd, "N m s/rad"))
+        object.__setattr__(self, "kp", _gain("kp", self.kp, "N m/rad"))
+        object.__setattr__(self, "kd", _gain("kd", self.kd, "N m s/rad"))
         object.__setattr__(self, "T", finite("T", self.T, "s"))
         require(self.T > 0, f"T must be > 0, got {self.T!r} s; the paper's loop runs at T = 0.01 s")
-        object.__setattr__(self, "ki", finite("ki", self.ki, "N m/(rad s)"))
-        require(self.ki >= 0, f"ki must be >= 0, got {self.ki!r} N m/(rad s); 0 is the paper's PD")
+        object.__setattr__(self, "ki", _gain("ki", self.ki, "N m/(rad s)", nonnegative=True))
         if self.J_ff is not None:
             object.__setattr__(self, "J_ff", finite("J_ff", self.J_ff, "kg m^2"))
             require(self.J_ff >= 0, f"J_ff must be >= 0 (or None for the plant's J), got {self.J_ff!r} kg m^2")
+        lengths = {len(g) for g in (self.kp, self.kd, self.ki) if isinstance(g, tuple)}
+        require(len(lengths) <= 1, f"per-joint gains of different lengths {sorted(lengths)}; give n values each")
+        for name in ("inertia", "bandwidth", "damping_ratio"):
+            object.__setattr__(self, name, _floats(name, getattr(self, name)))
+        if self.spectral_radius is not None:
+            object.__setattr__(self, "spectral_radius", finite("spectral_radius", self.spectral_radius, ""))
+
+    @property
+    def per_joint(self) -> bool:
+        """True when a gain is given per joint (a tuple), False when every gain is one number."""
+        return any(isinstance(g, tuple) for g in (self.kp, self.kd, self.ki))
+
+    @property
+    def integral(self) -> bool:
+        """True for a PID (ki per joint or a non-zero number), False for the paper's PD (ki = 0)."""
+        return isinstance(self.ki, tuple) or self.ki != 0
+
+    def controller(self):
+        """A fresh `PD` (ki = 0) or `PID` with these gains (its own filter memory)."""
+        from .controllers import PD, PID
+
+        return PID(self.kp, self.kd, self.ki, self.T) if self.integral else PD(self.kp, self.kd, self.T)
+
+    def feedforward(self):
+        """Eq. 32 with J* = `J_ff` (None: the plant's J), `mjilc.controllers.InertiaFeedForward`."""
+        from .controllers import InertiaFeedForward
+
+        return InertiaFeedForward(self.J_ff)
 
     def feedforward_inertia(self, joint: JointParams) -> float:
         """J* of eq. 32: `J_ff`, or the plant's J when `J_ff` is None."""
         return joint.J if self.J_ff is None else self.J_ff
 
+    def describe(self) -> dict:
+        """The design rule and its gains when the gains came from one (the former `PIDDesign.describe`), else
+        the gains, T and J_ff."""
+        if self.inertia is None:
+            lst = lambda g: list(g) if isinstance(g, tuple) else g  # noqa: E731
+            return {"kind": "pid" if self.integral else "pd", "kp": lst(self.kp), "kd": lst(self.kd),
+                    "ki": lst(self.ki), "T": self.T, "J_ff": self.J_ff}
+        return {"rule": "m_j (s + w)(s^2 + 2 zeta w s + w^2), m_j = M(q0)_jj with armature",
+                **{k: list(getattr(self, k)) for k in ("inertia", "bandwidth", "damping_ratio", "kp", "kd", "ki")},
+                "T": self.T, "spectral_radius": self.spectral_radius}
 
-__all__ = ["ControllerParams", "JointParams"]
+
+ControllerParams = ControllerDesign  # former name (the single joint's PD/PID and eq. 32), kept for old callers
+
+
+__all__ = ["ControllerDesign", "ControllerParams", "JointParams"]
