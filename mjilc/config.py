@@ -22,7 +22,7 @@ from .errors import ConfigError
 from .outputs import check_name
 from .approach import KINDS, PRESETS, Approach, ILCSpec, LearningContext, imported_spec, is_import_path
 from .loop import PAPER_NOISE_VARIANCE
-from .params import ControllerParams, JointParams
+from .params import ControllerDesign, ControllerParams, JointParams
 from .model.friction import PlantFriction, plant_friction
 from .plants.mujoco import LUGRE_SETTINGS, MujocoSettings
 from .stability import check_loop
@@ -53,7 +53,7 @@ class Experiment:
     friction: PlantFriction | None  # None: Coulomb friction from `joint` (eq. 28)
     mujoco: MujocoSettings
     mjcf: Path | None
-    controller: ControllerParams
+    controller: ControllerDesign  # the robot's controller: the paper's PD/PID (eq. 31), or an arm's design-rule PID
     noise_variance: Any  # [rad^2]: a float, or one per joint (an arm with noise.per_joint)
     reference: refs.Reference
     approaches: tuple[Approach, ...]
@@ -61,6 +61,13 @@ class Experiment:
     config: dict[str, Any] = field(repr=False)
     drift: Any = None  # a `mjilc.drift` law (ScheduleDrift, ThermalDrift) or None: friction that drifts
     arm: "ArmSetup | None" = None  # plant.robot set: the arm, its learner's model and its controller
+    model: Any = None  # the learners' nominal model (an arm's `Robot` with its model error); None: the plant's own
+    feedforward: Any = None  # makes a learner's feed-forward (a fresh one each); None: the controller's eq. 32
+
+    @property
+    def n_joints(self) -> int:
+        """Joints of the robot (1 for the paper's joint)."""
+        return self.reference.n_joints
 
     @property
     def robot(self) -> str:
@@ -567,10 +574,11 @@ def build(raw: dict[str, Any], *, base: Path | None = None) -> Experiment:
     if not isinstance(approaches_raw, list) or not approaches_raw:
         raise ConfigError("approach must be one or more [[approach]] tables")
     approaches, resolved = [], []
-    context = LearningContext(T=T, N=reference.N, n_joints=1, model=joint, controller=controller,
-                              injection="reference") if arm is None else \
-        LearningContext(T=T, N=reference.N, n_joints=arm.params.n_joints, model=arm.nominal,
-                        controller=arm.controller(), injection="reference", start=reference.r[0])
+    model = feedforward = None  # the single joint: the plant's own model and the design's eq. 32
+    if arm is not None:  # the arm: its design-rule PID (`mjilc.arm_control.design_pid`), nominal model, inverse dynamics
+        controller, model, feedforward = arm.design, arm.nominal, arm.feedforward
+    context = LearningContext(T=T, N=reference.N, n_joints=reference.n_joints, model=joint if model is None else model,
+                              controller=controller, injection="reference", start=reference.r[0])
     for i, a_raw in enumerate(approaches_raw):
         ap, entry = _approach(f"approach[{i}]", a_raw, reference.N, T, base, context)
         approaches.append(ap)
@@ -604,7 +612,7 @@ def build(raw: dict[str, Any], *, base: Path | None = None) -> Experiment:
         name=cfg["experiment"]["name"], iterations=cfg["experiment"]["iterations"], seed=cfg["experiment"]["seed"],
         plant_kind=cfg["plant"]["kind"], joint=joint, friction=friction, mujoco=mujoco_settings, mjcf=mjcf, controller=controller,
         noise_variance=noise_variance, reference=reference, approaches=tuple(approaches),
-        outputs=dict(cfg["outputs"]), config=cfg, arm=arm, drift=drift,
+        outputs=dict(cfg["outputs"]), config=cfg, arm=arm, drift=drift, model=model, feedforward=feedforward,
     )
 
 

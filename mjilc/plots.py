@@ -470,6 +470,87 @@ def arm_friction_grid(curves: Sequence[Mapping[str, Callable[[np.ndarray], np.nd
     return _save(fig, path)
 
 
-__all__ = ["DPI", "MARKERS", "arm_fig4_grid", "arm_friction_grid", "arm_joint_errors", "arm_tool_path_norms",
-           "convergence_plot", "fig3", "fig4", "fig4_band", "fig5", "friction_curves", "lugre_figure", "tool_path",
+# --- the figures of a run, chosen by the number of joints -----------------------------------------------
+
+ARM_FIGURES = ("fig4.png", "joint_errors.png", "tool_path.png")
+
+
+def figure_names(n_joints: int, learns_friction: bool) -> list[str]:
+    """The figures `experiment_figures` writes, in order: for one joint the paper's Fig. 3, 4 and 5 (and
+    friction.png when an approach learns friction); for n joints Fig. 4, the per-joint errors, the tool path, Fig. 4
+    per joint and the tool path error per iteration (and friction_joints.png)."""
+    if n_joints == 1:
+        return ["fig3.png", "fig4.png", "fig5.png"] + (["friction.png"] if learns_friction else [])
+    return [*ARM_FIGURES, "fig4_joints.png", "tool_path_norms.png"] + (["friction_joints.png"] if learns_friction
+                                                                      else [])
+
+
+def experiment_figures(results: Mapping[str, Mapping[str, "LearningResult"]], plants: Sequence[str], folder: Path,
+                       done: Callable[[str], None], *, name: str, reference: "Reference", robot=None,
+                       true_friction: Callable | None = None, fig5_pair: tuple[str, str] | None = None) -> None:
+    """The figures of `figure_names(n, ...)` into `folder`, calling `done(file name)` after each. results: plant ->
+    approach -> LearningResult (the first plant's are drawn, every plant's last tool path); robot: the plant's
+    `Robot` of several joints (its tool path), None for the single joint; true_friction: the single joint's
+    tau_F(v) [N m]; fig5_pair: the two approaches Fig. 5 compares."""
+    from .outputs import output_path
+
+    if reference.n_joints > 1:
+        _arm_figures(results, plants, folder, done, name=name, reference=reference, robot=robot)
+        return
+    primary = results[plants[0]]
+    fig3(reference, output_path(folder, "fig3.png"))
+    done("fig3.png")
+    fig4({k: r.error_norms for k, r in primary.items()}, output_path(folder, "fig4.png"), title=f"{name}: {plants[0]} plant")
+    done("fig4.png")
+    fig5(primary, output_path(folder, "fig5.png"), approaches=fig5_pair)
+    done("fig5.png")
+    learned = {k: r.friction_model.torque for k, r in primary.items() if r.friction_model is not None}
+    if learned:
+        friction_curves(learned, true_friction, output_path(folder, "friction.png"))
+        done("friction.png")
+
+
+def _arm_figures(results, plants, folder: Path, done, *, name: str, reference: "Reference", robot) -> None:
+    """fig4.png, joint_errors.png, tool_path.png (the last trial's tool path of every approach on every plant against the
+    reference's), fig4_joints.png, tool_path_norms.png and, when an approach learns friction, friction_joints.png."""
+    from .arm_control import tool_path as tool_path_of, tool_path_error
+    from .outputs import output_path
+
+    primary = results[plants[0]]
+    fig4({k: r.error_norms for k, r in primary.items()}, output_path(folder, "fig4.png"), title=f"{name}: {plants[0]} plant")
+    done("fig4.png")
+    arm_joint_errors(primary, output_path(folder, "joint_errors.png"), title=f"{name}: per-joint error, {plants[0]} plant")
+    done("joint_errors.png")
+    p_ref = tool_path_of(robot, reference.r)[0]
+    paths, errors = {}, {}
+    for plant, res in results.items():
+        for k, r in res.items():
+            ep = r.episodes[-1]
+            label = f"{plant} {k} k = {r.iterations_done - 1}"
+            paths[label] = tool_path_of(robot, ep.x)[0]
+            errors[label] = tool_path_error(robot, ep.r, ep.x).position
+    tool_path(p_ref, paths, output_path(folder, "tool_path.png"), errors=errors, t=reference.t, title=f"{name}: tool path")
+    done("tool_path.png")
+    arm_fig4_grid({k: r.error_norms_per_joint for k, r in primary.items()}, output_path(folder, "fig4_joints.png"),
+                  title=f"{name}: per-joint error norm, {plants[0]} plant")
+    done("fig4_joints.png")
+    tp = {}
+    for k, r in primary.items():
+        s = [tool_path_error(robot, ep.r, ep.x) for ep in r.episodes]
+        tp[k] = {"max_position": np.array([e.max_position for e in s]),
+                 "rms_position": np.array([e.rms_position for e in s])}
+    arm_tool_path_norms(tp, output_path(folder, "tool_path_norms.png"), title=f"{name}: tool path error, {plants[0]} plant")
+    done("tool_path_norms.png")
+    learned = {k: r.friction_model for k, r in primary.items() if r.friction_model is not None}
+    if learned:
+        curves = [{k: m[j].torque for k, m in learned.items()} for j in range(robot.n_joints)]
+        true = [law.torque for law in robot.friction]
+        vmax = 1.1 * np.abs(reference.velocity).max(axis=0)
+        arm_friction_grid(curves, true, vmax, output_path(folder, "friction_joints.png"),
+                          title=f"{name}: learned (solid) and true (dashed) friction per joint")
+        done("friction_joints.png")
+
+
+__all__ = ["ARM_FIGURES", "DPI", "MARKERS", "arm_fig4_grid", "arm_friction_grid", "arm_joint_errors", "arm_tool_path_norms",
+           "convergence_plot", "experiment_figures", "fig3", "fig4", "fig4_band", "fig5", "figure_names", "friction_curves", "lugre_figure", "tool_path",
            "transfer_figure"]

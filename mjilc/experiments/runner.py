@@ -205,15 +205,12 @@ def check_convergence(exp: Experiment) -> list[tuple[str, Any]]:
 
 
 def learners_for(exp: Experiment, plant_kind: str) -> list[Learner]:
-    """One `Learner` per approach of `exp` on a fresh plant of `plant_kind` (for an arm: the design-rule PID,
-    the inverse-dynamics feed-forward and the nominal model of `exp.arm`)."""
-    if exp.arm is not None:
-        arm = exp.arm
-        return [Learner(a, plant=make_plant(exp, plant_kind), reference=exp.reference, seed=exp.seed,
-                        controller=arm.controller(), feedforward=arm.feedforward(), model=arm.nominal,
-                        noise_variance=exp.noise_variance) for a in exp.approaches]
+    """One `Learner` per approach of `exp` on a fresh plant of `plant_kind`, with the experiment's controller
+    design, its feed-forward (a fresh one per learner; for an arm the inverse dynamics of the nominal model, for
+    the joint the design's eq. 32) and its nominal model (None: the plant's own)."""
     return [Learner(a, plant=make_plant(exp, plant_kind), reference=exp.reference, seed=exp.seed,
-                    controller=exp.controller, noise_variance=exp.noise_variance) for a in exp.approaches]
+                    controller=exp.controller, feedforward=exp.feedforward() if exp.feedforward else None,
+                    model=exp.model, noise_variance=exp.noise_variance) for a in exp.approaches]
 
 
 def simulate(exp: Experiment, plant_kind: str | None = None, *, threads: int | None = None,
@@ -239,66 +236,7 @@ def fig5_pair(names: list[str], approaches) -> tuple[str, str]:
     return names[0], names[-1]
 
 
-ARM_FIGURES = ("fig4.png", "joint_errors.png", "tool_path.png")
-
-
-def _arm_figures(exp: Experiment, results: dict[str, dict[str, LearningResult]], plants: tuple[str, ...],
-                 folder: Path, done) -> None:
-    """fig4.png (||r - x_k|| per iteration), joint_errors.png (per joint) and tool_path.png (the last trial's
-    tool path of every approach on every plant against the reference's); `done(name)` after each."""
-    from .. import plots
-    from ..arm_control import tool_path, tool_path_error
-
-    primary = results[plants[0]]
-    plots.fig4({n: r.error_norms for n, r in primary.items()}, output_path(folder, "fig4.png"),
-               title=f"{exp.name}: {plants[0]} plant")
-    done("fig4.png")
-    plots.arm_joint_errors(primary, output_path(folder, "joint_errors.png"),
-                           title=f"{exp.name}: per-joint error, {plants[0]} plant")
-    done("joint_errors.png")
-    p_ref = tool_path(exp.arm.params, exp.reference.r)[0]
-    paths, errors = {}, {}
-    for plant, res in results.items():
-        for name, r in res.items():
-            ep = r.episodes[-1]
-            label = f"{plant} {name} k = {r.iterations_done - 1}"
-            paths[label] = tool_path(exp.arm.params, ep.x)[0]
-            errors[label] = tool_path_error(exp.arm.params, ep.r, ep.x).position
-    plots.tool_path(p_ref, paths, output_path(folder, "tool_path.png"), errors=errors, t=exp.reference.t,
-                    title=f"{exp.name}: tool path")
-    done("tool_path.png")
-    _arm_learning_figures(exp, primary, folder, plants[0], done)
-
-
-def _arm_learning_figures(exp: Experiment, primary: dict[str, LearningResult], folder: Path, plant: str,
-                          done) -> None:
-    """fig4_joints.png (Fig. 4 per joint), tool_path_norms.png (tool path error per iteration) and, when an
-    approach learns friction, friction_joints.png (learned against true friction per joint); `done(name)`
-    after each."""
-    from .. import plots
-    from ..arm_control import tool_path_error
-
-    plots.arm_fig4_grid({n: r.error_norms_per_joint for n, r in primary.items()}, output_path(folder, "fig4_joints.png"),
-                        title=f"{exp.name}: per-joint error norm, {plant} plant")
-    done("fig4_joints.png")
-    tp = {}
-    for name, r in primary.items():
-        s = [tool_path_error(exp.arm.params, ep.r, ep.x) for ep in r.episodes]
-        tp[name] = {"max_position": np.array([e.max_position for e in s]),
-                    "rms_position": np.array([e.rms_position for e in s])}
-    plots.arm_tool_path_norms(tp, output_path(folder, "tool_path_norms.png"),
-                              title=f"{exp.name}: tool path error, {plant} plant")
-    done("tool_path_norms.png")
-    learned = {name: r.friction_model for name, r in primary.items() if r.friction_model is not None}
-    if learned:
-        p = exp.arm.params
-        n = p.n_joints
-        curves = [{name: m[j].torque for name, m in learned.items()} for j in range(n)]
-        true = [law.torque for law in p.friction]
-        vmax = 1.1 * np.abs(exp.reference.velocity).max(axis=0)
-        plots.arm_friction_grid(curves, true, vmax, output_path(folder, "friction_joints.png"),
-                                title=f"{exp.name}: learned (solid) and true (dashed) friction per joint")
-        done("friction_joints.png")
+ARM_FIGURES = ("fig4.png", "joint_errors.png", "tool_path.png")  # former name: `plots.ARM_FIGURES`
 
 
 def run_experiment(exp: Experiment, out: str | Path, *, force: bool = False, plants: tuple[str, ...] | None = None,
@@ -408,19 +346,12 @@ def run_experiment(exp: Experiment, out: str | Path, *, force: bool = False, pla
     return summary
 
 
-def _arm_figure_names(primary: dict[str, LearningResult]) -> list[str]:
-    names = [*ARM_FIGURES, "fig4_joints.png", "tool_path_norms.png"]
-    return names + (["friction_joints.png"] if any(r.friction_model is not None for r in primary.values()) else [])
-
-
 def _planned_outputs(exp: Experiment, primary: dict[str, LearningResult], rrd_name: str) -> list[str]:
+    from .. import plots
+
     names = []
-    if exp.outputs["figures"] and exp.arm is not None:
-        names += _arm_figure_names(primary)
-    elif exp.outputs["figures"]:
-        names += ["fig3.png", "fig4.png", "fig5.png"]
-        if any(r.friction_model is not None for r in primary.values()):
-            names.append("friction.png")
+    if exp.outputs["figures"]:
+        names += plots.figure_names(exp.n_joints, any(r.friction_model is not None for r in primary.values()))
     if exp.outputs["rerun"]:
         names.append(rrd_name)
     return names
@@ -438,37 +369,22 @@ def _write_outputs(exp: Experiment, folder: Path, results: dict[str, dict[str, L
         missing.remove(name)
         written.append(name)
 
-    if exp.arm is not None:
-        if exp.outputs["figures"]:
-            _arm_figures(exp, results, plants, folder, done)
-        if exp.outputs["rerun"]:
-            from .. import record
-
-            record.write_arm_recording(output_path(folder, rrd), primary, exp.arm.params,
-                                       config={**exp.config, "plant_run": plants[0]},
-                                       recording_id=f"{exp.name}-seed{exp.seed}", plant=make_plant(exp, "mujoco"))
-            done(rrd)
-        return
     if exp.outputs["figures"]:
         from .. import plots
 
-        plots.fig3(exp.reference, output_path(folder, "fig3.png"))
-        done("fig3.png")
-        plots.fig4({n: r.error_norms for n, r in primary.items()}, output_path(folder, "fig4.png"),
-                   title=f"{exp.name}: {plants[0]} plant")
-        done("fig4.png")
-        plots.fig5(primary, output_path(folder, "fig5.png"), approaches=fig5_pair(list(primary), exp.approaches))
-        done("fig5.png")
-        learned = {n: r.friction_model.torque for n, r in primary.items() if r.friction_model is not None}
-        if learned:
-            plots.friction_curves(learned, true_friction(exp), output_path(folder, "friction.png"))
-            done("friction.png")
+        plots.experiment_figures(results, plants, folder, done, name=exp.name, reference=exp.reference,
+                                 robot=exp.arm.params if exp.arm is not None else None,
+                                 true_friction=true_friction(exp), fig5_pair=fig5_pair(list(primary), exp.approaches))
     if exp.outputs["rerun"]:
         from .. import record
 
-        record.write_recording(output_path(folder, rrd), primary, true_friction=true_friction(exp),
-                               config={**exp.config, "plant_run": plants[0]},
-                               recording_id=f"{exp.name}-seed{exp.seed}")
+        config, recording_id = {**exp.config, "plant_run": plants[0]}, f"{exp.name}-seed{exp.seed}"
+        if exp.arm is not None:  # the arm's recording shows its bodies, stepped through the MuJoCo plant
+            record.write_arm_recording(output_path(folder, rrd), primary, exp.arm.params, config=config,
+                                       recording_id=recording_id, plant=make_plant(exp, "mujoco"))
+        else:
+            record.write_recording(output_path(folder, rrd), primary, true_friction=true_friction(exp), config=config,
+                                   recording_id=recording_id)
         done(rrd)
 
 

@@ -11,7 +11,7 @@ read back bit for bit. The detail text carries wall times (e.g. "episode 220 ms"
 
 "As before" (`compare`): the same rows in the same order, the same pass/fail, and every gap and tolerance
 within `bound(row)` of the recorded one: |new - old| <= 1e-12 |old| + floor. The refactor lets the one-at-a-time
-path move by rounding, <= 1e-12 relative of the trajectories (docs/architecture-learning.md); the floor turns that into the row's own unit
+path move by rounding, <= 1e-12 relative of the trajectories (docs/architecture.md); the floor turns that into the row's own unit
 (the derivations are beside `bound`).
 """
 
@@ -26,7 +26,7 @@ from pathlib import Path
 
 HERE = Path(__file__).resolve().parent
 RUNS = {"joint": None, "puma560": "puma560", "two_link": "two_link"}  # file suffix -> --robot
-REL = 1e-12  # the allowed move of a result by rounding (docs/architecture-learning.md)
+REL = 1e-12  # the allowed move of a result by rounding (docs/architecture.md)
 
 
 def run(robot: str | None) -> list[dict]:
