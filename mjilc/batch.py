@@ -514,7 +514,7 @@ def run_episodes(
         ctl = ff = gains = None
         if kind != "serial" and n == 1 and isinstance(ctls[j], ControllerParams):  # the paper's PD / PID
             ctl = ctls[j]
-            ff = ffs[j] if ffs[j] is not None else ctl.feedforward()
+            ff = ffs[j] if ffs[j] is not None else InertiaFeedForward(ctl.J_ff)
         elif kind != "serial":
             ctl, ff = resolve(ctls[j], ffs[j], n)
             if not _offers_gains(ctl, n):

@@ -26,8 +26,9 @@ from typing import Any
 
 import numpy as np
 
-from .errors import ConfigError, finite, require
-from .params import ControllerDesign, ControllerParams
+from .errors import ConfigError, require
+from .feedback import PD, PID  # noqa: F401 (re-exported: the feedback laws live in mjilc.feedback)
+from .params import ControllerDesign
 from .reference import Reference
 from .robots import Robot, arm_params
 
@@ -35,95 +36,6 @@ __all__ = ["ACCELERATIONS", "PD", "PID", "InertiaFeedForward", "InverseDynamicsF
            "inertia_feedforward", "resolve", "second_difference"]
 
 ACCELERATIONS = ("reference", "backward")  # r'' of the inverse-dynamics feed-forward
-
-
-def _gains(name: str, value: Any, unit: str) -> float | tuple[float, ...]:
-    if np.ndim(value) == 0:
-        return finite(name, value, unit)
-    vals = tuple(finite(f"{name}[{i}]", v, unit) for i, v in enumerate(np.asarray(value, dtype=object).ravel()))
-    require(len(vals) >= 1, f"{name} must be a number or a non-empty sequence, got {value!r}")
-    return vals
-
-
-def _per_joint(name: str, value: float | tuple[float, ...], n: int) -> float | np.ndarray:
-    if isinstance(value, tuple):
-        require(len(value) == n, f"{name} has {len(value)} values for {n} joints; give one per joint or a number")
-        return np.array(value)
-    return value if n == 1 else np.full(n, value)
-
-
-class PD:
-    """The discrete PD of eq. 31 (module docstring). kp [N m/rad], kd [N m s/rad], T [s]."""
-
-    def __init__(self, kp: Any = ControllerParams.kp, kd: Any = ControllerParams.kd, T: float = ControllerParams.T):
-        self.kp = _gains("kp", kp, "N m/rad")
-        self.kd = _gains("kd", kd, "N m s/rad")
-        self.T = finite("T", T, "s")
-        require(self.T > 0, f"T must be > 0, got {self.T!r} s")
-        lengths = {len(g) for g in (getattr(self, k, 0.0) for k in ("kp", "kd", "ki")) if isinstance(g, tuple)}
-        require(len(lengths) <= 1, f"per-joint gains of different lengths {sorted(lengths)}; give n values each")
-        self.reset(lengths.pop() if lengths else 1)
-
-    def reset(self, n_joints: int, integral: Any = None) -> None:
-        """Clear e_c[-1]; a PD has no integral part, so a non-zero preload is an error."""
-        require(integral is None or not np.any(np.asarray(integral) != 0),
-                "a PD has no integral part to preload; use PID(ki=...) with a gravity preload")
-        self._n = n_joints
-        self._kp = _per_joint("kp", self.kp, n_joints)
-        self._kd_T = _per_joint("kd", self.kd, n_joints) / self.T
-        self._prev = 0.0 if n_joints == 1 else np.zeros(n_joints)
-
-    def step(self, e_c: Any) -> tuple[Any, Any]:
-        fb = self._kp * e_c + self._kd_T * (e_c - self._prev)
-        self._prev = e_c
-        return fb, 0.0
-
-    def lockstep_gains(self) -> tuple[Any, Any, Any, Any] | None:
-        """(K_P, K_D/T, K_I T, u_I[-1]) as `step` uses them after `reset` (floats or per joint), for the lock-step
-        batch's vectorised controller; None for a subclass that overrides `step`."""
-        if type(self).step is not PD.step:
-            return None
-        return self._kp, self._kd_T, 0.0, 0.0
-
-    def describe(self) -> dict:
-        return {"kind": "pd", "kp": self.kp, "kd": self.kd, "T": self.T}
-
-
-class PID(PD):
-    """The PD plus a backward-Euler integral part u_I, recorded by the loop (module docstring).
-
-    ki [N m/(rad s)]. `reset(n, integral)` preloads u_I[-1] (e.g. the learner's gravity torque at the start pose,
-    so that each trial starts at rest in the same state)."""
-
-    def __init__(self, kp: Any = ControllerParams.kp, kd: Any = ControllerParams.kd, ki: Any = 0.0,
-                 T: float = ControllerParams.T):
-        self.ki = _gains("ki", ki, "N m/(rad s)")
-        super().__init__(kp, kd, T)
-
-    def reset(self, n_joints: int, integral: Any = None) -> None:
-        super().reset(n_joints)
-        self._ki_T = _per_joint("ki", self.ki, n_joints) * self.T
-        if integral is None:
-            self._I = 0.0 if n_joints == 1 else np.zeros(n_joints)
-        else:
-            I0 = np.asarray(integral, dtype=float).reshape(-1)
-            require(I0.size == n_joints and bool(np.all(np.isfinite(I0))),
-                    f"integral preload must be {n_joints} finite values, got {integral!r}")
-            self._I = float(I0[0]) if n_joints == 1 else I0.copy()
-
-    def lockstep_gains(self) -> tuple[Any, Any, Any, Any] | None:
-        if type(self).step is not PID.step:
-            return None
-        return self._kp, self._kd_T, self._ki_T, self._I
-
-    def step(self, e_c: Any) -> tuple[Any, Any]:
-        self._I = self._I + self._ki_T * e_c
-        fb = self._kp * e_c + self._kd_T * (e_c - self._prev) + self._I
-        self._prev = e_c
-        return fb, self._I
-
-    def describe(self) -> dict:
-        return {"kind": "pid", "kp": self.kp, "kd": self.kd, "ki": self.ki, "T": self.T}
 
 
 def second_difference(r: np.ndarray, T: float) -> np.ndarray:
@@ -275,11 +187,10 @@ def resolve(controller: Any, feedforward: Any, n_joints: int):
     """(Controller, FeedForward) from what `run_episode` was given.
 
     A `ControllerDesign` (`ControllerParams`) gives its `controller()` (the paper's PD when ki = 0, a PID
-    otherwise) and, unless a feed-forward is given, its `feedforward()`, eq. 32 with J* = `J_ff` (None: the plant's
-    J). A controller object is used as it is, with the given
+    otherwise) and, unless a feed-forward is given, eq. 32 with J* = `J_ff` (None: the plant's J). A controller object is used as it is, with the given
     feed-forward or, when None, eq. 32 with the plant's J for one joint and none for several."""
     if isinstance(controller, ControllerDesign):
-        return controller.controller(), feedforward if feedforward is not None else controller.feedforward()
+        return controller.controller(), feedforward if feedforward is not None else InertiaFeedForward(controller.J_ff)
     for attr in ("T", "reset", "step"):
         if not hasattr(controller, attr):
             raise ConfigError(f"controller must be a ControllerDesign or implement mjilc.core.Controller "

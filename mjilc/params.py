@@ -12,6 +12,7 @@ from typing import Any
 import numpy as np
 
 from .errors import finite, require
+from .feedback import PAPER_KD, PAPER_KP, PAPER_T, PD, PID
 
 
 @dataclass(frozen=True)
@@ -74,9 +75,9 @@ class ControllerDesign:
     `mjilc.arm_control.PIDDesign` are this class under their former names.
     """
 
-    kp: float | tuple[float, ...] = 12.7  # proportional gain K_P [N m/rad]
-    kd: float | tuple[float, ...] = 0.4  # derivative gain K_D [N m s/rad]
-    T: float = 0.01  # sample time [s]
+    kp: float | tuple[float, ...] = PAPER_KP  # proportional gain K_P [N m/rad]
+    kd: float | tuple[float, ...] = PAPER_KD  # derivative gain K_D [N m s/rad]
+    T: float = PAPER_T  # sample time [s]
     J_ff: float | None = None  # feed-forward inertia J* [kg m^2]; None = the plant's J
     ki: float | tuple[float, ...] = 0.0  # integral gain K_I [N m/(rad s)]; 0 = the paper's PD
     inertia: tuple[float, ...] | None = None  # design rule: m_j = M̂(q0)_jj [kg m^2]
@@ -110,17 +111,9 @@ class ControllerDesign:
         """True for a PID (ki per joint or a non-zero number), False for the paper's PD (ki = 0)."""
         return isinstance(self.ki, tuple) or self.ki != 0
 
-    def controller(self):
+    def controller(self) -> PD:
         """A fresh `PD` (ki = 0) or `PID` with these gains (its own filter memory)."""
-        from .controllers import PD, PID
-
         return PID(self.kp, self.kd, self.ki, self.T) if self.integral else PD(self.kp, self.kd, self.T)
-
-    def feedforward(self):
-        """Eq. 32 with J* = `J_ff` (None: the plant's J), `mjilc.controllers.InertiaFeedForward`."""
-        from .controllers import InertiaFeedForward
-
-        return InertiaFeedForward(self.J_ff)
 
     def feedforward_inertia(self, joint: JointParams) -> float:
         """J* of eq. 32: `J_ff`, or the plant's J when `J_ff` is None."""

@@ -25,7 +25,7 @@ def test_the_paper_design_is_the_pd_of_eq_31_with_eq_32():
     assert (d.kp, d.kd, d.T, d.J_ff, d.ki) == (12.7, 0.4, 0.01, None, 0.0)  # the paper's Section 6
     ctl = d.controller()
     assert type(ctl) is PD and (ctl.kp, ctl.kd, ctl.T) == (12.7, 0.4, 0.01)
-    assert d.feedforward() == InertiaFeedForward(None)
+    assert resolve(d, None, 1)[1] == InertiaFeedForward(None)  # eq. 32 with the plant's J
     assert d.feedforward_inertia(JointParams(J=0.5)) == 0.5
     assert ControllerDesign(J_ff=0.3).feedforward_inertia(JointParams(J=0.5)) == 0.3
     assert d.describe() == {"kind": "pd", "kp": 12.7, "kd": 0.4, "ki": 0.0, "T": 0.01, "J_ff": None}

@@ -1,0 +1,119 @@
+"""The feedback laws: the discrete PD of eq. 31 and a PID with its integral part recorded (`mjilc.core` states
+the contract; `mjilc.controllers` re-exports both, `mjilc.params.ControllerDesign` makes them from a design).
+
+PD (eq. 31), F(z) = K_P + (K_D/T)(z - 1)/z on the control error e_c:
+
+    u_fb[n] = K_P e_c[n] + (K_D/T)(e_c[n] - e_c[n-1]),           e_c[-1] = 0,  u_I = 0.
+
+PID: the PD plus an integral part, backward Euler (the integral responds to e_c[n] at sample n):
+
+    u_I[n]  = u_I[n-1] + K_I T e_c[n],                           u_I[-1] = the preload (default 0),
+    u_fb[n] = K_P e_c[n] + (K_D/T)(e_c[n] - e_c[n-1]) + u_I[n].
+
+With K_I = 0 and no preload the PID is the PD to the last bit (u_fb + 0.0 is exact). Gains are per joint:
+a float (the same for every joint) or a sequence of n values.
+"""
+
+from __future__ import annotations
+
+from typing import Any
+
+import numpy as np
+
+from .errors import finite, require
+
+__all__ = ["PAPER_KD", "PAPER_KP", "PAPER_T", "PD", "PID"]
+
+# The paper's loop (Section 6), typed once: `ControllerDesign` reads its defaults from here
+PAPER_KP = 12.7  # proportional gain K_P [N m/rad]
+PAPER_KD = 0.4  # derivative gain K_D [N m s/rad]
+PAPER_T = 0.01  # sample time [s]
+
+
+def _gains(name: str, value: Any, unit: str) -> float | tuple[float, ...]:
+    if np.ndim(value) == 0:
+        return finite(name, value, unit)
+    vals = tuple(finite(f"{name}[{i}]", v, unit) for i, v in enumerate(np.asarray(value, dtype=object).ravel()))
+    require(len(vals) >= 1, f"{name} must be a number or a non-empty sequence, got {value!r}")
+    return vals
+
+
+def _per_joint(name: str, value: float | tuple[float, ...], n: int) -> float | np.ndarray:
+    if isinstance(value, tuple):
+        require(len(value) == n, f"{name} has {len(value)} values for {n} joints; give one per joint or a number")
+        return np.array(value)
+    return value if n == 1 else np.full(n, value)
+
+
+class PD:
+    """The discrete PD of eq. 31 (module docstring). kp [N m/rad], kd [N m s/rad], T [s]."""
+
+    def __init__(self, kp: Any = PAPER_KP, kd: Any = PAPER_KD, T: float = PAPER_T):
+        self.kp = _gains("kp", kp, "N m/rad")
+        self.kd = _gains("kd", kd, "N m s/rad")
+        self.T = finite("T", T, "s")
+        require(self.T > 0, f"T must be > 0, got {self.T!r} s")
+        lengths = {len(g) for g in (getattr(self, k, 0.0) for k in ("kp", "kd", "ki")) if isinstance(g, tuple)}
+        require(len(lengths) <= 1, f"per-joint gains of different lengths {sorted(lengths)}; give n values each")
+        self.reset(lengths.pop() if lengths else 1)
+
+    def reset(self, n_joints: int, integral: Any = None) -> None:
+        """Clear e_c[-1]; a PD has no integral part, so a non-zero preload is an error."""
+        require(integral is None or not np.any(np.asarray(integral) != 0),
+                "a PD has no integral part to preload; use PID(ki=...) with a gravity preload")
+        self._n = n_joints
+        self._kp = _per_joint("kp", self.kp, n_joints)
+        self._kd_T = _per_joint("kd", self.kd, n_joints) / self.T
+        self._prev = 0.0 if n_joints == 1 else np.zeros(n_joints)
+
+    def step(self, e_c: Any) -> tuple[Any, Any]:
+        fb = self._kp * e_c + self._kd_T * (e_c - self._prev)
+        self._prev = e_c
+        return fb, 0.0
+
+    def lockstep_gains(self) -> tuple[Any, Any, Any, Any] | None:
+        """(K_P, K_D/T, K_I T, u_I[-1]) as `step` uses them after `reset` (floats or per joint), for the lock-step
+        batch's vectorised controller; None for a subclass that overrides `step`."""
+        if type(self).step is not PD.step:
+            return None
+        return self._kp, self._kd_T, 0.0, 0.0
+
+    def describe(self) -> dict:
+        return {"kind": "pd", "kp": self.kp, "kd": self.kd, "T": self.T}
+
+
+class PID(PD):
+    """The PD plus a backward-Euler integral part u_I, recorded by the loop (module docstring).
+
+    ki [N m/(rad s)]. `reset(n, integral)` preloads u_I[-1] (e.g. the learner's gravity torque at the start pose,
+    so that each trial starts at rest in the same state)."""
+
+    def __init__(self, kp: Any = PAPER_KP, kd: Any = PAPER_KD, ki: Any = 0.0,
+                 T: float = PAPER_T):
+        self.ki = _gains("ki", ki, "N m/(rad s)")
+        super().__init__(kp, kd, T)
+
+    def reset(self, n_joints: int, integral: Any = None) -> None:
+        super().reset(n_joints)
+        self._ki_T = _per_joint("ki", self.ki, n_joints) * self.T
+        if integral is None:
+            self._I = 0.0 if n_joints == 1 else np.zeros(n_joints)
+        else:
+            I0 = np.asarray(integral, dtype=float).reshape(-1)
+            require(I0.size == n_joints and bool(np.all(np.isfinite(I0))),
+                    f"integral preload must be {n_joints} finite values, got {integral!r}")
+            self._I = float(I0[0]) if n_joints == 1 else I0.copy()
+
+    def lockstep_gains(self) -> tuple[Any, Any, Any, Any] | None:
+        if type(self).step is not PID.step:
+            return None
+        return self._kp, self._kd_T, self._ki_T, self._I
+
+    def step(self, e_c: Any) -> tuple[Any, Any]:
+        self._I = self._I + self._ki_T * e_c
+        fb = self._kp * e_c + self._kd_T * (e_c - self._prev) + self._I
+        self._prev = e_c
+        return fb, self._I
+
+    def describe(self) -> dict:
+        return {"kind": "pid", "kp": self.kp, "kd": self.kd, "ki": self.ki, "T": self.T}
