@@ -328,6 +328,16 @@ that many further trials. on_error: with
             stopped[label] = exc
             on_error(label, exc)
 
+    def run_alone(label: Any, learner: Learner, k: int) -> None:
+        """One iteration of one learner by itself: serial rounds, and model-free's two rounds of its own."""
+        try:
+            learner.run_iteration()
+        except Exception as exc:  # noqa: BLE001 -- that group's failure (re-raised without on_error)
+            fail(label, exc)
+            return
+        if on_trial is not None:
+            on_trial(learner, k)
+
     for k in range(max(counts, default=0)):
         running = [(g, L) for g, L, n in zip(labels, learners, limits)
                    if g not in stopped and L.status == "running" and L.k < n]
@@ -338,13 +348,7 @@ that many further trials. on_error: with
 
             own = [(g, L) for g, L in running if L.model_free]  # two lock-step rounds of their own per iteration
             for g, L in own:
-                try:
-                    L.run_iteration()
-                except Exception as exc:  # noqa: BLE001 -- that group's failure (re-raised without on_error)
-                    fail(g, exc)
-                    continue
-                if on_trial is not None:
-                    on_trial(L, k)
+                run_alone(g, L, k)
             running = [(g, L) for g, L in running if not L.model_free]
             episodes = run_trials([L.trial() for _, L in running], threads=threads)
             for (g, _), ep in zip(running, episodes):
@@ -367,13 +371,7 @@ that many further trials. on_error: with
             for g, L in running:
                 if g in stopped:
                     continue
-                try:
-                    L.run_iteration()
-                except Exception as exc:  # noqa: BLE001 -- that group's failure (re-raised without on_error)
-                    fail(g, exc)
-                    continue
-                if on_trial is not None:
-                    on_trial(L, k)
+                run_alone(g, L, k)
         yield k
         if stop == "all":
             for g, L in zip(labels, learners):
