@@ -16,6 +16,7 @@ from __future__ import annotations
 
 import argparse
 import math
+import signal
 import sys
 from collections.abc import Callable, Sequence
 from pathlib import Path
@@ -398,7 +399,29 @@ def build_parser() -> argparse.ArgumentParser:
     return parser
 
 
+def _interrupt_once(signum, frame) -> None:
+    """The program's SIGINT handler: the first Ctrl-C ends the run as Python's own handler does (KeyboardInterrupt);
+    any later one is ignored, so it cannot kill the process while it writes its summary or exits, which would turn
+    the truthful exit 130 into death by the signal (-2). A second signal while the summary is written is still
+    noted by `mjilc.driver.held_signals`."""
+    signal.signal(signal.SIGINT, signal.SIG_IGN)
+    raise KeyboardInterrupt
+
+
 def main(argv: Sequence[str] | None = None) -> int:
+    """The `mjilc` program (argv None: `sys.argv`, with the program's signal handling) or one call of it from
+    Python (argv given: the process's signal handlers are left as they are)."""
+    program = argv is None
+    if program and signal.getsignal(signal.SIGINT) is signal.default_int_handler:  # an inherited SIG_IGN is kept
+        signal.signal(signal.SIGINT, _interrupt_once)
+    status = _main(argv)
+    if program and status == 130:  # interrupted: the run has ended truthfully; a late signal must not undo it
+        signal.signal(signal.SIGINT, signal.SIG_IGN)
+        signal.signal(signal.SIGTERM, signal.SIG_IGN)
+    return status
+
+
+def _main(argv: Sequence[str] | None) -> int:
     argv = list(sys.argv[1:] if argv is None else argv)
     debug = "--debug" in argv
     argv = [a for a in argv if a != "--debug"]  # accepted anywhere: before or after the subcommand
