@@ -2,17 +2,7 @@
 inverse-dynamics feed-forward of a robot and its one-link case, the inertia feed-forward of eq. 32 (`mjilc.core`
 states the contracts; `mjilc.params.ControllerDesign` holds the gains and makes the controller).
 
-PD (eq. 31), F(z) = K_P + (K_D/T)(z - 1)/z on the control error e_c:
-
-    u_fb[n] = K_P e_c[n] + (K_D/T)(e_c[n] - e_c[n-1]),           e_c[-1] = 0,  u_I = 0.
-
-PID: the PD plus an integral part, backward Euler (the integral responds to e_c[n] at sample n):
-
-    u_I[n]  = u_I[n-1] + K_I T e_c[n],                           u_I[-1] = the preload (default 0),
-    u_fb[n] = K_P e_c[n] + (K_D/T)(e_c[n] - e_c[n-1]) + u_I[n].
-
-With K_I = 0 and no preload the PID is the PD to the last bit (u_fb + 0.0 is exact). Gains are per joint:
-a float (the same for every joint) or a sequence of n values.
+The PD (eq. 31) and the PID, with their equations, are `mjilc.feedback`'s (re-exported here).
 
 Inertia feed-forward (eq. 32), F_f(z) = J*(z - 1)^2/(T^2 z^2) on the reference, with r[-1] = r[-2] = r[0]:
 
