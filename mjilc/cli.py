@@ -205,6 +205,8 @@ def _run_file(args: argparse.Namespace) -> int:
     if args.plant is not None:
         plants = ("mujoco", "analytic") if args.plant == "both" else (args.plant,)
         exp = exp.with_overrides(plant_kind=plants[0])
+    if args.iterations is not None:  # servo hook: --iterations as for `mjilc paper`
+        exp = exp.with_overrides(iterations=args.iterations)
     return _run(exp, args, plants=plants)
 
 
@@ -394,6 +396,8 @@ def build_parser() -> argparse.ArgumentParser:
     p.add_argument("experiment", help="EXPERIMENT.toml")
     p.add_argument("--plant", choices=("mujoco", "analytic", "both"), default=None,
                    help="plant (default: the file's plant.kind); both = MuJoCo, then the analytic reference")
+    p.add_argument("--iterations", type=positive_int, default=None,  # servo hook
+                   help="trials per approach, iteration 0 included (default: the file's experiment.iterations)")
     _add_run_options(p, None)
     p.set_defaults(func=_run_file)
     return parser

@@ -67,6 +67,7 @@ class Experiment:
     delay: int = 0  # [plant] delay (or delay_time / T): the actuator delay [samples]
     model: Any = None  # the learners' nominal model (an arm's `Robot` with its model error); None: the plant's own
     feedforward: Any = None  # makes a learner's feed-forward (a fresh one each); None: the controller's eq. 32
+    servo: Any = None  # servo hook: the XL330 servo's `mjilc.servo.experiment.ServoSetup`, None for other plants
 
     @property
     def n_joints(self) -> int:
@@ -478,6 +479,10 @@ def build(raw: dict[str, Any], *, base: Path | None = None) -> Experiment:
     """Validate a parsed TOML document (a dict) and resolve it into an `Experiment`.
 
     `base`: the folder relative paths (plant.mjcf, reference.file) are taken from."""
+    from .servo.experiment import is_servo, servo_experiment  # servo hook: the XL330 twin (docs/servo.md)
+
+    if is_servo(raw):
+        return servo_experiment(raw, base=base, approach=_approach, experiment=Experiment)
     known = {"experiment", "plant", "controller", "sensor", "noise", "reference", "approach", "outputs"}
     for name in raw:
         if name == "sweep":

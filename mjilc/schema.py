@@ -237,6 +237,82 @@ SCHEMA: dict[str, dict[str, Key]] = {
     },
 }
 
+# The XL330 servo's experiment file (docs/servo.md "Learning on the twin"; read by `mjilc.servo.experiment`): its
+# [plant], [plant.bench], [plant.mujoco], [controller], [noise] and [reference] tables replace the single joint's;
+# [experiment], [outputs] and [[approach]] are the tables above. Documented in docs/servo.md (`servo_schema_markdown`).
+SERVO_NOISE = (2 * math.pi / 4096) ** 2 / 12  # [rad^2] the encoder's quantisation: 1 count of 4096 per turn
+SERVO_SCHEMA: dict[str, dict[str, Key]] = {
+    "plant": {
+        "robot": Key("choice", "xl330", doc="the Dynamixel XL330 servo of BAM's bench", choices=("xl330",)),
+        "kind": Key("choice", "mujoco", doc="the plant, or a list of both: MuJoCo, the scipy reference of the same "
+                    "model (`mjilc run --plant` overrides)", choices=("mujoco", "analytic")),
+        "params": Key("str", None, doc="the identified parameter file (ours TOML or BAM's JSON), relative to this "
+                      "file; required"),
+        "temperature": _f(30.0, "deg C", "the winding's temperature for R(T) of a model with r_temp (ours)"),
+    },
+    "plant.bench": {
+        "mass": _f(None, "kg", "the pendulum's mass; required", above=0),
+        "length": _f(None, "m", "the mass's distance from the axis; required", above=0),
+        "kp": _f(None, "", "the firmware's P gain [register units]; required", above=0),
+        "vin": _f(None, "V", "the supply; required", above=0),
+    },
+    "plant.mujoco": {
+        "timestep": _f(2.5e-4, "s", "MuJoCo's substep; must divide controller.T", above=0),
+    },
+    "controller": {
+        "kind": Key("choice", "firmware", doc="the servo's own P loop: u = kp g vin (k_t/R) (goal - y)",
+                    choices=("firmware",)),
+        "T": _f(0.005, "s", "sample time of the loop and the learner (the logs': 5 ms)", above=0),
+    },
+    "noise": {
+        "variance": _f(SERVO_NOISE, "rad^2", "measurement-noise variance; default the encoder's quantisation "
+                       "(2 pi/4096)^2/12", low=0),
+    },
+    "reference": {
+        "kind": Key("choice", "log-goals", doc="the goal positions of servo logs, resampled at T", choices=("log-goals",)),
+        "logs": Key("strs", None, doc="BAM log files (.json, .json.gz) relative to this file, one run each; "
+                    "required"),
+        "duration": _f(None, "s", "the first duration seconds of each log (absent: the whole log)", above=0),
+    },
+}
+
+
+def servo_tables(raw: dict[str, Any]) -> dict[str, Any]:
+    """The servo experiment file's tables checked against `SERVO_SCHEMA` ([experiment] and [outputs] against
+    `SCHEMA`), defaults filled in; [[approach]] is left to the caller. `ConfigError` naming the key."""
+    known = ("experiment", "plant", "controller", "noise", "reference", "approach", "outputs")
+    for name in raw:
+        if name not in known:
+            raise ConfigError(f"unknown table [{name}] in an xl330 experiment{_suggest(name, known)}")
+    cfg: dict[str, Any] = {name: _table(name, raw.get(name, {}), SCHEMA[name]) for name in ("experiment", "outputs")}
+    plant = raw.get("plant", {})
+    if not isinstance(plant, dict):
+        raise ConfigError(f"plant must be a table ([plant]), got {_show(plant)}")
+    kind = plant.get("kind", "mujoco")
+    kinds = kind if isinstance(kind, list) and kind else [kind]
+    kinds = [check_value("plant.kind", SERVO_SCHEMA["plant"]["kind"], k) for k in kinds]
+    if len(set(kinds)) != len(kinds):
+        raise ConfigError(f"plant.kind = {_show(kind)} names a plant twice; give each of mujoco, analytic once")
+    cfg["plant"] = _table("plant", {**plant, "kind": kinds[0]}, SERVO_SCHEMA["plant"], nested=("bench", "mujoco"))
+    cfg["plant"]["kind"] = kinds if isinstance(kind, list) else kinds[0]
+    for name, nested in (("plant.bench", "bench"), ("plant.mujoco", "mujoco")):
+        cfg[name] = _table(name, plant.get(nested, {}), SERVO_SCHEMA[name])
+    for name in ("controller", "noise"):
+        cfg[name] = _table(name, raw.get(name, {}), SERVO_SCHEMA[name])
+    ref = raw.get("reference", {})
+    logs = ref.get("logs") if isinstance(ref, dict) else None
+    cfg["reference"] = _table("reference", {k: v for k, v in ref.items() if k != "logs"} if isinstance(ref, dict)
+                              else ref, {k: v for k, v in SERVO_SCHEMA["reference"].items() if k != "logs"})
+    if not isinstance(logs, list) or not logs or not all(isinstance(x, str) and x for x in logs):
+        raise ConfigError(f"reference.logs = {_show(logs)} must be a list of one or more log file names (strings), "
+                          'e.g. ["../mjilc/data/bam-xl330/processed/2026-01-15_10h29m14.json"]')
+    cfg["reference"]["logs"] = list(logs)
+    for table, name in (("plant", "params"), *(("plant.bench", k) for k in SERVO_SCHEMA["plant.bench"])):
+        if cfg[table][name] is None:
+            raise ConfigError(f"{table}.{name} is missing: {SERVO_SCHEMA[table][name].doc.removesuffix('; required')}")
+    return cfg
+
+
 PAPER_APPROACHES: tuple[dict[str, Any], ...] = (
     {"name": "I", "kind": "conventional"},
     {"name": "II-1", "kind": "parametric", "estimations": 1},
@@ -326,15 +402,16 @@ def _table(path: str, raw: Any, schema: dict[str, Key], nested: tuple[str, ...] 
     return out
 
 
-def schema_markdown() -> str:
-    """The schema as Markdown tables (generated into the README)."""
+def schema_markdown(schema: dict[str, dict[str, Key]] | None = None) -> str:
+    """The schema as Markdown tables (generated into the README; `SERVO_SCHEMA`'s into docs/servo.md)."""
     lines = []
-    for table, keys in SCHEMA.items():
+    for table, keys in (SCHEMA if schema is None else schema).items():
         head = "[[approach]] (one table per approach; default: the paper's five, I … III-2)" if table == "approach" \
             else f"[{table}]"
         lines += [f"**{head}**", "", "| key | type | default | unit | meaning |", "|---|---|---|---|---|"]
         for name, k in keys.items():
-            typ = {"choice": " \\| ".join(k.choices), "floats": "list of numbers", "cutoff": "number or \"none\""}.get(
+            typ = {"choice": " \\| ".join(k.choices), "floats": "list of numbers", "cutoff": "number or \"none\"",
+                   "strs": "list of strings"}.get(
                 k.type, k.type)
             default = "(absent)" if k.default is None else ("\"\"" if k.default == "" else
                                                              ("true" if k.default is True else
@@ -345,4 +422,5 @@ def schema_markdown() -> str:
     return "\n".join(lines)
 
 
-__all__ = ["Key", "PAPER_APPROACHES", "SCHEMA", "check_value", "schema_markdown"]
+__all__ = ["Key", "PAPER_APPROACHES", "SCHEMA", "SERVO_NOISE", "SERVO_SCHEMA", "check_value", "schema_markdown",
+           "servo_tables"]

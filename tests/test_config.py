@@ -152,8 +152,6 @@ def test_examples_parse():
         text = f.read_text()
         if "[sweep]" in text:
             continue  # a sweep file: mjilc sweep's own schema on top (tested in test_sweep.py)
-        if 'robot = "xl330"' in text:
-            continue  # the servo twin: read by mjilc.servo.twin until the schema has it (test_servo_twin.py)
         config.load(f)
 
 

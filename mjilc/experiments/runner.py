@@ -31,6 +31,8 @@ def make_plant(exp: Experiment, kind: str) -> Plant:
     """"analytic": the exact `AnalyticJoint` for Coulomb friction, else the `IntegratedJoint` reference;
     "mujoco": `MujocoJoint` with the same friction. For an arm (`exp.arm`): `MujocoArm` with the
     [plant.mujoco] settings, or the reference arm `ReferenceArm` (Pinocchio + exact stick-slip)."""
+    if getattr(exp, "servo", None) is not None:  # servo hook: the XL330 servo's plant (docs/servo.md)
+        return exp.servo.plant(kind)
     if exp.arm is not None:
         from ..plants.arm import MujocoArm
         from ..plants.reference_arm import ReferenceArm
@@ -167,6 +169,8 @@ def approach_summary(res: LearningResult, exp: Experiment | None = None) -> dict
         "final_definition": "mean of ||r - x_k||_2 over the last 10 iterations (or all, if fewer)",
         "approach": res.approach.describe(),
     }
+    if getattr(exp, "servo", None) is not None:  # servo hook: duty-limit share, RMS error per trial
+        out.update(exp.servo.approach_extras(res))
     if exp is not None and exp.arm is not None and res.episodes:
         from ..arm_control import tool_path_error
 
@@ -284,6 +288,9 @@ def run_experiment(exp: Experiment, out: str | Path, *, force: bool = False, pla
     figures); its wall time (all designs, seconds) is "wall_time_s"["convergence_guard"], beside the others.
     batch: all approaches of a plant advance in one lock-step batch per iteration (`mjilc.batch`), MuJoCo on
     `threads` threads (default: the cores); the serial loop's numbers (docs/batch.md)."""
+    if getattr(exp, "servo", None) is not None and not exp.servo.part:  # servo hook: one run per servo log
+        return exp.servo.run(run_experiment, exp, out, force=force, plants=plants, quiet=quiet, rrd_name=rrd_name,
+                             guard=guard, threads=threads, batch=batch)
     plants = plants or (exp.plant_kind,)
     for p in plants:
         if p not in PLANTS:
@@ -442,6 +449,8 @@ def _summary(exp: Experiment, plants: tuple[str, ...], results: dict[str, dict[s
         "wall_time_s": {**wall, "total": time.perf_counter() - start,
                         "convergence_guard": sum(r.wall_time_s for r in {id(r): r for _, r in guard}.values())},
     }
+    if getattr(exp, "servo", None) is not None:  # servo hook: the servo's settings, not the joint's
+        summary.update(exp.servo.summary_extras())
     if exp.arm is not None:
         summary["arm"] = exp.arm.describe()
     if len(results) == 2:
