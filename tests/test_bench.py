@@ -51,6 +51,7 @@ FIGURE_KEYS = {
     *(f"batch_mechanism_{m}_B{B}_threads{t}_over_mj_step" for m in ("batch", "rollout") for B in (5, 64) for t in (1, 2)),
     *(f"batch_arm_puma560_{k}" for k in ("serial", "batched", "batched_over_serial")),
     "constrained_solve_N400", "constrained_solve_N4000",
+    "servo_identify_m1",  # one M1 fit of the XL330 servo (quick: stopped after 2 evaluations)
 }
 
 

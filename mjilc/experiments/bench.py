@@ -59,6 +59,11 @@ warm-up, wall time by `time.perf_counter`):
   (``sweep_unreachable_scheduler_refusal``); the promise is a refusal within about the timeout, and this is
   where it is measured rather than in a test (docs/testing.md).
 
+* **The XL330 servo's identification** (`bench_servo_identify`): one M1 least-squares fit from BAM's m1.json
+  on the 9 training logs (kp 100/200/400; docs/servo.md "Fit times"; the goal is <= 60 s on this 2-core
+  machine), ``servo_identify_m1``, with the fit's status, evaluations and the load average in its "what".
+  Quick mode stops the fit after 2 evaluations (its figure is not the goal's).
+
 `--quick` uses fewer repeats and 5 protocol iterations instead of 50 (the physics reference then is
 5 x 5 = 25 episodes); the JSON says so in "settings". No figure is asserted anywhere: they are machine
 facts, recorded with the machine (CPU model, cores) and the versions.
@@ -906,6 +911,21 @@ def bench_constrained_solve(settings: dict[str, Any]) -> dict[str, Any]:
             for N in (400, 4000)}
 
 
+def bench_servo_identify(settings: dict[str, Any]) -> dict[str, Any]:
+    """One M1 least-squares fit of the XL330 servo (`mjilc.servo.bench.bench_identify_m1`, from BAM's m1.json;
+    goal: <= 60 s on the 9 training logs on a 2-core machine). Quick mode stops the fit after 2
+    evaluations (status 0), so its figure is not the goal's."""
+    from ..servo.bench import bench_identify_m1
+
+    r = bench_identify_m1(max_nfev=2 if settings["quick"] else None)
+    short = "; quick: stopped after 2 evaluations" if settings["quick"] else ""
+    return {"servo_identify_m1": _stats([r["seconds"]], "s",
+                                        f"one M1 fit of the XL330 servo on {r['logs']} logs (goal <= {r['goal_s']:g} "
+                                        f"s{short}): status {r['status']}, {r['nfev']} evaluations, training RMS "
+                                        f"{1e3 * r['rms_rad']:.1f} mrad, load {r['load_average_before'][0]:.1f} "
+                                        f"-> {r['load_average_after'][0]:.1f}")}
+
+
 def run_bench(*, quick: bool = False) -> dict[str, Any]:
     """Run every benchmark (module docstring) and return the result as a JSON-ready dict.
 
@@ -936,6 +956,7 @@ def run_bench(*, quick: bool = False) -> dict[str, Any]:
     figures.update(arm)
     figures.update(bench_scheduler(settings))
     figures.update(bench_constrained_solve(settings))
+    figures.update(bench_servo_identify(settings))
     result["arm"] = {
         "closed_loop_ratio": arm["arm_mujoco_closed_loop_ratio"]["median"],
         "closed_over_replay_ratio": arm["arm_mujoco_replay_episode"]["median"] / arm["arm_mujoco_closed_episode"]["median"],
@@ -1055,4 +1076,5 @@ def write_bench(path: str | Path, result: dict[str, Any]) -> None:
     write_json(path, result)
 
 
-__all__ = ["run_bench", "format_bench", "write_bench", "fitted_exponent", "machine", "versions"]
+__all__ = ["bench_servo_identify", "run_bench", "format_bench", "write_bench", "fitted_exponent", "machine",
+           "versions"]

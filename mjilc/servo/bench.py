@@ -18,15 +18,16 @@ from .logs import data_dir, load_logs
 GOAL_S = 60.0  # [s] the goal of this row (docs/servo.md, Fit times)
 
 
-def bench_identify_m1() -> dict[str, Any]:
+def bench_identify_m1(*, max_nfev: int | None = None) -> dict[str, Any]:
     """Time one M1 fit (`mjilc.servo.identify.fit`, from BAM's published m1.json) on the 9 processed logs at kp
-    100/200/400. Returns seconds (wall, reading the logs excluded), the fit's status, evaluations, training RMS
-    [rad], and the load average before and after."""
+    100/200/400. max_nfev: stop after this many evaluations (`mjilc bench --quick`: 2, a shortened row; default
+    the fit's own budget). Returns seconds (wall, reading the logs excluded), the fit's status, evaluations,
+    training RMS [rad], and the load average before and after."""
     logs = load_logs(sorted((data_dir() / "processed").glob("*.json")))
     train, _ = split_logs(logs, 800.0)
     load_before = list(os.getloadavg())
     t0 = time.perf_counter()
-    f = fit(train, "m1")
+    f = fit(train, "m1") if max_nfev is None else fit(train, "m1", max_nfev=max_nfev)
     seconds = time.perf_counter() - t0
     return {"name": "servo_identify_m1_9logs", "seconds": seconds, "goal_s": GOAL_S, "met": seconds <= GOAL_S,
             "status": f.status, "nfev": f.nfev, "njev": f.njev, "rms_rad": f.rms, "logs": len(train),
