@@ -4,7 +4,8 @@
 parameter files), `bam` is BAM's discretisation vectorised over parameter sets x logs, `plants` the servo as a
 plant on the bam, MuJoCo and scipy-reference engines, `replay` the `mjilc replay` command, `crosscheck` MuJoCo
 against the reference, `identify` the `mjilc identify` command (least squares on the bam engine), `bench` its
-timing row, `twin` the paper's approaches on the identified servo through mjilc's loop.
+timing row, `twin` the split of the servo into mjilc's controller and plant, `experiment` the servo's experiment
+file for `mjilc run` (the paper's approaches on the identified servo through mjilc's loop).
 """
 
 from .bam import LogBatch, mae, rollout
