@@ -81,7 +81,9 @@ class FrictionLearner:
     """The paper's friction learner (Sections 3-5), applied joint by joint.
 
     After each trial k < `estimations` (its schedule), theta is re-estimated by eq. 19,
+
         theta = argmin ||Y - Phi theta||_V^2 + ||theta||_W1^2 + ||theta - theta_prev||_W2^2   (`friction.estimate`),
+
     from that trial's operational data: Y = u_p = u_fb - u_I + u_fric (the friction measurement of Section 3) and
     Phi = basis regressors at the velocity estimated from the measured y (`friction.estimate_velocity`, a
     Savitzky-Golay derivative over `velocity_window` [s]). The model is inverted at the reference velocity:
@@ -497,7 +499,7 @@ def _check_new_options(kind: str, opts: dict) -> None:
 class Approach:
     """One learner: an optional friction learner, an optional ILC update and a schedule (module docstring).
 
-    Approach(kind, name=None, **options) builds a preset (`PRESETS`); Approach(name=..., ilc=..., friction=...,
+    `Approach(kind, name=None, **options)` builds a preset (`PRESETS`); Approach(name=..., ilc=..., friction=...,
     ilc_start=..., injection=...) composes parts. Immutable; `name` labels it in outputs (default: the kind,
     e.g. "parametric-2" for a preset that learns friction over 2 trials). Options of a preset are readable as
     attributes (`a.gamma`, `a.estimations`, `a.basis`, ...).

@@ -2,6 +2,7 @@
 
 Conventional:  u_{k+1} = Q(u_k + L e_k),  L = gamma q^delta,  Q a zero-phase Butterworth low-pass.
 Norm-optimal:  u_{k+1} = argmin_u ||e_{k+1}||_Q^2 + ||u||_R1^2 + ||u - u_k||_R2^2  with e_{k+1} = e_k - G(u - u_k)
+
                = (G'QG + R1 + R2)^{-1} ((G'QG + R2) u_k + G'Q e_k),
                solved densely (any weights) or, for G the lifted operator of a state-space model and scalar
                weights, by a finite-horizon Riccati recursion in O(N) (`NormOptimalILC.from_loop`, the default);
@@ -348,6 +349,7 @@ class NormOptimalILC:
 
     u_{k+1} = argmin_u q||e_k - G(u - u_k)||^2 + r1||u||^2 + r2||u - u_k||^2
             = (G'QG + R1 + R2)^{-1} ((G'QG + R2) u_k + G'Q e_k).
+
     R1 = 0 means no forgetting; R2 > 0 slows learning and gives monotone decrease of ||e||_Q on the model.
     On the model e_{k+1} = (I - G M^{-1} G'Q) e_k - G M^{-1} R1 u_k with M = G'QG + R1 + R2 the normal matrix.
 
@@ -366,7 +368,7 @@ class NormOptimalILC:
         J = sum_{n=1}^{N-1} q (e_k[n] - C z[n])^2 + sum_{n=0}^{N-1} [r1 (u_k[n] + Delta[n])^2 + r2 Delta[n]^2],
         z[n+1] = A z[n] + B Delta[n], z[0] = 0            (e_k[0] is unreachable and drops out),
 
-    a finite-horizon LQ tracking problem. With rho = r1 + r2 and the cost to go V_n(z) = z'P_n z - 2 s_n'z:
+    a finite-horizon LQ tracking problem. With rho = r1 + r2 and the cost to go V_n(z) = z'P_n z - 2 s_n'z::
 
         backward Riccati (data-free, in the constructor), P_N = 0, n = N-1 ... 0:
             d_n = rho + B'P_{n+1}B,   K_n = B'P_{n+1}A / d_n,   A_n = A - B K_n,
