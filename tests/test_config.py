@@ -157,9 +157,7 @@ def test_examples_parse():
         config.load(f)
 
 
-def test_schema_markdown_in_readme_is_current():
-    readme = (ROOT / "README.md").read_text()
-    assert config.schema_markdown() in readme, "regenerate: python -m mjilc.config > the README's schema section"
+# the schema page is generated from config.schema_markdown() at build time: tests/test_docs_site.py
 
 
 @settings(max_examples=40)

@@ -1,6 +1,6 @@
-"""The README's "Python API" examples run exactly as written: each ```python block without a "# file:" line is
-executed in a fresh namespace, blocks with "# file: NAME" (Python or TOML) are written to NAME first, and each
-```bash line is run through mjilc's CLI, all in one temporary folder."""
+"""The site's "Python API" page (docs/python-api.md) runs exactly as written: each ```python block without a
+"# file:" line is executed in a fresh namespace, blocks with "# file: NAME" (Python or TOML) are written to NAME
+first, and each ```bash line is run through mjilc's CLI, all in one temporary folder, in the page's order."""
 
 from __future__ import annotations
 
@@ -13,22 +13,19 @@ from pathlib import Path
 
 from mjilc.cli import main
 
-README = Path(__file__).resolve().parents[1] / "README.md"
+PAGE = Path(__file__).resolve().parents[1] / "docs" / "python-api.md"
 
 
 def _blocks() -> list[tuple[str, str]]:
-    text = README.read_text()
-    start = text.index("## Python API")
-    end = text.index("\n## ", start + 1)
-    return re.findall(r"```(\w+)\n(.*?)```", text[start:end], flags=re.S)
+    return re.findall(r"```(\w+)\n(.*?)```", PAGE.read_text(encoding="utf-8"), flags=re.S)
 
 
-def test_readme_has_the_three_examples():
+def test_page_has_the_three_examples():
     langs = [lang for lang, _ in _blocks()]
     assert langs.count("python") >= 4 and "toml" in langs and "bash" in langs
 
 
-def test_readme_python_api_examples_run(tmp_path, monkeypatch, capsys):
+def test_python_api_examples_run(tmp_path, monkeypatch, capsys):
     monkeypatch.chdir(tmp_path)
     monkeypatch.syspath_prepend(str(tmp_path))
     for i, (lang, code) in enumerate(_blocks()):

@@ -1,6 +1,7 @@
-"""Every name, `python -m` module, script and command the README mentions keeps working.
+"""Every name, `python -m` module, script and command the README and the site's guide pages mention keeps working.
 
-The list is read from README.md itself, so it cannot go stale:
+The guide pages (`GUIDE`) are the chapters that used to be the README's sections, plus the gallery; the list is
+read from README.md and those pages themselves, so it cannot go stale:
 
 * inline code spans: `mjilc.a.b` (a module or an attribute, calls stripped) is imported and resolved;
   a CapWords name (`Episode`, `Learner.trial()`) or a call `name(...)` must be a public name of some mjilc
@@ -12,7 +13,7 @@ The list is read from README.md itself, so it cannot go stale:
 * the Layout block: every `x.py` it names is a module of the package, and every name it lists beside a module
   (CamelCase, or `name()`) is an attribute of that module.
 
-The README's Python examples themselves run in tests/test_readme_api.py.
+The Python examples of docs/python-api.md themselves run in tests/test_docs_python_api.py.
 """
 
 from __future__ import annotations
@@ -34,9 +35,13 @@ import mjilc
 from mjilc.cli import build_parser, main
 
 ROOT = Path(__file__).resolve().parents[1]
-README = (ROOT / "README.md").read_text(encoding="utf-8")
+# The pages that hold what the README held before it became a front door (and the gallery's commands)
+GUIDE = ["install", "terminology", "paper", "analysis", "experiments", "python-api", "beyond", "living-friction",
+         "industrial-arm", "sweeps", "crosscheck", "real-joint", "promises", "performance", "layout", "gallery"]
+README = "\n\n".join((ROOT / f).read_text(encoding="utf-8")
+                       for f in ["README.md", *(f"docs/{g}.md" for g in GUIDE)])
 
-# Spans that name other libraries' things (or are prose), each with where it comes from.
+# Spans that name other libraries' things (or are prose), each with where it comes from (README or a guide page).
 EXTERNAL = {
     "Batch": "mujoco.batch.Batch",
     "Rollout": "mujoco.rollout.Rollout",
