@@ -161,7 +161,11 @@ def test_site_builds_with_warnings_as_errors(tmp_path):
     episode = (out / "_generated" / "api" / "Episode.html").read_text(encoding="utf-8")
     assert "error_norm" in episode
     assert "noise_variance" in (out / "_generated" / "api" / "learn.html").read_text(encoding="utf-8")
-    assert "solimp_friction" in (out / "_generated" / "schema.html").read_text(encoding="utf-8")
+    schema = (out / "_generated" / "schema.html").read_text(encoding="utf-8")
+    # defaults as a TOML file spells them: straight quotes, not typographic ones (smartquotes is off)
+    assert "solimp_friction" in schema and "&quot;experiment&quot;" in schema
+    # primes and transposes of the plain-text maths stay apostrophes
+    assert "z' = v - sigma0" in (out / "_generated" / "api" / "LuGre.html").read_text(encoding="utf-8")
     # a docstring's |u| reaches the page as written (the extension's escape), not as a substitution
     assert "|u|" in (out / "_generated" / "api" / "Coulomb.html").read_text(encoding="utf-8")
     gallery = (out / "gallery.html").read_text(encoding="utf-8")
