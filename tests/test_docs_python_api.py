@@ -46,3 +46,16 @@ def test_python_api_examples_run(tmp_path, monkeypatch, capsys):
     assert "learned f_c" in out and "max gap" in out
     assert (tmp_path / "results" / "custom" / "error_norms.csv").is_file()
     sys.modules.pop("my_ilc", None)
+
+
+def test_readme_python_example_runs(tmp_path, monkeypatch, capsys):
+    # the README's one Python block (its tour's plug-in paragraph) runs as written and prints 10 norms
+    readme = (Path(__file__).resolve().parents[1] / "README.md").read_text(encoding="utf-8")
+    blocks = re.findall(r"```python\n(.*?)```", readme, flags=re.S)
+    assert len(blocks) == 1
+    monkeypatch.chdir(tmp_path)
+    script = tmp_path / "readme.py"
+    script.write_text(blocks[0])
+    runpy.run_path(str(script), run_name="__main__")
+    norms = re.findall(r"0\.\d+", capsys.readouterr().out)
+    assert len(norms) == 10 and float(norms[0]) > float(norms[-1]), norms
