@@ -4,6 +4,7 @@ the outputs and the refusals."""
 from __future__ import annotations
 
 import json
+import re
 from dataclasses import replace
 
 import numpy as np
@@ -76,9 +77,16 @@ def test_split_by_kp_and_its_refusals():
 def test_identify_writes_what_replay_reads(tmp_path, capsys):
     files = [str(PROCESSED / f) for f in ("2026-01-15_10h28m10.json", "2026-01-15_10h29m47.json")]
     out = tmp_path / "id"
-    rc = main(["identify", *files, "--model", "m1", "--out", str(out)])
+    rc = main(["identify", *files, "--model", "m1", "--out", str(out), "--progress"])
     assert rc == 0
     data = json.loads((out / "identify.json").read_text())
+    # --progress: one tqdm line for the fit (stderr is not a terminal here); its last state counts what
+    # least_squares reports as nfev (our count of residual calls, scipy's own count: the same calls)
+    first = capsys.readouterr()
+    err = first.err
+    last = err.split("\n")[0].split("\r")[-1]
+    assert err.count("\n") == 1 and last.startswith("fit m1, rms "), err
+    assert re.search(r"mrad: (\d+) evaluations", last).group(1) == str(data["nfev"]), last
     assert data["model"] == "m1" and data["converged"] and data["status"] >= 1
     assert [r["file"] for r in data["training"]] == ["2026-01-15_10h28m10.json"]
     assert [r["file"] for r in data["held_out"]] == ["2026-01-15_10h29m47.json"]
@@ -101,7 +109,7 @@ def test_identify_writes_what_replay_reads(tmp_path, capsys):
 
     assert {"servo/2026-01-15_10h29m47/measured", "servo/2026-01-15_10h29m47/simulated"} <= read_entity_paths(
         out / "identify.rrd")
-    printed = capsys.readouterr().out
+    printed = first.out + capsys.readouterr().out
     assert "identified m1 (converged" in printed
 
 

@@ -26,7 +26,6 @@ from __future__ import annotations
 
 import math
 import os
-import sys
 import time
 from collections.abc import Callable, Sequence
 from dataclasses import dataclass
@@ -38,6 +37,7 @@ from scipy.optimize import least_squares
 
 from ..errors import ConfigError
 from ..outputs import check_output_dir, prepare_output_dir, write_json, write_text
+from ..progress import Progress
 from .bam import LogBatch, mae, rollout
 from .logs import ServoLog, data_dir, load_logs
 from .model import ALL_MODELS, MODEL_PARAMETERS, UNITS, ServoParams, params_toml, read_params
@@ -124,11 +124,11 @@ def _lag1(res: np.ndarray, mask: np.ndarray) -> float:
 
 
 def fit(logs: Sequence[ServoLog] | LogBatch, model: str = "ours", *, x0: ServoParams | None = None,
-        supply: str = "header", fixed: Sequence[str] = (), progress: Callable[[str], None] | None = None,
+        supply: str = "header", fixed: Sequence[str] = (), progress: Callable[[int, float], None] | None = None,
         max_nfev: int = MAX_NFEV) -> Fit:
     """Least-squares fit of `model` to `logs` (module docstring). x0: the starting point (default
     `initial_params(model)`); fixed: parameter names held at x0's values; supply: `rollout`'s supply option;
-    progress(line): called after every evaluation (a one-line summary)."""
+    progress(evaluations, rms): called after every evaluation with the count so far and its residuals' rms [rad]."""
     batch = logs if isinstance(logs, LogBatch) else LogBatch.of(logs)
     start = x0 if x0 is not None else initial_params(model)
     if start.model != model:
@@ -158,8 +158,7 @@ def fit(logs: Sequence[ServoLog] | LogBatch, model: str = "ours", *, x0: ServoPa
         cache["theta"], cache["r"] = theta.copy(), r
         cache["nfev"] = cache.get("nfev", 0) + 1
         if progress is not None:
-            progress(f"fit {model}: evaluation {cache['nfev']}, rms {1e3 * math.sqrt(np.mean(r**2)):.2f} mrad, "
-                     f"{time.perf_counter() - t0:.1f} s")
+            progress(cache["nfev"], math.sqrt(float(np.mean(r**2))))
         return r
 
     def jac(theta: np.ndarray) -> np.ndarray:
@@ -257,8 +256,9 @@ def identify(log_files: Sequence[str | os.PathLike], *, model: str = "ours", val
              figures: bool = True, recording: bool = True, progress: bool | None = None,
              stream: TextIO | None = None) -> dict[str, Any]:
     """The `mjilc identify` command (module docstring; outputs in docs/servo.md "Identification"). Every input
-    is checked before anything runs (`ConfigError`, one line). progress: lines on `stream` (stderr) after each
-    evaluation; None = only when it is a terminal. Returns what identify.json holds."""
+    is checked before anything runs (`ConfigError`, one line). progress: a `mjilc.progress.Progress` line per
+    fit on `stream` (stderr): evaluations so far and their rms; None = only when it is a terminal. Returns what
+    identify.json holds."""
     if model not in ALL_MODELS:
         raise ConfigError(f"--model must be one of {', '.join(ALL_MODELS)}, got {model!r}")
     if validate_kp is not None and not (math.isfinite(validate_kp) and validate_kp >= 0):
@@ -273,16 +273,19 @@ def identify(log_files: Sequence[str | os.PathLike], *, model: str = "ours", val
     trajectories = list(dict.fromkeys(log.trajectory for log in logs))
     if loto and len(trajectories) < 2:
         raise ConfigError(f"--loto needs logs of at least 2 trajectories, got only {trajectories[0]!r}")
-    stream = stream if stream is not None else sys.stderr
-    show = stream.isatty() if progress is None else progress
+    bar = Progress(enabled=progress, stream=stream, unit=" evaluations")
 
-    def say(line: str) -> None:
-        if show:
-            stream.write(line + "\n")
-            stream.flush()
+    def fit_shown(fit_logs: Sequence[ServoLog], what: str) -> Fit:
+        def shown(evaluations: int, rms: float) -> None:  # a fit's total is unknown: a count, no bar
+            bar.update(evaluations, None, f"{what}, rms {1e3 * rms:.2f} mrad")
+
+        try:
+            return fit(fit_logs, model, progress=shown)
+        finally:
+            bar.close()
 
     folder = prepare_output_dir(out, force=force)
-    main = fit(train, model, progress=say)
+    main = fit_shown(train, f"fit {model}")
     result: dict[str, Any] = {"logs": [str(p) for p in log_files], "validate_kp": validate_kp,
                               "load_average": _load_average(), **fit_summary(main, train, held)}
     if loto:
@@ -290,8 +293,7 @@ def identify(log_files: Sequence[str | os.PathLike], *, model: str = "ours", val
         for tr in trajectories:
             tr_logs = [log for log in logs if log.trajectory != tr]
             ho_logs = [log for log in logs if log.trajectory == tr]
-            say(f"leave out {tr}: fit on {len(tr_logs)} logs")
-            f = fit(tr_logs, model, progress=say)
+            f = fit_shown(tr_logs, f"fit {model} without {tr} ({len(tr_logs)} logs)")
             result["loto"].append({"left_out": tr, **fit_summary(f, tr_logs, ho_logs)})
     fit_info = {"method": "scipy.optimize.least_squares (trf, bounds), bam engine", "model": model,
                 "training": ", ".join(main.training), "validate_kp": "none" if validate_kp is None else validate_kp,
