@@ -150,12 +150,12 @@ class FrictionLearner:
         Y = episode.u_p if self.measurement == "u_p" else episode.u_fb + episode.u_fric
         if n == 1:
             v_hat = fr.estimate_velocity(episode.y, T, window=self.velocity_window)
-            return self._estimate(self.basis.regressors(v_hat), Y, theta_prev)
+            return self._estimate(self.basis.regressors(v_hat), Y, theta_prev, self.basis)
         y, u_p = episode.as_2d("y"), Y.reshape(episode.N, -1)
         out = []
         for j, b in enumerate(self.bases(n)):
             v_hat = fr.estimate_velocity(y[:, j], T, window=self.velocity_window)
-            out.append(self._estimate(b.regressors(v_hat), u_p[:, j], None if theta_prev is None else theta_prev[j]))
+            out.append(self._estimate(b.regressors(v_hat), u_p[:, j], None if theta_prev is None else theta_prev[j], b))
         return tuple(out)
 
     def W2_of(self, Phi: np.ndarray, first: bool) -> float:
@@ -166,10 +166,11 @@ class FrictionLearner:
             return 0.0
         return self.W2_scale * self.V * float(np.einsum("ij,ij->", Phi, Phi)) / Phi.shape[1]
 
-    def _estimate(self, Phi: np.ndarray, u_p: np.ndarray, theta_prev) -> np.ndarray:
+    def _estimate(self, Phi: np.ndarray, u_p: np.ndarray, theta_prev, basis=None) -> np.ndarray:
         first = theta_prev is None
         prev = np.zeros(Phi.shape[1]) if first else theta_prev
-        return fr.estimate(Phi, u_p, prev, V=self.V, W1=self.W1, W2=self.W2_of(Phi, first))
+        W1 = self.W1 if basis is None else fr.penalised(self.W1, basis, Phi, V=self.V)  # H5 hook (issue 31): B-spline
+        return fr.estimate(Phi, u_p, prev, V=self.V, W1=W1, W2=self.W2_of(Phi, first))  # smoothness, docs/recordings.md
 
     def feedforward(self, reference, theta) -> np.ndarray:
         """u_fric = phi(r')' theta per joint [N m]."""

@@ -99,8 +99,10 @@ class BSplineBasis:
 
     breakpoints: tuple[float, ...]
     degree: int = 3
+    smoothing: float = 1.0  # weight of the penalty on poorly supported coefficients (`smoothness_penalty`)
 
     def __post_init__(self) -> None:
+        _smoothing(self.smoothing)
         b = np.asarray(self.breakpoints, dtype=float)
         require(b.ndim == 1 and b.size >= 2, f"breakpoints must be a 1-D sequence of >= 2 velocities [rad/s], "
                 f"got shape {b.shape}; e.g. symmetric_breakpoints(2.0)")
@@ -112,6 +114,7 @@ class BSplineBasis:
                 f"degree must be an integer >= 0, got {k!r}; use 3 for cubic splines")
         object.__setattr__(self, "breakpoints", tuple(b.tolist()))
         object.__setattr__(self, "degree", int(k))
+        object.__setattr__(self, "smoothing", float(self.smoothing))
 
     @property
     def n(self) -> int:
@@ -131,8 +134,23 @@ class BSplineBasis:
             return np.zeros((0, self.n))
         return BSpline.design_matrix(v, self.knots, self.degree).toarray()
 
+    @property
+    def peaks(self) -> np.ndarray:
+        """(n,) the largest value of each B-spline over [b_0, b_m] (1 for the two end functions), evaluated on 64
+        points per knot interval plus the breakpoints (exact to ~1e-3 of the peak for cubic splines)."""
+        b = np.asarray(self.breakpoints)
+        v = np.concatenate([np.linspace(lo, hi, 65)[:-1] for lo, hi in zip(b[:-1], b[1:])] + [b[-1:]])
+        return self.regressors(v).max(axis=0)
+
+    def branches(self) -> tuple[range, ...]:
+        """The runs of coefficients whose neighbours are neighbouring B-splines: all n of them."""
+        return (range(self.n),)
+
     def describe(self) -> dict[str, Any]:
-        return {"kind": "bspline", "degree": self.degree, "breakpoints": list(self.breakpoints)}
+        out = {"kind": "bspline", "degree": self.degree, "breakpoints": list(self.breakpoints)}
+        if self.smoothing != 1.0:
+            out["smoothing"] = self.smoothing
+        return out
 
 
 @dataclass(frozen=True)
@@ -156,14 +174,16 @@ class SignedBSplineBasis:
     breakpoints: tuple[float, ...]
     degree: int = 3
     symmetric: bool = True
+    smoothing: float = 1.0  # weight of the penalty on poorly supported coefficients (`smoothness_penalty`)
 
     def __post_init__(self) -> None:
-        spline = BSplineBasis(self.breakpoints, self.degree)
+        spline = BSplineBasis(self.breakpoints, self.degree, self.smoothing)
         require(spline.breakpoints[0] >= 0, f"breakpoints are speeds |v| and must be >= 0 [rad/s], got "
                 f"{list(spline.breakpoints)}; e.g. speed_breakpoints(1.6)")
         require(isinstance(self.symmetric, (bool, np.bool_)), f"symmetric must be True or False, got {self.symmetric!r}")
         object.__setattr__(self, "breakpoints", spline.breakpoints)
         object.__setattr__(self, "degree", spline.degree)
+        object.__setattr__(self, "smoothing", spline.smoothing)
         object.__setattr__(self, "_spline", spline)
 
     @property
@@ -179,9 +199,23 @@ class SignedBSplineBasis:
             return np.sign(v)[:, None] * B
         return np.hstack([(v > 0)[:, None] * B, -1.0 * (v < 0)[:, None] * B])
 
+    @property
+    def peaks(self) -> np.ndarray:
+        """(n,) the largest |mu_i| of each function (`BSplineBasis.peaks` of the speed splines, per branch)."""
+        p = self._spline.peaks  # type: ignore[attr-defined]
+        return p if self.symmetric else np.concatenate([p, p])
+
+    def branches(self) -> tuple[range, ...]:
+        """The runs of neighbouring coefficients: one, or one per direction (never differenced across v = 0)."""
+        m = self._spline.n  # type: ignore[attr-defined]
+        return (range(m),) if self.symmetric else (range(m), range(m, 2 * m))
+
     def describe(self) -> dict[str, Any]:
-        return {"kind": "signed_bspline", "degree": self.degree, "breakpoints": list(self.breakpoints),
-                "symmetric": bool(self.symmetric)}
+        out = {"kind": "signed_bspline", "degree": self.degree, "breakpoints": list(self.breakpoints),
+               "symmetric": bool(self.symmetric)}
+        if self.smoothing != 1.0:
+            out["smoothing"] = self.smoothing
+        return out
 
 
 def speed_breakpoints(v_max: float = 1.6, n: int = 4, *, v_min: float = 0.1) -> np.ndarray:
@@ -228,6 +262,73 @@ def symmetric_breakpoints(v_max: float = 2.0, n: int = 11, *, concentration: flo
     b = v_max * np.sinh(c * u) / np.sinh(c)
     b[int(n) // 2] = 0.0
     return 0.5 * (b - b[::-1])  # exactly antisymmetric
+
+
+def _smoothing(value: Any) -> float:
+    value = finite("smoothing", value)
+    require(value >= 0, f"smoothing must be >= 0, got {value!r}; 0 turns the penalty off, 1 is the default")
+    return value
+
+
+SUPPORT = 0.25  # a coefficient is supported when the data reach a quarter of its function's peak (`supported`)
+
+
+def supported(basis: Basis, Phi: ArrayLike) -> np.ndarray:
+    """(n,) bool: which coefficients of a B-spline `basis` the data of the regressors `Phi` (N, n) determine.
+
+    Coefficient i is supported when some sample has |mu_i(v_n)| >= SUPPORT x the function's peak (`basis.peaks`).
+    A velocity signal is continuous, so it visits every velocity between its extremes: a function is unsupported
+    only where the data end before it rises, beyond the fastest motion of the trial. 0.25: on the paper's
+    reference (peak 1.571 rad/s) the +-2 rad/s spline's end functions reach 0.31 of their peak and the
+    0.1-1.6 rad/s speed spline's last 0.91, so those fits are unchanged; on the PUMA 560's joint 2 (peak
+    0.63 rad/s) the last two speed functions reach 0.15 and 0, and their coefficients were ill-determined
+    (+-65,000 N m at the velocity edges, docs/recordings.md)."""
+    Phi = np.abs(np.asarray(Phi, dtype=float))
+    require(Phi.ndim == 2 and Phi.shape[1] == basis.n, f"Phi must have shape (N, {basis.n}), got {Phi.shape}")
+    reach = Phi.max(axis=0) if Phi.shape[0] else np.zeros(basis.n)
+    return reach >= SUPPORT * np.asarray(basis.peaks)  # type: ignore[attr-defined]
+
+
+def smoothness_penalty(basis: Basis, Phi: ArrayLike, *, V: float = 1.0) -> np.ndarray | None:
+    """The smoothness penalty of a B-spline fit, an (n, n) weight added to eq. 19's W1; None when there is none.
+
+    W_s = lambda sum_r d_r d_r', over the first differences d_r' theta = theta_i - theta_{i-1} of neighbouring
+    coefficients (within a branch of `basis.branches()`) of which at least one is not `supported`, with
+    lambda = basis.smoothing x V trace(Phi' Phi) / n (the data's weight of an average coefficient, so the penalty
+    scales with the trial like `FrictionLearner.W2_scale`). An unsupported coefficient is then held at its
+    supported neighbour's value: B-splines sum to 1, so the learned curve is flat (held) beyond the data instead
+    of ringing. None (the estimate's arithmetic unchanged) when every coefficient is supported, when
+    `basis.smoothing` is 0, or for bases without `branches` (the Coulomb and viscous laws extrapolate by their law).
+    """
+    if not hasattr(basis, "branches") or not getattr(basis, "smoothing", 0.0):
+        return None
+    Phi = np.asarray(Phi, dtype=float)
+    ok = supported(basis, Phi)
+    if ok.all():
+        return None
+    n = basis.n
+    rows = []
+    for branch in basis.branches():  # type: ignore[attr-defined]
+        for i, j in zip(branch[:-1], branch[1:]):
+            if not (ok[i] and ok[j]):
+                d = np.zeros(n)
+                d[i], d[j] = -1.0, 1.0
+                rows.append(d)
+    if not rows:
+        return None
+    D = np.array(rows)
+    lam = basis.smoothing * V * float(np.einsum("ij,ij->", Phi, Phi)) / n  # type: ignore[attr-defined]
+    return lam * (D.T @ D)
+
+
+def penalised(W1: Any, basis: Basis, Phi: ArrayLike, *, V: float = 1.0) -> Any:
+    """W1 with the `smoothness_penalty` of `basis` at regressors `Phi` added, or W1 itself (the same object) when
+    there is none, so fits whose data support every coefficient are computed exactly as before."""
+    W = smoothness_penalty(basis, Phi, V=V)
+    if W is None:
+        return W1
+    n = W.shape[0]
+    return _weight("W1", W1, n) + W
 
 
 @dataclass(frozen=True, eq=False)
@@ -405,5 +506,6 @@ def estimate_velocity(y: ArrayLike, T: float, *, method: str = "savgol", window:
 
 
 __all__ = ["AsymmetricCoulombBasis", "BSplineBasis", "Basis", "CoulombBasis", "CoulombViscousBasis",
-           "FrictionModel", "SignedBSplineBasis", "estimate", "estimate_update", "estimate_velocity",
-           "speed_breakpoints", "symmetric_breakpoints", "update_matrices", "velocity_samples"]
+           "FrictionModel", "SUPPORT", "SignedBSplineBasis", "estimate", "estimate_update", "estimate_velocity",
+           "penalised", "smoothness_penalty", "speed_breakpoints", "supported", "symmetric_breakpoints",
+           "update_matrices", "velocity_samples"]
