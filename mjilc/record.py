@@ -2,6 +2,11 @@
 
 Entity paths (approach names escaped with `rr.escape_entity_path_part`):
 
+What a file keeps (`chosen_iterations`, docs/recordings.md): every iteration's error norm, and the trajectories of
+0, 1, the last and a few log-spaced iterations of each approach (keep = "selected", the default: paper.rrd
+20.5 MB -> a quarter of it), or of every iteration (keep = "all"). No view of the default blueprints draws more
+than `MAX_SERIES` series: they are grouped by approach or joint, one tab each.
+
 - ``trajectories/{approach}/{signal}/k{k}``: signal in `SIGNALS` of iteration k against the trial time, on the
   ``time`` timeline (duration, t [s]), the only timeline in the file. The iteration is a path part: a
   time-series view plots against the active timeline, so all iterations in one entity would share the same
@@ -24,10 +29,10 @@ An arm's recording (`write_arm_recording`) adds a 3D view:
 - ``arm/tool``: the tool frame's origin on the ``time`` timeline;
 - ``arm/tool_path/reference`` and ``arm/tool_path/{approach}``: the reference and actual tool paths [m] as
   static line strips; ``joint_errors/{approach}/e{j}``: r_j - x_j [rad] and ``tool_path_error/{approach}``:
-  ||p_ref - p|| [m] of the last trial on ``time``;
+  ||p_ref - p|| [m] of the last trial on ``time`` (a tab per approach, a series per joint);
 - ``arm_iterations/k{k}/geoms/g{i}``: the first approach's arm in trials 0, 1 and 5 (where they exist, before the
   last), each in its own 3D view (tabs beside the last trial's), and ``iteration_errors/{approach}/e{j}/k{k}``:
-  every iteration's r_j - x_j [rad] on ``time``.
+  r_j - x_j [rad] of the chosen iterations on ``time`` (the first approach's in a tab per joint).
 
 Files carry no wall-clock time: log_time and log_tick are off and the recording properties (which hold a
 start time) are not sent. Files of the same data still differ byte-wise (chunk and row ids); compare them
@@ -66,6 +71,25 @@ PALETTE = ((31, 119, 180), (255, 127, 14), (44, 160, 44), (214, 39, 40), (148, 1
 SIGNAL_COLORS = dict(zip(SIGNALS, PALETTE))
 TRUE_COLOR = (220, 220, 220)  # light grey: readable on the viewer's dark background
 TIMELINE = "time"  # the one timeline: trial time t [s]
+
+
+KEEP = ("selected", "all")  # what a recording keeps of the trajectories: chosen iterations (default) or every one
+MAX_SERIES = 8  # no view of the default blueprints draws more series than this (they are grouped by joint)
+
+
+def chosen_iterations(iterations: int, keep: str = "selected", *, count: int = 4) -> list[int]:
+    """The iterations whose full trajectories a recording holds: with keep = "all" every one; with "selected"
+    0, 1, the last and `count` log-spaced ones between (round(geomspace(2, last - 1, count))), sorted, so a
+    50-iteration run keeps 0, 1, 2, 6, 17, 48, 49: the early transient densely, the converged tail sparsely.
+    Every iteration's scalars (the error norms) are recorded either way."""
+    require(keep in KEEP, f'record must be "selected" or "all", got {keep!r}')
+    require(isinstance(iterations, (int, np.integer)) and iterations >= 1,
+            f"iterations must be an integer >= 1, got {iterations!r}")
+    last = int(iterations) - 1
+    if keep == "all" or last <= 3:
+        return list(range(last + 1))
+    between = np.rint(np.geomspace(2, last - 1, count)).astype(int) if last - 1 >= 2 else []
+    return sorted({0, 1, last, *(int(k) for k in between)})
 
 
 def part(name: str) -> str:
@@ -199,8 +223,12 @@ def blueprint(results: Mapping[str, LearningResult]) -> rrb.Blueprint:
 
 def write_recording(path: str | os.PathLike, results: Mapping[str, LearningResult], *,
                     true_friction: Callable[[np.ndarray], np.ndarray], config: Mapping[str, Any],
-                    application_id: str = "mjilc", recording_id: str | None = None, v_max: float = 2.0) -> Path:
+                    application_id: str = "mjilc", recording_id: str | None = None, v_max: float = 2.0,
+                    keep: str = "selected") -> Path:
     """Write `results` (approach name -> `LearningResult`) to the `.rrd` file `path`, atomically.
+
+    keep: "selected" records the trajectories of `chosen_iterations` of each approach (a file that opens fast:
+    docs/recordings.md), "all" those of every iteration; the error norms of every iteration are kept either way.
 
     true_friction maps velocities [rad/s] to the plant's friction torque [N m]; learned curves are drawn for
     approaches with a `friction_model`, on [-v_max, v_max] rad/s. config: the resolved run configuration
@@ -212,6 +240,8 @@ def write_recording(path: str | os.PathLike, results: Mapping[str, LearningResul
     require(np.isfinite(v_max) and v_max > 0, f"v_max must be finite and > 0, got {v_max!r} rad/s")
     for name, res in results.items():
         require(res.iterations_done > 0, f"approach {name!r} has no iterations to record")
+    chosen_iterations(1, keep)  # checks keep
+
     def content(rec: rr.RecordingStream) -> None:
         log_config(rec, config)
         # what the default views show goes first: the viewer draws while it is still reading a large file
@@ -219,10 +249,11 @@ def write_recording(path: str | os.PathLike, results: Mapping[str, LearningResul
         log_friction(rec, results, true_friction, v_max)
         name, k = shown(results)
         log_trajectories(rec, name, results[name], iterations=dict.fromkeys([k, 0]))
-        log_trajectories(rec, name, results[name], iterations=range(1, k))
+        log_trajectories(rec, name, results[name],
+                         iterations=[i for i in chosen_iterations(results[name].iterations_done, keep) if 0 < i < k])
         for other, res in results.items():
             if other != name:
-                log_trajectories(rec, other, res)
+                log_trajectories(rec, other, res, iterations=chosen_iterations(res.iterations_done, keep))
 
     return write_rrd(path, application_id, recording_id, blueprint(results), content)
 
@@ -358,7 +389,7 @@ def log_arm(rec: rr.RecordingStream, model: Any, results: Mapping[str, LearningR
         err = last.as_2d("r") - last.as_2d("x")
         for j in range(err.shape[1]):
             entity = f"joint_errors/{part(other)}/e{j + 1}"
-            rec.log(entity, rr.SeriesLines(names=f"{other} e{j + 1}", colors=PALETTE[j % len(PALETTE)]), static=True)
+            rec.log(entity, rr.SeriesLines(names=f"e{j + 1}", colors=PALETTE[j % len(PALETTE)]), static=True)
             rec.send_columns(entity, indexes=_time_index(last.t), columns=rr.Scalars.columns(scalars=err[:, j]))
     return name
 
@@ -369,9 +400,10 @@ def selected_iterations(res: LearningResult) -> list[int]:
     return [k for k in (0, 1, 5) if k < last]
 
 
-def log_arm_iterations(rec: rr.RecordingStream, model: Any, results: Mapping[str, LearningResult]) -> None:
+def log_arm_iterations(rec: rr.RecordingStream, model: Any, results: Mapping[str, LearningResult],
+                       keep: str = "selected") -> None:
     """The first approach's arm in 3D for `selected_iterations` (``arm_iterations/k{k}/geoms/g{i}``, moved on
-    ``time``), and every iteration's per-joint error r_j - x_j [rad] of every approach
+    ``time``), and the per-joint error r_j - x_j [rad] of every approach in its `chosen_iterations`
     (``iteration_errors/{approach}/e{j}/k{k}`` on ``time``; not for runs of one trial, which ``joint_errors``
     shows)."""
     name, res = next(iter(results.items()))
@@ -383,32 +415,46 @@ def log_arm_iterations(rec: rr.RecordingStream, model: Any, results: Mapping[str
     if all(r.iterations_done == 1 for r in results.values()):
         return  # one trial: joint_errors already shows it
     for other, r in results.items():
-        for k, ep in enumerate(r.episodes):
+        for k in chosen_iterations(r.iterations_done, keep):
+            ep = r.episodes[k]
             err = ep.as_2d("r") - ep.as_2d("x")
             index = _time_index(ep.t)
             for j in range(err.shape[1]):
                 entity = f"iteration_errors/{part(other)}/e{j + 1}/k{k}"
-                rec.log(entity, rr.SeriesLines(names=f"{other} e{j + 1} k={k}", colors=PALETTE[j % len(PALETTE)]),
+                rec.log(entity, rr.SeriesLines(names=f"{other} e{j + 1} k={k}",
+                                               colors=_shade(PALETTE[j % len(PALETTE)], k, r.iterations_done - 1)),
                         static=True)
                 rec.send_columns(entity, indexes=index, columns=rr.Scalars.columns(scalars=err[:, j]))
 
 
-def arm_blueprint(results: Mapping[str, LearningResult], shown: str, robot: str = "arm") -> rrb.Blueprint:
-    """The 3D arm and tool paths (large), beside the per-joint errors and the tool path error (the error norms
-    per iteration, a bar chart, and the configuration in tabs behind it). Every view shows its data on open:
-    the time series and the arm's motion are on `time`, the one timeline and the active one; the time panel
-    stays open to scrub the arm through the trial, the side panels start collapsed."""
+def arm_blueprint(results: Mapping[str, LearningResult], shown: str, robot: str = "arm",
+                  keep: str = "selected") -> rrb.Blueprint:
+    """The 3D arm and tool paths (large), beside the per-joint errors of the last trial (a tab per approach, one
+    series per joint) and, in tabs below, the tool path error, the error norms per iteration (a bar chart), the
+    per-joint error of the chosen iterations of `shown` (a tab per joint, one series per iteration) and the
+    configuration. No view draws more than about `MAX_SERIES` series (one per joint, approach or chosen
+    iteration). Every view shows its data on open: the time series and the arm's motion are on `time`, the one
+    timeline and the active one; the time panel stays open to scrub the arm through the trial, the side panels
+    start collapsed."""
     k = results[shown].iterations_done - 1
     arms = [rrb.Spatial3DView(origin="arm", name=f"{robot}: {shown}, trial {k}; tool path: reference (grey), actual")]
     arms += [rrb.Spatial3DView(origin=f"arm_iterations/k{i}", name=f"{robot}: {shown}, trial {i}")
              for i in selected_iterations(results[shown])]
-    every = [rrb.TimeSeriesView(origin="iteration_errors", name="Per-joint error r - x [rad], every iteration "
-                                "(timeline: time)")] if any(r.iterations_done > 1 for r in results.values()) else []
+    n = results[shown].episodes[-1].as_2d("x").shape[1]
+    every = []
+    if any(r.iterations_done > 1 for r in results.values()):
+        ks = chosen_iterations(results[shown].iterations_done, keep)
+        label = "iterations " + ", ".join(map(str, ks)) if len(ks) <= MAX_SERIES else f"{len(ks)} iterations"
+        every = [rrb.TimeSeriesView(origin=f"iteration_errors/{part(shown)}/e{j + 1}",
+                                    name=f"{shown}: joint {j + 1} error r - x [rad], {label}") for j in range(n)]
+    joints = [rrb.TimeSeriesView(origin=f"joint_errors/{part(name)}",
+                                 name=f"{name}: per-joint error r - x [rad], last trial (timeline: time)")
+              for name in results]
     return rrb.Blueprint(
         rrb.Horizontal(
             rrb.Tabs(*arms) if len(arms) > 1 else arms[0],
             rrb.Vertical(
-                rrb.TimeSeriesView(origin="joint_errors", name="Per-joint error r - x [rad], last trial (timeline: time)"),
+                rrb.Tabs(*joints) if len(joints) > 1 else joints[0],
                 rrb.Tabs(
                     rrb.TimeSeriesView(origin="tool_path_error",
                                        name="Tool path error ||p_ref - p|| [m], last trial (timeline: time)"),
@@ -427,9 +473,9 @@ def arm_blueprint(results: Mapping[str, LearningResult], shown: str, robot: str 
 
 def write_arm_recording(path: str | os.PathLike, results: Mapping[str, LearningResult], params: Any, *,
                         config: Mapping[str, Any], plant: Any, application_id: str = "mjilc",
-                        recording_id: str | None = None) -> Path:
+                        recording_id: str | None = None, keep: str = "selected") -> Path:
     """An arm run as an `.rrd` file (module docstring), atomically: `params` the arm's `ArmParams` (tool path by
-    forward kinematics), `plant` a `MujocoArm` whose `.model` supplies the geoms."""
+    forward kinematics), `plant` a `MujocoArm` whose `.model` supplies the geoms; keep as in `write_recording`."""
     from .arm_control import tool_path, tool_path_error
 
     require(len(results) > 0, "write_arm_recording needs at least one LearningResult, got an empty mapping")
@@ -443,10 +489,31 @@ def write_arm_recording(path: str | os.PathLike, results: Mapping[str, LearningR
         log_error_norms(rec, results)
         log_arm(rec, model, results, lambda q: tool_path(params, q)[0],
                 lambda r, x: tool_path_error(params, r, x).position)
-        log_arm_iterations(rec, model, results)
+        log_arm_iterations(rec, model, results, keep)
 
-    blueprint_ = arm_blueprint(results, next(iter(results)), getattr(params, "name", "arm"))
+    chosen_iterations(1, keep)  # checks keep
+    blueprint_ = arm_blueprint(results, next(iter(results)), getattr(params, "name", "arm"), keep)
     return write_rrd(path, application_id, recording_id, blueprint_, content)
+
+
+def write_experiment_recording(path: str | os.PathLike, results: Mapping[str, LearningResult], *,
+                               config: Mapping[str, Any], recording_id: str | None = None,
+                               true_friction: Callable[[np.ndarray], np.ndarray] | None = None,
+                               arm: Any = None, plant: Any = None, keep: str = "selected") -> Path:
+    """The recording of a run, its layout chosen by the number of joints: `write_recording` for one joint
+    (`true_friction` its tau_F(v) [N m]), `write_arm_recording` for several (`arm` the `ArmParams`, `plant` the
+    `MujocoArm` whose model has the geoms). keep: "selected" (default) or "all" (`chosen_iterations`)."""
+    require(len(results) > 0, "write_experiment_recording needs at least one LearningResult, got an empty mapping")
+    first = next(iter(results.values()))
+    require(first.iterations_done > 0, "the first approach has no iterations to record")
+    if first.episodes[0].as_2d("x").shape[1] > 1:
+        require(arm is not None and plant is not None, "a recording of several joints needs arm= (ArmParams) and "
+                "plant= (a MujocoArm)")
+        return write_arm_recording(path, results, arm, config=config, plant=plant, recording_id=recording_id,
+                                   keep=keep)
+    require(true_friction is not None, "a recording of one joint needs true_friction= (tau_F(v) [N m])")
+    return write_recording(path, results, true_friction=true_friction, config=config, recording_id=recording_id,
+                           keep=keep)
 
 
 def read_entity_paths(path: str | os.PathLike) -> set[str]:
@@ -536,8 +603,8 @@ def view_entities(view: Mapping[str, Any], entities: Iterable[str]) -> set[str]:
     return chosen
 
 
-__all__ = ["PALETTE", "RRD_FOOTER", "SIGNALS", "SIGNAL_COLORS", "TIMELINE", "TRUE_COLOR", "arm_blueprint",
-           "blueprint", "geom_poses", "log_arm", "log_arm_iterations", "log_config", "log_error_norms",
+__all__ = ["KEEP", "MAX_SERIES", "PALETTE", "RRD_FOOTER", "SIGNALS", "SIGNAL_COLORS", "TIMELINE", "TRUE_COLOR", "arm_blueprint",
+           "blueprint", "chosen_iterations", "geom_poses", "log_arm", "log_arm_iterations", "log_config", "log_error_norms",
            "log_friction", "log_trajectories", "part", "read_bar_charts", "read_blueprint", "read_entity_paths",
            "read_scalars", "selected_iterations", "shown", "view_entities", "write_arm_recording",
-           "write_recording", "write_rrd"]
+           "write_experiment_recording", "write_recording", "write_rrd"]

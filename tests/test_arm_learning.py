@@ -290,7 +290,8 @@ def test_an_arm_learning_run_writes_its_figures_and_shows_selected_trials_in_3d(
     assert not any(p.startswith("arm_iterations/k6/") for p in paths)
     assert {f"iteration_errors/combined-1/e{j}/k{k}" for j in (1, 6) for k in range(7)} <= paths
     views = read_blueprint(out / "t.rrd")["views"]
-    assert len(views) == 9  # 3D: the last trial and 0, 1, 5; errors, tool path, norms, every iteration, config
+    # 3D: the last trial and 0, 1, 5; errors, tool path, norms, the chosen iterations per joint (6), config
+    assert len(views) == 4 + 1 + 1 + 1 + 6 + 1  # H5 (issue 31): one view per joint, <= record.MAX_SERIES series
     for view in views:  # every view shows data on open
         assert view_entities(view, paths), view["name"]
 
