@@ -10,6 +10,7 @@ a temporary file in the target folder, which then replaces `path` (`os.replace`)
 from __future__ import annotations
 
 import os
+import textwrap
 from collections.abc import Callable, Mapping, Sequence
 from pathlib import Path
 from typing import TYPE_CHECKING
@@ -42,6 +43,19 @@ def _save(fig: Figure, path: str | os.PathLike) -> Path:
     """Write `fig` as PNG to a temporary file beside `path`, then move it into place (atomic)."""
     atomic_write(path, lambda tmp: fig.savefig(tmp, format="png", dpi=DPI))
     return Path(path)
+
+
+def _legend_outside(ax: Axes, **kwargs) -> None:
+    """The legend right of the axes, outside the data (the constrained layout makes room for it)."""
+    ax.legend(loc="upper left", bbox_to_anchor=(1.01, 1.0), borderaxespad=0.0, fontsize="small", **kwargs)
+
+
+def narrow(values: np.ndarray) -> bool:
+    """True when the positive finite `values` span less than a decade (max < 10 min): a linear axis shows them
+    better than a log one (a log axis over 9-14 mm shows one unlabelled tick)."""
+    v = np.asarray(values, dtype=float)
+    v = v[np.isfinite(v) & (v > 0)]
+    return v.size == 0 or v.max() < 10 * v.min()
 
 
 def _note(ax: Axes, text: str) -> None:
@@ -99,8 +113,8 @@ def fig4(norms: Mapping[str, np.ndarray], path: str | os.PathLike, *, title: str
         ax.set(xlabel="iteration k", ylabel=_NORM_LABEL)
         ax.xaxis.set_major_locator(MaxNLocator(integer=True))
         ax.grid(True, alpha=0.3)
-        if ax.lines:
-            ax.legend(loc="upper right", fontsize="small")
+    if top.lines:
+        _legend_outside(top)
     return _save(fig, path)
 
 
@@ -160,7 +174,6 @@ def _friction_panel(ax: Axes, curves: Mapping[str, Callable[[np.ndarray], np.nda
     ax.axvline(0.0, color="0.6", linewidth=0.6)
     ax.set(xlabel="velocity v [rad/s]", ylabel=r"friction torque $\tau_F$ [N m]", title="Friction models")
     ax.grid(True, alpha=0.3)
-    ax.legend(loc="upper left", fontsize="small")
 
 
 def friction_curves(curves: Mapping[str, Callable[[np.ndarray], np.ndarray]],
@@ -168,8 +181,10 @@ def friction_curves(curves: Mapping[str, Callable[[np.ndarray], np.ndarray]],
                     v_max: float = 2.0) -> Path:
     """Learned friction torque curves [N m] against velocity [rad/s] on [-v_max, v_max], with the true
     curve dashed black. Each callable maps a velocity array [rad/s] to torques [N m] of the same shape."""
-    fig = _figure(7.0, 4.5)
-    _friction_panel(fig.subplots(), curves, true_friction, v_max)
+    fig = _figure(8.5, 4.5)
+    ax = fig.subplots()
+    _friction_panel(ax, curves, true_friction, v_max)
+    _legend_outside(ax)
     return _save(fig, path)
 
 
@@ -255,7 +270,7 @@ def fig4_band(panels: Mapping[str, Mapping[str, tuple[np.ndarray, np.ndarray, np
     for j, (panel, curves) in enumerate(checked.items()):
         top, bottom = axes[0, j], axes[1, j]
         _band_panel(top, curves, styles, 0, 10)
-        top.set_title(panel, fontsize="medium")
+        top.set_title(textwrap.fill(panel, 38), fontsize="small")  # long grid-point names wrap, never overlap
         if not _band_panel(bottom, curves, styles, 5, None):
             longest = max(c[0].size for c in curves.values())
             _note(bottom, f"no iteration k >= 5 (k = 0..{longest - 1})")
@@ -422,7 +437,7 @@ def arm_fig4_grid(per_joint: Mapping[str, np.ndarray], path: str | os.PathLike, 
         axes[j].grid(True, alpha=0.3)
     for ax in axes[n:]:
         ax.set_visible(False)
-    axes[0].legend(loc="upper right", fontsize="x-small")
+    fig.legend(handles=axes[0].get_legend_handles_labels()[0], loc="outside right upper", fontsize="small")
     if title:
         fig.suptitle(title)
     return _save(fig, path)
@@ -433,16 +448,18 @@ def arm_tool_path_norms(norms: Mapping[str, Mapping[str, np.ndarray]], path: str
     """The tool path error over iterations: for each approach, `norms[name]` = {"max_position": (K,) [m],
     "rms_position": (K,) [m]} per iteration k; two panels (max, rms)."""
     require(len(norms) > 0, "arm_tool_path_norms needs at least one approach")
-    fig = _figure(7.5, 6.0)
+    fig = _figure(8.5, 6.0)
     top, bottom = fig.subplots(2, 1)
     panels = ((top, "max_position", "max ||p_ref - p|| [mm]"), (bottom, "rms_position", "rms ||p_ref - p|| [mm]"))
     for ax, key, label in panels:
-        _norm_panel(ax, {name: 1e3 * np.asarray(v[key], dtype=float) for name, v in norms.items()}, 0, None)
+        mm = {name: 1e3 * np.asarray(v[key], dtype=float) for name, v in norms.items()}
+        _norm_panel(ax, mm, 0, None)
         ax.set(xlabel="iteration k", ylabel=label)
         ax.xaxis.set_major_locator(MaxNLocator(integer=True))
         ax.grid(True, alpha=0.3)
-        ax.set_yscale("log")
-    top.legend(loc="upper right", fontsize="small")
+        if not narrow(np.concatenate([a.ravel() for a in mm.values()])):
+            ax.set_yscale("log")  # more than a decade: log; within one, linear (`narrow`)
+    _legend_outside(top)
     top.set_title(title or "Tool path error per iteration")
     return _save(fig, path)
 
@@ -461,10 +478,9 @@ def arm_friction_grid(curves: Sequence[Mapping[str, Callable[[np.ndarray], np.nd
     for j in range(n):
         _friction_panel(axes[j], curves[j], true_friction[j], float(v_max[j]))
         axes[j].set_title(f"joint {j + 1}")
-        if j:
-            axes[j].get_legend().remove()
     for ax in axes[n:]:
         ax.set_visible(False)
+    fig.legend(handles=axes[0].get_legend_handles_labels()[0], loc="outside right upper", fontsize="small")
     if title:
         fig.suptitle(title)
     return _save(fig, path)
@@ -475,14 +491,25 @@ def arm_friction_grid(curves: Sequence[Mapping[str, Callable[[np.ndarray], np.nd
 ARM_FIGURES = ("fig4.png", "joint_errors.png", "tool_path.png")
 
 
-def figure_names(n_joints: int, learns_friction: bool) -> list[str]:
+PER_ITERATION = ("fig4.png", "fig4_joints.png", "tool_path_norms.png")  # a curve over k: nothing to show for k = 0 alone
+
+
+def figure_names(n_joints: int, learns_friction: bool, iterations: int | None = None) -> list[str]:
     """The figures `experiment_figures` writes, in order: for one joint the paper's Fig. 3, 4 and 5 (and
     friction.png when an approach learns friction); for n joints Fig. 4, the per-joint errors, the tool path, Fig. 4
-    per joint and the tool path error per iteration (and friction_joints.png)."""
+    per joint and the tool path error per iteration (and friction_joints.png). With `iterations` = 1 (every
+    approach ran one trial) the figures over iterations (`PER_ITERATION`) are left out: they would be single dots."""
     if n_joints == 1:
-        return ["fig3.png", "fig4.png", "fig5.png"] + (["friction.png"] if learns_friction else [])
-    return [*ARM_FIGURES, "fig4_joints.png", "tool_path_norms.png"] + (["friction_joints.png"] if learns_friction
-                                                                      else [])
+        names = ["fig3.png", "fig4.png", "fig5.png"] + (["friction.png"] if learns_friction else [])
+    else:
+        names = [*ARM_FIGURES, "fig4_joints.png", "tool_path_norms.png"] + (["friction_joints.png"] if learns_friction
+                                                                           else [])
+    return [n for n in names if n not in PER_ITERATION] if iterations == 1 else names
+
+
+def iterations_of(results: Mapping[str, "LearningResult"]) -> int:
+    """The most iterations any approach of `results` completed (what `figure_names` takes as `iterations`)."""
+    return max(r.iterations_done for r in results.values())
 
 
 def experiment_figures(results: Mapping[str, Mapping[str, "LearningResult"]], plants: Sequence[str], folder: Path,
@@ -500,8 +527,10 @@ def experiment_figures(results: Mapping[str, Mapping[str, "LearningResult"]], pl
     primary = results[plants[0]]
     fig3(reference, output_path(folder, "fig3.png"))
     done("fig3.png")
-    fig4({k: r.error_norms for k, r in primary.items()}, output_path(folder, "fig4.png"), title=f"{name}: {plants[0]} plant")
-    done("fig4.png")
+    if iterations_of(primary) > 1:
+        fig4({k: r.error_norms for k, r in primary.items()}, output_path(folder, "fig4.png"),
+             title=f"{name}: {plants[0]} plant")
+        done("fig4.png")
     fig5(primary, output_path(folder, "fig5.png"), approaches=fig5_pair)
     done("fig5.png")
     learned = {k: r.friction_model.torque for k, r in primary.items() if r.friction_model is not None}
@@ -517,8 +546,11 @@ def _arm_figures(results, plants, folder: Path, done, *, name: str, reference: "
     from .outputs import output_path
 
     primary = results[plants[0]]
-    fig4({k: r.error_norms for k, r in primary.items()}, output_path(folder, "fig4.png"), title=f"{name}: {plants[0]} plant")
-    done("fig4.png")
+    several = iterations_of(primary) > 1  # else no figure over iterations (`figure_names`)
+    if several:
+        fig4({k: r.error_norms for k, r in primary.items()}, output_path(folder, "fig4.png"),
+             title=f"{name}: {plants[0]} plant")
+        done("fig4.png")
     arm_joint_errors(primary, output_path(folder, "joint_errors.png"), title=f"{name}: per-joint error, {plants[0]} plant")
     done("joint_errors.png")
     p_ref = tool_path_of(robot, reference.r)[0]
@@ -531,16 +563,18 @@ def _arm_figures(results, plants, folder: Path, done, *, name: str, reference: "
             errors[label] = tool_path_error(robot, ep.r, ep.x).position
     tool_path(p_ref, paths, output_path(folder, "tool_path.png"), errors=errors, t=reference.t, title=f"{name}: tool path")
     done("tool_path.png")
-    arm_fig4_grid({k: r.error_norms_per_joint for k, r in primary.items()}, output_path(folder, "fig4_joints.png"),
-                  title=f"{name}: per-joint error norm, {plants[0]} plant")
-    done("fig4_joints.png")
-    tp = {}
-    for k, r in primary.items():
-        s = [tool_path_error(robot, ep.r, ep.x) for ep in r.episodes]
-        tp[k] = {"max_position": np.array([e.max_position for e in s]),
-                 "rms_position": np.array([e.rms_position for e in s])}
-    arm_tool_path_norms(tp, output_path(folder, "tool_path_norms.png"), title=f"{name}: tool path error, {plants[0]} plant")
-    done("tool_path_norms.png")
+    if several:
+        arm_fig4_grid({k: r.error_norms_per_joint for k, r in primary.items()}, output_path(folder, "fig4_joints.png"),
+                      title=f"{name}: per-joint error norm, {plants[0]} plant")
+        done("fig4_joints.png")
+        tp = {}
+        for k, r in primary.items():
+            s = [tool_path_error(robot, ep.r, ep.x) for ep in r.episodes]
+            tp[k] = {"max_position": np.array([e.max_position for e in s]),
+                     "rms_position": np.array([e.rms_position for e in s])}
+        arm_tool_path_norms(tp, output_path(folder, "tool_path_norms.png"),
+                            title=f"{name}: tool path error, {plants[0]} plant")
+        done("tool_path_norms.png")
     learned = {k: r.friction_model for k, r in primary.items() if r.friction_model is not None}
     if learned:
         curves = [{k: m[j].torque for k, m in learned.items()} for j in range(robot.n_joints)]
@@ -551,6 +585,6 @@ def _arm_figures(results, plants, folder: Path, done, *, name: str, reference: "
         done("friction_joints.png")
 
 
-__all__ = ["ARM_FIGURES", "DPI", "MARKERS", "arm_fig4_grid", "arm_friction_grid", "arm_joint_errors", "arm_tool_path_norms",
+__all__ = ["ARM_FIGURES", "DPI", "MARKERS", "PER_ITERATION", "iterations_of", "narrow", "arm_fig4_grid", "arm_friction_grid", "arm_joint_errors", "arm_tool_path_norms",
            "convergence_plot", "experiment_figures", "fig3", "fig4", "fig4_band", "fig5", "figure_names", "friction_curves", "lugre_figure", "tool_path",
            "transfer_figure"]

@@ -4,9 +4,11 @@ in headless Chromium (driven by selenium), wait, save a PNG.
     python scripts/screenshot_recording.py results/paper/paper.rrd docs/paper_rrd.png
 
 A tool for people checking what a recording looks like, not part of the test suite. Needs the `rerun` executable
-(rerun-sdk), Chromium with its driver (Debian: `apt-get install chromium chromium-driver`) and selenium
-(`pip install -e '.[screenshot]'`). The viewer is WebAssembly on a software rasterizer here (SwiftShader):
-it takes tens of seconds to load, hence the long default wait. `renderer=webgl` is required: the WebGPU
+(rerun-sdk), Chromium with its driver and selenium; when they are missing it installs them (`--install`, the
+default: `apt-get install -y chromium chromium-driver` when run as root with apt-get, `pip install selenium`
+into this interpreter), or says the command to run. The viewer is WebAssembly on a software rasterizer here
+(SwiftShader): it loads slowly and reads a large file slowly, so the wait is derived from the file's size
+(`default_wait`, docs/recordings.md) unless `--wait` is given. `renderer=webgl` is required: the WebGPU
 path fails on SwiftShader ("createBuffer ... too large"); `chromium --screenshot` alone captures the
 "Loading Application Bundle" page, so the page is driven and waited for.
 """
@@ -24,6 +26,35 @@ import sys
 import time
 import urllib.parse
 from pathlib import Path
+
+
+#: the wait on a loaded 2-core machine: the viewer's start, then its reading and drawing per megabyte (measured
+#: in docs/recordings.md: the 4-5 MB recordings drew every panel within 60 s; 20-28 MB ones needed 120-540 s)
+WAIT_BASE_S = 40.0
+WAIT_PER_MB_S = 10.0
+
+
+def default_wait(recording: Path) -> float:
+    """Seconds to let the viewer load `recording`: WAIT_BASE_S + WAIT_PER_MB_S per MB (10^6 bytes) of the file."""
+    return WAIT_BASE_S + WAIT_PER_MB_S * recording.stat().st_size / 1e6
+
+
+def ensure_browser(install: bool) -> str | None:
+    """The fix for a missing Chromium/chromedriver/selenium as one line, or None when all are there (installed
+    here first when `install` and this process may: apt-get as root, pip into this interpreter)."""
+    have_chrome = any(shutil.which(b) for b in ("chromium", "chromium-browser", "google-chrome"))
+    if install and not (have_chrome and shutil.which("chromedriver")) and shutil.which("apt-get") and os.geteuid() == 0:
+        subprocess.run(["apt-get", "install", "-y", "chromium", "chromium-driver"], check=False,
+                       stdout=subprocess.DEVNULL)
+        have_chrome = any(shutil.which(b) for b in ("chromium", "chromium-browser", "google-chrome"))
+    if not (have_chrome and shutil.which("chromedriver")):
+        return "chromium and its driver are missing: apt-get install -y chromium chromium-driver (as root)"
+    if importlib.util.find_spec("selenium") is None and install:
+        subprocess.run([sys.executable, "-m", "pip", "install", "-q", "selenium>=4.20"], check=False)
+        importlib.invalidate_caches()
+    if importlib.util.find_spec("selenium") is None:
+        return "selenium is missing: pip install -e '.[screenshot]'"
+    return None
 
 
 def free_port() -> int:
@@ -101,7 +132,11 @@ def main(argv: list[str] | None = None) -> int:
     parser = argparse.ArgumentParser(description=__doc__.split("\n\n")[0])
     parser.add_argument("recording", type=Path, help="the .rrd file")
     parser.add_argument("out", type=Path, help="the PNG to write")
-    parser.add_argument("--wait", type=float, default=60.0, help="seconds to let the viewer load (default 60)")
+    parser.add_argument("--wait", type=float, default=None,
+                        help=f"seconds to let the viewer load (default {WAIT_BASE_S:.0f} + {WAIT_PER_MB_S:.0f} per MB "
+                             "of the file)")
+    parser.add_argument("--no-install", dest="install", action="store_false",
+                        help="do not install a missing Chromium or selenium; say how instead")
     parser.add_argument("--size", default="1600x1000", help="window WIDTHxHEIGHT in pixels (default 1600x1000)")
     args = parser.parse_args(argv)
     if not args.recording.is_file():
@@ -112,10 +147,14 @@ def main(argv: list[str] | None = None) -> int:
         width, height = (int(n) for n in args.size.lower().split("x"))
     except ValueError:
         parser.error(f"--size {args.size!r} is not WIDTHxHEIGHT, e.g. 1600x1000")
-    if importlib.util.find_spec("selenium") is None:
-        parser.error("selenium is missing: pip install -e '.[screenshot]'")
-    screenshot(args.recording, args.out, wait=args.wait, width=width, height=height)
-    print(args.out)
+    if args.wait is not None and not (args.wait >= 0 and args.wait < float("inf")):
+        parser.error(f"--wait {args.wait!r} must be a finite number of seconds >= 0")
+    missing = ensure_browser(args.install)
+    if missing:
+        parser.error(missing)
+    wait = default_wait(args.recording) if args.wait is None else args.wait
+    screenshot(args.recording, args.out, wait=wait, width=width, height=height)
+    print(f"{args.out} (after {wait:.0f} s)")
     return 0
 
 

@@ -383,7 +383,8 @@ def _planned_outputs(exp: Experiment, primary: dict[str, LearningResult], rrd_na
 
     names = []
     if exp.outputs["figures"]:
-        names += plots.figure_names(exp.n_joints, any(r.friction_model is not None for r in primary.values()))
+        names += plots.figure_names(exp.n_joints, any(r.friction_model is not None for r in primary.values()),
+                                    plots.iterations_of(primary))  # H5 hook (issue 31): no Fig. 4 of one trial
     if exp.outputs["rerun"]:
         names.append(rrd_name)
     return names
