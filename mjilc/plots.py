@@ -188,6 +188,50 @@ def friction_curves(curves: Mapping[str, Callable[[np.ndarray], np.ndarray]],
     return _save(fig, path)
 
 
+def drift_friction(learned: Mapping[str, Callable[[np.ndarray], np.ndarray]],
+                   records: Mapping[str, Sequence[Mapping[str, float]]],
+                   friction_at: Callable[[float, float], Callable[[np.ndarray], np.ndarray]],
+                   path: str | os.PathLike, *, v_max: float = 2.0, title: str | None = None) -> Path:
+    """Learned friction against the plant's of a drifting run: top, each approach's learned curve (solid) beside
+    its plant's friction in the last trial (dashed, the curve the learner tracks) and the cold plant of trial 0
+    (dotted grey); below, each approach's plant f_c [N m] and temperature [deg C] per trial.
+
+    records: approach -> the drifting plant's per-trial records (dicts with "trial", "fc", "fv",
+    "temperature_start"); friction_at(fc, fv): the plant's friction law at those levels, v [rad/s] -> [N m]."""
+    require(len(records) > 0, "drift_friction needs the records of at least one approach")
+    fig = _figure(8.5, 7.0)
+    grid = fig.add_gridspec(2, 2, height_ratios=[3, 2])
+    top = fig.add_subplot(grid[0, :])
+    fc_ax, temp_ax = fig.add_subplot(grid[1, 0]), fig.add_subplot(grid[1, 1])
+    v = np.linspace(-v_max, v_max, 801)
+    names = list(records)
+    first = records[names[0]][0]
+    top.plot(v, friction_at(first["fc"], first["fv"])(v), ":", color="0.5", linewidth=1.2,
+             label=f"plant, trial 0 (cold, {first['temperature_start']:.1f} °C)")
+    for i, name in enumerate(names):
+        color = f"C{i % 10}"
+        last = records[name][-1]
+        top.plot(v, friction_at(last["fc"], last["fv"])(v), "--", color=color, linewidth=1.2,
+                 label=f"{name}: plant, trial {last['trial']} ({last['temperature_start']:.1f} °C)")
+        if name in learned:
+            top.plot(v, np.asarray(learned[name](v), dtype=float), color=color, linewidth=1.6, label=f"{name}: learned")
+        k = [r["trial"] for r in records[name]]
+        fc_ax.plot(k, [r["fc"] for r in records[name]], color=color, label=name)
+        temp_ax.plot(k, [r["temperature_start"] for r in records[name]], color=color, label=name)
+    top.axhline(0.0, color="0.6", linewidth=0.6)
+    top.axvline(0.0, color="0.6", linewidth=0.6)
+    top.set(xlabel="velocity v [rad/s]", ylabel=r"friction torque $\tau_F$ [N m]",
+            title=title or "Learned friction and the drifting plant's")
+    fc_ax.set(xlabel="trial k", ylabel="plant $f_c$ [N m]", title="plant Coulomb level per trial")
+    temp_ax.set(xlabel="trial k", ylabel="temperature [°C]", title="joint temperature at the trial's start")
+    for ax in (top, fc_ax, temp_ax):
+        ax.grid(True, alpha=0.3)
+    for ax in (fc_ax, temp_ax):
+        ax.xaxis.set_major_locator(MaxNLocator(integer=True))
+    _legend_outside(top)
+    return _save(fig, path)
+
+
 def convergence_plot(w: np.ndarray, one_minus_LTu: np.ndarray, inv_Q: np.ndarray, path: str | os.PathLike, *,
                      nyquist: float) -> Path:
     """|1 - L T_u| and 1/|Q| against w [rad/s] (log-log), with the band where |1 - L T_u| < 1/|Q| (the
@@ -514,11 +558,13 @@ def iterations_of(results: Mapping[str, "LearningResult"]) -> int:
 
 def experiment_figures(results: Mapping[str, Mapping[str, "LearningResult"]], plants: Sequence[str], folder: Path,
                        done: Callable[[str], None], *, name: str, reference: "Reference", robot=None,
-                       true_friction: Callable | None = None, fig5_pair: tuple[str, str] | None = None) -> None:
+                       true_friction: Callable | None = None, fig5_pair: tuple[str, str] | None = None,
+                       drift: tuple[Mapping[str, Sequence[Mapping[str, float]]], Callable] | None = None) -> None:
     """The figures of `figure_names(n, ...)` into `folder`, calling `done(file name)` after each. results: plant ->
     approach -> LearningResult (the first plant's are drawn, every plant's last tool path); robot: the plant's
     `Robot` of several joints (its tool path), None for the single joint; true_friction: the single joint's
-    tau_F(v) [N m]; fig5_pair: the two approaches Fig. 5 compares."""
+    tau_F(v) [N m]; fig5_pair: the two approaches Fig. 5 compares; drift: (the drifting plant's per-trial records
+    of each approach, friction_at(fc, fv)) of a run with [plant.drift], whose friction.png is `drift_friction`."""
     from .outputs import output_path
 
     if reference.n_joints > 1:
@@ -535,7 +581,10 @@ def experiment_figures(results: Mapping[str, Mapping[str, "LearningResult"]], pl
     done("fig5.png")
     learned = {k: r.friction_model.torque for k, r in primary.items() if r.friction_model is not None}
     if learned:
-        friction_curves(learned, true_friction, output_path(folder, "friction.png"))
+        if drift is not None and drift[0]:
+            drift_friction(learned, drift[0], drift[1], output_path(folder, "friction.png"), title=f"{name}: friction")
+        else:
+            friction_curves(learned, true_friction, output_path(folder, "friction.png"))
         done("friction.png")
 
 
@@ -586,5 +635,5 @@ def _arm_figures(results, plants, folder: Path, done, *, name: str, reference: "
 
 
 __all__ = ["ARM_FIGURES", "DPI", "MARKERS", "PER_ITERATION", "iterations_of", "narrow", "arm_fig4_grid", "arm_friction_grid", "arm_joint_errors", "arm_tool_path_norms",
-           "convergence_plot", "experiment_figures", "fig3", "fig4", "fig4_band", "fig5", "figure_names", "friction_curves", "lugre_figure", "tool_path",
+           "convergence_plot", "drift_friction", "experiment_figures", "fig3", "fig4", "fig4_band", "fig5", "figure_names", "friction_curves", "lugre_figure", "tool_path",
            "transfer_figure"]

@@ -114,10 +114,19 @@ def screenshot(recording: Path, out: Path, *, wait: float, width: int, height: i
         source = urllib.parse.quote(f"rerun+http://localhost:{grpc_port}/proxy", safe="")
         browser = chrome(width, height)
         try:
-            browser.get(f"http://127.0.0.1:{web_port}/?url={source}&renderer=webgl")
-            time.sleep(wait)
+            from selenium.common.exceptions import TimeoutException
+
+            # the page's load event waits for the viewer's WebAssembly bundle, which a loaded machine serves slowly:
+            # the wait counts from the request, and a load still pending when it ends is not an error
+            browser.set_page_load_timeout(max(wait, 1.0))
+            start = time.monotonic()
+            try:
+                browser.get(f"http://127.0.0.1:{web_port}/?url={source}&renderer=webgl")
+            except TimeoutException:
+                pass
+            time.sleep(max(0.0, wait - (time.monotonic() - start)))
             out.parent.mkdir(parents=True, exist_ok=True)
-            save(browser, out)
+            save(browser, out, attempts=max(5, round(wait / 5)))  # a starved renderer answers late
         finally:
             browser.quit()
     finally:

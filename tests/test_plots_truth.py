@@ -64,3 +64,31 @@ def test_legends_sit_outside_the_axes(tmp_path, monkeypatch):
     assert len(boxes) == 2
     for legend, ax in boxes:  # the legend starts right of the axes' frame: it covers no data
         assert legend.x0 >= ax.x1
+
+
+def test_the_drift_figure_draws_the_plants_friction_of_the_last_trial_not_the_cold_one(tmp_path, monkeypatch):
+    drawn = {}
+    original = Figure.savefig
+
+    def grab(fig, *args, **kwargs):
+        top = fig.axes[0]
+        drawn.update({line.get_label(): line.get_ydata() for line in top.lines})
+        drawn["fc"] = [line.get_ydata() for line in fig.axes[1].lines]
+        drawn["temperature"] = [line.get_ydata() for line in fig.axes[2].lines]
+        return original(fig, *args, **kwargs)
+
+    monkeypatch.setattr(Figure, "savefig", grab)
+    records = {"II": [{"trial": k, "fc": 0.2 - 0.01 * k, "fv": 0.01, "temperature_start": 20.0 + 5 * k}
+                      for k in range(4)]}
+
+    def friction_at(fc, fv):
+        return lambda v: fc * np.sign(v) + fv * np.asarray(v)
+
+    plots.drift_friction({"II": friction_at(0.17, 0.01)}, records, friction_at, tmp_path / "d.png", v_max=2.0)
+    assert (tmp_path / "d.png").is_file()
+    v = np.linspace(-2, 2, 801)
+    np.testing.assert_allclose(drawn["II: plant, trial 3 (35.0 °C)"], 0.17 * np.sign(v) + 0.01 * v, rtol=0, atol=1e-15)
+    np.testing.assert_allclose(drawn["plant, trial 0 (cold, 20.0 °C)"], 0.2 * np.sign(v) + 0.01 * v, rtol=0,
+                               atol=1e-15)
+    np.testing.assert_allclose(drawn["fc"][0], [0.2, 0.19, 0.18, 0.17], rtol=0, atol=1e-15)
+    np.testing.assert_array_equal(drawn["temperature"][0], [20.0, 25.0, 30.0, 35.0])

@@ -17,6 +17,7 @@ import numpy as np
 
 from .. import __version__
 from ..config import Experiment
+from ..drift import scaled_friction  # H5 hook (issue 31): the drifting plant's friction in friction.png
 from ..errors import ConfigError
 from ..driver import Learner, LearningResult, Terminated, drive, held_signals, interrupts
 from ..outputs import output_path, prepare_output_dir, write_csv, write_json
@@ -349,7 +350,7 @@ def run_experiment(exp: Experiment, out: str | Path, *, force: bool = False, pla
         if status == "completed":
             in_outputs = True
             with interrupts():
-                _write_outputs(exp, folder, results, plants, rrd_name, written, missing)
+                _write_outputs(exp, folder, results, plants, rrd_name, written, missing, drift_logs)
     except KeyboardInterrupt as exc:  # the output phase, or a second signal just after the trials' own one
         sig = "SIGTERM" if isinstance(exc, Terminated) else "SIGINT"
         if in_outputs:
@@ -391,7 +392,8 @@ def _planned_outputs(exp: Experiment, primary: dict[str, LearningResult], rrd_na
 
 
 def _write_outputs(exp: Experiment, folder: Path, results: dict[str, dict[str, LearningResult]],
-                   plants: tuple[str, ...], rrd_name: str | None, written: list[str], missing: list[str]) -> None:
+                   plants: tuple[str, ...], rrd_name: str | None, written: list[str], missing: list[str],
+                   drift_logs: dict | None = None) -> None:  # H5 hook (issue 31): the drifting plant's friction
     """Figures and the recording of the first plant, in order; `missing` holds what is not yet written, so an
     interrupt or an error can say what is missing."""
     primary = results[plants[0]]
@@ -407,7 +409,9 @@ def _write_outputs(exp: Experiment, folder: Path, results: dict[str, dict[str, L
 
         plots.experiment_figures(results, plants, folder, done, name=exp.name, reference=exp.reference,
                                  robot=exp.arm.params if exp.arm is not None else None,
-                                 true_friction=true_friction(exp), fig5_pair=fig5_pair(list(primary), exp.approaches))
+                                 true_friction=true_friction(exp), fig5_pair=fig5_pair(list(primary), exp.approaches),
+                                 drift=None if exp.drift is None else ((drift_logs or {}).get(plants[0]),  # H5 hook
+                                     lambda fc, fv: scaled_friction(plant_friction_of(exp), fc, fv).torque))
     if exp.outputs["rerun"]:
         from .. import record
 
