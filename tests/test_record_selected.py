@@ -83,3 +83,18 @@ def test_the_one_entry_point_refuses_an_arm_without_its_model(tmp_path):
         record.write_experiment_recording(tmp_path / "a.rrd", {"I": Res()}, config={})
     with pytest.raises(ConfigError, match="needs true_friction="):
         record.write_experiment_recording(tmp_path / "a.rrd", short_results(1), config={})
+
+
+def test_the_screenshot_wait_is_derived_from_the_files_size(tmp_path):
+    import importlib.util
+    from pathlib import Path
+
+    script = Path(__file__).resolve().parents[1] / "scripts" / "screenshot_recording.py"
+    spec = importlib.util.spec_from_file_location("screenshot_recording", script)
+    module = importlib.util.module_from_spec(spec)
+    spec.loader.exec_module(module)
+    small, large = tmp_path / "small.rrd", tmp_path / "large.rrd"
+    small.write_bytes(b"\0" * 3_000_000)
+    large.write_bytes(b"\0" * 28_000_000)
+    assert module.default_wait(small) == module.WAIT_BASE_S + 3 * module.WAIT_PER_MB_S  # 70 s for 3 MB
+    assert module.default_wait(large) == module.WAIT_BASE_S + 28 * module.WAIT_PER_MB_S  # 320 s for 28 MB
