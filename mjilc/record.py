@@ -4,7 +4,7 @@ Entity paths (approach names escaped with `rr.escape_entity_path_part`):
 
 What a file keeps (`chosen_iterations`, docs/recordings.md): every iteration's error norm, and the trajectories of
 0, 1, the last and a few log-spaced iterations of each approach (keep = "selected", the default: paper.rrd
-20.5 MB -> a quarter of it), or of every iteration (keep = "all"). No view of the default blueprints draws more
+20.5 MB -> 3.0 MB), or of every iteration (keep = "all"). No view of the default blueprints draws more
 than `MAX_SERIES` series: they are grouped by approach or joint, one tab each.
 
 - ``trajectories/{approach}/{signal}/k{k}``: signal in `SIGNALS` of iteration k against the trial time, on the
