@@ -23,7 +23,8 @@ from .outputs import check_name
 from .approach import KINDS, PRESETS, Approach, ILCSpec, LearningContext, imported_spec, is_import_path
 from .sensors import PAPER_NOISE_VARIANCE, Encoder, GaussianNoise, Sensor
 from .params import ControllerDesign, ControllerParams, JointParams
-from .model.friction import PlantFriction, plant_friction
+from .model.friction import Coulomb, PlantFriction, plant_friction
+from .robots import arm_params, single_joint
 from .plants.mujoco import LUGRE_SETTINGS, MujocoSettings
 from .stability import check_loop
 from .schema import PAPER_APPROACHES, SCHEMA, Key, _A, _show, _suggest, _table, check_value, schema_markdown
@@ -49,8 +50,7 @@ class Experiment:
     iterations: int
     seed: int
     plant_kind: str
-    joint: JointParams
-    friction: PlantFriction | None  # None: Coulomb friction from `joint` (eq. 28)
+    robot: Any  # the `mjilc.robots.Robot` simulated: `single_joint(J, law)` or an arm's table (plant.robot)
     mujoco: MujocoSettings
     mjcf: Path | None
     controller: ControllerDesign  # the robot's controller: the paper's PD/PID (eq. 31), or an arm's design-rule PID
@@ -60,7 +60,7 @@ class Experiment:
     outputs: dict[str, bool]
     config: dict[str, Any] = field(repr=False)
     drift: Any = None  # a `mjilc.drift` law (ScheduleDrift, ThermalDrift) or None: friction that drifts
-    arm: "ArmSetup | None" = None  # plant.robot set: the arm, its learner's model and its controller
+    start: tuple[float, ...] | None = None  # an arm's start pose [rad] (reference.start_pose); None: r[0]
     sensor: Sensor = GaussianNoise()  # what the joints' sensors read ([sensor], docs/sensors.md)
     drive_limit: tuple[float, float] | None = None  # [plant] u_min, u_max [N m]: the drive clips the torque
     cogging: Any = None  # [plant] cogging: a `mjilc.plants.disturbances.Cogging` or None
@@ -71,12 +71,30 @@ class Experiment:
     @property
     def n_joints(self) -> int:
         """Joints of the robot (1 for the paper's joint)."""
-        return self.reference.n_joints
+        return self.robot.n_joints
 
     @property
-    def robot(self) -> str:
-        """The arm's name, "" for the single joint."""
-        return self.arm.robot if self.arm is not None else ""
+    def joint(self) -> JointParams | None:
+        """Former field, kept for old callers (read-only): a one-link robot's `JointParams(J, fc, fv)`, the
+        Coulomb-viscous summary of its law (`Robot.joint_params`); None for an arm."""
+        return self.robot.joint_params if self.robot.n_joints == 1 else None
+
+    @property
+    def friction(self) -> PlantFriction | None:
+        """Former field, kept for old callers (read-only): a one-link robot's friction law, None for Coulomb
+        friction of its own f_c, f_v (eq. 28) and for an arm (whose laws are `robot.friction`)."""
+        from .plants.choice import coulomb_or_law
+
+        return coulomb_or_law(self.robot) if self.robot.n_joints == 1 else None
+
+    @property
+    def arm(self) -> "ArmSetup | None":
+        """Former field, kept for old callers (read-only): an arm's `ArmSetup` (its table, the learners'
+        nominal model, the start pose, the design-rule PID); None for the single joint."""
+        if self.robot.n_joints == 1:
+            return None
+        return ArmSetup(self.robot.name, self.robot, self.model, self.start, self.controller,
+                        self.config["controller"]["gravity_in_feedforward"])
 
     def with_overrides(self, **changes: Any) -> "Experiment":
         """A copy with experiment/plant/output fields replaced (e.g. by CLI options), `config` kept in step."""
@@ -184,11 +202,10 @@ def _one_or_many(values: list[float]) -> Any:
     return values[0] if len(values) == 1 else values
 
 
-def _arm_setup(raw: dict, cfg: dict, T: float) -> tuple[ArmSetup, refs.Reference]:
+def _arm_setup(raw: dict, cfg: dict, T: float, params) -> tuple[ArmSetup, refs.Reference]:
     """The arm of `plant.robot`: its tables, the PID by the design rule, the reference; every key the single
     joint uses is an error here."""
     from .arm_control import cosine_reference, design_pid, quintic_reference, start_pose
-    from .robots import arm_params
 
     robot = cfg["plant"]["robot"]
     for key in _SINGLE_JOINT_PLANT:
@@ -200,7 +217,6 @@ def _arm_setup(raw: dict, cfg: dict, T: float) -> tuple[ArmSetup, refs.Reference
         raise ConfigError("controller.J_ff is the single joint's eq. 32; an arm's feed-forward is the inverse "
                           "dynamics of its nominal model (controller.mass_scale, payload); remove it")
     c, r = cfg["controller"], cfg["reference"]
-    params = arm_params(robot)
     n = params.n_joints
     try:
         nominal = params.with_model_error(_one_or_many(c["mass_scale"]) if c["mass_scale"] else 1.0, c["payload"])
@@ -516,6 +532,8 @@ def build(raw: dict[str, Any], *, base: Path | None = None) -> Experiment:
                                       sigma1=pl["sigma1"], sigma2=pl["sigma2"])
     except ConfigError as exc:
         raise ConfigError(f"plant.{exc}") from None
+    # the robot simulated: the arm's table (plant.robot), or the paper's joint as a one-link robot with its law
+    described = arm_params(robot) if robot else single_joint(joint.J, friction or Coulomb.from_joint(joint))
     drift = _drift(cfg["plant.drift"], drift_raw, pl, cfg["experiment"]["iterations"])
     c = cfg["controller"]
     controller = ControllerParams(c["kp"], c["kd"], c["T"], c["J_ff"], c["ki"])
@@ -570,7 +588,7 @@ def build(raw: dict[str, Any], *, base: Path | None = None) -> Experiment:
     r = cfg["reference"]
     arm = None
     if robot:
-        arm, reference = _arm_setup(raw, cfg, T)
+        arm, reference = _arm_setup(raw, cfg, T, described)
     else:
         try:
             if r["kind"] == "paper":
@@ -592,10 +610,10 @@ def build(raw: dict[str, Any], *, base: Path | None = None) -> Experiment:
     if not isinstance(approaches_raw, list) or not approaches_raw:
         raise ConfigError("approach must be one or more [[approach]] tables")
     approaches, resolved = [], []
-    model = feedforward = None  # the single joint: the plant's own model and the design's eq. 32
+    nominal = feedforward = None  # the single joint: the plant's own model and the design's eq. 32
     if arm is not None:  # the arm: its design-rule PID (`mjilc.arm_control.design_pid`), nominal model, inverse dynamics
-        controller, model, feedforward = arm.design, arm.nominal, arm.feedforward
-    context = LearningContext(T=T, N=reference.N, n_joints=reference.n_joints, model=joint if model is None else model,
+        controller, nominal, feedforward = arm.design, arm.nominal, arm.feedforward
+    context = LearningContext(T=T, N=reference.N, n_joints=reference.n_joints, model=joint if nominal is None else nominal,
                               controller=controller, injection="reference", start=reference.r[0], reference=reference)
     drive_limit = _drive_limit(pl, reference, joint, controller, arm)
     for i, a_raw in enumerate(approaches_raw):
@@ -637,10 +655,10 @@ def build(raw: dict[str, Any], *, base: Path | None = None) -> Experiment:
             del cfg["plant"][key]
     return Experiment(
         name=cfg["experiment"]["name"], iterations=cfg["experiment"]["iterations"], seed=cfg["experiment"]["seed"],
-        plant_kind=cfg["plant"]["kind"], joint=joint, friction=friction, mujoco=mujoco_settings, mjcf=mjcf, controller=controller,
+        plant_kind=cfg["plant"]["kind"], robot=described, mujoco=mujoco_settings, mjcf=mjcf, controller=controller,
         noise_variance=noise_variance, reference=reference, approaches=tuple(approaches),
-        outputs=dict(cfg["outputs"]), config=cfg, arm=arm, drift=drift, sensor=sensor, drive_limit=drive_limit,
-        cogging=cogging, delay=delay, model=model, feedforward=feedforward,
+        outputs=dict(cfg["outputs"]), config=cfg, start=arm.start if arm is not None else None, drift=drift,
+        sensor=sensor, drive_limit=drive_limit, cogging=cogging, delay=delay, model=nominal, feedforward=feedforward,
     )
 
 

@@ -17,10 +17,11 @@ import numpy as np
 
 from .. import __version__
 from ..config import Experiment
-from ..errors import ConfigError
+from ..errors import ConfigError, require
 from ..driver import Learner, LearningResult, Terminated, drive, held_signals, interrupts
 from ..outputs import output_path, prepare_output_dir, write_csv, write_json
-from ..plants import Coulomb, MujocoJoint, Plant, analytic_plant
+from ..plants import Plant, plant_for
+from ..plants.mujoco import ROBOT_ASSETS
 from ..progress import Progress
 
 PlantKind = Literal["mujoco", "analytic"]
@@ -28,52 +29,20 @@ PLANTS: tuple[PlantKind, ...] = ("mujoco", "analytic")
 
 
 def make_plant(exp: Experiment, kind: str) -> Plant:
-    """"analytic": the exact `AnalyticJoint` for Coulomb friction, else the `IntegratedJoint` reference;
-    "mujoco": `MujocoJoint` with the same friction. For an arm (`exp.arm`): `MujocoArm` with the
-    [plant.mujoco] settings, or the reference arm `ReferenceArm` (Pinocchio + exact stick-slip)."""
-    if exp.arm is not None:
-        from ..plants.arm import MujocoArm
-        from ..plants.reference_arm import ReferenceArm
-
-        if kind == "analytic":
-            return ReferenceArm(exp.arm.robot)
-        if kind == "mujoco":
-            return MujocoArm(exp.arm.robot, mjcf=exp.mjcf, settings=exp.mujoco)
-        raise ConfigError(f"plant must be one of {PLANTS}, got {kind!r}")
+    """A fresh plant of `exp.robot` for `kind` ("mujoco" or "analytic", `PLANTS`), with the experiment's
+    [plant.mujoco] settings, MJCF, drift, cogging, delay and drive limit: `mjilc.plants.plant_for`, which
+    chooses the class (the single joint: `MujocoJoint`, or the exact `AnalyticJoint` for Coulomb friction and
+    else `IntegratedJoint` / `LuGreJoint`; an arm: `MujocoArm`, or the reference arm `ReferenceArm`)."""
     if kind not in PLANTS:
         raise ConfigError(f"plant must be one of {PLANTS}, got {kind!r}")
-    if exp.drift is not None:
-        plant = drifting_plant(exp, kind)
-    elif kind == "analytic":
-        if exp.cogging is not None:  # no closed form with cogging: the integrated exact plant carries it
-            from ..plants.integrated import IntegratedJoint
-
-            plant = IntegratedJoint(exp.joint, exp.friction, cogging=exp.cogging)
-        else:
-            plant = analytic_plant(exp.joint, exp.friction)
-        if exp.delay:  # the exact plants' delay: a queue of torques (mjilc.plants.disturbances.DelayedDrive)
-            from ..plants.disturbances import DelayedDrive
-
-            plant = DelayedDrive(plant, exp.delay)
-    else:  # MuJoCo carries both natively (a cogging dcmotor, the motor's delay and nsample)
-        plant = MujocoJoint(exp.joint, settings=exp.mujoco, mjcf=exp.mjcf, friction=exp.friction,
-                            cogging=exp.cogging, delay=exp.delay, T=exp.controller.T)
-    if exp.drive_limit is not None:  # [plant] u_max: the drive clips the torque (mjilc.plants.drive)
-        from ..plants.drive import ClippedDrive
-
-        plant = ClippedDrive(plant, *exp.drive_limit)
-    return plant
+    return plant_for(exp.robot, kind, settings=exp.mujoco, mjcf=exp.mjcf, T=exp.controller.T, drift=exp.drift,
+                     cogging=exp.cogging, delay=exp.delay, drive_limit=exp.drive_limit)
 
 
 def drifting_plant(exp: Experiment, kind: str):
     """`mjilc.drift.DriftingPlant` around the plant of `kind`, its friction following `exp.drift`."""
-    from ..drift import DriftingPlant
-
-    if kind == "analytic":
-        build = lambda f: analytic_plant(exp.joint, f)  # noqa: E731
-    else:
-        build = lambda f: MujocoJoint(exp.joint, settings=exp.mujoco, mjcf=exp.mjcf, friction=f)  # noqa: E731
-    return DriftingPlant(build, plant_friction_of(exp), exp.drift)
+    require(exp.drift is not None, f"experiment {exp.name!r} has no [plant.drift]")
+    return plant_for(exp.robot, kind, settings=exp.mujoco, mjcf=exp.mjcf, drift=exp.drift)
 
 
 def drift_log(learners: list[Learner], n: int) -> dict[str, list[dict]]:
@@ -88,10 +57,8 @@ def write_drift_csv(path: Path, log: dict[str, list[dict]]) -> None:
 
 
 def plant_friction_of(exp: Experiment):
-    """The plant's friction model (Coulomb from `exp.joint` unless the file chose another)."""
-    if exp.arm is not None:
-        return exp.arm.params.friction
-    return exp.friction if exp.friction is not None else Coulomb.from_joint(exp.joint)
+    """The plant's friction: the robot's law per joint (`Robot.friction`), the one law itself for one joint."""
+    return exp.robot.drives[0].friction if exp.n_joints == 1 else exp.robot.friction  # (N,) edge: one law
 
 
 def true_friction(exp: Experiment):
@@ -124,6 +91,25 @@ def per_joint_csv_name(plant: str, primary: str, stem: str = "error_norms_per_jo
     return f"{stem}.csv" if plant == primary else f"{stem}_{plant}.csv"
 
 
+PER_JOINT_STEMS = ("error_norms_per_joint", "tool_path_error")  # a run's per-joint CSVs (n joints)
+
+
+def per_joint_outputs(exp: Experiment) -> bool:
+    """Whether a run writes the per-joint outputs (`PER_JOINT_STEMS` CSVs, the summary's per-joint and tool
+    path entries, its "arm" table): for n > 1 joints. The one joint's files keep their documented (N,) form,
+    error_norms.csv and the summary without them (the edge squeezes; docs/architecture.md)."""
+    return exp.n_joints > 1
+
+
+def _write_per_joint_csv(exp: Experiment, stem: str, path: Path, learners: list[Learner], n: int,
+                         cache: dict) -> None:
+    """One per-joint CSV of iterations 0 .. n - 1: `stem` "error_norms_per_joint" or "tool_path_error"."""
+    if stem == "error_norms_per_joint":
+        _write_per_joint(path, learners, n)
+    else:
+        write_csv(path, ["iteration", "approach", *TOOL_PATH_COLUMNS], _tool_path_rows(exp, learners, n, cache))
+
+
 def _write_per_joint(path: Path, learners: list[Learner], n: int) -> None:
     """error_norms_per_joint.csv: iteration, approach, joint (1-based), ||r_j - x_j||_2 [rad]."""
     rows = []
@@ -147,7 +133,7 @@ def _tool_path_rows(exp: Experiment, learners: list[Learner], n: int, cache: dic
             key = (L.approach.name, k)
             if key not in cache:
                 ep = L.episodes[k]
-                cache[key] = tool_path_error(exp.arm.params, ep.r, ep.x).summary()
+                cache[key] = tool_path_error(exp.robot, ep.r, ep.x).summary()
             rows.append([k, L.approach.name, *(cache[key][c] for c in TOOL_PATH_COLUMNS)])
     return rows
 
@@ -167,12 +153,12 @@ def approach_summary(res: LearningResult, exp: Experiment | None = None) -> dict
         "final_definition": "mean of ||r - x_k||_2 over the last 10 iterations (or all, if fewer)",
         "approach": res.approach.describe(),
     }
-    if exp is not None and exp.arm is not None and res.episodes:
+    if exp is not None and per_joint_outputs(exp) and res.episodes:
         from ..arm_control import tool_path_error
 
         last = res.episodes[-1]
         out["error_norms_per_joint_last"] = res.error_norms_per_joint[-1].tolist()
-        out["tool_path_error_last"] = tool_path_error(exp.arm.params, last.r, last.x).summary()
+        out["tool_path_error_last"] = tool_path_error(exp.robot, last.r, last.x).summary()
     if res.approach.learns_friction:
         # theta: one array for one joint, a tuple of one per joint for n joints
         per_joint = bool(res.estimates) and isinstance(res.estimates[0], tuple)
@@ -207,7 +193,7 @@ def check_convergence(exp: Experiment) -> list[tuple[str, Any]]:
 
     out = []
     cache: dict[tuple, Any] = {}
-    if exp.arm is not None:  # the lifted single-joint model does not describe an arm
+    if exp.n_joints > 1:  # the lifted model here is one axis's (`loop_model`); an arm's guard is not built yet
         return out
     for a in exp.approaches:
         if a.ilc_kind in ("gradient", "model-free", "constrained"):
@@ -297,6 +283,7 @@ def run_experiment(exp: Experiment, out: str | Path, *, force: bool = False, pla
     wall: dict[str, float] = {}
     drift_logs: dict[str, dict[str, list[dict]]] = {}
     status, message, done = "completed", "", 0
+    per_joint_stems = PER_JOINT_STEMS if per_joint_outputs(exp) else ()
     total = len(plants) * exp.iterations * len(exp.approaches)
     steps = 0
     written: list[str] = []
@@ -319,12 +306,10 @@ def run_experiment(exp: Experiment, out: str | Path, *, force: bool = False, pla
                          plant_kind: str = plant_kind, tool_cache: dict = tool_cache) -> None:
                 if exp.outputs["csv"]:
                     _write_norms(csv_path, learners, k + 1)
-                    if exp.arm is not None:
-                        _write_per_joint(output_path(folder, per_joint_csv_name(plant_kind, plants[0])), learners,
-                                         k + 1)
-                        write_csv(output_path(folder, per_joint_csv_name(plant_kind, plants[0], "tool_path_error")),
-                                  ["iteration", "approach", *TOOL_PATH_COLUMNS],
-                                  _tool_path_rows(exp, learners, k + 1, tool_cache))
+                    for stem in per_joint_stems:
+                        _write_per_joint_csv(exp, stem, output_path(folder, per_joint_csv_name(plant_kind, plants[0],
+                                                                                               stem)),
+                                             learners, k + 1, tool_cache)
 
             outcome = drive(learners, exp.iterations, on_trial=on_trial, on_round=on_round,
                             what=f"on the {plant_kind} plant", batch=batch, threads=threads)
@@ -340,9 +325,7 @@ def run_experiment(exp: Experiment, out: str | Path, *, force: bool = False, pla
             wall[plant_kind] = time.perf_counter() - t_plant
             if exp.outputs["csv"] and done:
                 written.append(csv_path.name)
-                if exp.arm is not None:
-                    written += [per_joint_csv_name(plant_kind, plants[0], stem)
-                                for stem in ("error_norms_per_joint", "tool_path_error")]
+                written += [per_joint_csv_name(plant_kind, plants[0], stem) for stem in per_joint_stems]
             if status != "completed":
                 break
         progress.close()
@@ -405,14 +388,14 @@ def _write_outputs(exp: Experiment, folder: Path, results: dict[str, dict[str, L
         from .. import plots
 
         plots.experiment_figures(results, plants, folder, done, name=exp.name, reference=exp.reference,
-                                 robot=exp.arm.params if exp.arm is not None else None,
+                                 robot=exp.robot,
                                  true_friction=true_friction(exp), fig5_pair=fig5_pair(list(primary), exp.approaches))
     if exp.outputs["rerun"]:
         from .. import record
 
         config, recording_id = {**exp.config, "plant_run": plants[0]}, f"{exp.name}-seed{exp.seed}"
-        if exp.arm is not None:  # the arm's recording shows its bodies, stepped through the MuJoCo plant
-            record.write_arm_recording(output_path(folder, rrd), primary, exp.arm.params, config=config,
+        if exp.n_joints > 1:  # the arm's recording shows its bodies, stepped through the MuJoCo plant
+            record.write_arm_recording(output_path(folder, rrd), primary, exp.robot, config=config,
                                        recording_id=recording_id, plant=make_plant(exp, "mujoco"))
         else:
             record.write_recording(output_path(folder, rrd), primary, true_friction=true_friction(exp), config=config,
@@ -435,14 +418,14 @@ def _summary(exp: Experiment, plants: tuple[str, ...], results: dict[str, dict[s
         "plant_friction": plant_friction_of(exp).describe(),
         "plant_settings": {"mujoco": {"version": versions()["mujoco"], **exp.mujoco.as_dict(),
                                       "mjcf": str(exp.mjcf) if exp.mjcf else
-                                      f"bundled:assets/{exp.robot or 'robot_joint'}.xml"}},
+                                      f"bundled:assets/{ROBOT_ASSETS[exp.robot.name]}"}},
         "results": {p: {name: approach_summary(r, exp) for name, r in res.items()} for p, res in results.items()},
         "convergence_guard": {name: report.as_dict(timing=False) for name, report in guard},
         "versions": versions(),
         "wall_time_s": {**wall, "total": time.perf_counter() - start,
                         "convergence_guard": sum(r.wall_time_s for r in {id(r): r for _, r in guard}.values())},
     }
-    if exp.arm is not None:
+    if per_joint_outputs(exp):
         summary["arm"] = exp.arm.describe()
     if len(results) == 2:
         a, b = results[plants[0]], results[plants[1]]
@@ -450,7 +433,7 @@ def _summary(exp: Experiment, plants: tuple[str, ...], results: dict[str, dict[s
     return summary
 
 
-__all__ = ["ARM_FIGURES", "PLANTS", "PlantKind", "TOOL_PATH_COLUMNS", "Terminated", "approach_summary", "check_convergence",
+__all__ = ["ARM_FIGURES", "PER_JOINT_STEMS", "PLANTS", "PlantKind", "TOOL_PATH_COLUMNS", "Terminated", "approach_summary", "check_convergence",
            "drift_log", "drifting_plant", "fig5_pair", "learners_for", "make_plant", "norms_csv_name",
-           "per_joint_csv_name", "plant_agreement", "plant_friction_of", "run_experiment", "sigterm_as_interrupt",
+           "per_joint_csv_name", "per_joint_outputs", "plant_agreement", "plant_friction_of", "run_experiment", "sigterm_as_interrupt",
            "simulate", "true_friction", "versions", "write_drift_csv"]

@@ -9,6 +9,7 @@ from ..core import Plant
 from ..params import JointParams
 from .analytic import AnalyticJoint
 from .arm import MujocoArm, MujocoPlant
+from .choice import PLANT_KINDS, plant_for
 from ..model.friction import (
     AsymmetricCoulomb,
     Coulomb,
@@ -43,5 +44,5 @@ def analytic_plant(params: JointParams = JointParams(), friction: PlantFriction 
 
 
 __all__ = ["AnalyticJoint", "AsymmetricCoulomb", "Coulomb", "IntegratedJoint", "LuGre", "LuGreJoint", "MujocoArm",
-           "MujocoJoint", "MujocoPlant", "PerJointFriction", "Plant", "PlantFriction", "ReferenceArm", "StickSlipArm", "Stribeck", "analytic_plant",
-           "plant_friction"]
+           "MujocoJoint", "MujocoPlant", "PLANT_KINDS", "PerJointFriction", "Plant", "PlantFriction", "ReferenceArm", "StickSlipArm", "Stribeck", "analytic_plant",
+           "plant_for", "plant_friction"]
