@@ -190,6 +190,51 @@ class ArmSetup:
 _SINGLE_JOINT_PLANT = ("J", "fc", "fv", "friction", "fs", "vs", "fc_pos", "fc_neg", "sigma0", "sigma1", "sigma2")
 _ARM_CONTROLLER = ("bandwidth", "damping_ratio", "gravity_in_feedforward", "integral_scale", "mass_scale", "payload")
 _ARM_REFERENCE = ("amplitudes", "start_pose")
+_AN_ARM = "set plant.robot = \"puma560\" or \"two_link\", or remove it"
+
+
+def _given_key(table: str, key: str):
+    return lambda raw, cfg: key in _given(raw, table)
+
+
+# Which keys a robot may carry (`_check_robot_keys`): (what the key is, is it given, the message's fix). The one-link
+# robot's description in [plant] (J, its friction law, drift, cogging, delay, drive limit, eq. 32's J_ff, the
+# reference's amplitude) is foreign to an arm's table; the table's model error, design rule, poses and per-joint
+# noise are foreign to a one-link robot.
+_ONE_LINK_KEYS = (
+    *((f"plant.{k}", _given_key("plant", k), "is for the single joint; an arm (plant.robot = \"{robot}\") takes its "
+       "masses, gears and friction from its table; remove it") for k in _SINGLE_JOINT_PLANT),
+    ("controller.J_ff", _given_key("controller", "J_ff"), "is the single joint's eq. 32; an arm's feed-forward is "
+     "the inverse dynamics of its nominal model (controller.mass_scale, payload); remove it"),
+    ("reference.amplitude", lambda raw, cfg: cfg["reference"]["kind"] == "paper" and "amplitude" in
+     _given(raw, "reference"), "is the single joint's; an arm takes reference.amplitudes (one per joint, {n} for "
+     "{robot})"),
+    *((f"reference.{k}", (lambda k: lambda raw, cfg: cfg["reference"]["kind"] == "point_to_point" and
+                          k in _given(raw, "reference"))(k),
+       "is the single joint's; an arm moves by reference.amplitudes from reference.start_pose")
+      for k in ("distance", "start")),
+    ("plant.drift", lambda raw, cfg: cfg["plant.drift"]["kind"] != "none",
+     "is for the single joint; remove [plant.drift] or plant.robot = \"{robot}\""),
+    ("plant.cogging and plant.delay", lambda raw, cfg: bool(cfg["plant"]["cogging"] or cfg["plant"]["delay"] or
+                                                          cfg["plant"]["delay_time"] is not None),
+     "are the single joint's; remove them or plant.robot = \"{robot}\""),
+    ("plant.u_max", lambda raw, cfg: cfg["plant"]["u_min"] is not None or cfg["plant"]["u_max"] is not None,
+     "is the single joint's drive limit; remove it or plant.robot = \"{robot}\""),
+)
+_TABLE_KEYS = (
+    *((f"{t}.{k}", _given_key(t, k), "is for an arm; " + _AN_ARM) for t, keys in
+      (("controller", _ARM_CONTROLLER), ("reference", _ARM_REFERENCE)) for k in keys),
+    ("noise.per_joint", lambda raw, cfg: bool(cfg["noise"]["per_joint"]),
+     "is for an arm; set plant.robot, or give noise.variance"),
+)
+
+
+def _check_robot_keys(robot, raw: dict, cfg: dict) -> None:
+    """Every key the file gives must be one `robot` carries: ConfigError naming the first foreign one."""
+    foreign = _ONE_LINK_KEYS if robot.n_joints > 1 else _TABLE_KEYS  # the one choice: a table, or a [plant] joint
+    for what, given, fix in foreign:
+        if given(raw, cfg):
+            raise ConfigError(f"{what} {fix.format(robot=robot.name, n=robot.n_joints)}")
 
 
 def _given(raw: dict, table: str) -> dict:
@@ -208,14 +253,7 @@ def _arm_setup(raw: dict, cfg: dict, T: float, params) -> tuple[ArmSetup, refs.R
     from .arm_control import cosine_reference, design_pid, quintic_reference, start_pose
 
     robot = cfg["plant"]["robot"]
-    for key in _SINGLE_JOINT_PLANT:
-        if key in _given(raw, "plant"):
-            raise ConfigError(f"plant.{key} is for the single joint; an arm (plant.robot = \"{robot}\") takes its "
-                              "masses, gears and friction from its table; remove it")
-    c_raw, r_raw = _given(raw, "controller"), _given(raw, "reference")
-    if "J_ff" in c_raw:
-        raise ConfigError("controller.J_ff is the single joint's eq. 32; an arm's feed-forward is the inverse "
-                          "dynamics of its nominal model (controller.mass_scale, payload); remove it")
+    c_raw = _given(raw, "controller")
     c, r = cfg["controller"], cfg["reference"]
     n = params.n_joints
     try:
@@ -233,15 +271,8 @@ def _arm_setup(raw: dict, cfg: dict, T: float, params) -> tuple[ArmSetup, refs.R
                             ki=[k * c["integral_scale"] for k in design.ki])
     amps = _one_or_many(r["amplitudes"]) if r["amplitudes"] else None
     if r["kind"] == "paper":
-        if "amplitude" in r_raw:
-            raise ConfigError(f"reference.amplitude is the single joint's; an arm takes reference.amplitudes "
-                              f"(one per joint, {n} for {robot})")
         reference = cosine_reference(params, q0, amplitude=amps, period=r["period"], duration=r["duration"], T=T)
     elif r["kind"] == "point_to_point":
-        for key in ("distance", "start"):
-            if key in r_raw:
-                raise ConfigError(f"reference.{key} is the single joint's; an arm moves by reference.amplitudes "
-                                  "from reference.start_pose")
         reference = quintic_reference(params, q0, amplitude=amps, move_time=r["move_time"], dwell=r["dwell"], T=T)
     else:
         raise ConfigError('reference.kind = "csv" is for the single joint; an arm takes "paper" (cosine per joint) '
@@ -351,9 +382,6 @@ def _drift(d: dict[str, Any], given: Any, plant: dict[str, Any], iterations: int
                               f"{', '.join(uses) or 'nothing'})")
     if kind == "none":
         return None
-    if plant.get("robot"):
-        raise ConfigError(f"plant.drift is for the single joint; remove [plant.drift] or plant.robot = "
-                          f"\"{plant['robot']}\"")
     if plant["friction"] not in ("coulomb", "stribeck"):
         raise ConfigError(f"plant.drift needs plant.friction = \"coulomb\" or \"stribeck\", got "
                           f"\"{plant['friction']}\"; remove [plant.drift] or change the friction")
@@ -390,11 +418,12 @@ def _check_approaches_run(approaches, T: float, N: int) -> None:
                                   f"{exc}") from None
 
 
-def _check_magnitudes(reference, controller: ControllerParams, joint: JointParams, kind: str,
-                      sensor: Sensor, plant: dict[str, Any]) -> None:
-    """The reference, the friction levels, the PD's answer to the noise and the inertia feed-forward (eq. 32)
-    within MAX_ANGLE and MAX_TORQUE: past them the loop's torques overflow to inf mid-run ("torque must be
-    finite", naming no key), or MuJoCo meets a control past its 1e10 limit and resets the simulation."""
+def _check_magnitudes(reference, controller: ControllerParams, robot, kind: str, sensor: Sensor,
+                      plant: dict[str, Any], *, eq32: bool) -> None:
+    """The reference, the friction levels, the PD's answer to the noise and, for eq. 32 (`eq32`), the inertia
+    feed-forward within MAX_ANGLE and MAX_TORQUE, for any number of joints (the largest over joints): past them
+    the loop's torques overflow to inf mid-run ("torque must be finite", naming no key), or MuJoCo meets a
+    control past its 1e10 limit and resets the simulation."""
     import numpy as np
 
     for key in ("fc", "fs", "fc_pos", "fc_neg"):
@@ -402,7 +431,7 @@ def _check_magnitudes(reference, controller: ControllerParams, joint: JointParam
             raise ConfigError(f"plant.{key} = {plant[key]!r} N m is above the bound of {MAX_TORQUE:g} N m on torques "
                               "(MuJoCo treats values past 1e10 as an instability and resets the simulation)")
     keys = {"paper": "reference.amplitude", "point_to_point": "reference.distance / reference.start",
-            "csv": "reference.file"}[kind]
+            "csv": "reference.file"}[kind] if robot.n_joints == 1 else "reference.amplitudes / start_pose"
     r = np.asarray(reference.r, dtype=float)
     peak = float(np.max(np.abs(r)))
     if peak > MAX_ANGLE:
@@ -410,7 +439,8 @@ def _check_magnitudes(reference, controller: ControllerParams, joint: JointParam
                           f"check {keys} (radians)")
     # the PD's answer to the measurement: (|K_P| + 2 |K_D|/T) times 5 standard deviations of eq. 30's noise, or
     # times an encoder's error bound q (1/2 + 5 noise_counts) (`Sensor.noise_torque`, docs/sensors.md)
-    noise_torque = sensor.noise_torque(controller.kp, controller.kd / controller.T)
+    noise_torque = sensor.noise_torque(float(np.max(np.abs(controller.kp))),
+                                       float(np.max(np.abs(np.divide(controller.kd, controller.T)))), robot.n_joints)
     if not noise_torque <= MAX_TORQUE:
         if isinstance(sensor, Encoder):
             raise ConfigError(f"sensor counts_per_rev = {sensor.counts_per_rev!r} (quantum {sensor.quanta(1)[0]:.3g} "
@@ -419,7 +449,9 @@ def _check_magnitudes(reference, controller: ControllerParams, joint: JointParam
         raise ConfigError(f"noise.variance = {sensor.variance!r} rad^2 makes the PD's torque reach ~{noise_torque:.3g} N m "
                           f"(5 standard deviations), above the bound of {MAX_TORQUE:g} N m; the paper's is "
                           f"{PAPER_NOISE_VARIANCE!r}")
-    J_ff = controller.feedforward_inertia(joint)
+    if not eq32:  # an arm's inverse dynamics: its torque is the nominal model's, bounded by its design
+        return
+    J_ff = controller.feedforward_inertia(robot.joint_params)
     with np.errstate(over="ignore", invalid="ignore"):
         ff = float(np.max(np.abs(J_ff * np.diff(r, 2)))) / controller.T**2 if r.size >= 3 else 0.0
     if not ff <= MAX_TORQUE:
@@ -513,12 +545,6 @@ def build(raw: dict[str, Any], *, base: Path | None = None) -> Experiment:
         cfg[name] = _table(name, raw.get(name, {}), SCHEMA[name])
 
     robot = cfg["plant"]["robot"]
-    if not robot:
-        for table, keys in (("controller", _ARM_CONTROLLER), ("reference", _ARM_REFERENCE)):
-            for key in keys:
-                if key in _given(raw, table):
-                    raise ConfigError(f"{table}.{key} is for an arm; set plant.robot = \"puma560\" or \"two_link\", "
-                                      "or remove it")
     joint = JointParams(cfg["plant"]["J"], cfg["plant"]["fc"], cfg["plant"]["fv"])
     pl = cfg["plant"]
     friction = None
@@ -534,10 +560,11 @@ def build(raw: dict[str, Any], *, base: Path | None = None) -> Experiment:
         raise ConfigError(f"plant.{exc}") from None
     # the robot simulated: the arm's table (plant.robot), or the paper's joint as a one-link robot with its law
     described = arm_params(robot) if robot else single_joint(joint.J, friction or Coulomb.from_joint(joint))
+    _check_robot_keys(described, raw, cfg)
     drift = _drift(cfg["plant.drift"], drift_raw, pl, cfg["experiment"]["iterations"])
     c = cfg["controller"]
     controller = ControllerParams(c["kp"], c["kd"], c["T"], c["J_ff"], c["ki"])
-    cogging, delay = _disturbances(pl, controller, robot)
+    cogging, delay = _disturbances(pl, controller)
     if drift is not None and (cogging is not None or delay):
         raise ConfigError("plant.drift with plant.cogging or plant.delay is not supported (the drifting plant "
                           "rebuilds the joint each trial); remove one")
@@ -586,9 +613,10 @@ def build(raw: dict[str, Any], *, base: Path | None = None) -> Experiment:
                 raise ConfigError(f"{where}: {exc}") from None
 
     r = cfg["reference"]
-    arm = None
-    if robot:
+    start = nominal = feedforward = None  # the single joint: the plant's own model and the design's eq. 32
+    if robot:  # the arm: its design-rule PID (`mjilc.arm_control.design_pid`), nominal model, inverse dynamics
         arm, reference = _arm_setup(raw, cfg, T, described)
+        controller, nominal, feedforward, start = arm.design, arm.nominal, arm.feedforward, arm.start
     else:
         try:
             if r["kind"] == "paper":
@@ -598,7 +626,7 @@ def build(raw: dict[str, Any], *, base: Path | None = None) -> Experiment:
                                                 dwell=r["dwell"], start=r["start"])
         except ConfigError as exc:  # the messages start with the parameter's name: give it its table
             raise ConfigError(f"reference.{exc}") from None
-    if r["kind"] == "csv" and arm is None:
+    if r["kind"] == "csv":  # (an arm's reference kind is refused by `_arm_setup`)
         if not r["file"]:
             raise ConfigError('reference.file is required when reference.kind = "csv"; give a CSV with columns t, r')
         try:
@@ -610,12 +638,9 @@ def build(raw: dict[str, Any], *, base: Path | None = None) -> Experiment:
     if not isinstance(approaches_raw, list) or not approaches_raw:
         raise ConfigError("approach must be one or more [[approach]] tables")
     approaches, resolved = [], []
-    nominal = feedforward = None  # the single joint: the plant's own model and the design's eq. 32
-    if arm is not None:  # the arm: its design-rule PID (`mjilc.arm_control.design_pid`), nominal model, inverse dynamics
-        controller, nominal, feedforward = arm.design, arm.nominal, arm.feedforward
     context = LearningContext(T=T, N=reference.N, n_joints=reference.n_joints, model=joint if nominal is None else nominal,
                               controller=controller, injection="reference", start=reference.r[0], reference=reference)
-    drive_limit = _drive_limit(pl, reference, joint, controller, arm)
+    drive_limit = _drive_limit(pl, reference, joint, controller)
     for i, a_raw in enumerate(approaches_raw):
         ap, entry = _approach(f"approach[{i}]", a_raw, reference.N, T, base, context)
         approaches.append(ap)
@@ -631,24 +656,21 @@ def build(raw: dict[str, Any], *, base: Path | None = None) -> Experiment:
     cfg["approach"] = resolved
     noise_variance: Any = cfg["noise"]["variance"]
     per_joint = cfg["noise"]["per_joint"]
-    if per_joint:
-        if arm is None:
-            raise ConfigError("noise.per_joint is for an arm; set plant.robot, or give noise.variance")
-        n = arm.params.n_joints
+    if per_joint:  # (an arm's: `_check_robot_keys`)
+        n = described.n_joints
         if len(per_joint) != n or min(per_joint) < 0:
             raise ConfigError(f"noise.per_joint = {per_joint!r} rad^2 must be {n} variances >= 0 (one per joint of "
-                              f"{arm.robot})")
+                              f"{described.name})")
         noise_variance = tuple(per_joint)
-    sensor = _sensor(raw, cfg, noise_variance, arm)
-    noise_variance = sensor.noise_variance(1 if arm is None else arm.params.n_joints)
+    sensor = _sensor(raw, cfg, noise_variance, described)
+    noise_variance = sensor.noise_variance(described.n_joints)
     sensor_config = cfg.pop("sensor")
     if _given(raw, "sensor") or isinstance(sensor, Encoder):  # (absent and Gaussian: the file's [noise], as before)
         cfg["sensor"] = sensor_config
     _check_approaches_run(approaches, T, reference.N)
-    if arm is None:  # the single joint's PD and eq. 32; an arm's gains are checked by its design rule
-        _check_magnitudes(reference, controller, joint, r["kind"], sensor, cfg["plant"])
+    _check_magnitudes(reference, controller, described, r["kind"], sensor, cfg["plant"], eq32=feedforward is None)
     if cfg["controller"]["J_ff"] is None:
-        cfg["controller"]["J_ff"] = "plant J" if arm is None else "inverse dynamics"
+        cfg["controller"]["J_ff"] = "plant J" if feedforward is None else "inverse dynamics"
     check_resources(reference.N, cfg["experiment"]["iterations"], approaches, controller=controller, joint=joint)
     for key in _DISTURBANCE_KEYS:  # absent from the resolved file at their defaults: earlier summaries stay as they were
         if cfg["plant"].get(key) == SCHEMA["plant"][key].default:
@@ -657,25 +679,25 @@ def build(raw: dict[str, Any], *, base: Path | None = None) -> Experiment:
         name=cfg["experiment"]["name"], iterations=cfg["experiment"]["iterations"], seed=cfg["experiment"]["seed"],
         plant_kind=cfg["plant"]["kind"], robot=described, mujoco=mujoco_settings, mjcf=mjcf, controller=controller,
         noise_variance=noise_variance, reference=reference, approaches=tuple(approaches),
-        outputs=dict(cfg["outputs"]), config=cfg, start=arm.start if arm is not None else None, drift=drift,
+        outputs=dict(cfg["outputs"]), config=cfg, start=start, drift=drift,
         sensor=sensor, drive_limit=drive_limit, cogging=cogging, delay=delay, model=nominal, feedforward=feedforward,
     )
 
 
-def _sensor(raw: dict[str, Any], cfg: dict[str, Any], noise_variance: Any, arm: "ArmSetup | None") -> Sensor:
+def _sensor(raw: dict[str, Any], cfg: dict[str, Any], noise_variance: Any, robot) -> Sensor:
     """The joints' sensor: [sensor] if given (its kind's keys only), else [noise] (the Gaussian sensor's former
     table) if given, else the robot's own (`Robot.sensor`: the single joint's eq. 30, the PUMA 560's encoders).
     `cfg["sensor"]` is filled in with what was resolved."""
     import numpy as np
 
     s, given = cfg["sensor"], _given(raw, "sensor")
-    n = 1 if arm is None else arm.params.n_joints
+    n = robot.n_joints
     if given and _given(raw, "noise"):
         raise ConfigError("give [sensor] or its former table [noise], not both; e.g. [sensor] kind = \"noise\", "
                           "variance = [2.5e-5]")
     if given and not s["kind"]:
         raise ConfigError('sensor.kind is required with [sensor]: "noise" (eq. 30) or "encoder"')
-    own = arm.params.sensor if arm is not None else GaussianNoise()
+    own = robot.sensor
     kind = s["kind"] or ("noise" if _given(raw, "noise") or not isinstance(own, Encoder) else "encoder")
     foreign = ("counts_per_rev", "counts_per_degree", "noise_counts") if kind == "noise" else ("variance",)
     for key in foreign:
@@ -724,13 +746,10 @@ def _sensor(raw: dict[str, Any], cfg: dict[str, Any], noise_variance: Any, arm: 
 _DISTURBANCE_KEYS = ("u_max", "u_min", "cogging", "cogging_gear", "delay", "delay_time")  # [plant]: drive limit and disturbances (docs/disturbances.md)
 
 
-def _disturbances(pl: dict[str, Any], controller: ControllerParams, robot: str):
+def _disturbances(pl: dict[str, Any], controller: ControllerParams):
     """[plant] cogging, cogging_gear, delay, delay_time -> (Cogging or None, delay in samples)."""
     from .plants.disturbances import Cogging
 
-    if robot and (pl["cogging"] or pl["delay"] or pl["delay_time"] is not None):
-        raise ConfigError(f"plant.cogging and plant.delay are the single joint's; remove them or plant.robot = "
-                          f"\"{robot}\"")
     cogging = None
     if pl["cogging"]:
         if pl["friction"] == "lugre":
@@ -754,7 +773,7 @@ def _disturbances(pl: dict[str, Any], controller: ControllerParams, robot: str):
     return cogging, int(delay)
 
 
-def _drive_limit(pl: dict[str, Any], reference, joint: JointParams, controller: ControllerParams, arm):
+def _drive_limit(pl: dict[str, Any], reference, joint: JointParams, controller: ControllerParams):
     """[plant] u_min, u_max -> (u_min, u_max) [N m] or None, refused when it excludes the torque the reference's
     feed-forward needs (eq. 32's inertia term + the model's friction at r', `feedforward_need`): the drive
     could then not follow r even with perfect learning."""
@@ -766,8 +785,6 @@ def _drive_limit(pl: dict[str, Any], reference, joint: JointParams, controller: 
     limits = drive_limits(pl["u_min"], pl["u_max"])
     if limits is None:
         return None
-    if arm is not None:
-        raise ConfigError(f"plant.u_max is the single joint's drive limit; remove it or plant.robot = \"{arm.robot}\"")
     need = feedforward_need(reference, joint, controller)
     for side, i, bound in (("u_max", int(np.argmax(need)), limits[1]), ("u_min", int(np.argmin(need)), limits[0])):
         v = float(need[i])
