@@ -124,7 +124,7 @@ ARRAY_FIELDS = ("t", "r", "x", "y", "e", "velocity", "u", "u_fb", "u_I", "u_ff",
 
 def signal(name: str, value: Any, N: int, n: int = 1) -> np.ndarray:
     """`value` as a float array of shape (N,) for n = 1 or (N, n) (zeros for None), or `ConfigError` naming
-    `name`. For n > 1 an (N,) value is not broadcast: every joint's signal is explicit."""
+    `name`. For several joints an (N,) value is not broadcast: every joint's signal is explicit."""
     shape = (N,) if n == 1 else (N, n)
     if value is None:
         return np.zeros(shape)

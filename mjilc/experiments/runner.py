@@ -96,7 +96,7 @@ PER_JOINT_STEMS = ("error_norms_per_joint", "tool_path_error")  # a run's per-jo
 
 def per_joint_outputs(exp: Experiment) -> bool:
     """Whether a run writes the per-joint outputs (`PER_JOINT_STEMS` CSVs, the summary's per-joint and tool
-    path entries, its "arm" table): for n > 1 joints. The one joint's files keep their documented (N,) form,
+    path entries, its "arm" table): for more than one joint. The one joint's files keep their documented (N,) form,
     error_norms.csv and the summary without them (the edge squeezes; docs/architecture.md)."""
     return exp.n_joints > 1
 
