@@ -24,7 +24,7 @@ from .approach import KINDS, PRESETS, Approach, ILCSpec, LearningContext, import
 from .sensors import PAPER_NOISE_VARIANCE, Encoder, GaussianNoise, Sensor
 from .params import ControllerDesign, ControllerParams, JointParams
 from .model.friction import Coulomb, PlantFriction, plant_friction
-from .robots import arm_params, single_joint
+from .robots import Robot, arm_params, single_joint
 from .plants.mujoco import LUGRE_SETTINGS, MujocoSettings
 from .stability import check_loop
 from .schema import PAPER_APPROACHES, SCHEMA, Key, _A, _show, _suggest, _table, check_value, schema_markdown
@@ -50,7 +50,7 @@ class Experiment:
     iterations: int
     seed: int
     plant_kind: str
-    robot: Any  # the `mjilc.robots.Robot` simulated: `single_joint(J, law)` or an arm's table (plant.robot)
+    robot: Robot  # the `mjilc.robots.Robot` simulated: `single_joint(J, law)` or an arm's table (plant.robot)
     mujoco: MujocoSettings
     mjcf: Path | None
     controller: ControllerDesign  # the robot's controller: the paper's PD/PID (eq. 31), or an arm's design-rule PID
