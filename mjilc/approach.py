@@ -171,7 +171,7 @@ class FrictionLearner:
     def _estimate(self, Phi: np.ndarray, u_p: np.ndarray, theta_prev, basis=None) -> np.ndarray:
         first = theta_prev is None
         prev = np.zeros(Phi.shape[1]) if first else theta_prev
-        W1 = self.W1 if basis is None else fr.penalised(self.W1, basis, Phi, V=self.V)  # H5 hook (issue 31): B-spline
+        W1 = self.W1 if basis is None else fr.penalised(self.W1, basis, Phi, V=self.V)  # B-spline
         return fr.estimate(Phi, u_p, prev, V=self.V, W1=W1, W2=self.W2_of(Phi, first))  # smoothness, docs/recordings.md
 
     def feedforward(self, reference, theta) -> np.ndarray:
