@@ -44,8 +44,8 @@ import scipy.sparse as sp
 from .controllers import inertia_feedforward
 from .errors import ConfigError, finite, require
 from .ilc import ConventionalILC
-from .lifted import LoopModel, loop_model
-from .loop import INJECTIONS, signal
+from .lifted import LoopModel, pd_loop_model
+from .loop import signal
 from .params import ControllerParams, JointParams
 from .reference import Reference
 
@@ -190,16 +190,7 @@ class ConstrainedILC:
                 f"N must be an integer >= 2 samples, got {N!r}")
         require(n_joints == 1, f"ConstrainedILC is for one joint, got n_joints = {n_joints!r}; for an arm build one "
                                "per axis on that axis's loop model")
-        require(isinstance(model, JointParams), f"model must be a JointParams (the learner's joint), got "
-                                                f"{type(model).__name__}")
-        controller = ControllerParams(T=T) if controller is None else controller
-        require(isinstance(controller, ControllerParams), "controller must be a ControllerParams (the paper's PD), "
-                                                          f"got {type(controller).__name__}")
-        require(controller.ki == 0, f"ConstrainedILC's loop model is the PD's; controller.ki = {controller.ki!r} "
-                                    "N m/(rad s) is not supported; use ki = 0")
-        require(abs(controller.T - T) <= 1e-12 * T, f"controller.T = {controller.T!r} s differs from T = {T!r} s; "
-                                                    "give the loop's sample time")
-        require(injection in INJECTIONS, f"injection must be one of {INJECTIONS}, got {injection!r}")
+        controller, loop = pd_loop_model(model, controller, injection, T, who="ConstrainedILC")
         weights = {}
         for key, value in (("q", q), ("r1", r1), ("r2", r2)):
             w = finite(key, value)
@@ -224,7 +215,7 @@ class ConstrainedILC:
         # the measured total input's zero-phase low-pass before it enters the prediction (None: as measured)
         self._smoother = None if base_cutoff is None else ConventionalILC(T=T, cutoff=base_cutoff, order=2)
         self.base_cutoff = None if base_cutoff is None else self._smoother.cutoff
-        self.loop: LoopModel = loop_model(model, controller, injection)
+        self.loop: LoopModel = loop
         g0, g1 = controller.kp + controller.kd / T, controller.kd / T
         self.D_z = np.array([-g0, 0.0, -g1])
         self.D_a = g0 if injection == "reference" else 1.0

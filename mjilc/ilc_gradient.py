@@ -37,8 +37,8 @@ import numpy as np
 
 from .errors import finite, require
 from .guard import GuardReport, sigma_max
-from .lifted import LoopModel, loop_model
-from .loop import INJECTIONS, PAPER_NOISE_VARIANCE, signal
+from .lifted import LoopModel, pd_loop_model
+from .loop import PAPER_NOISE_VARIANCE, signal
 from .params import ControllerParams, JointParams
 from .reference import Reference
 
@@ -80,20 +80,15 @@ def lifted_sigma_max(model: LoopModel, N: int) -> tuple[float, bool]:
     return sigma, converged
 
 
-def _model(model: Any, controller: ControllerParams | None, injection: str, T: float) -> LoopModel:
+def _model(model: Any, controller: ControllerParams | None, injection: str, T: float, who: str) -> LoopModel:
+    """The learner's loop model: a `LoopModel` as given (its T checked), or the PD loop of a `JointParams` by
+    `mjilc.lifted.pd_loop_model` (the design checks shared with `ConstrainedILC`)."""
     if isinstance(model, LoopModel):
         require(abs(model.T - T) <= 1e-12 * T, f"the model's T = {model.T!r} s differs from T = {T!r} s")
         return model
     require(isinstance(model, JointParams), f"model must be a JointParams (the learner's joint) or a LoopModel, got "
                                             f"{type(model).__name__}")
-    controller = ControllerParams(T=T) if controller is None else controller
-    require(isinstance(controller, ControllerParams), "controller must be a ControllerParams (the paper's PD), got "
-                                                      f"{type(controller).__name__}")
-    require(controller.ki == 0, f"the lifted loop model is the PD's; controller.ki = {controller.ki!r} N m/(rad s) "
-                                "is not supported; use ki = 0")
-    require(abs(controller.T - T) <= 1e-12 * T, f"controller.T = {controller.T!r} s differs from T = {T!r} s")
-    require(injection in INJECTIONS, f"injection must be one of {INJECTIONS}, got {injection!r}")
-    return loop_model(model, controller, injection)
+    return pd_loop_model(model, controller, injection, T, who=who)[1]
 
 
 def _check_common(T: Any, N: Any, n_joints: Any, who: str) -> tuple[float, int]:
@@ -138,7 +133,7 @@ class GradientILC:
                  beta: float | None = None) -> None:
         self.T, self.N = _check_common(T, N, n_joints, "GradientILC")
         self.n_joints, self.injection = 1, injection
-        self.loop = _model(model, controller, injection, self.T)
+        self.loop = _model(model, controller, injection, self.T, "GradientILC")
         t0 = time.perf_counter()
         self.sigma_max, converged = lifted_sigma_max(self.loop, self.N)
         self.beta, bs2 = _step(beta, self.sigma_max, converged, "GradientILC")
@@ -197,7 +192,7 @@ class ModelFreeILC:
             self.beta = finite("beta", beta)
             require(self.beta > 0, f"beta must be > 0, got {self.beta!r}")
         else:
-            loop = _model(model, controller, injection, self.T)
+            loop = _model(model, controller, injection, self.T, "ModelFreeILC")
             t0 = time.perf_counter()
             self.sigma_max, converged = lifted_sigma_max(loop, self.N)
             self.beta, bs2 = _step(beta, self.sigma_max, converged, "ModelFreeILC")

@@ -26,7 +26,7 @@ import numpy as np
 from scipy.linalg import expm, toeplitz
 from scipy.signal import lfilter, ss2tf
 
-from .errors import require
+from .errors import finite, require
 from .loop import INJECTIONS
 from .params import ControllerParams, JointParams
 
@@ -134,6 +134,27 @@ def loop_model(params: JointParams = JointParams(), controller: ControllerParams
     return LoopModel(A, B, np.array([1.0, 0.0, 0.0]), T, injection)
 
 
+def pd_loop_model(model: JointParams, controller: ControllerParams | None, injection: str, T: float, *,
+                  who: str) -> tuple[ControllerParams, LoopModel]:
+    """(controller, `loop_model`) of the single joint's PD loop that a model-based learner (`who`) is built on,
+    after checking the design it assumes: `model` a `JointParams`, `controller` a `ControllerParams` (None: the
+    paper's PD at T) with ki = 0 (the loop model is the PD's, eq. 31) and controller.T = T (to 1e-12 relative),
+    `injection` one of `INJECTIONS`. Each refusal is one `ConfigError` line naming `who`, the value and the fix.
+    Shared by `mjilc.ilc_constrained.ConstrainedILC` and `mjilc.ilc_gradient` (their one validation)."""
+    T = finite("T", T, "s")
+    require(isinstance(model, JointParams), f"{who}: model must be a JointParams (the learner's joint), got "
+                                            f"{type(model).__name__}")
+    controller = ControllerParams(T=T) if controller is None else controller
+    require(isinstance(controller, ControllerParams), f"{who}: controller must be a ControllerParams (the paper's "
+                                                      f"PD), got {type(controller).__name__}")
+    require(controller.ki == 0, f"{who}'s loop model is the PD's; controller.ki = {controller.ki!r} N m/(rad s) is "
+                                "not supported; use ki = 0")
+    require(abs(controller.T - T) <= 1e-12 * T, f"{who}: controller.T = {controller.T!r} s differs from T = {T!r} "
+                                                "s; give the loop's sample time")
+    require(injection in INJECTIONS, f"{who}: injection must be one of {INJECTIONS}, got {injection!r}")
+    return controller, loop_model(model, controller, injection)
+
+
 def delayed_loop_model(params: JointParams = JointParams(), controller: ControllerParams = ControllerParams(),
                        injection: str = "reference", delay: int = 0) -> LoopModel:
     """`loop_model` with an actuator delay of `delay` samples (docs/disturbances.md): the torque u[n] the PD asks
@@ -236,4 +257,4 @@ def lifted_tr(N: int, *, params: JointParams = JointParams(), controller: Contro
 
 
 __all__ = ["delayed_loop_model", "DENSE_MAX_N", "LoopModel", "axis_loop_model", "lifted_matrix", "lifted_tr", "lifted_tu", "loop_model", "markov_parameters",
-           "plant_zoh", "state_space", "require_dense_size"]
+           "pd_loop_model", "plant_zoh", "state_space", "require_dense_size"]
