@@ -23,7 +23,10 @@ The paper's approaches (Section 6) and two more are presets of these parts (`PRE
     constrained            ilc = ConstrainedILC: eq. 15 under box bounds on a, u and du/dt, a QP per iteration
     gradient               ilc = GradientILC: a <- a + beta T^T e on the learner's lifted model
     model-free             ilc = ModelFreeILC (Huo et al.): three trials per iteration in two batched rounds
-                           (`mjilc.driver.Learner`); the single joint only, as are constrained and gradient
+                           (`mjilc.driver.Learner`)
+
+On an arm the four model-based kinds run per axis, each joint on its own loop model
+(`mjilc.arm_learning.per_axis_learner`, `NormOptimalILC.per_axis`).
 
 `Approach("conventional", cutoff=None)` builds a preset with options; an option its parts do not use is an error.
 `Approach(name="mine", ilc=MyUpdate(...))` composes one of your own. From TOML, `kind = "package.module:Class"`
@@ -228,61 +231,57 @@ def _gains(controller: Any) -> Any:
     return tuple(np.asarray(getattr(controller, k, np.nan), dtype=float) for k in ("kp", "kd", "ki", "T"))
 
 
-def _norm_optimal_key(ctx: LearningContext) -> tuple:
-    start = ctx.start if ctx.n_joints > 1 else None  # the single joint's model does not depend on the start
+def _per_axis(ctx: LearningContext) -> bool:
+    """Whether the loop is an arm's: several joints under a PID per axis (kp, kd, ki) from a start pose. Its
+    model-based learners are then per axis, each joint on its own single-joint loop model at the start pose
+    (`mjilc.arm_learning.per_axis_models`, docs/arm-learning.md); the single joint's on the paper PD's loop."""
+    return ctx.n_joints > 1 and ctx.start is not None and all(hasattr(ctx.controller, k) for k in ("kp", "kd", "ki"))
+
+
+def _lifted_key(ctx: LearningContext) -> tuple:
+    start = ctx.start if _per_axis(ctx) else None  # the single joint's model does not depend on the start
     return (ctx.T, ctx.N, ctx.n_joints, ctx.injection, ctx.model, _gains(ctx.controller), start)
+
+
+def _single_joint_pd(ctx: LearningContext, who: str) -> ControllerParams:
+    """The single joint's PD (`ControllerParams`) that the lifted loop model of `who` is built from."""
+    require(isinstance(ctx.controller, ControllerParams),
+            f"kind = \"{who}\" builds its lifted model from the paper PD's loop (ControllerParams) or, on an arm "
+            "(plant.robot), per axis from its PID and start pose; for another loop give an ILCUpdate object of "
+            "your own")
+    return ctx.controller
 
 
 def _norm_optimal(ctx: LearningContext, options: dict):
     w = NormOptimalSpec(**options)
-    if ctx.n_joints > 1 and ctx.start is not None and all(hasattr(ctx.controller, k) for k in ("kp", "kd", "ki")):
+    if _per_axis(ctx):
         from .arm_learning import norm_optimal_for_arm  # each joint's own single-joint model (docs/arm-learning.md)
 
         return norm_optimal_for_arm(ctx.model, ctx.start, ctx.controller, ctx.N, injection=ctx.injection,
                                     Q=w.q, R1=w.r1, R2=w.r2)
-    controller = ctx.controller if isinstance(ctx.controller, ControllerParams) else None
-    require(controller is not None and ctx.n_joints == 1,
-            "norm-optimal ILC builds its lifted model from the single joint's PD loop (ControllerParams); "
-            "for another loop give an ILCUpdate object of your own")
-    return NormOptimalILC.from_loop(ctx.N, params=ctx.model, controller=controller, injection=ctx.injection,
-                                    Q=w.q, R1=w.r1, R2=w.r2)
+    return NormOptimalILC.from_loop(ctx.N, params=ctx.model, controller=_single_joint_pd(ctx, "norm-optimal"),
+                                    injection=ctx.injection, Q=w.q, R1=w.r1, R2=w.r2)
 
 
-def _single_joint_pd(ctx: LearningContext, who: str) -> ControllerParams:
-    """The single joint's PD (`ControllerParams`, ki = 0) that the lifted loop model of `who` is built from."""
-    controller = ctx.controller if isinstance(ctx.controller, ControllerParams) else None
-    require(controller is not None and ctx.n_joints == 1,
-            f"kind = \"{who}\" is the single joint's: its lifted model is the paper PD's loop (ControllerParams); "
-            "for an arm compose one ILCUpdate per axis (docs/constrained.md, section 6)")
-    return controller
+def _lifted_learner(kind: str) -> Callable[[LearningContext, dict], Any]:
+    """The factory of a constrained, gradient or model-free learner: per axis on an arm
+    (`mjilc.arm_learning.per_axis_learner`), else the single joint's on the PD loop of the learner's model."""
 
+    def factory(ctx: LearningContext, options: dict):
+        from .ilc_constrained import ConstrainedILC
+        from .ilc_gradient import GradientILC, ModelFreeILC
 
-def _constrained(ctx: LearningContext, options: dict):
-    from .ilc_constrained import ConstrainedILC
+        if _per_axis(ctx):
+            from .arm_learning import per_axis_learner
 
-    controller = _single_joint_pd(ctx, "constrained")
-    return ConstrainedILC(ctx.T, ctx.N, ctx.n_joints, ctx.model, controller=controller, injection=ctx.injection,
-                          reference=ctx.reference, **options)
+            return per_axis_learner(kind, ctx.model, ctx.start, ctx.controller, ctx.N, injection=ctx.injection,
+                                    reference=ctx.reference, **options)
+        cls = {"constrained": ConstrainedILC, "gradient": GradientILC, "model-free": ModelFreeILC}[kind]
+        extra = {"reference": ctx.reference} if kind == "constrained" else {}
+        return cls(ctx.T, ctx.N, ctx.n_joints, ctx.model, controller=_single_joint_pd(ctx, kind),
+                   injection=ctx.injection, **extra, **options)
 
-
-def _gradient(ctx: LearningContext, options: dict):
-    from .ilc_gradient import GradientILC
-
-    controller = _single_joint_pd(ctx, "gradient")
-    return GradientILC(ctx.T, ctx.N, ctx.n_joints, ctx.model, controller=controller, injection=ctx.injection,
-                       **options)
-
-
-def _model_free(ctx: LearningContext, options: dict):
-    from .ilc_gradient import ModelFreeILC
-
-    controller = _single_joint_pd(ctx, "model-free")
-    return ModelFreeILC(ctx.T, ctx.N, ctx.n_joints, ctx.model, controller=controller, injection=ctx.injection,
-                        **options)
-
-
-def _gradient_key(ctx: LearningContext) -> tuple:
-    return (ctx.T, ctx.N, ctx.n_joints, ctx.injection, ctx.model, _gains(ctx.controller))
+    return factory
 
 
 _CONSTRAINED_DEFAULTS: dict[str, Any] = {"q": 1.0, "r1": 0.0, "r2": 10.0, "a_min": None, "a_max": None,
@@ -376,11 +375,11 @@ def _plain(v: Any) -> Any:
 
 ILC_KINDS: dict[str, tuple[Callable, dict, Callable]] = {  # kind -> (factory, option defaults, cache key)
     "conventional": (_conventional, _CONVENTIONAL_DEFAULTS, _conventional_key),
-    "norm-optimal": (_norm_optimal, _NORM_OPTIMAL_DEFAULTS, _norm_optimal_key),
+    "norm-optimal": (_norm_optimal, _NORM_OPTIMAL_DEFAULTS, _lifted_key),
     # the constrained QP keeps its solver (warm start) and the model-free ILC its experiments: one per learner
-    "constrained": (_constrained, _CONSTRAINED_DEFAULTS, None),
-    "gradient": (_gradient, _GRADIENT_DEFAULTS, _gradient_key),  # stateless: shared per loop
-    "model-free": (_model_free, _MODEL_FREE_DEFAULTS, None),
+    "constrained": (_lifted_learner("constrained"), _CONSTRAINED_DEFAULTS, None),
+    "gradient": (_lifted_learner("gradient"), _GRADIENT_DEFAULTS, _lifted_key),  # stateless: shared per loop
+    "model-free": (_lifted_learner("model-free"), _MODEL_FREE_DEFAULTS, None),
 }
 
 # The presets, one table: preset name -> (learns friction, ILC kind or None)

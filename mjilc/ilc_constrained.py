@@ -44,7 +44,7 @@ import scipy.sparse as sp
 from .controllers import inertia_feedforward
 from .errors import ConfigError, finite, require
 from .ilc import ConventionalILC
-from .lifted import LoopModel, pd_loop_model
+from .lifted import LoopModel, pd_loop_model, total_input_row
 from .loop import signal
 from .params import ControllerParams, JointParams
 from .reference import Reference
@@ -127,7 +127,9 @@ class QPData:
 
     x is ordered a[0], dz[1], a[1], dz[2], ..., a[N-1] (module docstring); `a_index` (N,) and `z_index` (N-1, 3)
     locate a[n] and dz[n] (n >= 1). G's rows are the total-input rows (`u_rows`, one per sample) then the rate
-    rows (`du_rows`, samples 1 ... N-1), either slice empty when that bound is absent; G is None without them."""
+    rows (`du_rows`, samples 1 ... N-1), either slice empty when that bound is absent; G is None without them.
+    G's rows and h_l, h_u are in the ILC input's unit: the total input [N m] (its change over a sample) divided
+    by |D_a| (`ConstrainedILC.row_scale`)."""
 
     P: sp.csc_matrix
     c: np.ndarray
@@ -183,14 +185,27 @@ class ConstrainedILC:
                  r1: float = 0.0, r2: float = 10.0, a_min: float | None = None, a_max: float | None = None,
                  u_min: float | None = None, u_max: float | None = None, du_min: float | None = None,
                  du_max: float | None = None, reference: Reference | None = None,
-                 base_cutoff: float | None = None) -> None:
+                 base_cutoff: float | None = None, input_row: tuple | None = None,
+                 need: np.ndarray | None = None) -> None:
         T = finite("T", T, "s")
         require(T > 0, f"T must be > 0, got {T!r} s")
         require(isinstance(N, (int, np.integer)) and not isinstance(N, bool) and N >= 2,
                 f"N must be an integer >= 2 samples, got {N!r}")
-        require(n_joints == 1, f"ConstrainedILC is for one joint, got n_joints = {n_joints!r}; for an arm build one "
-                               "per axis on that axis's loop model")
-        controller, loop = pd_loop_model(model, controller, injection, T, who="ConstrainedILC")
+        require(n_joints == 1, f"ConstrainedILC is one axis, got n_joints = {n_joints!r}; for an arm build one "
+                               "per axis on that axis's loop model (mjilc.arm_learning.PerAxisILC)")
+        if isinstance(model, LoopModel):  # one axis of an arm: its own loop model and total-input row
+            require(abs(model.T - T) <= 1e-12 * T, f"the model's T = {model.T!r} s differs from T = {T!r} s")
+            require(model.injection == injection, f"the model's injection {model.injection!r} differs from "
+                                                  f"injection = {injection!r}")
+            require(input_row is not None, "ConstrainedILC on a LoopModel needs input_row = (D_z, D_a), the total "
+                                           "input's row (mjilc.lifted.total_input_row)")
+            loop, D_z, D_a = model, np.asarray(input_row[0], dtype=float).reshape(-1), finite("D_a", input_row[1])
+            require(D_z.shape == (model.A.shape[0],) and bool(np.all(np.isfinite(D_z))),
+                    f"input_row's D_z must hold {model.A.shape[0]} finite entries (one per state), got {D_z}")
+        else:
+            require(input_row is None, "input_row is for a LoopModel; the PD loop of a JointParams has its own")
+            controller, loop = pd_loop_model(model, controller, injection, T, who="ConstrainedILC")
+            D_z, D_a = total_input_row(controller.kp, controller.kd, 0.0, T, injection, 3)
         weights = {}
         for key, value in (("q", q), ("r1", r1), ("r2", r2)):
             w = finite(key, value)
@@ -202,23 +217,30 @@ class ConstrainedILC:
         self.controller, self.injection = controller, injection
         self.q, self.r1, self.r2 = weights["q"], weights["r1"], weights["r2"]
         self.bounds = InputBounds(a_min, a_max, u_min, u_max, du_min, du_max)
-        if self.bounds.u is not None:  # type: ignore[attr-defined]
-            require(reference is not None, "a total-input bound (u_max) needs reference= (the trial's Reference) to "
-                                           "check that it leaves the torque the reference needs")
         if reference is not None:
             require(isinstance(reference, Reference), f"reference must be an mjilc.reference.Reference, got "
                                                       f"{type(reference).__name__}")
             require(reference.N == self.N and reference.n_joints == 1,
                     f"reference has shape {reference.r.shape}, the ILC N = {self.N} samples of one joint")
-            self._check_need(reference)
-        self.reference = reference
+            require(isinstance(model, JointParams), "reference= is for the single joint's model; give an axis's "
+                                                    "LoopModel its need= (the torque the reference needs)")
+            need = feedforward_need(reference, model, controller)
+        if self.bounds.u is not None:  # type: ignore[attr-defined]
+            require(need is not None, "a total-input bound (u_max) needs reference= (the trial's Reference) or, on "
+                                      "an axis's LoopModel, need= to check that it leaves the torque the reference "
+                                      "needs")
+        if need is not None:
+            need = signal("need", np.asarray(need, dtype=float).reshape(-1), self.N)
+            self._check_need(need)
+        self.reference, self.need = reference, need
         # the measured total input's zero-phase low-pass before it enters the prediction (None: as measured)
         self._smoother = None if base_cutoff is None else ConventionalILC(T=T, cutoff=base_cutoff, order=2)
         self.base_cutoff = None if base_cutoff is None else self._smoother.cutoff
         self.loop: LoopModel = loop
-        g0, g1 = controller.kp + controller.kd / T, controller.kd / T
-        self.D_z = np.array([-g0, 0.0, -g1])
-        self.D_a = g0 if injection == "reference" else 1.0
+        self.D_z, self.D_a = D_z, D_a
+        # the total-input and rate rows enter the QP divided by |D_a| (in the ILC input's unit): on an arm's axis
+        # D_a = g0 is ~3e4 N m/rad and PIQP reported the N m rows infeasible; `multipliers` undoes the scale
+        self.row_scale = 1.0 / abs(D_a)
         self._structure()
         self._solver: Any = None
         self.last: dict[str, Any] = {}
@@ -249,11 +271,10 @@ class ConstrainedILC:
         """Whether `update` needs u_total= (the last trial's `Episode.u`): with a total-input or rate bound."""
         return self.bounds.u is not None or self.bounds.du is not None  # type: ignore[attr-defined]
 
-    def _check_need(self, reference: Reference) -> None:
+    def _check_need(self, need: np.ndarray) -> None:
         u = self.bounds.u  # type: ignore[attr-defined]
         if u is None:
             return
-        need = feedforward_need(reference, self.model, self.controller)
         for side, i, ok in (("u_max", int(np.argmax(need)), lambda v: v <= u[1]),
                             ("u_min", int(np.argmin(need)), lambda v: v >= u[0])):
             v = float(need[i])
@@ -261,8 +282,9 @@ class ConstrainedILC:
             if not ok(v):
                 raise ConfigError(
                     f"{side} = {bound!r} N m excludes the {v:.6g} N m the reference needs at t = {i * self.T:.6g} s "
-                    "(eq. 32's inertia feed-forward + the model's friction at r'); "
-                    f"{'raise' if side == 'u_max' else 'lower'} {side} past {v:.6g} N m or use a slower reference")
+                    "(eq. 32's inertia feed-forward + the model's friction at r'; on an arm the nominal model's "
+                    f"inverse dynamics + friction); {'raise' if side == 'u_max' else 'lower'} {side} past "
+                    f"{v:.6g} N m or use a slower reference")
 
     # -- the QP's fixed structure ----------------------------------------------------------------------------
 
@@ -284,7 +306,7 @@ class ConstrainedILC:
         P.eliminate_zeros()
         # dynamics rows: dz[n+1] - A dz[n] - B a[n] = -B a_k[n], n = 0 ... N-2 (dz[0] = 0)
         rows, cols, vals = [], [], []
-        eq_rows = 3 * np.arange(N - 1)[:, None] + np.arange(nz)[None, :]  # (N-1, nz)
+        eq_rows = nz * np.arange(N - 1)[:, None] + np.arange(nz)[None, :]  # (N-1, nz)
         rows.append(eq_rows.ravel()), cols.append(z_index.ravel()), vals.append(np.ones(eq_rows.size))
         if N > 2:
             r_ = np.repeat(eq_rows[1:], nz, axis=1).ravel()
@@ -316,7 +338,7 @@ class ConstrainedILC:
         N, nz = self.N, self.D_z.size
         rows = [np.arange(N), np.repeat(np.arange(1, N), nz)]
         cols = [a_index, z_index.ravel()]
-        vals = [np.full(N, self.D_a), np.tile(self.D_z, N - 1)]
+        vals = [np.full(N, self.D_a * self.row_scale), np.tile(self.D_z * self.row_scale, N - 1)]
         return _sparse(rows, cols, vals, (N, nv)).tocsr()
 
     def qp_data(self, a_k: np.ndarray, e_k: np.ndarray, u_total: np.ndarray | None = None) -> QPData:
@@ -337,13 +359,13 @@ class ConstrainedILC:
         h_l, h_u = np.empty(m), np.empty(m)
         if b.u is not None:  # type: ignore[attr-defined]
             lo, hi = b.u  # type: ignore[attr-defined]
-            h_l[self._u_rows] = lo - uk + self.D_a * a
-            h_u[self._u_rows] = hi - uk + self.D_a * a
+            h_l[self._u_rows] = (lo - uk + self.D_a * a) * self.row_scale
+            h_u[self._u_rows] = (hi - uk + self.D_a * a) * self.row_scale
         if b.du is not None:  # type: ignore[attr-defined]
             lo, hi = b.du  # type: ignore[attr-defined]
             base = np.diff(uk) - self.D_a * np.diff(a)
-            h_l[self._du_rows] = lo * self.T - base
-            h_u[self._du_rows] = hi * self.T - base
+            h_l[self._du_rows] = (lo * self.T - base) * self.row_scale
+            h_u[self._du_rows] = (hi * self.T - base) * self.row_scale
         x_l = np.full(self._nv, -np.inf)
         x_u = np.full(self._nv, np.inf)
         if b.a is not None:  # type: ignore[attr-defined]
@@ -466,6 +488,8 @@ class ConstrainedILC:
         require(getattr(self, "_result", None) is not None, "multipliers() needs a solved update first")
         r = self._result
         out = {k: np.array(getattr(r, k), dtype=float) for k in ("y", "z_l", "z_u", "z_bl", "z_bu")}
+        for k in ("z_l", "z_u"):  # per N m (per N m of rate x T) of the unscaled rows: the QP's rows are / |D_a|
+            out[k] = out[k] * self.row_scale
         return out
 
     def describe(self) -> dict:

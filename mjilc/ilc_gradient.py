@@ -96,7 +96,8 @@ def _check_common(T: Any, N: Any, n_joints: Any, who: str) -> tuple[float, int]:
     require(T > 0, f"T must be > 0, got {T!r} s")
     require(isinstance(N, (int, np.integer)) and not isinstance(N, bool) and N >= 2,
             f"N must be an integer >= 2 samples, got {N!r}")
-    require(n_joints == 1, f"{who} is for one joint, got n_joints = {n_joints!r}; for an arm build one per axis")
+    require(n_joints == 1, f"{who} is one axis, got n_joints = {n_joints!r}; for an arm build one per axis "
+                            "(mjilc.arm_learning.PerAxisILC)")
     return T, int(N)
 
 

@@ -216,6 +216,20 @@ def axis_loop_model(inertia: float, damping: float, kp: float, kd: float, ki: fl
     return LoopModel(A, B, np.array([1.0, 0.0, 0.0, 0.0]), T, injection)
 
 
+def total_input_row(kp: float, kd: float, ki: float, T: float, injection: str, states: int) -> tuple[np.ndarray, float]:
+    """(D_z, D_a): the change of the total plant input, du[n] = D_z dz[n] + D_a v[n], in the state dz of
+    `loop_model` (states = 3: z = (x, x', e_c[n-1])) or `axis_loop_model` (states = 4: + I[n-1]) and the ILC
+    input's change v. From u_fb[n] = g0 e_c[n] - g1 e_c[n-1] + I[n-1] with e_c[n] = v[n] - x[n] (reference
+    injection) or -x[n] (torque injection, u = u_fb + v): D_z = (-g0, 0, -g1[, 1]), g0 = kp + kd/T + ki T,
+    g1 = kd/T; D_a = g0 (reference) or 1 (torque). The feed-forward does not change with v."""
+    require(injection in INJECTIONS, f"injection must be one of {INJECTIONS}, got {injection!r}")
+    require(states in (3, 4) and (states == 4 or ki == 0), f"states must be 3 (the PD loop, ki = 0) or 4 (the "
+                                                          f"PID axis), got {states!r} with ki = {ki!r}")
+    g0, g1 = kp + kd / T + ki * T, kd / T
+    D_z = np.array([-g0, 0.0, -g1, 1.0][:states])
+    return D_z, (g0 if injection == "reference" else 1.0)
+
+
 def lifted_tu(N: int, *, params: JointParams = JointParams(), controller: ControllerParams = ControllerParams(),
               injection: str = "reference") -> np.ndarray:
     """T_u (N x N): lower-triangular Toeplitz of the Markov parameters, zero diagonal."""
@@ -257,4 +271,5 @@ def lifted_tr(N: int, *, params: JointParams = JointParams(), controller: Contro
 
 
 __all__ = ["delayed_loop_model", "DENSE_MAX_N", "LoopModel", "axis_loop_model", "lifted_matrix", "lifted_tr", "lifted_tu", "loop_model", "markov_parameters",
-           "pd_loop_model", "plant_zoh", "state_space", "require_dense_size"]
+           "pd_loop_model", "plant_zoh", "state_space", "require_dense_size",
+           "total_input_row"]
