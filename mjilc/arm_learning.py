@@ -306,6 +306,6 @@ def per_axis_learner(kind: str, nominal: Any, q0, controller: Any, N: int, *, in
             from .errors import ConfigError
 
             if isinstance(exc, ConfigError):
-                raise ConfigError(f"joint {j + 1}: {exc}") from None
+                raise ConfigError(f"{exc} (joint {j + 1} of the per-axis {kind} learner)") from None
             raise
     return (PerAxisModelFree if kind == "model-free" else PerAxisILC)(learners, law=kind)

@@ -12,10 +12,15 @@ differ by at most ~eps x the scale of a (0.05 rad), so 1e-7 rad is a bound with 
 
 from __future__ import annotations
 
+import csv
+import json
+from pathlib import Path
+
 import numpy as np
 import pytest
 
 from mjilc.arm_learning import PerAxisILC, PerAxisModelFree, per_axis_guard
+from mjilc.cli import main
 from mjilc.errors import ConfigError
 from mjilc.ilc_constrained import SOLVER_TOLERANCE, ConstrainedILC
 from mjilc.ilc_gradient import GradientILC, ModelFreeILC
@@ -175,3 +180,38 @@ def test_the_guard_of_axes_is_the_worst_axis():
     g = per_axis_guard([x.guard for x in gs], "gradient")
     assert g.decision == "converges" and g.figures["worst_joint"] == 2
     assert abs(g.value - 1.5) <= 1e-9  # beta sigma^2 of joint 2, set to 1.5 above
+
+
+EXAMPLE = Path(__file__).resolve().parents[1] / "examples" / "puma560_constrained.toml"
+
+
+def test_the_arm_example_runs_per_axis_from_the_cli(tmp_path, capsys):
+    """examples/puma560_constrained.toml at 2 iterations on MuJoCo: every per-axis learner runs, its guard's
+    report per axis is in summary.json, and the gradient learners lower the error in one step (on the paper arm
+    measured 0.2604 -> 0.138/0.139 rad; norm-optimal and constrained with r2 = 10 more slowly, 0.236)."""
+    path = tmp_path / "arm.toml"
+    path.write_text(EXAMPLE.read_text().replace("iterations = 10", "iterations = 2"))
+    out = tmp_path / "out"
+    assert main(["run", str(path), "--out", str(out), "--quiet", "--no-rerun", "--threads", "1"]) == 0
+    summary = json.loads((out / "summary.json").read_text())
+    guard = summary["convergence_guard"]
+    for name in ("constrained", "gradient", "model-free"):
+        assert guard[name]["decision"] == "converges", guard[name]
+        assert guard[name]["figures"]["per_axis"] and len(guard[name]["figures"]["axes"]) == 6
+    rows = list(csv.DictReader((out / "error_norms.csv").open()))
+    norms = {name: [float(row[name]) for row in rows] for name in rows[0] if name != "iteration"}
+    for name in ("norm-optimal", "constrained", "gradient", "model-free"):
+        assert len(norms[name]) == 2 and norms[name][1] < 0.95 * norms[name][0], (name, norms[name])
+    assert norms["gradient"][1] < 0.6 * norms["gradient"][0]
+
+
+def test_an_arm_bound_below_the_need_is_one_line(tmp_path, capsys):
+    path = tmp_path / "arm.toml"
+    path.write_text(EXAMPLE.read_text().replace("u_max = 60.0 ", "u_max = 20.0 "))
+    out = tmp_path / "out"
+    assert main(["run", str(path), "--out", str(out), "--quiet"]) == 2
+    err = capsys.readouterr().err
+    assert err.count("\n") == 1 and err.startswith("mjilc: error: "), err
+    # joint 1 needs 34.1 N m on the nominal arm at t = 0.13 s (inverse dynamics + friction at r')
+    assert "approach[1].u_max = 20.0 N m excludes the 34.132 N m" in err and "(joint 1 of the per-axis" in err, err
+    assert not out.exists()

@@ -207,13 +207,11 @@ def check_convergence(exp: Experiment) -> list[tuple[str, Any]]:
 
     out = []
     cache: dict[tuple, Any] = {}
-    if exp.arm is not None:  # the lifted single-joint model does not describe an arm
-        return out
     for a in exp.approaches:
-        if a.ilc_kind in ("gradient", "model-free", "constrained"):
+        if a.ilc_kind in ("gradient", "model-free", "constrained"):  # [H3 hook] on an arm: their guard per axis
             out.append((a.name, _guard_of(exp, a)))
             continue
-        if a.ilc_kind != "conventional":
+        if a.ilc_kind != "conventional" or exp.arm is not None:  # the lifted single-joint model is not an arm's
             continue
         key = (a.cutoff, a.order, a.gamma, a.delta, a.injection)
         if key not in cache:
@@ -231,8 +229,9 @@ def _guard_of(exp: Experiment, a) -> Any:
     norm-optimal contraction (`mjilc.ilc_constrained.ConstrainedILC.guard`)."""
     from ..approach import LearningContext
 
-    ctx = LearningContext(T=exp.controller.T, N=exp.reference.N, n_joints=1, model=exp.joint,
-                          controller=exp.controller, injection=a.injection, reference=exp.reference)
+    ctx = LearningContext(T=exp.controller.T, N=exp.reference.N, n_joints=exp.reference.n_joints,  # [H3 hook]
+                          model=exp.joint if exp.model is None else exp.model, controller=exp.controller,
+                          injection=a.injection, start=exp.reference.r[0], reference=exp.reference)
     return a.build_ilc(ctx).guard
 
 
