@@ -79,6 +79,16 @@ class LearningContext:
     reference: Any = None  # the trial's Reference (the constrained ILC checks its torque bound against it)
 
 
+def _per_joint(theta: Any) -> tuple:
+    """theta as one parameter array per joint: the arm's tuple as it is, the single joint's (p,) array as (theta,)."""
+    return tuple(theta) if isinstance(theta, tuple) else (theta,)
+
+
+def _joint_form(thetas: tuple) -> Any:
+    """The inverse of `_per_joint`: the single joint's parameters are one (p,) array, an arm's a tuple of n."""
+    return thetas if len(thetas) > 1 else thetas[0]
+
+
 @dataclass(frozen=True)
 class FrictionLearner:
     """The paper's friction learner (Sections 3-5), applied joint by joint.
@@ -143,23 +153,19 @@ class FrictionLearner:
         estimate, so the first uses W2 = 0)."""
         if self.W2_scale is not None:
             return None
-        zeros = tuple(np.zeros(b.n) for b in self.bases(n_joints))
-        return zeros[0] if n_joints == 1 else zeros
+        return _joint_form(tuple(np.zeros(b.n) for b in self.bases(n_joints)))
 
     def estimate(self, episode: Episode, theta_prev):
         """theta from one trial (class docstring); shape (p,) for one joint, a tuple of n arrays otherwise."""
-        n = episode.n_joints
-        T = episode.T
+        n, T = episode.n_joints, episode.T
         Y = episode.u_p if self.measurement == "u_p" else episode.u_fb + episode.u_fric
-        if n == 1:
-            v_hat = fr.estimate_velocity(episode.y, T, window=self.velocity_window)
-            return self._estimate(self.basis.regressors(v_hat), Y, theta_prev)
         y, u_p = episode.as_2d("y"), Y.reshape(episode.N, -1)
+        prev = (None,) * n if theta_prev is None else _per_joint(theta_prev)
         out = []
         for j, b in enumerate(self.bases(n)):
             v_hat = fr.estimate_velocity(y[:, j], T, window=self.velocity_window)
-            out.append(self._estimate(b.regressors(v_hat), u_p[:, j], None if theta_prev is None else theta_prev[j]))
-        return tuple(out)
+            out.append(self._estimate(b.regressors(v_hat), u_p[:, j], prev[j]))
+        return _joint_form(tuple(out))
 
     def W2_of(self, Phi: np.ndarray, first: bool) -> float:
         """The W2 of one estimate: `W2`, or with `W2_scale` 0 for the first and W2_scale trace(Phi'V Phi)/p."""
@@ -176,10 +182,10 @@ class FrictionLearner:
 
     def feedforward(self, reference, theta) -> np.ndarray:
         """u_fric = phi(r')' theta per joint [N m]."""
-        if reference.n_joints == 1:
-            return self.basis.regressors(reference.velocity) @ theta
-        v = reference.velocity
-        return np.column_stack([b.regressors(v[:, j]) @ theta[j] for j, b in enumerate(self.bases(v.shape[1]))])
+        v = np.asarray(reference.velocity, dtype=float)
+        v2, th = v.reshape(v.shape[0], -1), _per_joint(theta)
+        u = np.column_stack([b.regressors(v2[:, j]) @ th[j] for j, b in enumerate(self.bases(v2.shape[1]))])
+        return u.reshape(v.shape)
 
     def model(self, theta) -> fr.FrictionModel | tuple:
         """The learned friction model(s) for theta."""

@@ -79,7 +79,7 @@ def learned_friction(friction: Any, estimates: tuple) -> list[dict[str, Any]]:
     n = len(estimates[0]) if isinstance(estimates[0], tuple) else 1
     per = [tuple(t) if isinstance(t, tuple) else (t,) for t in estimates]
     out = []
-    for j, b in enumerate(friction.bases(n) if n > 1 else (friction.basis,)):
+    for j, b in enumerate(friction.bases(n)):
         names = parameter_names(b)
         out.append({"joint": j + 1, "basis": b.describe(),
                     "parameters": {name: [float(np.asarray(t[j])[i]) for t in per] for i, name in enumerate(names)}})

@@ -170,8 +170,7 @@ class Learner:
         # Huo et al.'s model-free ILC runs experiments 1 and 2 together: on this plant and a twin of it
         self.twin = copy.deepcopy(plant) if self.model_free else None
         self.friction = approach.friction
-        shape = (N,) if n == 1 else (N, n)
-        self.u_ilc, self.u_fric = np.zeros(shape), np.zeros(shape)
+        self.u_ilc, self.u_fric = np.zeros(reference.r.shape), np.zeros(reference.r.shape)  # (N,) or (N, n)
         self.theta: Any = None
         self.episodes: list[Episode] = []
         self.norms: list[float] = []

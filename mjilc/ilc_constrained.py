@@ -44,7 +44,7 @@ import scipy.sparse as sp
 from .controllers import inertia_feedforward
 from .errors import ConfigError, finite, require
 from .ilc import ConventionalILC
-from .lifted import LoopModel, pd_loop_model, total_input_row
+from .lifted import LoopModel, axis_learner_size, pd_loop_model, total_input_row
 from .loop import signal
 from .params import ControllerParams, JointParams
 from .reference import Reference
@@ -187,12 +187,7 @@ class ConstrainedILC:
                  du_max: float | None = None, reference: Reference | None = None,
                  base_cutoff: float | None = None, input_row: tuple | None = None,
                  need: np.ndarray | None = None) -> None:
-        T = finite("T", T, "s")
-        require(T > 0, f"T must be > 0, got {T!r} s")
-        require(isinstance(N, (int, np.integer)) and not isinstance(N, bool) and N >= 2,
-                f"N must be an integer >= 2 samples, got {N!r}")
-        require(n_joints == 1, f"ConstrainedILC is one axis, got n_joints = {n_joints!r}; for an arm build one "
-                               "per axis on that axis's loop model (mjilc.arm_learning.PerAxisILC)")
+        T, N = axis_learner_size(T, N, n_joints, "ConstrainedILC")
         if isinstance(model, LoopModel):  # one axis of an arm: its own loop model and total-input row
             require(abs(model.T - T) <= 1e-12 * T, f"the model's T = {model.T!r} s differs from T = {T!r} s")
             require(model.injection == injection, f"the model's injection {model.injection!r} differs from "
@@ -220,7 +215,7 @@ class ConstrainedILC:
         if reference is not None:
             require(isinstance(reference, Reference), f"reference must be an mjilc.reference.Reference, got "
                                                       f"{type(reference).__name__}")
-            require(reference.N == self.N and reference.n_joints == 1,
+            require(np.shape(reference.r) == (self.N,),
                     f"reference has shape {reference.r.shape}, the ILC N = {self.N} samples of one joint")
             require(isinstance(model, JointParams), "reference= is for the single joint's model; give an axis's "
                                                     "LoopModel its need= (the torque the reference needs)")

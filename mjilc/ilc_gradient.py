@@ -37,7 +37,7 @@ import numpy as np
 
 from .errors import finite, require
 from .guard import GuardReport, sigma_max
-from .lifted import LoopModel, pd_loop_model
+from .lifted import LoopModel, axis_learner_size, pd_loop_model
 from .loop import PAPER_NOISE_VARIANCE, signal
 from .params import ControllerParams, JointParams
 from .reference import Reference
@@ -91,16 +91,6 @@ def _model(model: Any, controller: ControllerParams | None, injection: str, T: f
     return pd_loop_model(model, controller, injection, T, who=who)[1]
 
 
-def _check_common(T: Any, N: Any, n_joints: Any, who: str) -> tuple[float, int]:
-    T = finite("T", T, "s")
-    require(T > 0, f"T must be > 0, got {T!r} s")
-    require(isinstance(N, (int, np.integer)) and not isinstance(N, bool) and N >= 2,
-            f"N must be an integer >= 2 samples, got {N!r}")
-    require(n_joints == 1, f"{who} is one axis, got n_joints = {n_joints!r}; for an arm build one per axis "
-                            "(mjilc.arm_learning.PerAxisILC)")
-    return T, int(N)
-
-
 def _step(beta: Any, sigma: float, converged: bool, who: str) -> tuple[float, float]:
     """(beta, beta sigma^2), beta defaulting to 1/sigma^2; refuses beta <= 0 and beta sigma^2 >= 2."""
     require(sigma > 0, f"{who}: the model's largest singular value is {sigma!r}; the loop model has no gain")
@@ -132,7 +122,7 @@ class GradientILC:
     def __init__(self, T: float = 0.01, N: int = 400, n_joints: int = 1, model: Any = JointParams(), *,
                  controller: ControllerParams | None = None, injection: str = "reference",
                  beta: float | None = None) -> None:
-        self.T, self.N = _check_common(T, N, n_joints, "GradientILC")
+        self.T, self.N = axis_learner_size(T, N, n_joints, "GradientILC")
         self.n_joints, self.injection = 1, injection
         self.loop = _model(model, controller, injection, self.T, "GradientILC")
         t0 = time.perf_counter()
@@ -181,7 +171,7 @@ class ModelFreeILC:
     def __init__(self, T: float = 0.01, N: int = 400, n_joints: int = 1, model: Any = JointParams(), *,
                  controller: ControllerParams | None = None, injection: str = "reference", alpha: float = 1.0,
                  beta: float | None = None, a0: np.ndarray | None = None) -> None:
-        self.T, self.N = _check_common(T, N, n_joints, "ModelFreeILC")
+        self.T, self.N = axis_learner_size(T, N, n_joints, "ModelFreeILC")
         self.n_joints, self.injection = 1, injection
         self.alpha = finite("alpha", alpha)
         require(self.alpha > 0, f"alpha must be > 0, got {self.alpha!r}")

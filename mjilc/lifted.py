@@ -134,6 +134,19 @@ def loop_model(params: JointParams = JointParams(), controller: ControllerParams
     return LoopModel(A, B, np.array([1.0, 0.0, 0.0]), T, injection)
 
 
+def axis_learner_size(T: object, N: object, n_joints: object, who: str) -> tuple[float, int]:
+    """(T, N) of a single-axis learner (`who`) checked: T > 0 finite [s], N an integer >= 2 samples, n_joints 1
+    (an arm runs one per axis, `mjilc.arm_learning.PerAxisILC`). Shared by `ConstrainedILC`, `GradientILC`
+    and `ModelFreeILC`."""
+    T = finite("T", T, "s")
+    require(T > 0, f"T must be > 0, got {T!r} s")
+    require(isinstance(N, (int, np.integer)) and not isinstance(N, bool) and N >= 2,
+            f"N must be an integer >= 2 samples, got {N!r}")
+    require(n_joints == 1, f"{who} is one axis, got n_joints = {n_joints!r}; for an arm build one per axis on "
+                           "that axis's loop model (mjilc.arm_learning.PerAxisILC)")
+    return T, int(N)
+
+
 def pd_loop_model(model: JointParams, controller: ControllerParams | None, injection: str, T: float, *,
                   who: str) -> tuple[ControllerParams, LoopModel]:
     """(controller, `loop_model`) of the single joint's PD loop that a model-based learner (`who`) is built on,
@@ -270,6 +283,6 @@ def lifted_tr(N: int, *, params: JointParams = JointParams(), controller: Contro
     return Tr
 
 
-__all__ = ["delayed_loop_model", "DENSE_MAX_N", "LoopModel", "axis_loop_model", "lifted_matrix", "lifted_tr", "lifted_tu", "loop_model", "markov_parameters",
+__all__ = ["axis_learner_size", "delayed_loop_model", "DENSE_MAX_N", "LoopModel", "axis_loop_model", "lifted_matrix", "lifted_tr", "lifted_tu", "loop_model", "markov_parameters",
            "pd_loop_model", "plant_zoh", "state_space", "require_dense_size",
            "total_input_row"]
