@@ -23,7 +23,10 @@ The paper's approaches (Section 6) and two more are presets of these parts (`PRE
     constrained            ilc = ConstrainedILC: eq. 15 under box bounds on a, u and du/dt, a QP per iteration
     gradient               ilc = GradientILC: a <- a + beta T^T e on the learner's lifted model
     model-free             ilc = ModelFreeILC (Huo et al.): three trials per iteration in two batched rounds
-                           (`mjilc.driver.Learner`); the single joint only, as are constrained and gradient
+                           (`mjilc.driver.Learner`)
+
+On an arm the four model-based kinds run per axis, each joint on its own loop model
+(`mjilc.arm_learning.per_axis_learner`, `NormOptimalILC.per_axis`).
 
 `Approach("conventional", cutoff=None)` builds a preset with options; an option its parts do not use is an error.
 `Approach(name="mine", ilc=MyUpdate(...))` composes one of your own. From TOML, `kind = "package.module:Class"`
@@ -74,6 +77,16 @@ class LearningContext:
     injection: str
     start: Any = None  # the reference's first sample r[0] (the start pose of an arm) [rad], None if unknown
     reference: Any = None  # the trial's Reference (the constrained ILC checks its torque bound against it)
+
+
+def _per_joint(theta: Any) -> tuple:
+    """theta as one parameter array per joint: the arm's tuple as it is, the single joint's (p,) array as (theta,)."""
+    return tuple(theta) if isinstance(theta, tuple) else (theta,)
+
+
+def _joint_form(thetas: tuple) -> Any:
+    """The inverse of `_per_joint`: the single joint's parameters are one (p,) array, an arm's a tuple of n."""
+    return thetas if len(thetas) > 1 else thetas[0]
 
 
 @dataclass(frozen=True)
@@ -142,23 +155,19 @@ class FrictionLearner:
         estimate, so the first uses W2 = 0)."""
         if self.W2_scale is not None:
             return None
-        zeros = tuple(np.zeros(b.n) for b in self.bases(n_joints))
-        return zeros[0] if n_joints == 1 else zeros
+        return _joint_form(tuple(np.zeros(b.n) for b in self.bases(n_joints)))
 
     def estimate(self, episode: Episode, theta_prev):
         """theta from one trial (class docstring); shape (p,) for one joint, a tuple of n arrays otherwise."""
-        n = episode.n_joints
-        T = episode.T
+        n, T = episode.n_joints, episode.T
         Y = episode.u_p if self.measurement == "u_p" else episode.u_fb + episode.u_fric
-        if n == 1:
-            v_hat = fr.estimate_velocity(episode.y, T, window=self.velocity_window)
-            return self._estimate(self.basis.regressors(v_hat), Y, theta_prev, self.basis)
         y, u_p = episode.as_2d("y"), Y.reshape(episode.N, -1)
+        prev = (None,) * n if theta_prev is None else _per_joint(theta_prev)
         out = []
         for j, b in enumerate(self.bases(n)):
             v_hat = fr.estimate_velocity(y[:, j], T, window=self.velocity_window)
-            out.append(self._estimate(b.regressors(v_hat), u_p[:, j], None if theta_prev is None else theta_prev[j], b))
-        return tuple(out)
+            out.append(self._estimate(b.regressors(v_hat), u_p[:, j], prev[j], b))
+        return _joint_form(tuple(out))
 
     def W2_of(self, Phi: np.ndarray, first: bool) -> float:
         """The W2 of one estimate: `W2`, or with `W2_scale` 0 for the first and W2_scale trace(Phi'V Phi)/p."""
@@ -176,10 +185,10 @@ class FrictionLearner:
 
     def feedforward(self, reference, theta) -> np.ndarray:
         """u_fric = phi(r')' theta per joint [N m]."""
-        if reference.n_joints == 1:
-            return self.basis.regressors(reference.velocity) @ theta
-        v = reference.velocity
-        return np.column_stack([b.regressors(v[:, j]) @ theta[j] for j, b in enumerate(self.bases(v.shape[1]))])
+        v = np.asarray(reference.velocity, dtype=float)
+        v2, th = v.reshape(v.shape[0], -1), _per_joint(theta)
+        u = np.column_stack([b.regressors(v2[:, j]) @ th[j] for j, b in enumerate(self.bases(v2.shape[1]))])
+        return u.reshape(v.shape)
 
     def model(self, theta) -> fr.FrictionModel | tuple:
         """The learned friction model(s) for theta."""
@@ -231,61 +240,57 @@ def _gains(controller: Any) -> Any:
     return tuple(np.asarray(getattr(controller, k, np.nan), dtype=float) for k in ("kp", "kd", "ki", "T"))
 
 
-def _norm_optimal_key(ctx: LearningContext) -> tuple:
-    start = ctx.start if ctx.n_joints > 1 else None  # the single joint's model does not depend on the start
+def _per_axis(ctx: LearningContext) -> bool:
+    """Whether the loop is an arm's: several joints under a PID per axis (kp, kd, ki) from a start pose. Its
+    model-based learners are then per axis, each joint on its own single-joint loop model at the start pose
+    (`mjilc.arm_learning.per_axis_models`, docs/arm-learning.md); the single joint's on the paper PD's loop."""
+    return ctx.n_joints > 1 and ctx.start is not None and all(hasattr(ctx.controller, k) for k in ("kp", "kd", "ki"))
+
+
+def _lifted_key(ctx: LearningContext) -> tuple:
+    start = ctx.start if _per_axis(ctx) else None  # the single joint's model does not depend on the start
     return (ctx.T, ctx.N, ctx.n_joints, ctx.injection, ctx.model, _gains(ctx.controller), start)
+
+
+def _single_joint_pd(ctx: LearningContext, who: str) -> ControllerParams:
+    """The single joint's PD (`ControllerParams`) that the lifted loop model of `who` is built from."""
+    require(isinstance(ctx.controller, ControllerParams),
+            f"kind = \"{who}\" builds its lifted model from the paper PD's loop (ControllerParams) or, on an arm "
+            "(plant.robot), per axis from its PID and start pose; for another loop give an ILCUpdate object of "
+            "your own")
+    return ctx.controller
 
 
 def _norm_optimal(ctx: LearningContext, options: dict):
     w = NormOptimalSpec(**options)
-    if ctx.n_joints > 1 and ctx.start is not None and all(hasattr(ctx.controller, k) for k in ("kp", "kd", "ki")):
+    if _per_axis(ctx):
         from .arm_learning import norm_optimal_for_arm  # each joint's own single-joint model (docs/arm-learning.md)
 
         return norm_optimal_for_arm(ctx.model, ctx.start, ctx.controller, ctx.N, injection=ctx.injection,
                                     Q=w.q, R1=w.r1, R2=w.r2)
-    controller = ctx.controller if isinstance(ctx.controller, ControllerParams) else None
-    require(controller is not None and ctx.n_joints == 1,
-            "norm-optimal ILC builds its lifted model from the single joint's PD loop (ControllerParams); "
-            "for another loop give an ILCUpdate object of your own")
-    return NormOptimalILC.from_loop(ctx.N, params=ctx.model, controller=controller, injection=ctx.injection,
-                                    Q=w.q, R1=w.r1, R2=w.r2)
+    return NormOptimalILC.from_loop(ctx.N, params=ctx.model, controller=_single_joint_pd(ctx, "norm-optimal"),
+                                    injection=ctx.injection, Q=w.q, R1=w.r1, R2=w.r2)
 
 
-def _single_joint_pd(ctx: LearningContext, who: str) -> ControllerParams:
-    """The single joint's PD (`ControllerParams`, ki = 0) that the lifted loop model of `who` is built from."""
-    controller = ctx.controller if isinstance(ctx.controller, ControllerParams) else None
-    require(controller is not None and ctx.n_joints == 1,
-            f"kind = \"{who}\" is the single joint's: its lifted model is the paper PD's loop (ControllerParams); "
-            "for an arm compose one ILCUpdate per axis (docs/constrained.md, section 6)")
-    return controller
+def _lifted_learner(kind: str) -> Callable[[LearningContext, dict], Any]:
+    """The factory of a constrained, gradient or model-free learner: per axis on an arm
+    (`mjilc.arm_learning.per_axis_learner`), else the single joint's on the PD loop of the learner's model."""
 
+    def factory(ctx: LearningContext, options: dict):
+        from .ilc_constrained import ConstrainedILC
+        from .ilc_gradient import GradientILC, ModelFreeILC
 
-def _constrained(ctx: LearningContext, options: dict):
-    from .ilc_constrained import ConstrainedILC
+        if _per_axis(ctx):
+            from .arm_learning import per_axis_learner
 
-    controller = _single_joint_pd(ctx, "constrained")
-    return ConstrainedILC(ctx.T, ctx.N, ctx.n_joints, ctx.model, controller=controller, injection=ctx.injection,
-                          reference=ctx.reference, **options)
+            return per_axis_learner(kind, ctx.model, ctx.start, ctx.controller, ctx.N, injection=ctx.injection,
+                                    reference=ctx.reference, **options)
+        cls = {"constrained": ConstrainedILC, "gradient": GradientILC, "model-free": ModelFreeILC}[kind]
+        extra = {"reference": ctx.reference} if kind == "constrained" else {}
+        return cls(ctx.T, ctx.N, ctx.n_joints, ctx.model, controller=_single_joint_pd(ctx, kind),
+                   injection=ctx.injection, **extra, **options)
 
-
-def _gradient(ctx: LearningContext, options: dict):
-    from .ilc_gradient import GradientILC
-
-    controller = _single_joint_pd(ctx, "gradient")
-    return GradientILC(ctx.T, ctx.N, ctx.n_joints, ctx.model, controller=controller, injection=ctx.injection,
-                       **options)
-
-
-def _model_free(ctx: LearningContext, options: dict):
-    from .ilc_gradient import ModelFreeILC
-
-    controller = _single_joint_pd(ctx, "model-free")
-    return ModelFreeILC(ctx.T, ctx.N, ctx.n_joints, ctx.model, controller=controller, injection=ctx.injection,
-                        **options)
-
-
-def _gradient_key(ctx: LearningContext) -> tuple:
-    return (ctx.T, ctx.N, ctx.n_joints, ctx.injection, ctx.model, _gains(ctx.controller))
+    return factory
 
 
 _CONSTRAINED_DEFAULTS: dict[str, Any] = {"q": 1.0, "r1": 0.0, "r2": 10.0, "a_min": None, "a_max": None,
@@ -379,11 +384,11 @@ def _plain(v: Any) -> Any:
 
 ILC_KINDS: dict[str, tuple[Callable, dict, Callable]] = {  # kind -> (factory, option defaults, cache key)
     "conventional": (_conventional, _CONVENTIONAL_DEFAULTS, _conventional_key),
-    "norm-optimal": (_norm_optimal, _NORM_OPTIMAL_DEFAULTS, _norm_optimal_key),
+    "norm-optimal": (_norm_optimal, _NORM_OPTIMAL_DEFAULTS, _lifted_key),
     # the constrained QP keeps its solver (warm start) and the model-free ILC its experiments: one per learner
-    "constrained": (_constrained, _CONSTRAINED_DEFAULTS, None),
-    "gradient": (_gradient, _GRADIENT_DEFAULTS, _gradient_key),  # stateless: shared per loop
-    "model-free": (_model_free, _MODEL_FREE_DEFAULTS, None),
+    "constrained": (_lifted_learner("constrained"), _CONSTRAINED_DEFAULTS, None),
+    "gradient": (_lifted_learner("gradient"), _GRADIENT_DEFAULTS, _lifted_key),  # stateless: shared per loop
+    "model-free": (_lifted_learner("model-free"), _MODEL_FREE_DEFAULTS, None),
 }
 
 # The presets, one table: preset name -> (learns friction, ILC kind or None)

@@ -37,8 +37,8 @@ import numpy as np
 
 from .errors import finite, require
 from .guard import GuardReport, sigma_max
-from .lifted import LoopModel, loop_model
-from .loop import INJECTIONS, PAPER_NOISE_VARIANCE, signal
+from .lifted import LoopModel, axis_learner_size, pd_loop_model
+from .loop import PAPER_NOISE_VARIANCE, signal
 from .params import ControllerParams, JointParams
 from .reference import Reference
 
@@ -80,29 +80,15 @@ def lifted_sigma_max(model: LoopModel, N: int) -> tuple[float, bool]:
     return sigma, converged
 
 
-def _model(model: Any, controller: ControllerParams | None, injection: str, T: float) -> LoopModel:
+def _model(model: Any, controller: ControllerParams | None, injection: str, T: float, who: str) -> LoopModel:
+    """The learner's loop model: a `LoopModel` as given (its T checked), or the PD loop of a `JointParams` by
+    `mjilc.lifted.pd_loop_model` (the design checks shared with `ConstrainedILC`)."""
     if isinstance(model, LoopModel):
         require(abs(model.T - T) <= 1e-12 * T, f"the model's T = {model.T!r} s differs from T = {T!r} s")
         return model
     require(isinstance(model, JointParams), f"model must be a JointParams (the learner's joint) or a LoopModel, got "
                                             f"{type(model).__name__}")
-    controller = ControllerParams(T=T) if controller is None else controller
-    require(isinstance(controller, ControllerParams), "controller must be a ControllerParams (the paper's PD), got "
-                                                      f"{type(controller).__name__}")
-    require(controller.ki == 0, f"the lifted loop model is the PD's; controller.ki = {controller.ki!r} N m/(rad s) "
-                                "is not supported; use ki = 0")
-    require(abs(controller.T - T) <= 1e-12 * T, f"controller.T = {controller.T!r} s differs from T = {T!r} s")
-    require(injection in INJECTIONS, f"injection must be one of {INJECTIONS}, got {injection!r}")
-    return loop_model(model, controller, injection)
-
-
-def _check_common(T: Any, N: Any, n_joints: Any, who: str) -> tuple[float, int]:
-    T = finite("T", T, "s")
-    require(T > 0, f"T must be > 0, got {T!r} s")
-    require(isinstance(N, (int, np.integer)) and not isinstance(N, bool) and N >= 2,
-            f"N must be an integer >= 2 samples, got {N!r}")
-    require(n_joints == 1, f"{who} is for one joint, got n_joints = {n_joints!r}; for an arm build one per axis")
-    return T, int(N)
+    return pd_loop_model(model, controller, injection, T, who=who)[1]
 
 
 def _step(beta: Any, sigma: float, converged: bool, who: str) -> tuple[float, float]:
@@ -136,9 +122,9 @@ class GradientILC:
     def __init__(self, T: float = 0.01, N: int = 400, n_joints: int = 1, model: Any = JointParams(), *,
                  controller: ControllerParams | None = None, injection: str = "reference",
                  beta: float | None = None) -> None:
-        self.T, self.N = _check_common(T, N, n_joints, "GradientILC")
+        self.T, self.N = axis_learner_size(T, N, n_joints, "GradientILC")
         self.n_joints, self.injection = 1, injection
-        self.loop = _model(model, controller, injection, self.T)
+        self.loop = _model(model, controller, injection, self.T, "GradientILC")
         t0 = time.perf_counter()
         self.sigma_max, converged = lifted_sigma_max(self.loop, self.N)
         self.beta, bs2 = _step(beta, self.sigma_max, converged, "GradientILC")
@@ -185,7 +171,7 @@ class ModelFreeILC:
     def __init__(self, T: float = 0.01, N: int = 400, n_joints: int = 1, model: Any = JointParams(), *,
                  controller: ControllerParams | None = None, injection: str = "reference", alpha: float = 1.0,
                  beta: float | None = None, a0: np.ndarray | None = None) -> None:
-        self.T, self.N = _check_common(T, N, n_joints, "ModelFreeILC")
+        self.T, self.N = axis_learner_size(T, N, n_joints, "ModelFreeILC")
         self.n_joints, self.injection = 1, injection
         self.alpha = finite("alpha", alpha)
         require(self.alpha > 0, f"alpha must be > 0, got {self.alpha!r}")
@@ -197,7 +183,7 @@ class ModelFreeILC:
             self.beta = finite("beta", beta)
             require(self.beta > 0, f"beta must be > 0, got {self.beta!r}")
         else:
-            loop = _model(model, controller, injection, self.T)
+            loop = _model(model, controller, injection, self.T, "ModelFreeILC")
             t0 = time.perf_counter()
             self.sigma_max, converged = lifted_sigma_max(loop, self.N)
             self.beta, bs2 = _step(beta, self.sigma_max, converged, "ModelFreeILC")

@@ -26,7 +26,7 @@ import numpy as np
 from scipy.linalg import expm, toeplitz
 from scipy.signal import lfilter, ss2tf
 
-from .errors import require
+from .errors import finite, require
 from .loop import INJECTIONS
 from .params import ControllerParams, JointParams
 
@@ -134,6 +134,40 @@ def loop_model(params: JointParams = JointParams(), controller: ControllerParams
     return LoopModel(A, B, np.array([1.0, 0.0, 0.0]), T, injection)
 
 
+def axis_learner_size(T: object, N: object, n_joints: object, who: str) -> tuple[float, int]:
+    """(T, N) of a single-axis learner (`who`) checked: T > 0 finite [s], N an integer >= 2 samples, n_joints 1
+    (an arm runs one per axis, `mjilc.arm_learning.PerAxisILC`). Shared by `ConstrainedILC`, `GradientILC`
+    and `ModelFreeILC`."""
+    T = finite("T", T, "s")
+    require(T > 0, f"T must be > 0, got {T!r} s")
+    require(isinstance(N, (int, np.integer)) and not isinstance(N, bool) and N >= 2,
+            f"N must be an integer >= 2 samples, got {N!r}")
+    require(n_joints == 1, f"{who} is one axis, got n_joints = {n_joints!r}; for an arm build one per axis on "
+                           "that axis's loop model (mjilc.arm_learning.PerAxisILC)")
+    return T, int(N)
+
+
+def pd_loop_model(model: JointParams, controller: ControllerParams | None, injection: str, T: float, *,
+                  who: str) -> tuple[ControllerParams, LoopModel]:
+    """(controller, `loop_model`) of the single joint's PD loop that a model-based learner (`who`) is built on,
+    after checking the design it assumes: `model` a `JointParams`, `controller` a `ControllerParams` (None: the
+    paper's PD at T) with ki = 0 (the loop model is the PD's, eq. 31) and controller.T = T (to 1e-12 relative),
+    `injection` one of `INJECTIONS`. Each refusal is one `ConfigError` line naming `who`, the value and the fix.
+    Shared by `mjilc.ilc_constrained.ConstrainedILC` and `mjilc.ilc_gradient` (their one validation)."""
+    T = finite("T", T, "s")
+    require(isinstance(model, JointParams), f"{who}: model must be a JointParams (the learner's joint), got "
+                                            f"{type(model).__name__}")
+    controller = ControllerParams(T=T) if controller is None else controller
+    require(isinstance(controller, ControllerParams), f"{who}: controller must be a ControllerParams (the paper's "
+                                                      f"PD), got {type(controller).__name__}")
+    require(controller.ki == 0, f"{who}'s loop model is the PD's; controller.ki = {controller.ki!r} N m/(rad s) is "
+                                "not supported; use ki = 0")
+    require(abs(controller.T - T) <= 1e-12 * T, f"{who}: controller.T = {controller.T!r} s differs from T = {T!r} "
+                                                "s; give the loop's sample time")
+    require(injection in INJECTIONS, f"{who}: injection must be one of {INJECTIONS}, got {injection!r}")
+    return controller, loop_model(model, controller, injection)
+
+
 def delayed_loop_model(params: JointParams = JointParams(), controller: ControllerParams = ControllerParams(),
                        injection: str = "reference", delay: int = 0) -> LoopModel:
     """`loop_model` with an actuator delay of `delay` samples (docs/disturbances.md): the torque u[n] the PD asks
@@ -195,6 +229,20 @@ def axis_loop_model(inertia: float, damping: float, kp: float, kd: float, ki: fl
     return LoopModel(A, B, np.array([1.0, 0.0, 0.0, 0.0]), T, injection)
 
 
+def total_input_row(kp: float, kd: float, ki: float, T: float, injection: str, states: int) -> tuple[np.ndarray, float]:
+    """(D_z, D_a): the change of the total plant input, du[n] = D_z dz[n] + D_a v[n], in the state dz of
+    `loop_model` (states = 3: z = (x, x', e_c[n-1])) or `axis_loop_model` (states = 4: + I[n-1]) and the ILC
+    input's change v. From u_fb[n] = g0 e_c[n] - g1 e_c[n-1] + I[n-1] with e_c[n] = v[n] - x[n] (reference
+    injection) or -x[n] (torque injection, u = u_fb + v): D_z = (-g0, 0, -g1[, 1]), g0 = kp + kd/T + ki T,
+    g1 = kd/T; D_a = g0 (reference) or 1 (torque). The feed-forward does not change with v."""
+    require(injection in INJECTIONS, f"injection must be one of {INJECTIONS}, got {injection!r}")
+    require(states in (3, 4) and (states == 4 or ki == 0), f"states must be 3 (the PD loop, ki = 0) or 4 (the "
+                                                          f"PID axis), got {states!r} with ki = {ki!r}")
+    g0, g1 = kp + kd / T + ki * T, kd / T
+    D_z = np.array([-g0, 0.0, -g1, 1.0][:states])
+    return D_z, (g0 if injection == "reference" else 1.0)
+
+
 def lifted_tu(N: int, *, params: JointParams = JointParams(), controller: ControllerParams = ControllerParams(),
               injection: str = "reference") -> np.ndarray:
     """T_u (N x N): lower-triangular Toeplitz of the Markov parameters, zero diagonal."""
@@ -235,5 +283,6 @@ def lifted_tr(N: int, *, params: JointParams = JointParams(), controller: Contro
     return Tr
 
 
-__all__ = ["delayed_loop_model", "DENSE_MAX_N", "LoopModel", "axis_loop_model", "lifted_matrix", "lifted_tr", "lifted_tu", "loop_model", "markov_parameters",
-           "plant_zoh", "state_space", "require_dense_size"]
+__all__ = ["axis_learner_size", "delayed_loop_model", "DENSE_MAX_N", "LoopModel", "axis_loop_model", "lifted_matrix", "lifted_tr", "lifted_tu", "loop_model", "markov_parameters",
+           "pd_loop_model", "plant_zoh", "state_space", "require_dense_size",
+           "total_input_row"]
