@@ -45,7 +45,8 @@ from typing import Any, Callable
 import numpy as np
 
 from . import friction as fr
-from .errors import ConfigError, finite, require
+from . import plugin  # issue 30: the plug-in guard
+from .errors import ConfigError, PluginError, finite, require
 from .ilc import ConventionalILC, NormOptimalILC
 from .loop import INJECTIONS, Episode
 from .params import ControllerParams
@@ -436,18 +437,17 @@ def import_ilc_class(path: str, *, base: Path | None = None, key: str = "approac
             sys.modules[name] = module
             try:
                 spec.loader.exec_module(module)
-            except Exception as exc:  # the user's module failed to import: one line naming it
+            except plugin.CAUGHT as exc:  # the user's module failed to import (also sys.exit): one line naming it
                 del sys.modules[name]
-                raise ConfigError(f'{key} = "{path}": importing {file.name} failed: {type(exc).__name__}: '
-                                  f'{str(exc).splitlines()[0] if str(exc) else ""}') from None
+                raise PluginError(f'{key} = "{path}": importing {file.name} failed: {plugin.describe(exc)}') from None
     else:
         try:
             module = importlib.import_module(module_name)
         except ImportError as exc:
             raise ConfigError(f'{key} = "{path}": cannot import module {module_name!r} ({exc}); put it on '
                               'sys.path (PYTHONPATH) or use "file.py:ClassName"') from None
-        except Exception as exc:
-            raise ConfigError(f'{key} = "{path}": importing {module_name!r} failed: {type(exc).__name__}: {exc}') from None
+        except plugin.CAUGHT as exc:  # issue 30 (mjilc.plugin): sys.exit on import too
+            raise PluginError(f'{key} = "{path}": importing {module_name!r} failed: {plugin.describe(exc)}') from None
     cls = getattr(module, cls_name, None)
     require(cls is not None, f'{key} = "{path}": {module_name!r} has no attribute {cls_name!r}')
     require(inspect.isclass(cls), f'{key} = "{path}": {cls_name!r} is a {type(cls).__name__}, not a class')
@@ -462,14 +462,9 @@ def imported_spec(path: str, options: dict, *, base: Path | None = None, key: st
     resolved = str((base / path.rpartition(":")[0]).resolve()) + ":" + path.rpartition(":")[2] \
         if path.rpartition(":")[0].endswith(".py") and base is not None else path
 
-    def factory(ctx: LearningContext, opts: dict):
-        try:
-            return cls(**opts, T=ctx.T, N=ctx.N, n_joints=ctx.n_joints, model=ctx.model)
-        except TypeError as exc:
-            raise ConfigError(f'{key} = "{path}": {cls.__name__}(**options, T, N, n_joints, model) was rejected: '
-                              f"{exc}; check the approach's options table") from None
-        except ValueError as exc:
-            raise ConfigError(f'{key} = "{path}": {cls.__name__} rejected its options: {exc}') from None
+    def factory(ctx: LearningContext, opts: dict):  # issue 30: through the plug-in guard (mjilc.plugin)
+        return plugin.construct(cls, key, path, {**opts, "T": ctx.T, "N": ctx.N, "n_joints": ctx.n_joints,
+                                                 "model": ctx.model})
 
     return ILCSpec(resolved, dict(options), factory)
 
@@ -603,7 +598,7 @@ class Approach:
         """The ILC update for the loop `ctx` (an object given directly is used as it is), or None."""
         if self.ilc is None:
             return None
-        return self.ilc.build(ctx) if isinstance(self.ilc, ILCSpec) else self.ilc
+        return self.ilc.build(ctx) if isinstance(self.ilc, ILCSpec) else plugin.contain_ilc(self.ilc)  # issue 30
 
     def with_options(self, **changes: Any) -> "Approach":
         """A copy of a preset with some options changed."""

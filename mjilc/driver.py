@@ -29,7 +29,9 @@ from typing import Any, Literal
 import numpy as np
 
 from .approach import Approach, LearningContext
-from .errors import ConfigError, finite, require
+from .errors import ConfigError, PluginError, SimulationError, finite, require
+from .plugin import contain_friction, contain_plant  # issue 30 hook (H4): user code behind one guard
+from .sanity import check_trial  # issue 30 hook (H4)
 from .loop import PAPER_NOISE_VARIANCE, Episode, run_episode
 from .sensors import check_sensor
 from .params import ControllerParams, JointParams
@@ -160,7 +162,7 @@ class Learner:
         n = int(getattr(plant, "n_joints", 1))
         N = reference.N
         T = controller.T
-        self.approach, self.plant, self.reference = approach, plant, reference
+        self.approach, self.plant, self.reference = approach, contain_plant(plant), reference  # issue 30 (H4)
         self.controller, self.feedforward, self.noise_variance = controller, feedforward, noise_variance
         self.sensor = None if sensor is None else check_sensor(sensor)
         model = model if model is not None else getattr(plant, "params", JointParams())
@@ -169,7 +171,7 @@ class Learner:
         self.ilc = approach.build_ilc(self.context)
         # Huo et al.'s model-free ILC runs experiments 1 and 2 together: on this plant and a twin of it
         self.twin = copy.deepcopy(plant) if self.model_free else None
-        self.friction = approach.friction
+        self.friction = contain_friction(approach.friction)  # issue 30 hook (H4): a user's learner guarded
         shape = (N,) if n == 1 else (N, n)
         self.u_ilc, self.u_fric = np.zeros(shape), np.zeros(shape)
         self.theta: Any = None
@@ -257,6 +259,7 @@ class Learner:
             self.message = (f"{a.name}: stopped at iteration {k}: ||r - x|| = {norm:.4g} rad exceeds "
                             f"{self.factor:g} x iteration 0 ({self.norms[0]:.4g} rad)")
             return ep
+        check_trial(ep, self.plant, who=a.name, k=k)  # issue 30 hook (H4): physics sanity (mjilc.sanity)
         if self.friction is not None and self.friction.estimates_after(k):
             prev = self.theta if self.theta is not None else self.friction.initial_theta(ep.n_joints)
             self.theta = self.friction.estimate(ep, prev)
@@ -399,11 +402,17 @@ def drive(learners: Sequence[Learner], iterations: int, *, stop: Literal["all", 
     `threads`: as for `rounds` (each round one lock-step batch of all running learners)."""
     iterations = _int("iterations", iterations, 1)
     status, message, sig = "completed", "", None
+    complete = 0  # issue 30 hook (H4): rounds whose on_round ran, i.e. the CSV's rows
     try:
         with interrupts():
             for k in rounds(learners, iterations, stop=stop, on_trial=on_trial, batch=batch, threads=threads):
                 if on_round is not None:
                     on_round(k)
+                complete = k + 1
+    except (PluginError, SimulationError, FloatingPointError) as exc:  # issue 30 hook (H4): plug-in or physics
+        status, message = "failed", f"iteration {complete}{' ' + what if what else ''}: {exc}"
+        for L in learners:
+            L.status, L.message = "failed", message  # type: ignore[assignment]
     except KeyboardInterrupt as exc:
         sig = "SIGTERM" if isinstance(exc, Terminated) else "SIGINT"
         done = min(L.k for L in learners) if learners else 0
@@ -411,7 +420,7 @@ def drive(learners: Sequence[Learner], iterations: int, *, stop: Literal["all", 
         message = f"{sig} during iteration {done}{' ' + what if what else ''}; {done} iterations complete"
         for L in learners:
             L.interrupt(message)
-    done = min(L.k for L in learners) if learners else 0
+    done = (min(L.k for L in learners) if learners else 0) if status != "failed" else complete
     if status == "completed":
         diverged = [L for L in learners if L.status == "diverged"]
         if diverged:

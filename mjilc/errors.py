@@ -1,7 +1,14 @@
-"""Exceptions raised for bad input.
+"""Exceptions raised for bad input and for runs that cannot go on.
 
 `ConfigError` is a `ValueError` whose message is one line naming the offending value and the fix; the CLI
 prints that line and exits with status 2 (``--debug`` shows the traceback).
+
+`PluginError` (a `ConfigError`) is a user's class (an ILC update, a friction learner, a plant) that raised,
+exited or returned a wrong value (`mjilc.plugin`): found before the first trial (construction, signature,
+options) it is bad input, exit 2; during a run `mjilc.driver.drive` ends the run with status "failed" (exit 1),
+the iterations done kept. `SimulationError` is physics that cannot be trusted (MuJoCo flagged the simulation
+unstable, the integrator failed, a state left the bound derived from the reference): the run ends "failed"
+(docs/faults.md, "Physics sanity").
 """
 
 from __future__ import annotations
@@ -12,6 +19,14 @@ from typing import Any
 
 class ConfigError(ValueError):
     """Invalid parameter, configuration, argument or input file. The message is one line."""
+
+
+class PluginError(ConfigError):
+    """A user's plug-in misbehaved; the message is one line naming the class, the method and the problem."""
+
+
+class SimulationError(RuntimeError):
+    """The simulation of a trial cannot be trusted; the message is one line naming the sample and the cause."""
 
 
 def require(condition: bool, message: str) -> None:
@@ -39,4 +54,4 @@ def finite(name: str, value: Any, unit: str = "") -> float:
     return value
 
 
-__all__ = ["ConfigError", "finite", "require"]
+__all__ = ["ConfigError", "PluginError", "SimulationError", "finite", "require"]

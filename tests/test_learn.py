@@ -8,6 +8,7 @@ from mjilc import friction as fr
 from mjilc import reference as refs
 from mjilc import Approach, learn
 from mjilc.loop import run_episode
+from mjilc.errors import PluginError
 
 REF = refs.paper()
 P0 = JointParams(fc=0.0)
@@ -251,9 +252,9 @@ def test_rounds_on_error_stops_only_the_failing_group(batch):
     errors = []
     list(rounds(learners, 3, groups=["x", "x", "y"], on_error=lambda g, exc: errors.append((g, str(exc))),
                 batch=batch))
-    assert errors == [("x", "the update failed")]  # once for the group
+    assert errors == [("x", "_Push.update raised RuntimeError: the update failed")]  # once; mjilc.plugin names it
     assert [L.k for L in learners][2] == 3 and learners[0].k == 2  # y went on; x stopped in round 1
-    with pytest.raises(RuntimeError, match="the update failed"):  # without on_error it propagates
+    with pytest.raises(PluginError, match="the update failed"):  # without on_error it propagates (issue 30)
         list(rounds(_learners([_Push(0.0, fail_at=1)]), 3, batch=batch))
 
 

@@ -265,7 +265,7 @@ def test_a_failing_task_fails_the_sweep_and_keeps_what_finished(tmp_path):
         run_sweep(path, tmp_path / "out", workers=1, progress=False)
     msg = str(info.value)
     assert "\n" not in msg and isinstance(info.value, RuntimeError)
-    assert "grid point 1 (reference.duration = 3.0), seed 0: RuntimeError: boom at N = 300" in msg
+    assert "grid point 1 (reference.duration = 3.0), seed 0: Boom.update raised RuntimeError: boom at N = 300" in msg  # mjilc.plugin
     s = json.loads((tmp_path / "out" / "sweep.json").read_text())
     assert s["status"] == "failed" and s["message"] == msg
     assert s["failure"]["grid_index"] == 1 and s["failure"]["seed"] == 0 and "Traceback" in s["failure"]["traceback"]
@@ -279,7 +279,7 @@ def test_a_failing_task_fails_the_sweep_and_keeps_what_finished(tmp_path):
 
 def test_a_failing_task_on_the_pool_names_it_and_keeps_whole_tasks(tmp_path):
     path = write_failing(tmp_path)
-    with pytest.raises(SweepError, match=r"grid point 1 \(reference\.duration = 3\.0\), seed [01]: RuntimeError"):
+    with pytest.raises(SweepError, match=r"grid point 1 \(reference\.duration = 3\.0\), seed [01]: Boom.update raised RuntimeError"):
         run_sweep(path, tmp_path / "out", workers=2, progress=False)
     _, rows = read_csv(tmp_path / "out" / "sweep.csv")
     tasks = _whole_tasks(rows, ("Boom",))

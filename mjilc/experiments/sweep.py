@@ -67,6 +67,7 @@ from ..config import SCHEMA
 from ..outputs import prepare_output_dir, write_json
 from ..progress import Progress
 from ..driver import Terminated, interrupts
+from ..errors import PluginError, SimulationError
 from .sweep_plan import QUICK_ITERATIONS, SweepError, Task, SweepPlan, read_sweep_file, load_sweep
 from .sweep_exec import (START_METHOD, run_task, run_tasks, Failure, run_serial, run_pool, connect_dask, run_dask,
                          cpu_count, threads_per_worker, execution_mode)
@@ -78,6 +79,8 @@ CHECKPOINT_S = 30.0  # sweep.csv is rewritten at most this often while a sweep r
 
 def _one_line(exc: BaseException) -> str:
     text = " ".join(str(exc).split()) or "(no message)"
+    if isinstance(exc, (PluginError, SimulationError)):  # their message names the class/approach and the cause
+        return f"{text[:300]}{'...' if len(text) > 300 else ''}"
     return f"{type(exc).__name__}: {text[:300]}{'...' if len(text) > 300 else ''}"
 
 

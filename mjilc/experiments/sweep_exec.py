@@ -9,6 +9,7 @@ import multiprocessing
 import os
 import platform
 import signal
+import sys
 from collections.abc import Callable, Sequence
 from pathlib import Path
 from typing import Any
@@ -55,6 +56,9 @@ BATCH_TASKS = 4  # tasks per lock-step batch (x 5 approaches: B = 20); an interr
 
 
 def _task_record(task: Task, results: dict[str, Any]) -> dict[str, Any]:
+    failed = [r for r in results.values() if r.status == "failed"]
+    if failed:  # a plug-in or the physics failed (mjilc.plugin, mjilc.sanity): the task fails, as in a batch
+        raise RuntimeError(failed[0].message)
     diverged = [r for r in results.values() if r.status == "diverged"]
     return {"index": task.index, "status": "diverged" if diverged else "completed",
             "message": diverged[0].message if diverged else "",
@@ -108,8 +112,45 @@ def _batches(tasks: Sequence[Task], workers: int) -> list[list[Task]]:
 
 
 def _ignore_sigint() -> None:
-    """Pool worker initializer: Ctrl-C reaches the whole process group; only the parent decides what stops."""
+    """Ctrl-C reaches the whole process group; only the parent decides what stops."""
     signal.signal(signal.SIGINT, signal.SIG_IGN)
+
+
+PR_SET_PDEATHSIG = 1  # linux/prctl.h
+
+
+def die_with_parent(parent: int) -> str:
+    """Make this process end when `parent` does, also after a kill -9 of the parent (no orphan workers). On
+    Linux `prctl(PR_SET_PDEATHSIG, SIGKILL)`: the kernel kills this process when the thread that created it
+    ends (the parent's main thread, which submits the tasks); a parent already gone is checked right after.
+    Elsewhere (or if prctl is refused) a daemon thread polls `os.getppid()` every 0.5 s. Returns the means."""
+    if sys.platform.startswith("linux"):
+        try:
+            import ctypes
+
+            libc = ctypes.CDLL(None, use_errno=True)
+            if libc.prctl(PR_SET_PDEATHSIG, int(signal.SIGKILL), 0, 0, 0) == 0:
+                if os.getppid() != parent:  # the parent died before prctl took effect
+                    os._exit(1)
+                return "prctl"
+        except (OSError, AttributeError):
+            pass
+    import threading
+    import time
+
+    def watch() -> None:
+        while os.getppid() == parent:
+            time.sleep(0.5)
+        os._exit(1)
+
+    threading.Thread(target=watch, name="mjilc-parent-watch", daemon=True).start()
+    return "thread"
+
+
+def _worker_init(parent: int) -> None:
+    """Pool worker initializer: SIGINT ignored (`_ignore_sigint`) and the worker dies with its parent."""
+    _ignore_sigint()
+    die_with_parent(parent)
 
 
 # ---------------------------------------------------------------------------------------------- execution
@@ -149,7 +190,7 @@ def run_pool(tasks: Sequence[Task], on_result: OnResult, workers: int, threads: 
     from concurrent.futures import ProcessPoolExecutor, as_completed
 
     pool = ProcessPoolExecutor(max_workers=workers, mp_context=multiprocessing.get_context(START_METHOD),
-                               initializer=_ignore_sigint)
+                               initializer=_worker_init, initargs=(os.getpid(),))
     batches = _batches(tasks, workers)
     futures = [pool.submit(run_tasks, b, threads) for b in batches]
     index = {f: b for f, b in zip(futures, batches)}
@@ -325,4 +366,4 @@ def execution_mode(workers: int | None, scheduler: str | None, n_tasks: int) -> 
 
 
 __all__ = ["BATCH_TASKS", "START_METHOD", "Failure", "OnResult", "connect_dask", "cpu_count", "execution_mode",
-           "run_dask", "run_pool", "run_serial", "run_task", "run_tasks", "task_experiment", "threads_per_worker"]
+           "die_with_parent", "run_dask", "run_pool", "run_serial", "run_task", "run_tasks", "task_experiment", "threads_per_worker"]
