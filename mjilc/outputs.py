@@ -30,7 +30,8 @@ from .errors import ConfigError
 
 
 __all__ = ["MAX_NAME_LENGTH", "MIN_FREE_BYTES", "atomic_write", "check_name", "check_output_dir", "check_output_file",
-           "check_writable", "csv_text", "output_path", "prepare_output_dir", "remove_stale_temporaries",
+           "check_writable", "csv_text", "output_path", "prepare_output_dir", "reconcile_outputs",
+           "remove_stale_temporaries", "stale_outputs",
            "write_csv", "write_json", "write_text"]
 
 MAX_NAME_LENGTH = 100  # bytes of UTF-8; leaves room for suffixes and the temporary prefix under NAME_MAX = 255 bytes
@@ -195,6 +196,30 @@ def prepare_output_dir(path: str | Path, *, force: bool = False, need_bytes: int
         raise ConfigError(f"cannot create output folder {str(out)!r}: {exc.strerror}; choose another --out") from None
     check_writable(out, need_bytes=need_bytes)
     return out
+
+
+def stale_outputs(folder: str | Path, written: Sequence[str]) -> list[str]:
+    """The entries of `folder` this run did not write (`written`, summary.json aside): the outputs of an earlier
+    run kept by --force (e.g. figures a run without figures does not rewrite). summary.json lists them as
+    "stale", so it never passes them off as this run's (issue 30); temporaries are not listed."""
+    try:
+        names = sorted(e.name for e in Path(folder).iterdir())
+    except OSError:
+        return []
+    keep = set(written) | {"summary.json"}
+    return [n for n in names if n not in keep and not _TEMPORARY.match(n)]
+
+
+def reconcile_outputs(folder: str | Path, outputs: dict[str, Any]) -> dict[str, Any]:
+    """Make a summary's {"written": [...], "missing": [...]} the disk's truth, in place: a name listed as
+    written that is not a file in `folder` moves to "missing" (summary.json itself, written last, stays),
+    and "stale" lists what an earlier run left (`stale_outputs`). Returns `outputs`."""
+    folder = Path(folder)
+    listed = list(outputs.get("written", []))
+    outputs["written"] = [n for n in listed if n == "summary.json" or (folder / n).is_file()]
+    outputs["missing"] = [*outputs.get("missing", []), *(n for n in listed if n not in outputs["written"])]
+    outputs["stale"] = stale_outputs(folder, outputs["written"])
+    return outputs
 
 
 def atomic_write(path: str | Path, write: Callable[[str], None], *, suffix: str = "") -> None:

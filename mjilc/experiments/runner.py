@@ -19,7 +19,7 @@ from .. import __version__
 from ..config import Experiment
 from ..errors import ConfigError
 from ..driver import Learner, LearningResult, Terminated, drive, held_signals, interrupts
-from ..outputs import output_path, prepare_output_dir, write_csv, write_json
+from ..outputs import output_path, prepare_output_dir, reconcile_outputs, write_csv, write_json
 from ..plants import Coulomb, MujocoJoint, Plant, analytic_plant
 from ..progress import Progress
 
@@ -367,6 +367,7 @@ def run_experiment(exp: Experiment, out: str | Path, *, force: bool = False, pla
         if late and status == "completed":
             status, message = "interrupted", f"{late} after every output was written"
         summary = _summary(exp, plants, results, status, message, done, guard, wall, start, written, missing)
+        reconcile_outputs(folder, summary["outputs"])  # issue 30 hook (H4): the disk's truth, stale files listed
         if exp.drift is not None:  # each approach's true friction and temperature per trial
             summary["plant_drift"] = {"law": exp.drift.describe(), "per_trial": drift_logs}
         if exp.outputs["summary"]:
