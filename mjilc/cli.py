@@ -119,8 +119,11 @@ def nonnegative_int(text: str) -> int:
 
 
 def positive_int(text: str) -> int:
-    value = nonnegative_int(text)
-    if value < 1:
+    try:
+        value = int(text)
+    except ValueError:
+        raise argparse.ArgumentTypeError(f"expected an integer, got {text!r}") from None
+    if value < 1:  # the real bound, also for a negative value (issue 30: -1 was told ">= 0")
         raise argparse.ArgumentTypeError(f"expected an integer >= 1, got {text!r}")
     return value
 
@@ -165,6 +168,8 @@ def _run(exp, args, plants=None, rrd_name=None) -> int:
         return 1
     if not args.quiet:
         _print_table(summary)
+        written = summary.get("outputs", {}).get("written", [])
+        print(f"wrote {len(written)} file(s) in {args.out}: {', '.join(written)}")  # where the outputs are
     return 0
 
 
@@ -408,12 +413,25 @@ def _interrupt_once(signum, frame) -> None:
     raise KeyboardInterrupt
 
 
+def _terminate(signum, frame) -> None:
+    """The program's SIGTERM handler outside the runs' own (`mjilc.driver.interrupts`): SIGTERM ends any command
+    as Ctrl-C does (exit 130, one line; a run's summary says "interrupted"), never by the signal (-15)."""
+    from .driver import Terminated
+
+    signal.signal(signal.SIGTERM, signal.SIG_IGN)  # once: a second one cannot kill the ending
+    raise Terminated()
+
+
 def main(argv: Sequence[str] | None = None) -> int:
     """The `mjilc` program (argv None: `sys.argv`, with the program's signal handling) or one call of it from
     Python (argv given: the process's signal handlers are left as they are)."""
     program = argv is None
-    if program and signal.getsignal(signal.SIGINT) is signal.default_int_handler:  # an inherited SIG_IGN is kept
-        signal.signal(signal.SIGINT, _interrupt_once)
+    from .startup import during_startup  # installed by `import mjilc` in the program (mjilc.startup)
+
+    if program and signal.getsignal(signal.SIGINT) in (signal.default_int_handler, during_startup):
+        signal.signal(signal.SIGINT, _interrupt_once)  # an inherited SIG_IGN is kept
+    if program and signal.getsignal(signal.SIGTERM) in (signal.SIG_DFL, during_startup):
+        signal.signal(signal.SIGTERM, _terminate)  # every command, not only while a run drives its trials
     status = _main(argv)
     if program and status == 130:  # interrupted: the run has ended truthfully; a late signal must not undo it
         signal.signal(signal.SIGINT, signal.SIG_IGN)
