@@ -334,6 +334,22 @@ def test_unreachable_scheduler_is_one_line_naming_it(tmp_path):
     assert not (tmp_path / "out").exists()
 
 
+def test_a_silent_listener_is_refused_within_the_scheduler_timeout(tmp_path):
+    """Issue 30: something that accepts TCP connections and never speaks held distributed.Client for minutes
+    past --scheduler-timeout; a Dask server writes its handshake on accept, so silence is refused."""
+    pytest.importorskip("distributed")
+    with socket.socket() as listener:
+        listener.bind(("127.0.0.1", 0))
+        listener.listen(8)  # the kernel accepts connections into the backlog; nothing is ever written back
+        address = f"tcp://127.0.0.1:{listener.getsockname()[1]}"
+        with pytest.raises(ConfigError) as info:
+            run_sweep(EXAMPLE, tmp_path / "out", scheduler=address, quick=True, scheduler_timeout=0.5,
+                      progress=False)
+    assert str(info.value) == (f"cannot reach the Dask scheduler at {address} within 0.5 s (connected, but no "
+                               "Dask handshake came); check the address and that `dask scheduler` is running there")
+    assert not (tmp_path / "out").exists()
+
+
 def test_missing_extra_is_one_line(tmp_path, monkeypatch):
     monkeypatch.setitem(sys.modules, "distributed", None)  # import distributed -> ImportError
     with pytest.raises(ConfigError) as info:

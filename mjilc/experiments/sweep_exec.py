@@ -238,11 +238,22 @@ def _tcp_probe(address: str, timeout: float) -> str:
     host = host.strip("[]")
     if not host or not port.isdigit():
         return ""  # Dask explains a malformed address
+    import time
+
+    start, connected = time.monotonic(), False
     try:
-        with socket.create_connection((host, int(port)), timeout=timeout):
+        with socket.create_connection((host, int(port)), timeout=timeout) as sock:
+            connected = True
+            # A Dask server writes its handshake as soon as it accepts (distributed.comm.core.Listener.
+            # on_connection writes before it reads); a listener that accepts and stays silent would hold
+            # distributed.Client past its timeout (issue 30: minutes for --scheduler-timeout 3), so the rest of
+            # the timeout waits for that first byte.
+            sock.settimeout(max(0.05, timeout - (time.monotonic() - start)))
+            if not sock.recv(1, socket.MSG_PEEK):
+                return "the connection was closed without a Dask handshake"
             return ""
     except TimeoutError:
-        return "timed out"
+        return "connected, but no Dask handshake came" if connected else "timed out"
     except OSError as exc:
         return exc.strerror or type(exc).__name__
 
