@@ -116,6 +116,7 @@ def test_dask_cluster_gives_the_same_bytes(serial, tmp_path):
         summary = run_sweep(EXAMPLE, tmp_path / "dask", scheduler=cluster.scheduler_address, quick=True,
                             progress=False, scheduler_timeout=DEADLINE_S)  # a deadline: generous on a busy machine
     assert summary["execution"]["mode"] == "dask" and summary["execution"]["workers"] == 2
+    assert summary["execution"]["threads"] == 1  # as the tasks ran (run_dask: threads=1), issue 30
     for name in ("sweep.csv", "sweep_summary.csv"):
         assert (tmp_path / "dask" / name).read_bytes() == (serial / name).read_bytes(), name
 
