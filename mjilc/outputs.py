@@ -30,7 +30,7 @@ from .errors import ConfigError
 
 
 __all__ = ["MAX_NAME_LENGTH", "MIN_FREE_BYTES", "atomic_write", "check_name", "check_output_dir", "check_output_file",
-           "check_writable", "csv_text", "output_path", "prepare_output_dir", "reconcile_outputs",
+           "check_path_length", "check_writable", "csv_text", "output_path", "prepare_output_dir", "reconcile_outputs",
            "remove_stale_temporaries", "stale_outputs",
            "write_csv", "write_json", "write_text"]
 
@@ -145,11 +145,35 @@ def remove_stale_temporaries(folder: str | Path) -> list[Path]:
     return removed
 
 
+def check_path_length(path: str | Path, key: str = "--out") -> Path:
+    """Refuse (ConfigError) a path with a component longer than the file system's NAME_MAX bytes (pathconf of
+    the nearest existing folder; 255 on ext4, tmpfs, xfs) or longer than PATH_MAX = 4096 bytes in all; before
+    issue 30 `Path.exists()` raised ENAMETOOLONG as a traceback. Returns the path."""
+    out = Path(path)
+    base = out.absolute()
+    while not os.path.isdir(base) and base != base.parent:  # os.path.isdir never raises
+        base = base.parent
+    try:
+        name_max = os.pathconf(base, "PC_NAME_MAX")
+    except (OSError, ValueError):
+        name_max = 255
+    for part in out.parts:
+        size = len(os.fsencode(part))
+        if size > name_max:
+            raise ConfigError(f"{key} {str(out)[:60]!r}...: the name {part[:40]!r}... is {size} bytes, longer than "
+                              f"the file system's {name_max}; choose a shorter name")
+    size = len(os.fsencode(str(out.absolute())))
+    if size >= 4096:
+        raise ConfigError(f"{key} is {size} bytes long, beyond the 4096 bytes of PATH_MAX; choose a shorter path")
+    return out
+
+
 def check_output_dir(path: str | Path, *, force: bool = False, need_bytes: int = MIN_FREE_BYTES) -> None:
     """Everything `prepare_output_dir` checks, creating nothing: `path` is a folder (or can be made in its
     nearest existing parent), empty unless `force` (leftover temporaries do not count), writable with
-    `need_bytes` free. The CLI calls it before any costly check, so a bad --out is refused first."""
-    out = Path(path)
+    `need_bytes` free, its names within the file system's bounds (`check_path_length`). The CLI calls it
+    before any costly check, so a bad --out is refused first."""
+    out = check_path_length(path)
     if out.exists() and not out.is_dir():
         raise ConfigError(f"output {str(out)!r} exists and is not a folder; choose another --out")
     if out.is_dir():
@@ -180,7 +204,7 @@ def prepare_output_dir(path: str | Path, *, force: bool = False, need_bytes: int
     so a bad folder is refused before anything is simulated. Refuse an existing non-empty folder unless
     `force` (files are then replaced one by one as they are rewritten; nothing else in it is touched). The
     temporary files a killed run left behind are removed."""
-    out = Path(path)
+    out = check_path_length(path)
     if out.exists() and not out.is_dir():
         raise ConfigError(f"output {str(out)!r} exists and is not a folder; choose another --out")
     if out.is_dir():

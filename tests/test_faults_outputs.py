@@ -52,3 +52,12 @@ def test_a_forced_rerun_lists_the_earlier_runs_files_as_stale(tmp_path, capsys):
     assert main(["run", _experiment(tmp_path, False), "--out", out, "--force", "--quiet"]) == 0
     s = json.loads((tmp_path / "out" / "summary.json").read_text())
     assert s["outputs"]["written"] == ["summary.json"] and s["outputs"]["stale"] == ["error_norms.csv"]
+
+
+def test_an_out_name_longer_than_the_file_system_allows_is_one_line_exit_2(tmp_path, capsys):
+    long = "x" * 300  # 300 bytes > NAME_MAX = 255 (ext4, tmpfs, xfs): before issue 30 an OSError traceback
+    out = tmp_path / long / "sub"
+    assert main(["run", _experiment(tmp_path, True), "--out", str(out), "--quiet"]) == 2
+    err = capsys.readouterr().err
+    assert len(err.strip().splitlines()) == 1 and "is 300 bytes, longer than the file system's" in err
+    assert not any(p.name == long for p in tmp_path.iterdir())
