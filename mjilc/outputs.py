@@ -30,7 +30,7 @@ from .errors import ConfigError
 
 
 __all__ = ["MAX_NAME_LENGTH", "MIN_FREE_BYTES", "atomic_write", "check_name", "check_output_dir", "check_output_file",
-           "check_path_length", "check_writable", "csv_text", "output_path", "prepare_output_dir", "reconcile_outputs",
+           "OUTPUT_SUFFIXES", "check_collisions", "check_path_length", "check_writable", "csv_text", "output_path", "prepare_output_dir", "reconcile_outputs",
            "remove_stale_temporaries", "stale_outputs",
            "write_csv", "write_json", "write_text"]
 
@@ -168,6 +168,28 @@ def check_path_length(path: str | Path, key: str = "--out") -> Path:
     return out
 
 
+OUTPUT_SUFFIXES = (".csv", ".json", ".png", ".rrd", ".npz", ".toml")  # what mjilc writes into a folder
+
+
+def check_collisions(folder: str | Path, key: str = "--out") -> None:
+    """Refuse (ConfigError) a reused folder in which an output could not be written or would land elsewhere,
+    found before the first trial (issue 30; before, after the run): an entry named like an output
+    (`OUTPUT_SUFFIXES`) that is a folder or another non-regular file, or a symlink (an output would replace it,
+    and one pointing out of `folder` says the folder is not what it seems)."""
+    root = Path(folder).resolve()
+    for entry in sorted(Path(folder).iterdir()):
+        if _TEMPORARY.match(entry.name):
+            continue
+        if entry.is_symlink():
+            target = entry.resolve()
+            where = "out of the folder" if root not in target.parents and target != root else "inside the folder"
+            raise ConfigError(f"{key} {str(folder)!r}: {entry.name!r} is a symlink ({where}, to {str(target)!r}); an "
+                              "output there would replace it: remove it or choose another --out")
+        if entry.suffix in OUTPUT_SUFFIXES and not entry.is_file():
+            raise ConfigError(f"{key} {str(folder)!r}: {entry.name!r} is a folder or a special file where an output "
+                              "may be written; remove it or choose another --out")
+
+
 def check_output_dir(path: str | Path, *, force: bool = False, need_bytes: int = MIN_FREE_BYTES) -> None:
     """Everything `prepare_output_dir` checks, creating nothing: `path` is a folder (or can be made in its
     nearest existing parent), empty unless `force` (leftover temporaries do not count), writable with
@@ -185,6 +207,7 @@ def check_output_dir(path: str | Path, *, force: bool = False, need_bytes: int =
         if leftovers and not force:
             raise ConfigError(f"output folder {str(out)!r} is not empty; choose another --out or pass --force to "
                               "overwrite")
+        check_collisions(out)
         check_writable(out, need_bytes=need_bytes)
         return
     parent = out.absolute().parent

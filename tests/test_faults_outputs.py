@@ -61,3 +61,19 @@ def test_an_out_name_longer_than_the_file_system_allows_is_one_line_exit_2(tmp_p
     err = capsys.readouterr().err
     assert len(err.strip().splitlines()) == 1 and "is 300 bytes, longer than the file system's" in err
     assert not any(p.name == long for p in tmp_path.iterdir())
+
+
+def test_collisions_in_a_reused_folder_are_refused_before_the_first_trial(tmp_path, capsys):
+    out = tmp_path / "out"
+    out.mkdir()
+    (out / "error_norms.csv").mkdir()  # an output's name taken by a folder: found after the run before issue 30
+    assert main(["run", _experiment(tmp_path, True), "--out", str(out), "--force", "--quiet"]) == 2
+    err = capsys.readouterr().err
+    assert "'error_norms.csv' is a folder or a special file" in err and len(err.strip().splitlines()) == 1
+    (out / "error_norms.csv").rmdir()
+    (tmp_path / "elsewhere.json").write_text("{}")
+    (out / "summary.json").symlink_to(tmp_path / "elsewhere.json")  # a symlink out of --out
+    assert main(["run", _experiment(tmp_path, True), "--out", str(out), "--force", "--quiet"]) == 2
+    err = capsys.readouterr().err
+    assert "'summary.json' is a symlink (out of the folder" in err
+    assert (tmp_path / "elsewhere.json").read_text() == "{}"  # nothing ran, nothing was replaced
