@@ -6,7 +6,7 @@ it. The contracts a plant, a controller, a feed-forward, an ILC update and a fri
 (`mjilc.driver`), `mjilc.Approach` composes a learner from parts (`mjilc.approach`).
 """
 
-from . import startup  # noqa: F401 -- first (issue 30 hook, H4): the program's signal handling before the imports
+from . import startup  # noqa: F401 -- first (fault hook, docs/faults.md): the program's signal handling before the imports
 from . import analysis, core, friction, ilc, reference
 from .approach import Approach, FrictionLearner
 from .controllers import PD, PID, InertiaFeedForward

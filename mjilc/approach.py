@@ -45,7 +45,7 @@ from typing import Any, Callable
 import numpy as np
 
 from . import friction as fr
-from . import plugin  # issue 30: the plug-in guard
+from . import plugin  # the plug-in guard
 from .errors import ConfigError, PluginError, finite, require
 from .ilc import ConventionalILC, NormOptimalILC
 from .loop import INJECTIONS, Episode
@@ -446,7 +446,7 @@ def import_ilc_class(path: str, *, base: Path | None = None, key: str = "approac
         except ImportError as exc:
             raise ConfigError(f'{key} = "{path}": cannot import module {module_name!r} ({exc}); put it on '
                               'sys.path (PYTHONPATH) or use "file.py:ClassName"') from None
-        except plugin.CAUGHT as exc:  # issue 30 (mjilc.plugin): sys.exit on import too
+        except plugin.CAUGHT as exc:  # mjilc.plugin: sys.exit on import too
             raise PluginError(f'{key} = "{path}": importing {module_name!r} failed: {plugin.describe(exc)}') from None
     cls = getattr(module, cls_name, None)
     require(cls is not None, f'{key} = "{path}": {module_name!r} has no attribute {cls_name!r}')
@@ -462,7 +462,7 @@ def imported_spec(path: str, options: dict, *, base: Path | None = None, key: st
     resolved = str((base / path.rpartition(":")[0]).resolve()) + ":" + path.rpartition(":")[2] \
         if path.rpartition(":")[0].endswith(".py") and base is not None else path
 
-    def factory(ctx: LearningContext, opts: dict):  # issue 30: through the plug-in guard (mjilc.plugin)
+    def factory(ctx: LearningContext, opts: dict):  # through the plug-in guard (mjilc.plugin)
         return plugin.construct(cls, key, path, {**opts, "T": ctx.T, "N": ctx.N, "n_joints": ctx.n_joints,
                                                  "model": ctx.model})
 
@@ -598,7 +598,7 @@ class Approach:
         """The ILC update for the loop `ctx` (an object given directly is used as it is), or None."""
         if self.ilc is None:
             return None
-        return self.ilc.build(ctx) if isinstance(self.ilc, ILCSpec) else plugin.contain_ilc(self.ilc)  # issue 30
+        return self.ilc.build(ctx) if isinstance(self.ilc, ILCSpec) else plugin.contain_ilc(self.ilc)  # the plug-in guard
 
     def with_options(self, **changes: Any) -> "Approach":
         """A copy of a preset with some options changed."""

@@ -123,7 +123,7 @@ def positive_int(text: str) -> int:
         value = int(text)
     except ValueError:
         raise argparse.ArgumentTypeError(f"expected an integer, got {text!r}") from None
-    if value < 1:  # the real bound, also for a negative value (issue 30: -1 was told ">= 0")
+    if value < 1:  # the real bound, also for a negative value (-1 was once told ">= 0")
         raise argparse.ArgumentTypeError(f"expected an integer >= 1, got {text!r}")
     return value
 

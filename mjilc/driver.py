@@ -30,8 +30,8 @@ import numpy as np
 
 from .approach import Approach, LearningContext
 from .errors import ConfigError, PluginError, SimulationError, finite, require
-from .plugin import contain_friction, contain_plant  # issue 30 hook (H4): user code behind one guard
-from .sanity import check_trial  # issue 30 hook (H4)
+from .plugin import contain_friction, contain_plant  # fault hook, docs/faults.md: user code behind one guard
+from .sanity import check_trial  # fault hook, docs/faults.md
 from .loop import PAPER_NOISE_VARIANCE, Episode, run_episode
 from .sensors import check_sensor
 from .params import ControllerParams, JointParams
@@ -162,7 +162,7 @@ class Learner:
         n = int(getattr(plant, "n_joints", 1))
         N = reference.N
         T = controller.T
-        self.approach, self.plant, self.reference = approach, contain_plant(plant), reference  # issue 30 (H4)
+        self.approach, self.plant, self.reference = approach, contain_plant(plant), reference  # fault hook, docs/faults.md
         self.controller, self.feedforward, self.noise_variance = controller, feedforward, noise_variance
         self.sensor = None if sensor is None else check_sensor(sensor)
         model = model if model is not None else getattr(plant, "params", JointParams())
@@ -171,7 +171,7 @@ class Learner:
         self.ilc = approach.build_ilc(self.context)
         # Huo et al.'s model-free ILC runs experiments 1 and 2 together: on this plant and a twin of it
         self.twin = copy.deepcopy(plant) if self.model_free else None
-        self.friction = contain_friction(approach.friction)  # issue 30 hook (H4): a user's learner guarded
+        self.friction = contain_friction(approach.friction)  # fault hook, docs/faults.md: a user's learner guarded
         shape = (N,) if n == 1 else (N, n)
         self.u_ilc, self.u_fric = np.zeros(shape), np.zeros(shape)
         self.theta: Any = None
@@ -259,7 +259,7 @@ class Learner:
             self.message = (f"{a.name}: stopped at iteration {k}: ||r - x|| = {norm:.4g} rad exceeds "
                             f"{self.factor:g} x iteration 0 ({self.norms[0]:.4g} rad)")
             return ep
-        check_trial(ep, self.plant, who=a.name, k=k)  # issue 30 hook (H4): physics sanity (mjilc.sanity)
+        check_trial(ep, self.plant, who=a.name, k=k)  # fault hook, docs/faults.md: physics sanity (mjilc.sanity)
         if self.friction is not None and self.friction.estimates_after(k):
             prev = self.theta if self.theta is not None else self.friction.initial_theta(ep.n_joints)
             self.theta = self.friction.estimate(ep, prev)
@@ -402,14 +402,14 @@ def drive(learners: Sequence[Learner], iterations: int, *, stop: Literal["all", 
     `threads`: as for `rounds` (each round one lock-step batch of all running learners)."""
     iterations = _int("iterations", iterations, 1)
     status, message, sig = "completed", "", None
-    complete = 0  # issue 30 hook (H4): rounds whose on_round ran, i.e. the CSV's rows
+    complete = 0  # fault hook, docs/faults.md: rounds whose on_round ran, i.e. the CSV's rows
     try:
         with interrupts():
             for k in rounds(learners, iterations, stop=stop, on_trial=on_trial, batch=batch, threads=threads):
                 if on_round is not None:
                     on_round(k)
                 complete = k + 1
-    except (PluginError, SimulationError, FloatingPointError) as exc:  # issue 30 hook (H4): plug-in or physics
+    except (PluginError, SimulationError, FloatingPointError) as exc:  # fault hook, docs/faults.md: plug-in or physics
         status, message = "failed", f"iteration {complete}{' ' + what if what else ''}: {exc}"
         for L in learners:
             L.status, L.message = "failed", message  # type: ignore[assignment]

@@ -148,7 +148,7 @@ def remove_stale_temporaries(folder: str | Path) -> list[Path]:
 def check_path_length(path: str | Path, key: str = "--out") -> Path:
     """Refuse (ConfigError) a path with a component longer than the file system's NAME_MAX bytes (pathconf of
     the nearest existing folder; 255 on ext4, tmpfs, xfs) or longer than PATH_MAX = 4096 bytes in all; before
-    issue 30 `Path.exists()` raised ENAMETOOLONG as a traceback. Returns the path."""
+    the check `Path.exists()` raised ENAMETOOLONG as a traceback. Returns the path."""
     out = Path(path)
     base = out.absolute()
     while not os.path.isdir(base) and base != base.parent:  # os.path.isdir never raises
@@ -173,7 +173,7 @@ OUTPUT_SUFFIXES = (".csv", ".json", ".png", ".rrd", ".npz", ".toml")  # what mji
 
 def check_collisions(folder: str | Path, key: str = "--out") -> None:
     """Refuse (ConfigError) a reused folder in which an output could not be written or would land elsewhere,
-    found before the first trial (issue 30; before, after the run): an entry named like an output
+    found before the first trial (before, after the run): an entry named like an output
     (`OUTPUT_SUFFIXES`) that is a folder or another non-regular file, or a symlink (an output would replace it,
     and one pointing out of `folder` says the folder is not what it seems)."""
     root = Path(folder).resolve()
@@ -248,7 +248,7 @@ def prepare_output_dir(path: str | Path, *, force: bool = False, need_bytes: int
 def stale_outputs(folder: str | Path, written: Sequence[str]) -> list[str]:
     """The entries of `folder` this run did not write (`written`, summary.json aside): the outputs of an earlier
     run kept by --force (e.g. figures a run without figures does not rewrite). summary.json lists them as
-    "stale", so it never passes them off as this run's (issue 30); temporaries are not listed."""
+    "stale", so it never passes them off as this run's (docs/faults.md); temporaries are not listed."""
     try:
         names = sorted(e.name for e in Path(folder).iterdir())
     except OSError:

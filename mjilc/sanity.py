@@ -13,8 +13,8 @@ one line naming the approach, the sample and the cause, when
   does not carry these counters back; its members are covered by the bound below and by its own MuJoCo errors;
 - the position left the reference by more than `SPAN_FACTOR` = 100 times the reference's span (max - min over
   the trial, per joint, the largest joint's; floored at `MIN_SPAN` = 0.01 rad for a constant reference). A loop
-  that tracks has an error of a fraction of the span; 100 spans is no tracking at all, and the issue's unstable
-  arm runs came back "completed" with norms of 12.2 rad and 2,077 rad from references spanning < 2 rad.
+  that tracks has an error of a fraction of the span; 100 spans is no tracking at all (unstable arm runs
+  once came back "completed" with norms of 12.2 rad and 2,077 rad).
 """
 
 from __future__ import annotations

@@ -1,4 +1,4 @@
-"""The `mjilc` program handles SIGINT and SIGTERM from its first instruction (issue 30; docs/faults.md,
+"""The `mjilc` program handles SIGINT and SIGTERM from its first instruction (docs/faults.md,
 "Endings").
 
 `import mjilc` loads numpy, scipy and MuJoCo (2-3 s on a loaded machine) before `mjilc.cli.main` can run; a

@@ -1,4 +1,4 @@
-"""Issue 30, "endings for every command": SIGTERM and SIGINT from the program's first instruction (mjilc.startup,
+""""endings for every command": SIGTERM and SIGINT from the program's first instruction (mjilc.startup,
 installed by `import mjilc` before numpy, scipy and MuJoCo load) end with exit 130 and one line, never by the
 signal (-15) or with a traceback (docs/faults.md, "Endings")."""
 

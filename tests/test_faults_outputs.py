@@ -1,4 +1,4 @@
-"""Issue 30, "the summary is the disk's truth": summary.json lists as written only files on disk, the stale
+""""the summary is the disk's truth": summary.json lists as written only files on disk, the stale
 outputs of an earlier run kept by --force are listed as such, `iterations_done` equals the CSV's rows, and the
 command prints where it wrote (docs/faults.md, "Outputs")."""
 
@@ -55,7 +55,7 @@ def test_a_forced_rerun_lists_the_earlier_runs_files_as_stale(tmp_path, capsys):
 
 
 def test_an_out_name_longer_than_the_file_system_allows_is_one_line_exit_2(tmp_path, capsys):
-    long = "x" * 300  # 300 bytes > NAME_MAX = 255 (ext4, tmpfs, xfs): before issue 30 an OSError traceback
+    long = "x" * 300  # 300 bytes > NAME_MAX = 255 (ext4, tmpfs, xfs): once an OSError traceback
     out = tmp_path / long / "sub"
     assert main(["run", _experiment(tmp_path, True), "--out", str(out), "--quiet"]) == 2
     err = capsys.readouterr().err
@@ -66,7 +66,7 @@ def test_an_out_name_longer_than_the_file_system_allows_is_one_line_exit_2(tmp_p
 def test_collisions_in_a_reused_folder_are_refused_before_the_first_trial(tmp_path, capsys):
     out = tmp_path / "out"
     out.mkdir()
-    (out / "error_norms.csv").mkdir()  # an output's name taken by a folder: found after the run before issue 30
+    (out / "error_norms.csv").mkdir()  # an output's name taken by a folder: once found after the run
     assert main(["run", _experiment(tmp_path, True), "--out", str(out), "--force", "--quiet"]) == 2
     err = capsys.readouterr().err
     assert "'error_norms.csv' is a folder or a special file" in err and len(err.strip().splitlines()) == 1

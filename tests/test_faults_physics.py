@@ -1,4 +1,4 @@
-"""Issue 30, "physics sanity": a trial MuJoCo flagged unstable, or whose position left the reference by more than
+""""physics sanity": a trial MuJoCo flagged unstable, or whose position left the reference by more than
 100 x its span, ends the run "failed" naming the approach and the sample, never "completed" (mjilc.sanity,
 docs/faults.md, "Physics sanity")."""
 
@@ -22,7 +22,7 @@ def test_the_bound_is_100_spans_of_the_reference():
 
 def test_an_unstable_mujoco_simulation_fails_the_run_naming_the_approach():
     # K_P = 1e7 N m/rad at T = 10 ms: the PD torque passes MuJoCo's mjMAXVAL = 1e10 within a few samples, MuJoCo
-    # warns "Nan, Inf or huge value in CTRL" and resets the joint; before issue 30 this run was "completed"
+    # warns "Nan, Inf or huge value in CTRL" and resets the joint; this run was once "completed"
     res = learn("conventional", plant=mjilc.MujocoJoint(), reference=reference.paper(), iterations=2,
                 controller=ControllerParams(kp=1e7, kd=0.0))
     assert res.status == "failed"

@@ -1,4 +1,4 @@
-"""Issue 30, "user code is contained": every call into a user's class goes through `mjilc.plugin`; a fault is one
+""""user code is contained": every call into a user's class goes through `mjilc.plugin`; a fault is one
 line naming the class, the method and the problem, exit 2 before the first trial and exit 1 ("failed") after,
 the iterations done kept (docs/faults.md, "User code")."""
 

@@ -254,7 +254,7 @@ def test_rounds_on_error_stops_only_the_failing_group(batch):
                 batch=batch))
     assert errors == [("x", "_Push.update raised RuntimeError: the update failed")]  # once; mjilc.plugin names it
     assert [L.k for L in learners][2] == 3 and learners[0].k == 2  # y went on; x stopped in round 1
-    with pytest.raises(PluginError, match="the update failed"):  # without on_error it propagates (issue 30)
+    with pytest.raises(PluginError, match="the update failed"):  # without on_error it propagates (docs/faults.md)
         list(rounds(_learners([_Push(0.0, fail_at=1)]), 3, batch=batch))
 
 

@@ -116,7 +116,7 @@ def test_dask_cluster_gives_the_same_bytes(serial, tmp_path):
         summary = run_sweep(EXAMPLE, tmp_path / "dask", scheduler=cluster.scheduler_address, quick=True,
                             progress=False, scheduler_timeout=DEADLINE_S)  # a deadline: generous on a busy machine
     assert summary["execution"]["mode"] == "dask" and summary["execution"]["workers"] == 2
-    assert summary["execution"]["threads"] == 1  # as the tasks ran (run_dask: threads=1), issue 30
+    assert summary["execution"]["threads"] == 1  # as the tasks ran (run_dask: threads=1)
     for name in ("sweep.csv", "sweep_summary.csv"):
         assert (tmp_path / "dask" / name).read_bytes() == (serial / name).read_bytes(), name
 
@@ -336,7 +336,7 @@ def test_unreachable_scheduler_is_one_line_naming_it(tmp_path):
 
 
 def test_a_silent_listener_is_refused_within_the_scheduler_timeout(tmp_path):
-    """Issue 30: something that accepts TCP connections and never speaks held distributed.Client for minutes
+    """Something that accepts TCP connections and never speaks held distributed.Client for minutes
     past --scheduler-timeout; a Dask server writes its handshake on accept, so silence is refused."""
     pytest.importorskip("distributed")
     with socket.socket() as listener:

@@ -1,4 +1,4 @@
-"""Issue 30, "endings": a sweep's worker processes die with their parent, also after kill -9 of it
+""""endings": a sweep's worker processes die with their parent, also after kill -9 of it
 (`mjilc.experiments.sweep_exec.die_with_parent`; docs/faults.md, "Endings")."""
 
 import os

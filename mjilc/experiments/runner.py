@@ -367,7 +367,7 @@ def run_experiment(exp: Experiment, out: str | Path, *, force: bool = False, pla
         if late and status == "completed":
             status, message = "interrupted", f"{late} after every output was written"
         summary = _summary(exp, plants, results, status, message, done, guard, wall, start, written, missing)
-        reconcile_outputs(folder, summary["outputs"])  # issue 30 hook (H4): the disk's truth, stale files listed
+        reconcile_outputs(folder, summary["outputs"])  # fault hook, docs/faults.md: the disk's truth, stale files listed
         if exp.drift is not None:  # each approach's true friction and temperature per trial
             summary["plant_drift"] = {"law": exp.drift.describe(), "per_trial": drift_logs}
         if exp.outputs["summary"]:

@@ -139,7 +139,7 @@ def run_sweep(path: str | Path, out: str | Path | None = None, *, workers: int |
                 last_write = time.perf_counter()
 
         # the threads as the tasks run them: a Dask task's batch runs MuJoCo on 1 thread (`run_dask`), whatever
-        # the local default (issue 30: sweep.json said 2 where the tasks ran with 1)
+        # the local default (sweep.json once said 2 where the tasks ran with 1)
         execution = {"mode": mode, "workers": n_workers, "threads": 1 if mode == "dask" else threads,
                      "scheduler": scheduler,
                      "start_method": START_METHOD if mode == "processes" else None}

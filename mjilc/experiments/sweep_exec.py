@@ -246,7 +246,7 @@ def _tcp_probe(address: str, timeout: float) -> str:
             connected = True
             # A Dask server writes its handshake as soon as it accepts (distributed.comm.core.Listener.
             # on_connection writes before it reads); a listener that accepts and stays silent would hold
-            # distributed.Client past its timeout (issue 30: minutes for --scheduler-timeout 3), so the rest of
+            # distributed.Client past its timeout (minutes for --scheduler-timeout 3, docs/faults.md), so the rest of
             # the timeout waits for that first byte.
             sock.settimeout(max(0.05, timeout - (time.monotonic() - start)))
             if not sock.recv(1, socket.MSG_PEEK):
