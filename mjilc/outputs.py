@@ -30,7 +30,8 @@ from .errors import ConfigError
 
 
 __all__ = ["MAX_NAME_LENGTH", "MIN_FREE_BYTES", "atomic_write", "check_name", "check_output_dir", "check_output_file",
-           "check_writable", "csv_text", "output_path", "prepare_output_dir", "remove_stale_temporaries",
+           "OUTPUT_SUFFIXES", "check_collisions", "check_path_length", "check_writable", "csv_text", "output_path", "prepare_output_dir", "reconcile_outputs",
+           "remove_stale_temporaries", "stale_outputs",
            "write_csv", "write_json", "write_text"]
 
 MAX_NAME_LENGTH = 100  # bytes of UTF-8; leaves room for suffixes and the temporary prefix under NAME_MAX = 255 bytes
@@ -144,11 +145,57 @@ def remove_stale_temporaries(folder: str | Path) -> list[Path]:
     return removed
 
 
+def check_path_length(path: str | Path, key: str = "--out") -> Path:
+    """Refuse (ConfigError) a path with a component longer than the file system's NAME_MAX bytes (pathconf of
+    the nearest existing folder; 255 on ext4, tmpfs, xfs) or longer than PATH_MAX = 4096 bytes in all; before
+    the check `Path.exists()` raised ENAMETOOLONG as a traceback. Returns the path."""
+    out = Path(path)
+    base = out.absolute()
+    while not os.path.isdir(base) and base != base.parent:  # os.path.isdir never raises
+        base = base.parent
+    try:
+        name_max = os.pathconf(base, "PC_NAME_MAX")
+    except (OSError, ValueError):
+        name_max = 255
+    for part in out.parts:
+        size = len(os.fsencode(part))
+        if size > name_max:
+            raise ConfigError(f"{key} {str(out)[:60]!r}...: the name {part[:40]!r}... is {size} bytes, longer than "
+                              f"the file system's {name_max}; choose a shorter name")
+    size = len(os.fsencode(str(out.absolute())))
+    if size >= 4096:
+        raise ConfigError(f"{key} is {size} bytes long, beyond the 4096 bytes of PATH_MAX; choose a shorter path")
+    return out
+
+
+OUTPUT_SUFFIXES = (".csv", ".json", ".png", ".rrd", ".npz", ".toml")  # what mjilc writes into a folder
+
+
+def check_collisions(folder: str | Path, key: str = "--out") -> None:
+    """Refuse (ConfigError) a reused folder in which an output could not be written or would land elsewhere,
+    found before the first trial (before, after the run): an entry named like an output
+    (`OUTPUT_SUFFIXES`) that is a folder or another non-regular file, or a symlink (an output would replace it,
+    and one pointing out of `folder` says the folder is not what it seems)."""
+    root = Path(folder).resolve()
+    for entry in sorted(Path(folder).iterdir()):
+        if _TEMPORARY.match(entry.name):
+            continue
+        if entry.is_symlink():
+            target = entry.resolve()
+            where = "out of the folder" if root not in target.parents and target != root else "inside the folder"
+            raise ConfigError(f"{key} {str(folder)!r}: {entry.name!r} is a symlink ({where}, to {str(target)!r}); an "
+                              "output there would replace it: remove it or choose another --out")
+        if entry.suffix in OUTPUT_SUFFIXES and not entry.is_file():
+            raise ConfigError(f"{key} {str(folder)!r}: {entry.name!r} is a folder or a special file where an output "
+                              "may be written; remove it or choose another --out")
+
+
 def check_output_dir(path: str | Path, *, force: bool = False, need_bytes: int = MIN_FREE_BYTES) -> None:
     """Everything `prepare_output_dir` checks, creating nothing: `path` is a folder (or can be made in its
     nearest existing parent), empty unless `force` (leftover temporaries do not count), writable with
-    `need_bytes` free. The CLI calls it before any costly check, so a bad --out is refused first."""
-    out = Path(path)
+    `need_bytes` free, its names within the file system's bounds (`check_path_length`). The CLI calls it
+    before any costly check, so a bad --out is refused first."""
+    out = check_path_length(path)
     if out.exists() and not out.is_dir():
         raise ConfigError(f"output {str(out)!r} exists and is not a folder; choose another --out")
     if out.is_dir():
@@ -160,6 +207,7 @@ def check_output_dir(path: str | Path, *, force: bool = False, need_bytes: int =
         if leftovers and not force:
             raise ConfigError(f"output folder {str(out)!r} is not empty; choose another --out or pass --force to "
                               "overwrite")
+        check_collisions(out)
         check_writable(out, need_bytes=need_bytes)
         return
     parent = out.absolute().parent
@@ -179,7 +227,7 @@ def prepare_output_dir(path: str | Path, *, force: bool = False, need_bytes: int
     so a bad folder is refused before anything is simulated. Refuse an existing non-empty folder unless
     `force` (files are then replaced one by one as they are rewritten; nothing else in it is touched). The
     temporary files a killed run left behind are removed."""
-    out = Path(path)
+    out = check_path_length(path)
     if out.exists() and not out.is_dir():
         raise ConfigError(f"output {str(out)!r} exists and is not a folder; choose another --out")
     if out.is_dir():
@@ -195,6 +243,30 @@ def prepare_output_dir(path: str | Path, *, force: bool = False, need_bytes: int
         raise ConfigError(f"cannot create output folder {str(out)!r}: {exc.strerror}; choose another --out") from None
     check_writable(out, need_bytes=need_bytes)
     return out
+
+
+def stale_outputs(folder: str | Path, written: Sequence[str]) -> list[str]:
+    """The entries of `folder` this run did not write (`written`, summary.json aside): the outputs of an earlier
+    run kept by --force (e.g. figures a run without figures does not rewrite). summary.json lists them as
+    "stale", so it never passes them off as this run's (docs/faults.md); temporaries are not listed."""
+    try:
+        names = sorted(e.name for e in Path(folder).iterdir())
+    except OSError:
+        return []
+    keep = set(written) | {"summary.json"}
+    return [n for n in names if n not in keep and not _TEMPORARY.match(n)]
+
+
+def reconcile_outputs(folder: str | Path, outputs: dict[str, Any]) -> dict[str, Any]:
+    """Make a summary's {"written": [...], "missing": [...]} the disk's truth, in place: a name listed as
+    written that is not a file in `folder` moves to "missing" (summary.json itself, written last, stays),
+    and "stale" lists what an earlier run left (`stale_outputs`). Returns `outputs`."""
+    folder = Path(folder)
+    listed = list(outputs.get("written", []))
+    outputs["written"] = [n for n in listed if n == "summary.json" or (folder / n).is_file()]
+    outputs["missing"] = [*outputs.get("missing", []), *(n for n in listed if n not in outputs["written"])]
+    outputs["stale"] = stale_outputs(folder, outputs["written"])
+    return outputs
 
 
 def atomic_write(path: str | Path, write: Callable[[str], None], *, suffix: str = "") -> None:

@@ -116,6 +116,7 @@ def test_dask_cluster_gives_the_same_bytes(serial, tmp_path):
         summary = run_sweep(EXAMPLE, tmp_path / "dask", scheduler=cluster.scheduler_address, quick=True,
                             progress=False, scheduler_timeout=DEADLINE_S)  # a deadline: generous on a busy machine
     assert summary["execution"]["mode"] == "dask" and summary["execution"]["workers"] == 2
+    assert summary["execution"]["threads"] == 1  # as the tasks ran (run_dask: threads=1)
     for name in ("sweep.csv", "sweep_summary.csv"):
         assert (tmp_path / "dask" / name).read_bytes() == (serial / name).read_bytes(), name
 
@@ -265,7 +266,7 @@ def test_a_failing_task_fails_the_sweep_and_keeps_what_finished(tmp_path):
         run_sweep(path, tmp_path / "out", workers=1, progress=False)
     msg = str(info.value)
     assert "\n" not in msg and isinstance(info.value, RuntimeError)
-    assert "grid point 1 (reference.duration = 3.0), seed 0: RuntimeError: boom at N = 300" in msg
+    assert "grid point 1 (reference.duration = 3.0), seed 0: Boom.update raised RuntimeError: boom at N = 300" in msg  # mjilc.plugin
     s = json.loads((tmp_path / "out" / "sweep.json").read_text())
     assert s["status"] == "failed" and s["message"] == msg
     assert s["failure"]["grid_index"] == 1 and s["failure"]["seed"] == 0 and "Traceback" in s["failure"]["traceback"]
@@ -279,7 +280,7 @@ def test_a_failing_task_fails_the_sweep_and_keeps_what_finished(tmp_path):
 
 def test_a_failing_task_on_the_pool_names_it_and_keeps_whole_tasks(tmp_path):
     path = write_failing(tmp_path)
-    with pytest.raises(SweepError, match=r"grid point 1 \(reference\.duration = 3\.0\), seed [01]: RuntimeError"):
+    with pytest.raises(SweepError, match=r"grid point 1 \(reference\.duration = 3\.0\), seed [01]: Boom.update raised RuntimeError"):
         run_sweep(path, tmp_path / "out", workers=2, progress=False)
     _, rows = read_csv(tmp_path / "out" / "sweep.csv")
     tasks = _whole_tasks(rows, ("Boom",))
@@ -331,6 +332,22 @@ def test_unreachable_scheduler_is_one_line_naming_it(tmp_path):
         run_sweep(EXAMPLE, tmp_path / "out", scheduler=address, quick=True, scheduler_timeout=0.5, progress=False)
     assert str(info.value) == (f"cannot reach the Dask scheduler at {address} within 0.5 s (Connection refused); "
                                "check the address and that `dask scheduler` is running there")
+    assert not (tmp_path / "out").exists()
+
+
+def test_a_silent_listener_is_refused_within_the_scheduler_timeout(tmp_path):
+    """Something that accepts TCP connections and never speaks held distributed.Client for minutes
+    past --scheduler-timeout; a Dask server writes its handshake on accept, so silence is refused."""
+    pytest.importorskip("distributed")
+    with socket.socket() as listener:
+        listener.bind(("127.0.0.1", 0))
+        listener.listen(8)  # the kernel accepts connections into the backlog; nothing is ever written back
+        address = f"tcp://127.0.0.1:{listener.getsockname()[1]}"
+        with pytest.raises(ConfigError) as info:
+            run_sweep(EXAMPLE, tmp_path / "out", scheduler=address, quick=True, scheduler_timeout=0.5,
+                      progress=False)
+    assert str(info.value) == (f"cannot reach the Dask scheduler at {address} within 0.5 s (connected, but no "
+                               "Dask handshake came); check the address and that `dask scheduler` is running there")
     assert not (tmp_path / "out").exists()
 
 

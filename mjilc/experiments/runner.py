@@ -20,7 +20,7 @@ from ..config import Experiment
 from ..drift import scaled_friction  # the drifting plant's friction in friction.png
 from ..errors import ConfigError, require
 from ..driver import Learner, LearningResult, Terminated, drive, held_signals, interrupts
-from ..outputs import output_path, prepare_output_dir, write_csv, write_json
+from ..outputs import output_path, prepare_output_dir, reconcile_outputs, write_csv, write_json
 from ..plants import Plant, plant_for
 from ..plants.mujoco import ROBOT_ASSETS
 from ..progress import Progress
@@ -357,6 +357,7 @@ def run_experiment(exp: Experiment, out: str | Path, *, force: bool = False, pla
         if late and status == "completed":
             status, message = "interrupted", f"{late} after every output was written"
         summary = _summary(exp, plants, results, status, message, done, guard, wall, start, written, missing)
+        reconcile_outputs(folder, summary["outputs"])  # docs/faults.md: the disk's truth, stale files listed
         if exp.drift is not None:  # each approach's true friction and temperature per trial
             summary["plant_drift"] = {"law": exp.drift.describe(), "per_trial": drift_logs}
         if exp.outputs["summary"]:
