@@ -6,7 +6,7 @@ Build (offline, warnings as errors, as `.ci/run` does):
 
 The API reference and the experiment-file schema are generated at build time from the code into
 docs/_generated/ (not committed) by the extension docs/_ext/mjilc_docs.py: one page per public name of
-`mjilc.__all__`, and the schema of `mjilc.schema.schema_markdown()`. No intersphinx (the build runs offline):
+`mjilc.__all__`, and the schema of `mjilc.io.schema.schema_markdown()`. No intersphinx (the build runs offline):
 third-party types in signatures and docstrings are listed in `nitpick_ignore` below instead of linked.
 """
 

@@ -50,7 +50,7 @@ def positive_float(text: str) -> float:
 
 def _crosscheck(args: argparse.Namespace) -> int:
     from .experiments.crosscheck import format_table, run_crosscheck
-    from .params import JointParams
+    from .model.joint import JointParams
 
     if args.robot == "xl330":  # the servo of BAM's bench (docs/servo.md): MuJoCo against the scipy reference
         from .servo.crosscheck import format_servo_table, run_crosscheck_servo
@@ -61,9 +61,9 @@ def _crosscheck(args: argparse.Namespace) -> int:
         print(f"{len(servo_cases) - len(failed)} passed, {len(failed)} failed")
         return 1 if failed else 0
     if args.robot is not None:
-        from .experiments.crosscheck_arm import format_table as arm_table, run_crosscheck_arm
-        from .plants.pinocchio_arm import import_pinocchio
-        from .robots import arm_params
+        from .experiments.crosscheck import format_arm_table as arm_table, run_crosscheck_arm
+        from .plants.pinocchio import import_pinocchio
+        from .model.robot import arm_params
 
         arm_params(args.robot)  # an unknown name is a one-line error before anything runs
         import_pinocchio()  # the reference needs the extra: one line naming it, exit 2
@@ -149,7 +149,7 @@ def _guard_convergence(exp, allow: bool) -> list:
 
 def _run(exp, args, plants=None, rrd_name=None) -> int:
     from .experiments.runner import run_experiment
-    from .outputs import check_output_dir
+    from .io.outputs import check_output_dir
 
     if getattr(args, "no_rerun", False):
         exp = exp.with_overrides(outputs={**exp.outputs, "rerun": False})
@@ -193,7 +193,7 @@ def _print_table(summary: dict) -> None:
 
 
 def _paper(args: argparse.Namespace) -> int:
-    from .config import paper_experiment
+    from .io.config import paper_experiment
 
     plants = ("mujoco", "analytic") if args.plant == "both" else (args.plant,)
     exp = paper_experiment(plant=plants[0], iterations=args.iterations, seed=args.seed)
@@ -201,7 +201,7 @@ def _paper(args: argparse.Namespace) -> int:
 
 
 def _run_file(args: argparse.Namespace) -> int:
-    from .config import load
+    from .io.config import load
 
     exp = load(args.experiment)
     if args.out is None:
@@ -222,7 +222,7 @@ def cutoff_arg(text: str) -> float | None:
 
 
 def _analyze(args: argparse.Namespace) -> int:
-    from .config import LIFTED_MAX_N
+    from .io.config import LIFTED_MAX_N
     from .experiments.analyze import analyze, format_result
 
     N = round(4.0 / args.T)  # the paper reference lasts 4 s
@@ -239,7 +239,7 @@ def _analyze(args: argparse.Namespace) -> int:
 
 
 def _transfer(args: argparse.Namespace) -> int:
-    from .config import build
+    from .io.config import build
     from .experiments.runner import make_plant, true_friction
     from .experiments.transfer import format_rows, run_transfer
 
@@ -277,7 +277,7 @@ def _sweep(args: argparse.Namespace) -> int:
 def _bench(args: argparse.Namespace) -> int:
     from .experiments.bench import format_bench, run_bench, write_bench
 
-    from .outputs import check_output_file
+    from .io.outputs import check_output_file
 
     out = check_output_file(args.out)  # a regular file or a new name: never a device, a folder or a symlink
     result = run_bench(quick=args.quick)
@@ -336,8 +336,8 @@ def build_parser() -> argparse.ArgumentParser:
     p = sub.add_parser("analyze", help="convergence of a conventional ILC design: eq. 4-5, lifted criteria, "
                                         "predicted against measured")
     p.add_argument("--injection", choices=("reference", "torque"), default="reference", help="ILC input point")
-    from .ilc import ConventionalILC as C  # the defaults live in the dataclasses that own them
-    from .params import ControllerParams
+    from .learning.ilc import ConventionalILC as C  # the defaults live in the dataclasses that own them
+    from .control.feedback import ControllerParams
 
     p.add_argument("--T", type=positive_float, default=ControllerParams.T,
                    help=f"sample time [s] (default {ControllerParams.T:g})")
@@ -412,15 +412,15 @@ def _interrupt_once(signum, frame) -> None:
     """The program's SIGINT handler: the first Ctrl-C ends the run as Python's own handler does (KeyboardInterrupt);
     any later one is ignored, so it cannot kill the process while it writes its summary or exits, which would turn
     the truthful exit 130 into death by the signal (-2). A second signal while the summary is written is still
-    noted by `mjilc.driver.held_signals`."""
+    noted by `mjilc.learning.driver.held_signals`."""
     signal.signal(signal.SIGINT, signal.SIG_IGN)
     raise KeyboardInterrupt
 
 
 def _terminate(signum, frame) -> None:
-    """The program's SIGTERM handler outside the runs' own (`mjilc.driver.interrupts`): SIGTERM ends any command
+    """The program's SIGTERM handler outside the runs' own (`mjilc.learning.driver.interrupts`): SIGTERM ends any command
     as Ctrl-C does (exit 130, one line; a run's summary says "interrupted"), never by the signal (-15)."""
-    from .driver import Terminated
+    from .learning.driver import Terminated
 
     signal.signal(signal.SIGTERM, signal.SIG_IGN)  # once: a second one cannot kill the ending
     raise Terminated()

@@ -64,7 +64,7 @@ class Plant(Protocol):
     - `state() -> np.ndarray` / `set_state(s)`: the whole state as a flat vector (q, qd, then any internal
       state), for plants whose state is more than (q, qd); `set_state(state())` is a no-op.
     - `begin_trial(k)` (optional): called by the driver (`Learner.run_iteration`) before trial k, for a plant
-      whose parameters change between trials (`mjilc.drift.DriftingPlant`: friction that drifts); such a
+      whose parameters change between trials (`mjilc.plants.drift.DriftingPlant`: friction that drifts); such a
       plant's `reset` places the joint and keeps the state it carries across trials (a temperature).
     - `params`: the plant's own parameters (a `JointParams` for the single joint). The learner's *model* is a
       separate argument of `learn(..., model=)`, so plant-model mismatch is one argument.

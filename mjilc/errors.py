@@ -5,7 +5,7 @@ prints that line and exits with status 2 (``--debug`` shows the traceback).
 
 `PluginError` (a `ConfigError`) is a user's class (an ILC update, a friction learner, a plant) that raised,
 exited or returned a wrong value (`mjilc.plugin`): found before the first trial (construction, signature,
-options) it is bad input, exit 2; during a run `mjilc.driver.drive` ends the run with status "failed" (exit 1),
+options) it is bad input, exit 2; during a run `mjilc.learning.driver.drive` ends the run with status "failed" (exit 1),
 the iterations done kept. `SimulationError` is physics that cannot be trusted (MuJoCo flagged the simulation
 unstable, the integrator failed, a state left the bound derived from the reference): the run ends "failed"
 (docs/faults.md, "Physics sanity").

@@ -10,13 +10,13 @@ through `call`, which turns
 - a non-finite result (NaN, inf)
 
 into one `mjilc.errors.PluginError` line naming the class, the method and the problem. KeyboardInterrupt (and
-`mjilc.driver.Terminated`, a KeyboardInterrupt) passes through unchanged: it is the user's Ctrl-C, not a fault
+`mjilc.learning.driver.Terminated`, a KeyboardInterrupt) passes through unchanged: it is the user's Ctrl-C, not a fault
 of the plug-in. A `PluginError` is a `ConfigError`, so one found before the first trial (the module, the
-constructor, the signature of ``update``) ends the command with exit 2; during a run `mjilc.driver.drive` ends
+constructor, the signature of ``update``) ends the command with exit 2; during a run `mjilc.learning.driver.drive` ends
 the run with status "failed" (exit 1) and keeps the iterations done.
 
 Objects of mjilc's own classes (or of subclasses of them) are not wrapped: they are checked by their owners,
-and a subclass keeps the fast paths that test its type (`mjilc.batch`). Everything else is wrapped by
+and a subclass keeps the fast paths that test its type (`mjilc.control.batch`). Everything else is wrapped by
 `contain_ilc`, `contain_friction` or `contain_plant` in a `Contained` proxy that forwards every attribute and
 guards every method call.
 """

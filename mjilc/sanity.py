@@ -1,7 +1,7 @@
 """Physics sanity of a trial: a simulation that cannot be trusted ends the run "failed", never "completed"
 (docs/faults.md, "Physics sanity").
 
-`check_trial` is called by `mjilc.driver.Learner.learn_from` for every episode, serial or batched, after the
+`check_trial` is called by `mjilc.learning.driver.Learner.learn_from` for every episode, serial or batched, after the
 divergence test (a learner whose error grows is "diverged", as before). It raises `mjilc.errors.SimulationError`,
 one line naming the approach, the sample and the cause, when
 
@@ -9,7 +9,7 @@ one line naming the approach, the sample and the cause, when
   non-finite or huge acceleration, position, velocity or control (mjWARN_BADQACC, BADQPOS, BADQVEL, BADCTRL)
   are non-zero. MuJoCo then resets the simulation to the model's initial state and goes on, so the trial's
   numbers are those of a reset joint, not of the loop. `mj_resetData` (every plant's `reset`) zeroes the
-  counters, so they count this trial. The lock-step batch (`mjilc.batch`) steps copies of the states and
+  counters, so they count this trial. The lock-step batch (`mjilc.control.batch`) steps copies of the states and
   does not carry these counters back; its members are covered by the bound below and by its own MuJoCo errors;
 - the position left the reference by more than `SPAN_FACTOR` = 100 times the reference's span (max - min over
   the trial, per joint, the largest joint's; floored at `MIN_SPAN` = 0.01 rad for a constant reference). A loop

@@ -1,13 +1,14 @@
 """The `mjilc` program handles SIGINT and SIGTERM from its first instruction (docs/faults.md,
 "Endings").
 
-`import mjilc` loads numpy, scipy and MuJoCo (2-3 s on a loaded machine) before `mjilc.cli.main` can run; a
-signal in that time used to kill the program by the signal (exit -15, no message). This module is the first
-thing `mjilc/__init__.py` imports. When the process is the `mjilc` program (the console script, or
+`import mjilc` used to load numpy, scipy and MuJoCo (2-3 s on a loaded machine) before `mjilc.cli.main` could
+run; a signal in that time killed the program by the signal (exit -15, no message). The package's namespace is
+now lazy (`import mjilc.cli` imports no numerical library, docs/architecture.md, "Import time"), and this module
+is still the first thing `mjilc/__init__.py` imports, so the window is covered from the first instruction. When the process is the `mjilc` program (the console script, or
 `python -m mjilc.cli`; never a library user, a test importing mjilc or a pool worker), it installs a handler
 for SIGINT and SIGTERM that prints one line and ends with exit 130: nothing has been written yet, so there is
 nothing to clean up (`os._exit`, no traceback from half-done imports). `mjilc.cli.main` replaces it with the
-run-time handling (KeyboardInterrupt / `mjilc.driver.Terminated`, which write the summary). An inherited
+run-time handling (KeyboardInterrupt / `mjilc.learning.driver.Terminated`, which write the summary). An inherited
 SIG_IGN (a job started with `&` or nohup) is kept.
 """
 

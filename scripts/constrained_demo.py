@@ -29,12 +29,12 @@ import matplotlib.pyplot as plt  # noqa: E402
 import numpy as np  # noqa: E402
 
 from mjilc.experiments.bench_constrained import ClippedPlant  # noqa: E402
-from mjilc.ilc import NormOptimalILC  # noqa: E402
-from mjilc.ilc_constrained import ConstrainedILC  # noqa: E402
-from mjilc.loop import run_episode  # noqa: E402
-from mjilc.params import JointParams  # noqa: E402
+from mjilc.learning.ilc import NormOptimalILC  # noqa: E402
+from mjilc.learning.constrained import ConstrainedILC  # noqa: E402
+from mjilc.control.loop import run_episode  # noqa: E402
+from mjilc.control.feedback import JointParams  # noqa: E402
 from mjilc.plants.analytic import AnalyticJoint  # noqa: E402
-from mjilc.reference import paper  # noqa: E402
+from mjilc.control.reference import paper  # noqa: E402
 
 
 def learn(ilc, u_max: float, iterations: int, *, constrained: bool):

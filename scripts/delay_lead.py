@@ -8,15 +8,15 @@ from __future__ import annotations
 
 import numpy as np
 
-from mjilc.approach import Approach
-from mjilc.driver import learn
-from mjilc.guard import frequency_criterion, guard_conventional
-from mjilc.ilc import ConventionalILC
-from mjilc.lifted import delayed_loop_model
-from mjilc.params import ControllerParams, JointParams
+from mjilc.learning.approach import Approach
+from mjilc.learning.driver import learn
+from mjilc.analysis.guard import frequency_criterion, guard_conventional
+from mjilc.learning.ilc import ConventionalILC
+from mjilc.analysis.lifted import delayed_loop_model
+from mjilc.control.feedback import ControllerParams, JointParams
 from mjilc.plants.analytic import AnalyticJoint
 from mjilc.plants.disturbances import DelayedDrive
-from mjilc.reference import paper
+from mjilc.control.reference import paper
 
 
 def main() -> None:

@@ -16,8 +16,8 @@ from pathlib import Path
 
 import numpy as np
 
-from mjilc.config import build
-from mjilc.driver import drive
+from mjilc.io.config import build
+from mjilc.learning.driver import drive
 from mjilc.experiments.living import drift_study, reversal_mask, reversal_share
 from mjilc.experiments.runner import learners_for
 

@@ -1,5 +1,5 @@
 #!/usr/bin/env python3
-"""Write assets/puma560.xml and assets/two_link.xml from the parameter tables in mjilc.robots.
+"""Write assets/puma560.xml and assets/two_link.xml from the parameter tables in mjilc.model.robot.
 
 `python scripts/make_puma560_xml.py [--check]`: --check writes nothing and exits 1 if a committed file
 differs from the tables (tests/test_arm_models.py makes the same check)."""
@@ -9,7 +9,7 @@ import sys
 from pathlib import Path
 
 from mjilc.plants.arm import mjcf_text
-from mjilc.robots import ROBOTS, arm_params
+from mjilc.model.robot import ROBOTS, arm_params
 
 ASSETS = Path(__file__).resolve().parents[1] / "assets"
 

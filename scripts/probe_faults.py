@@ -103,7 +103,7 @@ CASES += [("user code", f"update {what} at its {'1st' if at == 1 else '2nd'} cal
 PHYSICS_PRELUDE = textwrap.dedent('''
     import mjilc
     from mjilc import learn, reference
-    from mjilc.params import ControllerParams
+    from mjilc.control.feedback import ControllerParams
 
     class Runaway:  # a user's plant, finite, 1000 rad off from sample `at` on
         def __init__(self, at):

@@ -22,7 +22,7 @@ import numpy as np
 import scipy.sparse as sp
 
 from mjilc.experiments.bench_constrained import iteration_data
-from mjilc.ilc_constrained import SOLVER_TOLERANCE, ConstrainedILC
+from mjilc.learning.constrained import SOLVER_TOLERANCE, ConstrainedILC
 
 
 def _stack(d):

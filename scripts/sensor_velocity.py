@@ -1,4 +1,4 @@
-"""The learners' velocity estimate (mjilc.friction.estimate_velocity) from quantised positions: the RMS error
+"""The learners' velocity estimate (mjilc.learning.friction_model.estimate_velocity) from quantised positions: the RMS error
 against the true velocity, encoder readings against the paper's noise (docs/sensors.md, "The velocity estimate").
 
     python scripts/sensor_velocity.py
@@ -15,9 +15,9 @@ import math
 
 import numpy as np
 
-from mjilc.friction import estimate_velocity
-from mjilc.loop import measurement_noise
-from mjilc.sensors import PAPER_NOISE_VARIANCE, PUMA560_COUNTS_PER_DEGREE, Encoder, GaussianNoise, measure
+from mjilc.learning.friction_model import estimate_velocity
+from mjilc.control.loop import measurement_noise
+from mjilc.model.sensors import PAPER_NOISE_VARIANCE, PUMA560_COUNTS_PER_DEGREE, Encoder, GaussianNoise, measure
 
 __all__ = ["rms_errors"]
 

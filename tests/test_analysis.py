@@ -6,8 +6,8 @@ import pytest
 from mjilc import AnalyticJoint, JointParams
 from mjilc import reference as refs
 from mjilc.analysis import analyze_conventional, lifted_tr, lifted_tu, loop_model
-from mjilc.ilc import ConventionalILC
-from mjilc.loop import run_episode
+from mjilc.learning.ilc import ConventionalILC
+from mjilc.control.loop import run_episode
 
 P0 = JointParams(fc=0.0)
 

@@ -10,19 +10,19 @@ import pytest
 
 from mjilc import ConfigError, config
 from mjilc import reference as refs
-from mjilc.approach import Approach, FrictionLearner, LearningContext
-from mjilc.arm_lifted import LinearisedLoop, linearise
-from mjilc.arm_learning import (AsymmetricViscousBasis, PerAxisNormOptimal, axis_loop_model, learned_friction,
+from mjilc.learning.approach import Approach, FrictionLearner, LearningContext
+from mjilc.analysis.linearised import LinearisedLoop, linearise
+from mjilc.learning.per_axis import (AsymmetricViscousBasis, PerAxisNormOptimal, axis_loop_model, learned_friction,
                                 true_friction_parameters)
-from mjilc.controllers import PID, NoFeedForward
-from mjilc.ilc import NormOptimalILC
-from mjilc.experiments.arm_ablation import AblationCase, friction_bias
+from mjilc.control.feedforward import PID, NoFeedForward
+from mjilc.learning.ilc import NormOptimalILC
+from mjilc.experiments.ablation import AblationCase, friction_bias
 from mjilc.experiments.runner import approach_summary, simulate
-from mjilc.lifted import lifted_matrix, loop_model, plant_zoh
-from mjilc.loop import run_episode
-from mjilc.params import ControllerParams, JointParams
+from mjilc.analysis.lifted import lifted_matrix, loop_model, plant_zoh
+from mjilc.control.loop import run_episode
+from mjilc.control.feedback import ControllerParams, JointParams
 from mjilc.plants.arm import MujocoArm, mjcf_text
-from mjilc.robots import arm_params
+from mjilc.model.robot import arm_params
 
 PUMA = arm_params("puma560")
 
@@ -267,7 +267,7 @@ def test_bad_measurement_is_refused():
 
 def test_an_arm_learning_run_writes_its_figures_and_shows_selected_trials_in_3d(tmp_path):
     from mjilc.cli import main
-    from mjilc.record import read_blueprint, read_entity_paths, view_entities
+    from recordings import read_blueprint, read_entity_paths, view_entities
 
     raw = _raw([{"kind": "combined", "basis": "asymmetric_viscous", "estimations": 1}], iterations=7,
                variance=2.5e-5, duration=0.5, period=0.5)

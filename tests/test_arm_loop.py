@@ -12,12 +12,12 @@ import numpy as np
 import pytest
 
 from mjilc import ConfigError
-from mjilc.arm_control import (InverseDynamicsFeedForward, cosine_reference, design_pid, quintic_reference,
+from mjilc.control.design import (InverseDynamicsFeedForward, cosine_reference, design_pid, quintic_reference,
                                sampled_spectral_radius, start_pose, tool_path_error)
-from mjilc.loop import run_episode
+from mjilc.control.loop import run_episode
 from mjilc.plants import MujocoArm, ReferenceArm
-from mjilc.plants.pinocchio_arm import PinocchioArm
-from mjilc.robots import TwoLinkParams, arm_params
+from mjilc.plants.pinocchio import PinocchioArm
+from mjilc.model.robot import TwoLinkParams, arm_params
 
 PUMA = arm_params("puma560")
 TWO = arm_params("two_link")
@@ -257,7 +257,7 @@ EXAMPLE = Path(__file__).resolve().parents[1] / "examples" / "puma560-pid.toml"
 
 def test_example_runs_and_writes_its_outputs(tmp_path):
     from mjilc.cli import main
-    from mjilc.record import read_blueprint, read_entity_paths, read_scalars, view_entities
+    from recordings import read_blueprint, read_entity_paths, read_scalars, view_entities
 
     out = tmp_path / "run"
     assert main(["run", str(EXAMPLE), "--out", str(out), "--quiet"]) == 0
@@ -355,7 +355,7 @@ def test_bench_arm_section_reports_positive_figures():
 
 def test_learning_approaches_run_on_an_arm_from_a_file(tmp_path):
     """The presets are n-joint: conventional ILC and the friction learner on the two-link arm, 3 trials."""
-    from mjilc.config import load
+    from mjilc.io.config import load
     from mjilc.experiments.runner import run_experiment
 
     path = _write(tmp_path, '[experiment]\niterations = 3\n[plant]\nrobot = "two_link"\n[noise]\nvariance = 0.0\n'
@@ -369,7 +369,7 @@ def test_learning_approaches_run_on_an_arm_from_a_file(tmp_path):
 
 def test_arm_file_options_reach_the_loop(tmp_path):
     """Per-joint noise, a quintic reference and a model error with gravity in the feed-forward, from a file."""
-    from mjilc.config import load
+    from mjilc.io.config import load
     from mjilc.experiments.runner import learners_for
 
     exp = load(_write(tmp_path, '[plant]\nrobot = "two_link"\n[noise]\nper_joint = [1e-6, 0.0]\n'

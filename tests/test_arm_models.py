@@ -13,10 +13,10 @@ from hypothesis import given, settings
 from hypothesis import strategies as st
 
 from mjilc import ConfigError
-from mjilc.experiments import crosscheck_arm as cx
+from mjilc.experiments import crosscheck as cx
 from mjilc.plants.arm import FrictionTable, MujocoArm, asset_path, mjcf_text
-from mjilc.plants.pinocchio_arm import PinocchioArm
-from mjilc.robots import (MUJOCO_MIN_MASS, PUMA560_PUBLISHED_INERTIA, ROBOTS, Link, TwoLinkParams, arm_params,
+from mjilc.plants.pinocchio import PinocchioArm
+from mjilc.model.robot import (MUJOCO_MIN_MASS, PUMA560_PUBLISHED_INERTIA, ROBOTS, Link, TwoLinkParams, arm_params,
                           forward_kinematics, puma560)
 
 ROOT = Path(__file__).resolve().parents[1]
@@ -118,7 +118,7 @@ def test_puma_wrist_centre_does_not_move_with_joints_4_to_6(puma):
 def test_holding_torque_at_qn_is_the_tables_check_figure():
     case = cx.holding_torque_case()
     assert case.passed, case
-    assert "31.6399" in cx.format_table([case])
+    assert "31.6399" in cx.format_arm_table([case])
 
 
 # --- MuJoCo against Pinocchio ---------------------------------------------------------------------------

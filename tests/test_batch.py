@@ -1,4 +1,4 @@
-"""Lock-step batches (`mjilc.batch`) against the serial loop: each member's episode is `run_episode`'s, on the exact
+"""Lock-step batches (`mjilc.control.batch`) against the serial loop: each member's episode is `run_episode`'s, on the exact
 plant and on MuJoCo, whatever B and the thread count; the batched driver gives the serial driver's learning curves;
 a member that diverges stops alone; an interrupt keeps every member's completed iterations."""
 
@@ -7,10 +7,10 @@ import pytest
 
 from mjilc import AnalyticJoint, Approach, ConfigError, ControllerParams, JointParams, MujocoJoint
 from mjilc import reference as refs
-from mjilc.batch import AnalyticBatch, run_episodes, run_trials
-from mjilc.controllers import PID
-from mjilc.driver import Learner, drive
-from mjilc.loop import run_episode
+from mjilc.control.batch import AnalyticBatch, run_episodes, run_trials
+from mjilc.control.feedforward import PID
+from mjilc.learning.driver import Learner, drive
+from mjilc.control.loop import run_episode
 from mjilc.plants import AsymmetricCoulomb, LuGre, Stribeck
 
 REF = refs.paper()
@@ -126,9 +126,9 @@ class UserJoint(AnalyticJoint):
 
 
 def arm_trial(robot, b, short, **extra):
-    """A design-rule arm trial as `mjilc.config` builds one: the PID on the nominal model (gains per joint), the
+    """A design-rule arm trial as `mjilc.io.config` builds one: the PID on the nominal model (gains per joint), the
     inverse-dynamics feed-forward with its gravity preload, a small ILC input and a noise seed per member."""
-    from mjilc.config import build
+    from mjilc.io.config import build
 
     exp = build({"plant": {"robot": robot}, "reference": {"duration": 1.0 if short else 4.0}})
     n, N = exp.reference.n_joints, exp.reference.N
@@ -189,7 +189,7 @@ def test_arms_joints_and_serial_arms_in_one_batch():
 
 def test_arm_experiment_batched_gives_the_serial_curves():
     # `simulate` of a PUMA 560 experiment with every approach: the batched driver gives the serial curves
-    from mjilc.config import build
+    from mjilc.io.config import build
     from mjilc.experiments.runner import simulate
 
     exp = build({"experiment": {"iterations": 2}, "plant": {"robot": "puma560"}, "reference": {"duration": 1.0},

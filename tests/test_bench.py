@@ -24,7 +24,7 @@ SUMMARY_KEYS = {
     "norm_optimal_r2_10_construct_N40000_s", "protocol_peak_rss_bytes", "protocol_rss_after_imports_bytes",
     "guard_paper_N40000_s", "guard_paper_exponent", "guard_q1_N4000_s",
     "constrained_solve_N400_s", "constrained_solve_N4000_s",  # one constrained ILC iteration's QP
-    # serial against lock-step batched (mjilc.batch)
+    # serial against lock-step batched (mjilc.control.batch)
     "protocol_mujoco_batched_over_serial_physics", "protocol_mujoco_serial_over_serial_physics",
     "sweep64_mujoco_batched_over_serial_physics", "sweep64_mujoco_serial_over_serial_physics",
     "analytic_batch64_speedup", "arm_batched_over_serial",

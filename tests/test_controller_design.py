@@ -7,11 +7,11 @@ import numpy as np
 import pytest
 
 from mjilc import reference as refs
-from mjilc.arm_control import PIDDesign, cosine_reference, design_pid, start_pose
-from mjilc.controllers import PD, PID, InertiaFeedForward, InverseDynamicsFeedForward, resolve
+from mjilc.control.design import PIDDesign, cosine_reference, design_pid, start_pose
+from mjilc.control.feedforward import PD, PID, InertiaFeedForward, InverseDynamicsFeedForward, resolve
 from mjilc.errors import ConfigError
-from mjilc.params import ControllerDesign, ControllerParams, JointParams
-from mjilc.robots import puma560, single_joint, two_link
+from mjilc.control.feedback import ControllerDesign, ControllerParams, JointParams
+from mjilc.model.robot import puma560, single_joint, two_link
 
 
 def test_the_former_names_are_the_one_class():

@@ -110,9 +110,9 @@ def test_wrapped_plant_gives_the_same_episode():
     # a user's plant offers no fast stepper (Plant.lockstep), so it runs through its own step: the serial stepper
     # gives it the bare plant's episode to the bit; the bare plant's own (scalar batch) stepper orders the control
     # law's operations as the lock-step batch does, (r_c - v) - x for r_c - (x + v): to rounding (docs/architecture.md)
-    a = mjilc.loop.serial_episode(AnalyticJoint(), REF, seed=3)
+    a = mjilc.control.loop.serial_episode(AnalyticJoint(), REF, seed=3)
     b = run_episode(WrappedJoint(), REF, seed=3)
-    for name in mjilc.loop.ARRAY_FIELDS:
+    for name in mjilc.control.loop.ARRAY_FIELDS:
         assert np.array_equal(getattr(a, name), getattr(b, name)), name
     fast = run_episode(AnalyticJoint(), REF, seed=3)
     np.testing.assert_allclose(fast.x, b.x, rtol=0, atol=1e-14)  # x ~ 1 rad; measured 3.3e-16 (docs/batch.md)
@@ -169,7 +169,7 @@ def test_two_decoupled_joints_are_two_single_joints():
     single = []
     for j, p in enumerate((a, b)):
         rj = refs.Reference(REF.T, ref2.r[:, j], ref2.velocity[:, j])
-        single.append(mjilc.loop.serial_episode(AnalyticJoint(p), rj, ilc_input=u_ilc[:, j], noise=noise[:, j]))
+        single.append(mjilc.control.loop.serial_episode(AnalyticJoint(p), rj, ilc_input=u_ilc[:, j], noise=noise[:, j]))
         # the same operations on the same numbers (both through the plants' own step): equal to the bit
         assert np.array_equal(ep.x[:, j], single[j].x) and np.array_equal(ep.u_fb[:, j], single[j].u_fb)
     assert ep.error_norm == pytest.approx(np.hypot(single[0].error_norm, single[1].error_norm), rel=1e-14)

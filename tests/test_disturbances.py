@@ -5,18 +5,18 @@ import numpy as np
 import pytest
 import scipy.signal as sps
 
-from mjilc.approach import Approach
+from mjilc.learning.approach import Approach
 from mjilc.cli import main
-from mjilc.driver import Learner, learn
-from mjilc.ilc_gradient import ModelFreeILC, run_model_free
-from mjilc.params import ControllerParams, JointParams
+from mjilc.learning.driver import Learner, learn
+from mjilc.learning.gradient import ModelFreeILC, run_model_free
+from mjilc.control.feedback import ControllerParams, JointParams
 from mjilc.plants.analytic import AnalyticJoint
 from mjilc.plants.disturbances import Cogging, DelayedDrive
 from mjilc.plants.drive import ClippedDrive
 from mjilc.plants.integrated import IntegratedJoint
 from mjilc.plants.mujoco import MujocoJoint, MujocoSettings
-from mjilc.reference import paper
-from mjilc.stability import largest_stable_delay, loop_poles
+from mjilc.control.reference import paper
+from mjilc.analysis.stability import largest_stable_delay, loop_poles
 
 T = ControllerParams().T
 
@@ -138,7 +138,7 @@ def test_driver_model_free_is_run_model_free():
 
 def test_driver_model_free_equals_gradient_on_the_linear_plant():
     # f_c = 0, no noise: the exact plant is the learner's linear loop, so the measured gradient is T^T e and
-    # model-free ILC is gradient ILC with the true T (module docstring of mjilc.ilc_gradient); the two differ
+    # model-free ILC is gradient ILC with the true T (module docstring of mjilc.learning.gradient); the two differ
     # by the rounding of three simulated trials against one filter pass: 1e-10 relative
     ref, p = paper(T), JointParams(fc=0.0)
     mf = learn("model-free", plant=AnalyticJoint(p), reference=ref, iterations=5, noise_variance=0.0)
@@ -170,11 +170,11 @@ def test_clipped_drive_clips():
 
 @pytest.mark.parametrize("injection", ["reference", "torque"])
 def test_delayed_loop_model_is_the_delayed_loop(injection):
-    # the guard's model under delay (mjilc.lifted.delayed_loop_model) against the simulated loop: on the
+    # the guard's model under delay (mjilc.analysis.lifted.delayed_loop_model) against the simulated loop: on the
     # friction-free exact plant behind a one-sample DelayedDrive, the response to an ILC input is linear and
     # equals the model's T_u a; rounding of 400 samples of the loop and of the filter, ~1e-15 rad (bound 1e-12)
-    from mjilc.lifted import delayed_loop_model
-    from mjilc.loop import run_episode
+    from mjilc.analysis.lifted import delayed_loop_model
+    from mjilc.control.loop import run_episode
 
     ref, p = paper(T), JointParams(fc=0.0)
     a = np.random.default_rng(0).normal(scale=1e-2, size=ref.N)

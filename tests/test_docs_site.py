@@ -13,7 +13,7 @@ from pathlib import Path
 import pytest
 
 import mjilc
-from mjilc.schema import SCHEMA, schema_markdown
+from mjilc.io.schema import SCHEMA, schema_markdown
 
 ROOT = Path(__file__).resolve().parents[1]
 DOCS = ROOT / "docs"

@@ -1,4 +1,4 @@
-"""Friction that drifts (mjilc.drift) and learners that track it (FrictionLearner's W2_scale).
+"""Friction that drifts (mjilc.plants.drift) and learners that track it (FrictionLearner's W2_scale).
 
 Closed forms first: the heat of a constant-velocity segment and the thermal ODE's exponential; then an independent
 sum of the friction work of a closed-loop trial; the schedule reproducing its values on both plants; the two
@@ -10,14 +10,14 @@ import numpy as np
 import pytest
 
 from mjilc import ConfigError, friction as fr
-from mjilc.approach import Approach, FrictionLearner
+from mjilc.learning.approach import Approach, FrictionLearner
 from mjilc.cli import main
-from mjilc.config import build
-from mjilc.drift import DriftingPlant, ScheduleDrift, ThermalDrift
-from mjilc.driver import Learner, drive
-from mjilc.params import JointParams
+from mjilc.io.config import build
+from mjilc.plants.drift import DriftingPlant, ScheduleDrift, ThermalDrift
+from mjilc.learning.driver import Learner, drive
+from mjilc.model.joint import JointParams
 from mjilc.plants import Coulomb, LuGre, MujocoJoint, Stribeck, analytic_plant
-from mjilc.reference import paper
+from mjilc.control.reference import paper
 
 J, FC, FV = 0.0094, 0.2, 0.01
 BUILDS = {

@@ -22,14 +22,14 @@ from scipy.signal import cont2discrete
 
 from mjilc import ConfigError
 from mjilc.cli import main
-from mjilc.config import build, load
-from mjilc.outputs import (
+from mjilc.io.config import build, load
+from mjilc.io.outputs import (
     atomic_write, check_name, check_output_file, check_writable, output_path, prepare_output_dir, write_json,
 )
-from mjilc.params import ControllerParams, JointParams
+from mjilc.control.feedback import ControllerParams, JointParams
 from mjilc.plants.mjcf_checks import check_spec, load_spec
 from mjilc.plants.mujoco import asset_path
-from mjilc.stability import check_loop, closed_loop_matrix, loop_poles
+from mjilc.analysis.stability import check_loop, closed_loop_matrix, loop_poles
 from support import DEADLINE_S, spawned, wait_until
 
 WT = Path(__file__).resolve().parents[1]
@@ -305,9 +305,9 @@ def test_poles_match_the_characteristic_polynomial(J, fv, kp, kd, T, ki):
 
 
 def test_unstable_gain_diverges_in_the_simulated_loop_and_stable_one_does_not():
-    from mjilc.loop import run_episode
+    from mjilc.control.loop import run_episode
     from mjilc.plants import AnalyticJoint
-    from mjilc.reference import from_samples
+    from mjilc.control.reference import from_samples
 
     joint = JointParams(fc=0.0)  # the friction-free loop of the check
     r = np.full(300, 0.01)
@@ -345,7 +345,7 @@ def test_unstable_degenerate_or_overflowing_input_refused_naming_the_keys(tmp_pa
 
 
 def test_closed_loop_matrix_without_ki_is_the_lifted_loop_model():
-    from mjilc.lifted import loop_model
+    from mjilc.analysis.lifted import loop_model
 
     assert np.array_equal(closed_loop_matrix(JointParams(), ControllerParams()), loop_model().A)
 
@@ -425,8 +425,8 @@ def test_analyze_refuses_a_lifted_model_past_the_bound(capsys, tmp_path):
 
 
 def test_long_reference_runs_in_memory_linear_in_n():
-    from mjilc.config import check_resources, episode_arrays
-    from mjilc.approach import Approach
+    from mjilc.io.config import check_resources, episode_arrays
+    from mjilc.learning.approach import Approach
 
     exp = build({})  # the paper's five approaches
     approaches = (*exp.approaches, Approach("norm-optimal"))  # r2 = 10: the O(N) Riccati solver, never dense

@@ -7,7 +7,7 @@ import json
 import textwrap
 
 from mjilc.cli import main
-from mjilc.outputs import reconcile_outputs, stale_outputs
+from mjilc.io.outputs import reconcile_outputs, stale_outputs
 
 
 def test_reconcile_moves_absent_files_to_missing_and_lists_stale_ones(tmp_path):

@@ -7,7 +7,7 @@ import pytest
 
 import mjilc
 from mjilc import learn, reference
-from mjilc.params import ControllerParams
+from mjilc.control.feedback import ControllerParams
 from mjilc.sanity import MIN_SPAN, SPAN_FACTOR, state_bound
 
 

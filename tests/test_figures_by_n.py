@@ -1,4 +1,4 @@
-"""The figures of a run are chosen by the number of joints in `mjilc.plots` (docs/architecture.md)."""
+"""The figures of a run are chosen by the number of joints in `mjilc.io.plots` (docs/architecture.md)."""
 
 from __future__ import annotations
 

@@ -1,4 +1,4 @@
-"""Tests of mjilc.friction, strongest reference first: closed forms (paper eq. 19-27), B-spline identities,
+"""Tests of mjilc.learning.friction_model, strongest reference first: closed forms (paper eq. 19-27), B-spline identities,
 twin experiments that recover known friction, the velocity estimator on the paper's setting, bad input."""
 
 from __future__ import annotations
@@ -11,7 +11,7 @@ from hypothesis import given, settings
 from hypothesis import strategies as st
 
 from mjilc.errors import ConfigError
-from mjilc.friction import (
+from mjilc.learning.friction_model import (
     AsymmetricCoulombBasis,
     BSplineBasis,
     CoulombBasis,

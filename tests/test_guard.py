@@ -1,4 +1,4 @@
-"""The divergence guard (`mjilc.guard`): matrix-free operators against the dense lifted matrices, the deflation
+"""The divergence guard (`mjilc.analysis.guard`): matrix-free operators against the dense lifted matrices, the deflation
 of the never-updated samples, the decisions, and the CLI's refusal, warning and summary."""
 
 import ast
@@ -10,11 +10,11 @@ import pytest
 
 from mjilc import ConfigError
 from mjilc.cli import main
-from mjilc.guard import (ARNOLDI_STEPS, LANCZOS_STEPS, IterationMap, conventional_map, decide, guard_conventional,
+from mjilc.analysis.guard import (ARNOLDI_STEPS, LANCZOS_STEPS, IterationMap, conventional_map, decide, guard_conventional,
                          sigma_max)
-from mjilc.ilc import ConventionalILC
-from mjilc.lifted import lifted_tu, loop_model
-from mjilc.params import ControllerParams
+from mjilc.learning.ilc import ConventionalILC
+from mjilc.analysis.lifted import lifted_tu, loop_model
+from mjilc.control.feedback import ControllerParams
 
 ROOT = Path(__file__).resolve().parents[1]
 N = 400

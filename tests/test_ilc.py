@@ -5,7 +5,7 @@ import pytest
 from scipy.signal import butter, sosfilt
 
 from mjilc import ConfigError
-from mjilc.ilc import ConventionalILC, NormOptimalILC
+from mjilc.learning.ilc import ConventionalILC, NormOptimalILC
 
 
 def test_lead_is_a_shift_with_zero_tail():

@@ -1,4 +1,4 @@
-"""Constrained norm-optimal ILC (mjilc.ilc_constrained): against the unconstrained update, the KKT conditions of
+"""Constrained norm-optimal ILC (mjilc.learning.constrained): against the unconstrained update, the KKT conditions of
 the condensed problem built independently from the closed loop, the bounds on the predicted input, bad bounds.
 
 Tolerances (docs/constrained.md): PIQP stops when its primal and dual residuals (infinity norms) are at most
@@ -13,13 +13,13 @@ import pytest
 
 from mjilc.errors import ConfigError
 from mjilc.experiments.bench_constrained import ClippedPlant
-from mjilc.ilc import NormOptimalILC
-from mjilc.ilc_constrained import SOLVER_TOLERANCE, ConstrainedILC, InputBounds, feedforward_need
-from mjilc.lifted import lifted_tu
-from mjilc.loop import run_episode
-from mjilc.params import ControllerParams, JointParams
+from mjilc.learning.ilc import NormOptimalILC
+from mjilc.learning.constrained import SOLVER_TOLERANCE, ConstrainedILC, InputBounds, feedforward_need
+from mjilc.analysis.lifted import lifted_tu
+from mjilc.control.loop import run_episode
+from mjilc.control.feedback import ControllerParams, JointParams
 from mjilc.plants.analytic import AnalyticJoint
-from mjilc.reference import paper
+from mjilc.control.reference import paper
 
 EPS = SOLVER_TOLERANCE
 P = JointParams()
@@ -59,7 +59,7 @@ def test_inactive_bounds_give_the_norm_optimal_update(injection, r1):
 
 
 def _condensed(N: int, injection: str = "reference"):
-    """G (a -> x) from mjilc.lifted and H (a -> total input u) measured on the closed loop itself: the friction-free
+    """G (a -> x) from mjilc.analysis.lifted and H (a -> total input u) measured on the closed loop itself: the friction-free
     exact plant run with a unit ILC impulse at each sample j, minus the run without; columns of H."""
     ref = paper(duration=N * 0.01)
     lin = JointParams(fc=0.0)
@@ -171,7 +171,7 @@ def test_predicted_total_input_stays_within_the_bound_at_every_sample():
 
 
 def test_base_cutoff_low_passes_the_measured_input():
-    from mjilc.ilc import ConventionalILC
+    from mjilc.learning.ilc import ConventionalILC
 
     ref, ep = _trial(400, noise=2.5e-5)
     c = ConstrainedILC(N=400, model=P, u_max=0.3, reference=ref, base_cutoff=15.0)

@@ -1,4 +1,4 @@
-"""Gradient ILC and model-free ILC (mjilc.ilc_gradient): σ̄ by Lanczos against the dense 2-norm, gradient iterates
+"""Gradient ILC and model-free ILC (mjilc.learning.gradient): σ̄ by Lanczos against the dense 2-norm, gradient iterates
 against the closed form of the lifted recursion on the exact plant, model-free against gradient ILC with the
 true T_u, the round protocol and bad options."""
 
@@ -8,12 +8,12 @@ import numpy as np
 import pytest
 
 from mjilc.errors import ConfigError
-from mjilc.ilc_gradient import GradientILC, ModelFreeILC, lifted_sigma_max, run_model_free
-from mjilc.lifted import lifted_tu, loop_model
-from mjilc.loop import run_episode
-from mjilc.params import JointParams
+from mjilc.learning.gradient import GradientILC, ModelFreeILC, lifted_sigma_max, run_model_free
+from mjilc.analysis.lifted import lifted_tu, loop_model
+from mjilc.control.loop import run_episode
+from mjilc.model.joint import JointParams
 from mjilc.plants.analytic import AnalyticJoint
-from mjilc.reference import paper
+from mjilc.control.reference import paper
 
 LINEAR = JointParams(fc=0.0)  # f_c = 0: the exact plant is the linear loop the lifted model describes
 

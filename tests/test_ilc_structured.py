@@ -12,8 +12,8 @@ from scipy.linalg import solve_triangular
 
 from mjilc import ConfigError
 from mjilc.analysis import lifted_tu, loop_model
-from mjilc.ilc import DENSE_MAX_N, NormOptimalILC, lifted_matrix
-from mjilc.params import ControllerParams
+from mjilc.learning.ilc import DENSE_MAX_N, NormOptimalILC, lifted_matrix
+from mjilc.control.feedback import ControllerParams
 
 N = 400
 WEIGHTS = [  # (Q, R1, R2)
@@ -53,7 +53,7 @@ def test_riccati_equals_dense_on_the_loop(injection, q, r1, r2):
 def test_the_stationary_block_path_is_exercised_at_n_400():
     """With R2 = 10 the gains settle within ~50 samples: most of the horizon runs as a fixed system."""
     no = NormOptimalILC.from_loop(N, R2=10.0)
-    assert 0 < no._riccati.tail_length < 100
+    assert 0 < no.riccati_tail_length < 100
 
 
 @pytest.mark.parametrize("injection", ["reference", "torque"])
@@ -132,7 +132,7 @@ def test_stationary_shortcut_equals_the_time_varying_recursion_on_a_long_horizon
     m = loop_model(controller=ControllerParams(T=4.0 / n))
     fast = NormOptimalILC.from_state_space(m.A, m.B, m.C, n, Q=q, R1=r1, R2=r2)
     plain = NormOptimalILC.from_state_space(m.A, m.B, m.C, n, Q=q, R1=r1, R2=r2, stationary=False)
-    assert fast._riccati.tail_length < n and plain._riccati.tail_length == n
+    assert fast.riccati_tail_length < n and plain.riccati_tail_length == n
     u, e = data(n, 4)
     assert rel(fast.update(u, e), plain.update(u, e)) <= 1e-9
 

@@ -7,7 +7,7 @@ from mjilc import AnalyticJoint, ConfigError, JointParams, MujocoJoint
 from mjilc import friction as fr
 from mjilc import reference as refs
 from mjilc import Approach, learn
-from mjilc.loop import run_episode
+from mjilc.control.loop import run_episode
 from mjilc.errors import PluginError
 
 REF = refs.paper()
@@ -156,7 +156,7 @@ def test_learn_rejects():
 def test_an_approachs_ilc_is_built_once_for_config_guard_and_every_learner(monkeypatch):
     from mjilc import config
     from mjilc.experiments.runner import check_convergence, learners_for
-    from mjilc.ilc import ConventionalILC, NormOptimalILC
+    from mjilc.learning.ilc import ConventionalILC, NormOptimalILC
 
     built = []
     post_init = ConventionalILC.__post_init__
@@ -188,7 +188,7 @@ def test_an_approach_checks_its_ilc_options_before_any_loop_is_known():
 
 
 def test_a_users_ilc_class_is_built_for_each_learner():
-    from mjilc.approach import ILCSpec, LearningContext
+    from mjilc.learning.approach import ILCSpec, LearningContext
 
     class Counting:
         def __init__(self):
@@ -219,7 +219,7 @@ class _Push:
 
 
 def _learners(ilcs, seed=0):
-    from mjilc.driver import Learner
+    from mjilc.learning.driver import Learner
 
     return [Learner(Approach(name=f"a{i}", ilc=ilc), plant=AnalyticJoint(), reference=REF, seed=seed,
                     divergence_factor=1.5) for i, ilc in enumerate(ilcs)]
@@ -227,7 +227,7 @@ def _learners(ilcs, seed=0):
 
 @pytest.mark.parametrize("batch", [False, True])
 def test_rounds_groups_stop_on_their_own_and_match_separate_runs(batch):
-    from mjilc.driver import rounds
+    from mjilc.learning.driver import rounds
 
     # group 0 diverges at trial 1 (a 0.5 rad push), group 1 runs its 4 trials, group 2 only 2 (its own count)
     make = lambda: [_Push(0.5), _Push(0.0)], lambda: [_Push(0.0), _Push(0.001)], lambda: [_Push(0.002)]  # noqa: E731
@@ -246,7 +246,7 @@ def test_rounds_groups_stop_on_their_own_and_match_separate_runs(batch):
 
 @pytest.mark.parametrize("batch", [False, True])
 def test_rounds_on_error_stops_only_the_failing_group(batch):
-    from mjilc.driver import rounds
+    from mjilc.learning.driver import rounds
 
     learners = _learners([_Push(0.0, fail_at=1), _Push(0.0), _Push(0.0)])
     errors = []
@@ -259,7 +259,7 @@ def test_rounds_on_error_stops_only_the_failing_group(batch):
 
 
 def test_rounds_refuses_mismatched_groups_and_counts():
-    from mjilc.driver import rounds
+    from mjilc.learning.driver import rounds
 
     with pytest.raises(ConfigError, match="one label per learner"):
         list(rounds(_learners([_Push()]), 2, groups=[0, 1]))

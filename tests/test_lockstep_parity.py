@@ -10,16 +10,16 @@ import numpy as np
 import pytest
 
 from mjilc import reference as refs
-from mjilc.batch import lockstep_kind as _kind, run_episodes
-from mjilc.config import build
-from mjilc.controllers import PD, PID
+from mjilc.control.batch import lockstep_kind as _kind, run_episodes
+from mjilc.io.config import build
+from mjilc.control.feedforward import PD, PID
 from mjilc.core import ExactJointLanes, MujocoLanes
-from mjilc.drift import DriftingPlant, ScheduleDrift
+from mjilc.plants.drift import DriftingPlant, ScheduleDrift
 from mjilc.model.friction import AsymmetricCoulomb, Coulomb, LuGre, Stribeck
-from mjilc.params import ControllerParams, JointParams
+from mjilc.control.feedback import ControllerParams, JointParams
 from mjilc.plants import AnalyticJoint, IntegratedJoint, MujocoArm, MujocoJoint
 from mjilc.plants.arm import MujocoPlant
-from mjilc.robots import single_joint
+from mjilc.model.robot import single_joint
 
 SHORT = refs.paper(duration=1.0)
 
@@ -135,7 +135,7 @@ def test_the_order_and_the_company_do_not_matter(order):
 
 
 def test_run_episode_is_the_batch_of_one_bit_for_bit():
-    from mjilc.loop import run_episode
+    from mjilc.control.loop import run_episode
 
     for i, (name, m) in enumerate(MEMBERS.items()):
         ep = run_episode(m[0](), m[1], controller=m[2](), feedforward=m[3](), ilc_input=m[4], seed=(11, i))
@@ -145,7 +145,7 @@ def test_run_episode_is_the_batch_of_one_bit_for_bit():
 def test_the_scalar_stepper_is_the_lockstep_loop():
     # a group of one single MuJoCo joint runs in Python floats (MujocoLanes.scalar); with a second member in the
     # group the same member runs in the NumPy lock-step loop: the same doubles, also for a PID with a preload
-    from mjilc.batch import run_episodes as batch
+    from mjilc.control.batch import run_episodes as batch
 
     pid = PID(kp=12.7, kd=0.4, ki=20.0, T=0.01)
     u = 2e-3 * np.random.default_rng(3).standard_normal(SHORT.N)

@@ -9,7 +9,7 @@ from scipy.signal import cont2discrete
 
 from mjilc import AnalyticJoint, ConfigError, ControllerParams, JointParams, MujocoJoint
 from mjilc import reference as refs
-from mjilc.loop import run_episode
+from mjilc.control.loop import run_episode
 
 C = ControllerParams()
 

@@ -17,13 +17,13 @@ import pytest
 
 from mjilc import ConfigError, JointParams, run_episode
 from mjilc.cli import main
-from mjilc.config import build, load
+from mjilc.io.config import build, load
 from mjilc.experiments.crosscheck import breakaway, hysteresis, loop_work
 from mjilc.plants import IntegratedJoint, LuGre, LuGreJoint, MujocoJoint, Stribeck, analytic_plant, plant_friction
 from mjilc.plants.lugre import lugre_rhs, lugre_torque
 from mjilc.plants.mujoco import LUGRE_SETTINGS, MujocoSettings
-from mjilc.plots import lugre_figure
-from mjilc.reference import paper
+from mjilc.io.plots import lugre_figure
+from mjilc.control.reference import paper
 
 ROOT = Path(__file__).resolve().parents[1]
 FR = LuGre()  # fc 0.2, fs 0.3, vs 0.1 N m, rad/s; sigma0 2000, sigma1 8.66, sigma2 0.01

@@ -10,7 +10,7 @@ from mjilc.errors import ConfigError
 from mjilc.model.friction import AsymmetricCoulomb, Coulomb, LuGre, PerJointFriction, Stribeck
 from mjilc.plants.arm import FrictionTable, MujocoArm
 from mjilc.plants.stickslip import ArmFriction, StickSlipArm
-from mjilc.robots import puma560, two_link
+from mjilc.model.robot import puma560, two_link
 
 LAWS = (Coulomb(), Stribeck(), AsymmetricCoulomb(), LuGre())
 

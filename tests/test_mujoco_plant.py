@@ -9,11 +9,11 @@ import pytest
 
 from mjilc.errors import ConfigError
 from mjilc.model.friction import AsymmetricCoulomb, Coulomb
-from mjilc.params import JointParams
+from mjilc.model.joint import JointParams
 from mjilc.plants import arm as arm_module
 from mjilc.plants.arm import MujocoArm, MujocoPlant
 from mjilc.plants.mujoco import MujocoJoint, MujocoSettings, asset_path
-from mjilc.robots import puma560, single_joint, two_link
+from mjilc.model.robot import puma560, single_joint, two_link
 
 CASES = [
     (JointParams(), None, MujocoSettings()),

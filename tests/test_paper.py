@@ -10,7 +10,7 @@ import pytest
 from matplotlib.image import imread
 
 from mjilc.cli import main
-from mjilc.record import read_entity_paths
+from recordings import read_entity_paths
 
 APPROACHES = ["I", "II-1", "II-2", "III-1", "III-2"]
 

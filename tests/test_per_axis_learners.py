@@ -1,4 +1,4 @@
-"""The constrained, gradient and model-free learners per axis (mjilc.arm_learning.PerAxisILC, per_axis_learner):
+"""The constrained, gradient and model-free learners per axis (mjilc.learning.per_axis.PerAxisILC, per_axis_learner):
 one axis of a decoupled arm is the single-joint learner, the PID axis's QP predicts the total input of an
 independently simulated PID loop and keeps it within the bound, model-free per axis is gradient per axis with the
 true T on a decoupled linear plant, and the arm example runs from the CLI.
@@ -19,16 +19,16 @@ from pathlib import Path
 import numpy as np
 import pytest
 
-from mjilc.arm_learning import PerAxisILC, PerAxisModelFree, per_axis_guard
+from mjilc.learning.per_axis import PerAxisILC, PerAxisModelFree, per_axis_guard
 from mjilc.cli import main
 from mjilc.errors import ConfigError
-from mjilc.ilc_constrained import SOLVER_TOLERANCE, ConstrainedILC
-from mjilc.ilc_gradient import GradientILC, ModelFreeILC
-from mjilc.lifted import axis_loop_model, plant_zoh, total_input_row
-from mjilc.loop import run_episode
-from mjilc.params import ControllerParams, JointParams
+from mjilc.learning.constrained import SOLVER_TOLERANCE, ConstrainedILC
+from mjilc.learning.gradient import GradientILC, ModelFreeILC
+from mjilc.analysis.lifted import axis_loop_model, plant_zoh, total_input_row
+from mjilc.control.loop import run_episode
+from mjilc.control.feedback import ControllerParams, JointParams
 from mjilc.plants.analytic import AnalyticJoint
-from mjilc.reference import paper
+from mjilc.control.reference import paper
 
 N = 400
 T = 0.01

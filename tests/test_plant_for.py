@@ -6,18 +6,18 @@ from __future__ import annotations
 import numpy as np
 import pytest
 
-from mjilc.config import build, paper_experiment
-from mjilc.drift import DriftingPlant, ScheduleDrift
+from mjilc.io.config import build, paper_experiment
+from mjilc.plants.drift import DriftingPlant, ScheduleDrift
 from mjilc.errors import ConfigError
 from mjilc.experiments.runner import make_plant
 from mjilc.model.friction import AsymmetricCoulomb, Coulomb, LuGre, Stribeck
-from mjilc.params import JointParams
+from mjilc.model.joint import JointParams
 from mjilc.plants import (AnalyticJoint, IntegratedJoint, LuGreJoint, MujocoArm, MujocoJoint, ReferenceArm,
                           plant_for)
 from mjilc.plants.choice import coulomb_or_law
 from mjilc.plants.disturbances import DelayedDrive
 from mjilc.plants.drive import ClippedDrive
-from mjilc.robots import single_joint, two_link
+from mjilc.model.robot import single_joint, two_link
 
 J = JointParams()
 

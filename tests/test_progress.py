@@ -1,4 +1,4 @@
-"""mjilc.progress: the tqdm progress line behind `Progress(enabled=, stream=)`, `update(done, total, label)`,
+"""mjilc.io.progress: the tqdm progress line behind `Progress(enabled=, stream=)`, `update(done, total, label)`,
 `close()` (its callers: the runner, the sweep, `mjilc identify`)."""
 
 from __future__ import annotations
@@ -8,8 +8,8 @@ import re
 
 import pytest
 
-import mjilc.progress as progress_module
-from mjilc.progress import Progress
+import mjilc.io.progress as progress_module
+from mjilc.io.progress import Progress
 
 
 class FakeTTY(io.StringIO):

@@ -20,6 +20,7 @@ from __future__ import annotations
 
 import contextlib
 import importlib
+import importlib.util
 import io
 import pkgutil
 import re
@@ -32,6 +33,7 @@ from pathlib import Path
 import pytest
 
 import mjilc
+from mjilc._aliases import ALIASES
 from mjilc.cli import build_parser, main
 
 ROOT = Path(__file__).resolve().parents[1]
@@ -130,10 +132,10 @@ CALLS = [s for s in _inline_spans() if s not in EXTERNAL and re.match(r"[a-z_]\w
 
 def test_the_readme_lists_are_not_empty():
     # the parsing above found what the README is known to hold; an empty list would make the tests vacuous
-    assert "mjilc.batch.run_episodes" in {_strip_call(s) for s in DOTTED}
+    assert "mjilc.control.batch.run_episodes" in {_strip_call(s) for s in DOTTED}
     assert {"Episode", "MujocoArm", "NormOptimalILC.from_loop"} <= set(NAMES)
     assert any(c.startswith("drive(") for c in CALLS)
-    assert any(c.startswith("python -m mjilc.experiments.arm_theory") for c in _command_lines())
+    assert any(c.startswith("python -m mjilc.experiments.theory") for c in _command_lines())
     assert len({c.split()[1] for c in _command_lines() if c.startswith("mjilc ")}) >= 6
 
 
@@ -259,9 +261,71 @@ def test_layout_modules_and_names_exist():
             assert any(hasattr(importlib.import_module(m), n) for m in mods), f"Layout: {n} is in none of {mods}"
 
 
+@pytest.mark.parametrize("old, new", sorted(ALIASES.items()))
+def test_former_module_path_is_the_new_module(old, new):
+    # the alias finder binds the SAME module object under the old name (not a copy: state, monkeypatching and
+    # isinstance agree), and the module keeps its own name and spec
+    module = importlib.import_module(old)
+    assert module is importlib.import_module(new)
+    assert module.__name__ == new and module.__spec__.name == new
+    for name in getattr(module, "__all__", []):  # `from OLD import name` works for each public name
+        assert getattr(importlib.import_module(old), name) is getattr(module, name)
+
+
+def test_the_alias_table_names_only_modules_that_moved():
+    # an old name that is a file again would be shadowed by the file (the finder comes last on sys.meta_path)
+    for old, new in ALIASES.items():
+        assert importlib.util.find_spec(new).origin.endswith(".py"), new
+        assert not (ROOT / (old.replace(".", "/") + ".py")).exists(), old
+
+
+@pytest.mark.parametrize("old", ["mjilc.experiments.arm_ablation", "mjilc.experiments.arm_theory"])
+def test_former_python_m_name_runs_the_new_module(old):
+    new = ALIASES[old]
+    runs = [subprocess.run([sys.executable, "-m", m, "--help"], cwd=ROOT, capture_output=True, text=True, timeout=300)
+            for m in (old, new)]
+    assert [r.returncode for r in runs] == [0, 0], runs[0].stderr[-2000:] + runs[1].stderr[-2000:]
+    assert runs[0].stdout == runs[1].stdout and "usage" in runs[0].stdout
+
+
+def _imported_at_start(code: str) -> set[str]:
+    """The modules `python -X importtime -c code` imports (its stderr lists one per line, the name last)."""
+    p = subprocess.run([sys.executable, "-X", "importtime", "-c", code], cwd=ROOT, capture_output=True, text=True,
+                       timeout=300)
+    assert p.returncode == 0, p.stderr[-2000:]
+    return {ln.rsplit("|", 1)[1].strip() for ln in p.stderr.splitlines() if ln.startswith("import time:")
+            and "|" in ln}
+
+
+HEAVY = {"numpy", "scipy", "mujoco", "matplotlib", "rerun", "tqdm", "pinocchio"}
+
+
+@pytest.mark.parametrize("code", ["import mjilc", "import mjilc.cli"])
+def test_starting_the_program_imports_no_numerical_library(code):
+    # the CLI installs its signal handlers before anything heavy is loaded (docs/architecture.md, "Import time")
+    names = _imported_at_start(code)
+    assert "mjilc" in names and ("mjilc.cli" in names or code == "import mjilc")  # the parse is not vacuous
+    assert not {n.split(".")[0] for n in names} & HEAVY, sorted(n for n in names if n.split(".")[0] in HEAVY)
+
+
+def test_the_import_check_sees_numpy():
+    assert "numpy" in _imported_at_start("import mjilc.control.loop")
+
+
+@pytest.mark.parametrize("package", sorted({"mjilc", *(m.rpartition(".")[0] for m in ALIASES.values()),
+                                            "mjilc.model", "mjilc.servo"}))
+def test_every_lazy_name_resolves(package):
+    module = importlib.import_module(package)
+    for name in module.__all__:
+        assert getattr(module, name) is not None, f"{package}.{name}"
+        assert name in dir(module)
+    with pytest.raises(AttributeError, match="no attribute 'not_a_name'"):
+        module.not_a_name
+
+
 def test_every_module_imports():
     # the Layout and the names above assume each module imports on its own (also the `python -m` ones)
-    assert "mjilc.experiments.arm_theory" in _modules() and "mjilc.batch" in _modules()
+    assert "mjilc.experiments.theory" in _modules() and "mjilc.control.batch" in _modules()
 
 
 __all__: list[str] = []

@@ -13,6 +13,7 @@ from rerun.chunk import RrdReader
 from mjilc import record
 from mjilc.errors import ConfigError
 
+import recordings
 from support import DEADLINE_S, paper_friction, short_results
 
 ITERATIONS = 4
@@ -39,18 +40,18 @@ def test_entity_paths(rrd):
     expected |= {f"error_norms/{name}" for name in ("I", "II-1", "III-1")}
     expected |= {f"trajectories/{name}/{signal}/k{k}" for name in ("I", "II-1", "III-1")
                  for signal in record.SIGNALS for k in range(ITERATIONS)}
-    assert record.read_entity_paths(rrd) == expected  # no learned curve for I, no __properties
+    assert recordings.read_entity_paths(rrd) == expected  # no learned curve for I, no __properties
 
 
 def test_values_round_trip(rrd, results):
-    scalars = record.read_scalars(rrd)
+    scalars = recordings.read_scalars(rrd)
     res = results["III-1"]
     for k, episode in enumerate(res.episodes):
         for signal in record.SIGNALS:
             series = scalars[f"trajectories/III-1/{signal}/k{k}"]
             np.testing.assert_array_equal(series["scalars"], getattr(episode, signal))
             np.testing.assert_allclose(series["time"], episode.t, rtol=0, atol=1e-15)  # rounded to whole ns
-    bars = record.read_bar_charts(rrd)
+    bars = recordings.read_bar_charts(rrd)
     for name, res_ in results.items():
         norms = bars[f"error_norms/{name}"]
         np.testing.assert_array_equal(norms["values"], res_.error_norms)
@@ -76,13 +77,13 @@ def test_every_view_shows_data_on_open(rrd, results):
     """What a user sees on opening the file: the active timeline is `time`; every time-series view holds
     scalars on it (a view bound to another timeline draws empty axes), every bar-chart view holds bar charts
     (static, drawn whatever the timeline), the text view its document."""
-    blueprint = record.read_blueprint(rrd)
+    blueprint = recordings.read_blueprint(rrd)
     assert blueprint["timeline"] == "time"
-    entities = record.read_entity_paths(rrd)
-    scalars, bars = record.read_scalars(rrd), record.read_bar_charts(rrd)
+    entities = recordings.read_entity_paths(rrd)
+    scalars, bars = recordings.read_scalars(rrd), recordings.read_bar_charts(rrd)
     kinds = {}
     for view in blueprint["views"]:
-        shown = record.view_entities(view, entities)
+        shown = recordings.view_entities(view, entities)
         assert shown, view["name"]
         kinds[view["kind"]] = kinds.get(view["kind"], 0) + 1
         for entity in shown:
@@ -96,7 +97,7 @@ def test_every_view_shows_data_on_open(rrd, results):
     names = {view["name"] for view in blueprint["views"]}
     assert "III-1, iteration 3: r, x, y [rad]" in names and "III-1: e = r - y [rad], iterations 0 and 3" in names
     ((friction_view),) = [v for v in blueprint["views"] if v["origin"] == "friction"]
-    assert record.view_entities(friction_view, entities) == {"friction/true", "friction/learned/II-1",
+    assert recordings.view_entities(friction_view, entities) == {"friction/true", "friction/learned/II-1",
                                                              "friction/learned/III-1"}
 
 
@@ -114,14 +115,14 @@ def test_config_and_blueprint(rrd):
 def test_same_results_same_content(rrd, results, tmp_path):
     again = record.write_recording(tmp_path / "again.rrd", results, true_friction=true_friction, config=CONFIG)
     assert again.read_bytes() != rrd.read_bytes()  # chunk and row ids differ: compare semantically
-    assert record.read_entity_paths(again) == record.read_entity_paths(rrd)
-    assert record.read_blueprint(again) == record.read_blueprint(rrd)
-    first_bars, second_bars = record.read_bar_charts(rrd), record.read_bar_charts(again)
+    assert recordings.read_entity_paths(again) == recordings.read_entity_paths(rrd)
+    assert recordings.read_blueprint(again) == recordings.read_blueprint(rrd)
+    first_bars, second_bars = recordings.read_bar_charts(rrd), recordings.read_bar_charts(again)
     assert first_bars.keys() == second_bars.keys()
     for entity in first_bars:
         for column in ("values", "abscissa"):
             np.testing.assert_array_equal(first_bars[entity][column], second_bars[entity][column], err_msg=entity)
-    first, second = record.read_scalars(rrd), record.read_scalars(again)
+    first, second = recordings.read_scalars(rrd), recordings.read_scalars(again)
     assert first.keys() == second.keys()
     for entity in first:
         assert first[entity].keys() == second[entity].keys()
@@ -132,7 +133,7 @@ def test_same_results_same_content(rrd, results, tmp_path):
 def test_any_approach_names(results, tmp_path):
     renamed = {"my run/1": results["III-1"], "true": results["II-1"]}
     path = record.write_recording(tmp_path / "names.rrd", renamed, true_friction=true_friction, config={})
-    paths = record.read_entity_paths(path)
+    paths = recordings.read_entity_paths(path)
     escaped = record.part("my run/1")
     assert escaped != "my run/1"
     assert {f"error_norms/{escaped}", f"friction/learned/{escaped}", "friction/learned/true",

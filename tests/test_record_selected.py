@@ -8,6 +8,7 @@ import pytest
 from mjilc import record
 from mjilc.errors import ConfigError
 
+import recordings
 from support import paper_friction, short_results
 
 ITERATIONS = 12  # last = 11: chosen 0, 1, 2, 3, 6, 10, 11 (geomspace(2, 10, 4) rounds to 2, 3, 6, 10)
@@ -46,20 +47,20 @@ def test_the_file_holds_the_chosen_trajectories_and_every_error_norm(results, tm
     path = record.write_experiment_recording(tmp_path / "run.rrd", results, config=CONFIG,
                                              true_friction=paper_friction, keep=keep)
     ks = record.chosen_iterations(ITERATIONS, keep)
-    entities = record.read_entity_paths(path)
+    entities = recordings.read_entity_paths(path)
     trajectories = {e for e in entities if e.startswith("trajectories/")}
     assert trajectories == {f"trajectories/{name}/{s}/k{k}" for name in results for s in record.SIGNALS for k in ks}
-    scalars = record.read_scalars(path)
+    scalars = recordings.read_scalars(path)
     for k in ks:  # the kept trajectories are the episodes' values
         np.testing.assert_array_equal(scalars[f"trajectories/II-1/e/k{k}"]["scalars"], results["II-1"].episodes[k].e)
-    bars = record.read_bar_charts(path)
+    bars = recordings.read_bar_charts(path)
     for name, res in results.items():  # every iteration's scalars either way
         np.testing.assert_array_equal(bars[f"error_norms/{name}"]["values"], res.error_norms)
     # every view of the default blueprint has data and draws at most MAX_SERIES series
-    views = record.read_blueprint(path)["views"]
+    views = recordings.read_blueprint(path)["views"]
     for view in views:
         if view["kind"] == "TimeSeries":
-            drawn = record.view_entities(view, entities)
+            drawn = recordings.view_entities(view, entities)
             assert 0 < len(drawn) <= record.MAX_SERIES, view["name"]
 
 

@@ -8,9 +8,9 @@ import numpy as np
 import pytest
 
 from mjilc import reference as refs
-from mjilc.arm_control import cosine_reference, quintic_reference, start_pose
+from mjilc.control.design import cosine_reference, quintic_reference, start_pose
 from mjilc.errors import ConfigError
-from mjilc.robots import puma560, two_link
+from mjilc.model.robot import puma560, two_link
 
 
 def test_per_joint_paper_is_the_single_joints_columns_bit_for_bit():

@@ -1,4 +1,4 @@
-"""One robot description for any number of joints (`mjilc.robots.Robot`): the paper's joint is a one-link robot."""
+"""One robot description for any number of joints (`mjilc.model.robot.Robot`): the paper's joint is a one-link robot."""
 
 from __future__ import annotations
 
@@ -9,10 +9,10 @@ import pytest
 import mjilc
 from mjilc.errors import ConfigError
 from mjilc.model.friction import AsymmetricCoulomb, Coulomb, LuGre, Stribeck
-from mjilc.params import JointParams
+from mjilc.model.joint import JointParams
 from mjilc.plants.arm import mjcf_text
 from mjilc.plants.mujoco import asset_path
-from mjilc.robots import ArmParams, Robot, puma560, single_joint, two_link
+from mjilc.model.robot import ArmParams, Robot, puma560, single_joint, two_link
 
 
 def test_the_former_name_is_the_class():

@@ -7,11 +7,11 @@ import dataclasses
 
 import pytest
 
-from mjilc.drift import ThermalDrift
+from mjilc.plants.drift import ThermalDrift
 from mjilc.model.friction import AsymmetricCoulomb, Coulomb, LuGre, Stribeck
-from mjilc.params import ControllerParams, JointParams
+from mjilc.control.feedback import ControllerParams, JointParams
 from mjilc.plants.mujoco import MujocoSettings
-from mjilc.schema import SCHEMA
+from mjilc.io.schema import SCHEMA
 
 # written out here, independently of the schema: which key stands for which field
 OWNERS = {

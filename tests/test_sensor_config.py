@@ -9,10 +9,10 @@ import numpy as np
 import pytest
 
 from mjilc.cli import main
-from mjilc.config import build
+from mjilc.io.config import build
 from mjilc.errors import ConfigError
-from mjilc.robots import puma560, single_joint, two_link
-from mjilc.sensors import (PAPER_NOISE_VARIANCE, PUMA560_COUNTS_PER_DEGREE, PUMA560_NOISE_COUNTS, Encoder,
+from mjilc.model.robot import puma560, single_joint, two_link
+from mjilc.model.sensors import (PAPER_NOISE_VARIANCE, PUMA560_COUNTS_PER_DEGREE, PUMA560_NOISE_COUNTS, Encoder,
                            GaussianNoise)
 
 SHORT = {"experiment": {"iterations": 1}, "reference": {"duration": 0.5}}
@@ -111,7 +111,7 @@ def test_the_pds_answer_to_an_encoder_is_its_quantum():
 
 
 def test_the_example_files_sensors():
-    from mjilc.config import load
+    from mjilc.io.config import load
 
     assert load("examples/puma560.toml").sensor == puma560().sensor  # the default: the encoders
     assert load("examples/puma560-pid.toml").sensor == GaussianNoise(2.5e-5)  # its [noise] table

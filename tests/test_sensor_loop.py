@@ -1,4 +1,4 @@
-"""The sensor in the one closed loop (mjilc.sensors, docs/sensors.md): every stepper (the scalar single joint, the
+"""The sensor in the one closed loop (mjilc.model.sensors, docs/sensors.md): every stepper (the scalar single joint, the
 vectorised exact joint, mujoco.batch, the plant's own `step`) forms the encoder's reading y = q round((x + v)/q)
 the same way, the controller sees it, the Gaussian sensor is the former noise path bit for bit, and an encoder
 without its Gaussian part makes seeds irrelevant."""
@@ -10,12 +10,12 @@ import pytest
 
 from mjilc import AnalyticJoint, MujocoJoint
 from mjilc import reference as refs
-from mjilc.batch import lockstep_kind, run_episodes
-from mjilc.episode import serial_episode
-from mjilc.loop import measurement_noise, run_episode
-from mjilc.params import ControllerParams
+from mjilc.control.batch import lockstep_kind, run_episodes
+from mjilc.control.episode import serial_episode
+from mjilc.control.loop import measurement_noise, run_episode
+from mjilc.control.feedback import ControllerParams
 from mjilc.plants import AsymmetricCoulomb, LuGre, Stribeck
-from mjilc.sensors import Encoder, GaussianNoise, measure
+from mjilc.model.sensors import Encoder, GaussianNoise, measure
 
 SHORT = refs.paper(duration=1.0)
 C = ControllerParams()
@@ -91,9 +91,9 @@ def test_every_stepper_quantises_the_same_way():
 
 
 def test_the_arm_quantises_each_joint_by_its_own_counts():
-    from mjilc.config import build
+    from mjilc.io.config import build
     from mjilc.plants import MujocoArm
-    from mjilc.robots import puma560
+    from mjilc.model.robot import puma560
 
     exp = build({"plant": {"robot": "puma560"}, "reference": {"duration": 0.5}})
     enc = puma560().sensor
@@ -134,7 +134,7 @@ def test_an_encoder_without_its_gaussian_part_makes_seeds_irrelevant(name):
 
 
 def test_a_learner_takes_the_sensor_into_every_trial():
-    from mjilc.driver import learn
+    from mjilc.learning.driver import learn
 
     res = [learn("combined", plant=AnalyticJoint(), reference=SHORT, iterations=3, seed=s, sensor=Encoder(2000))
            for s in (0, 1)]
@@ -147,7 +147,7 @@ def test_a_learner_takes_the_sensor_into_every_trial():
 def test_a_sensor_that_is_not_one_is_refused():
     from mjilc.errors import ConfigError
 
-    with pytest.raises(ConfigError, match="sensor must be an mjilc.sensors"):
+    with pytest.raises(ConfigError, match="sensor must be an mjilc.model.sensors"):
         run_episode(AnalyticJoint(), SHORT, sensor=2.5e-5)
     with pytest.raises(ConfigError, match="one per joint"):
         run_episode(AnalyticJoint(), SHORT, sensor=Encoder(counts_per_rev=(1000.0, 2000.0)))

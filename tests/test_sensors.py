@@ -1,4 +1,4 @@
-"""Sensors (mjilc.sensors, docs/sensors.md): the encoder's quantisation against closed forms, the Gaussian sensor
+"""Sensors (mjilc.model.sensors, docs/sensors.md): the encoder's quantisation against closed forms, the Gaussian sensor
 against eq. 30's draws, bad counts refused in one line."""
 
 import math
@@ -7,8 +7,8 @@ import numpy as np
 import pytest
 
 from mjilc.errors import ConfigError
-from mjilc.loop import measurement_noise
-from mjilc.sensors import PAPER_NOISE_VARIANCE, PUMA560_COUNTS_PER_DEGREE, Encoder, GaussianNoise, measure, quantize
+from mjilc.control.loop import measurement_noise
+from mjilc.model.sensors import PAPER_NOISE_VARIANCE, PUMA560_COUNTS_PER_DEGREE, Encoder, GaussianNoise, measure, quantize
 
 
 def test_a_ramp_reads_as_a_staircase_of_one_count_per_quantum():
@@ -114,7 +114,7 @@ def test_the_velocity_estimate_from_encoder_readings_is_within_its_closed_form_b
     # estimate_velocity is linear in y (a Savitzky-Golay derivative), so est(y) - est(x) = H (y - x) with H its
     # matrix (columns: the estimates of unit impulses); with noise_counts = 0 the reading's error is at most q/2
     # in every sample, hence |est(y) - est(x)| <= max_n sum_m |H[n, m]| q/2 sample by sample (a hard bound)
-    from mjilc.friction import estimate_velocity
+    from mjilc.learning.friction_model import estimate_velocity
 
     T, N = 0.01, 400
     t = np.arange(N) * T

@@ -1,5 +1,5 @@
 """`mjilc run` on the XL330 twin (`mjilc.servo.experiment`, docs/servo.md "Learning on the twin"): the servo's
-experiment file through `mjilc.config.load`, the run through the CLI with its usual outputs, and the one-line
+experiment file through `mjilc.io.config.load`, the run through the CLI with its usual outputs, and the one-line
 refusals of bad values."""
 
 from __future__ import annotations
@@ -16,7 +16,7 @@ import pytest
 from mjilc import config
 from mjilc.cli import main
 from mjilc.errors import ConfigError
-from mjilc.schema import SERVO_NOISE, SERVO_SCHEMA, schema_markdown
+from mjilc.io.schema import SERVO_NOISE, SERVO_SCHEMA, schema_markdown
 from mjilc.servo.logs import data_dir, read_log, resample
 from mjilc.servo.model import ERROR_GAIN, read_params
 from mjilc.servo.twin import DriveMujocoServo
@@ -165,4 +165,4 @@ def test_bad_values_are_one_line_and_exit_2(tmp_path, capsys, options, old, new,
 
 def test_the_servo_schema_is_documented_in_docs_servo_md():
     assert schema_markdown(SERVO_SCHEMA) in (ROOT / "docs" / "servo.md").read_text(), \
-        "regenerate: python -c 'from mjilc.schema import *; print(schema_markdown(SERVO_SCHEMA))' into docs/servo.md"
+        "regenerate: python -c 'from mjilc.io.schema import *; print(schema_markdown(SERVO_SCHEMA))' into docs/servo.md"

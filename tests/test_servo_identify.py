@@ -105,7 +105,7 @@ def test_identify_writes_what_replay_reads(tmp_path, capsys):
     assert main(["replay", str(out / "identified.toml"), *files, "--out", str(tmp_path / "r")]) == 0
     replayed = json.loads((tmp_path / "r" / "replay.json").read_text())
     assert replayed["logs"][1]["mae"] == pytest.approx(data["held_out"][0]["mae"], rel=1e-12)
-    from mjilc.record import read_entity_paths
+    from recordings import read_entity_paths
 
     assert {"servo/2026-01-15_10h29m47/measured", "servo/2026-01-15_10h29m47/simulated"} <= read_entity_paths(
         out / "identify.rrd")

@@ -7,10 +7,10 @@ from __future__ import annotations
 import numpy as np
 import pytest
 
-from mjilc.controllers import NoFeedForward
-from mjilc.loop import run_episode
-from mjilc.params import ControllerParams
-from mjilc.reference import from_samples
+from mjilc.control.feedforward import NoFeedForward
+from mjilc.control.loop import run_episode
+from mjilc.control.feedback import ControllerParams
+from mjilc.control.reference import from_samples
 from mjilc.servo.logs import data_dir, load_logs
 from mjilc.servo.model import ERROR_GAIN, Bench, read_params
 from mjilc.servo.plants import MujocoServo, ReferenceServo

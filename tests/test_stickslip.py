@@ -361,10 +361,10 @@ def test_state_round_trip_and_determinism():
 def test_runs_in_the_closed_loop_as_a_plant():
     # the core's loop drives the two-link arm with a PID whose integral is preloaded with gravity at r[0]: the arm
     # starts at rest in the right state, tracks, and the joint that reverses sticks at its turning point
-    from mjilc.controllers import PID
+    from mjilc.control.feedforward import PID
     from mjilc.core import Plant
-    from mjilc.loop import run_episode
-    from mjilc.reference import Reference
+    from mjilc.control.loop import run_episode
+    from mjilc.control.reference import Reference
 
     class GravityPreload:
         def torque(self, reference, plant):

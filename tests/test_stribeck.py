@@ -25,8 +25,8 @@ from mjilc.experiments.crosscheck import (
     stick_slip_torques,
 )
 from mjilc.plants import IntegratedJoint, analytic_plant
-from mjilc.plants.joint_friction import AsymmetricCoulomb, Coulomb, Stribeck, plant_friction
-from mjilc.reference import paper
+from mjilc.model.friction import AsymmetricCoulomb, Coulomb, Stribeck, plant_friction
+from mjilc.control.reference import paper
 
 P = JointParams()
 T = 0.01

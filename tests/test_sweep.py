@@ -22,7 +22,7 @@ import pytest
 from matplotlib.image import imread
 
 from mjilc import plots
-from mjilc.config import build
+from mjilc.io.config import build
 from mjilc.errors import ConfigError
 from mjilc.experiments.runner import simulate
 from mjilc.experiments.sweep import QUICK_ITERATIONS, SweepError, load_sweep, run_sweep

@@ -4,7 +4,7 @@ At ``builder-inited`` it writes, into ``docs/_generated/`` (not committed; docs/
 
 - ``api.md`` and ``api/<name>.md``: one page per public name of ``mjilc.__all__`` (dunders left out), each an
   autodoc directive, so the API reference follows ``__all__`` as it changes instead of a hand-written list;
-- ``schema.md``: the experiment-file schema, ``mjilc.schema.schema_markdown()`` under a short preface.
+- ``schema.md``: the experiment-file schema, ``mjilc.io.schema.schema_markdown()`` under a short preface.
 
 It also lets docstrings keep the code's plain-text maths: ``|x|`` (an absolute value, ``||e||`` a norm) is
 escaped before docutils reads it as an RST substitution reference (``escape_bars``), so ``help()`` and the site
@@ -20,7 +20,7 @@ import re
 from pathlib import Path
 
 import mjilc
-from mjilc.schema import schema_markdown
+from mjilc.io.schema import schema_markdown
 
 __all__ = ["GENERATED", "api_index", "api_page", "escape_bars", "escape_docstring", "generate", "public_names", "schema_page", "setup"]
 
@@ -56,9 +56,9 @@ def api_index(names: list[str]) -> str:
 
 
 def schema_page() -> str:
-    """The experiment-file schema page: ``mjilc.schema.schema_markdown()`` under a preface."""
+    """The experiment-file schema page: ``mjilc.io.schema.schema_markdown()`` under a preface."""
     return ("# Experiment-file schema\n\n"
-            "Generated at build time from `mjilc.schema.SCHEMA` (the same text as `python -m mjilc.config`): every key\n"
+            "Generated at build time from `mjilc.io.schema.SCHEMA` (the same text as `python -m mjilc.io.config`): every key\n"
             "of an experiment file, its type, default, unit and meaning. A file is validated against it before\n"
             "anything runs; [Experiments from files](../experiments.md) says how a file is run.\n\n"
             + schema_markdown())

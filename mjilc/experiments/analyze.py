@@ -1,9 +1,9 @@
 """The linear theory of the loop against measurements: the single joint (`analyze`, the command `mjilc analyze`)
-and the arm (`arm_theory`, `python -m mjilc.experiments.arm_theory`; described at its section below).
+and the arm (`arm_theory`, `python -m mjilc.experiments.theory`; described at its section below).
 
 `mjilc analyze`: convergence figures of a conventional ILC design, predicted and measured.
 
-Predicted on the friction-free lifted loop (`mjilc.analysis`), decided by the divergence guard (`mjilc.guard`,
+Predicted on the friction-free lifted loop (`mjilc.analysis`), decided by the divergence guard (`mjilc.analysis.guard`,
 the same report `mjilc run` writes); measured by running the design for 6 trials
 on the exact plant, friction-free without noise (where prediction and measurement must agree) and with the
 paper's friction and noise (where they differ: Coulomb friction is not a linear system, and the noise sets
@@ -19,23 +19,24 @@ from typing import Any
 
 import numpy as np
 
-from .. import analysis
-from ..approach import Approach
-from ..arm_control import InverseDynamicsFeedForward, cosine_reference, design_pid, start_pose
-from ..arm_learning import axis_inertia, norm_optimal_for_arm
-from ..arm_lifted import LinearisedLoop, guard_ltv, linearise, ltv_iteration_map, predicted_errors
-from ..driver import learn
-from ..guard import guard_conventional
-from ..ilc import ConventionalILC, NormOptimalILC
-from ..lifted import lifted_matrix, lifted_tr
-from ..loop import run_episode
+from ..analysis import criteria as analysis
+from ..learning.approach import Approach
+from ..control.design import InverseDynamicsFeedForward, cosine_reference, design_pid, start_pose
+from ..learning.per_axis import axis_inertia, norm_optimal_for_arm
+from ..analysis.linearised import LinearisedLoop, guard_ltv, linearise, ltv_iteration_map, predicted_errors
+from ..learning.driver import learn
+from ..analysis.guard import guard_conventional
+from ..learning.ilc import ConventionalILC, NormOptimalILC
+from ..analysis.lifted import lifted_matrix, lifted_tr
+from ..control.loop import run_episode
 from ..errors import require
-from ..outputs import prepare_output_dir, write_json
-from ..params import ControllerParams, JointParams
+from ..io.outputs import prepare_output_dir, write_json
+from ..control.feedback import ControllerParams
+from ..model.joint import JointParams
 from ..plants import AnalyticJoint
 from ..plants.arm import MujocoArm
-from ..reference import paper
-from ..robots import arm_params
+from ..control.reference import paper
+from ..model.robot import arm_params
 
 
 def norm_optimal_contraction(reference, *, params: JointParams = JointParams(),
@@ -101,7 +102,7 @@ def analyze(*, injection: str = "reference", T: float = ControllerParams.T, gamm
                          "measured_rate_friction_free": analysis.measured_rate(no_free.error_norms)},
     }
     if folder is not None:
-        from ..plots import convergence_plot
+        from ..io.plots import convergence_plot
 
         w = np.linspace(np.pi / T / 4000, np.pi / T, 4000)
         Qm, one_minus, _ = analysis.frequency_criterion(ilc, analysis.loop_model(params, controller, injection), w)
@@ -148,11 +149,11 @@ def format_result(r: dict[str, Any]) -> str:
 #
 # Linear theory for the coupled loop against the PUMA 560 (docs/arm-learning.md):
 #
-#     python -m mjilc.experiments.arm_theory [--duration 2.0] [--iterations 10] [--json out.json]
+#     python -m mjilc.experiments.theory [--duration 2.0] [--iterations 10] [--json out.json]
 #
-# 1. T_u linearised along the reference on the friction-free arm (`mjilc.arm_lifted.linearise`), and the per-axis
-#    models' block-diagonal T_u (`mjilc.arm_learning.axis_loop_model`, what a per-axis design assumes);
-# 2. sigma_max and rho of M = Q(I - L T_u) for the per-axis conventional design on both (`mjilc.guard.decide`);
+# 1. T_u linearised along the reference on the friction-free arm (`mjilc.analysis.linearised.linearise`), and the per-axis
+#    models' block-diagonal T_u (`mjilc.learning.per_axis.axis_loop_model`, what a per-axis design assumes);
+# 2. sigma_max and rho of M = Q(I - L T_u) for the per-axis conventional design on both (`mjilc.analysis.guard.decide`);
 # 3. predicted ||e_k|| (e_k = e_0 - T_u u_k) beside the measured one, for conventional ILC, on the friction-free
 #    arm without noise, on the arm with the table's friction, and on the friction-free arm under a feed-forward
 #    whose masses are 1.2 x the plant's (always the friction-free model along the exact trajectory, e_0 measured);
@@ -231,7 +232,7 @@ def arm_theory(*, duration: float = 2.0, iterations: int = 10, robot: str = "pum
 
 
 def theory_main(argv: list[str] | None = None) -> None:
-    """`python -m mjilc.experiments.arm_theory [--duration 2.0] [--iterations 10] [--json out.json]`: `arm_theory`
+    """`python -m mjilc.experiments.theory [--duration 2.0] [--iterations 10] [--json out.json]`: `arm_theory`
     as JSON on stdout (and in --json)."""
     p = argparse.ArgumentParser(description=ARM_THEORY_TITLE)
     p.add_argument("--duration", type=float, default=2.0)

@@ -25,11 +25,11 @@ warm-up, wall time by `time.perf_counter`):
   (R1 = R2 = 0, the exact inverse) and with the learner's default R2 = 10; each with the least-squares
   slope of log t against log N (``conventional_exponent``, ``norm_optimal_exponent``,
   ``norm_optimal_r2_10_exponent``); the norm-optimal construction time separately.
-* **The divergence guard** (`mjilc.guard`, run before every `mjilc run`/`paper`) against N = 400, 4,000,
+* **The divergence guard** (`mjilc.analysis.guard`, run before every `mjilc run`/`paper`) against N = 400, 4,000,
   40,000 (T = 4 / N, lead 20 ms): the paper's design, settled by the matrix-free sigma_max, with the slope
   ``guard_paper_exponent``; and Q = 1, dense rho at N = 400 and the guard's whole step budget above (its worst
   case; at the largest N in full mode only).
-* **Lock-step batches** (`mjilc.batch`, `bench_batch`): serial against batched in the same run, interleaved
+* **Lock-step batches** (`mjilc.control.batch`, `bench_batch`): serial against batched in the same run, interleaved
   with the physics reference, minimum of repeats: the MuJoCo paper protocol (5 chains) and 64 chains of
   approach I, each as min(run) / min(serial physics of the same episodes)
   (``protocol_mujoco_batched_over_serial_physics``, ``sweep64_mujoco_batched_over_serial_physics``, and the
@@ -85,6 +85,8 @@ from pathlib import Path
 from typing import Any
 
 import numpy as np
+
+from ..errors import ConfigError
 
 SCHEMA = "mjilc-bench/1"
 N_VALUES = (400, 4000, 40000)
@@ -219,7 +221,7 @@ class _NullPlant:
     """A plant whose step costs (almost) nothing: run_episode on it times the closed loop's own Python."""
 
     def __init__(self) -> None:
-        from ..params import JointParams
+        from ..model.joint import JointParams
 
         self.params = JointParams()
         self.position = self.velocity = 0.0
@@ -235,11 +237,11 @@ def bench_plants(settings: dict[str, Any]) -> dict[str, Any]:
     """Raw / replay / closed-loop MuJoCo at the default timestep and at T/10, and the analytic plant."""
     import mujoco
 
-    from ..loop import run_episode
-    from ..params import ControllerParams
+    from ..control.loop import run_episode
+    from ..control.feedback import ControllerParams
     from ..plants import AnalyticJoint, MujocoJoint
     from ..plants.mujoco import DEFAULT_TIMESTEP
-    from ..reference import paper
+    from ..control.reference import paper
 
     T = settings["T"]
     ref = paper(T)
@@ -327,11 +329,11 @@ def bench_arm(settings: dict[str, Any]) -> dict[str, Any]:
     """Raw / replay / closed-loop MuJoCo arm episodes and the reference arm's episode (module docstring)."""
     import mujoco
 
-    from ..arm_control import InverseDynamicsFeedForward, cosine_reference, design_pid, start_pose
-    from ..loop import run_episode
+    from ..control.design import InverseDynamicsFeedForward, cosine_reference, design_pid, start_pose
+    from ..control.loop import run_episode
     from ..plants.arm import MujocoArm
-    from ..plants.reference_arm import ReferenceArm
-    from ..robots import arm_params
+    from ..plants.reference import ReferenceArm
+    from ..model.robot import arm_params
 
     params = arm_params("puma560")
     q0 = start_pose(params)
@@ -405,11 +407,11 @@ def bench_arm(settings: dict[str, Any]) -> dict[str, Any]:
 def bench_stribeck(settings: dict[str, Any]) -> dict[str, Any]:
     """One closed-loop episode (the paper reference, PD + FF + noise) on `IntegratedJoint` with Stribeck
     friction (f_c 0.2, f_s 0.3 N m, v_s 0.1 rad/s, f_v 0.01 N m s/rad): solve_ivp's DOP853 with stop events."""
-    from ..loop import run_episode
-    from ..params import JointParams
+    from ..control.loop import run_episode
+    from ..model.joint import JointParams
     from ..plants import IntegratedJoint
-    from ..plants.joint_friction import Stribeck
-    from ..reference import paper
+    from ..model.friction import Stribeck
+    from ..control.reference import paper
 
     ref = paper(settings["T"])
     plant = IntegratedJoint(JointParams(), Stribeck(fc=0.2, fs=0.3, vs=0.1, fv=0.01))
@@ -436,7 +438,7 @@ def bench_protocol(settings: dict[str, Any]) -> dict[str, Any]:
     The physics reference (iterations x 5 approaches x one raw MuJoCo episode) is re-measured right before
     each run (median of 5 raw episodes), so that a change of machine load between sections does not skew
     the ratios."""
-    from ..config import paper_experiment
+    from ..io.config import paper_experiment
     from .runner import run_experiment, simulate
 
     it = settings["protocol_iterations"]
@@ -484,7 +486,7 @@ def bench_protocol(settings: dict[str, Any]) -> dict[str, Any]:
 
 
 def bench_batch(settings: dict[str, Any]) -> dict[str, Any]:
-    """Serial against lock-step batched (`mjilc.batch`), side by side in one run, minimum of repeats:
+    """Serial against lock-step batched (`mjilc.control.batch`), side by side in one run, minimum of repeats:
 
     * the MuJoCo paper protocol (5 chains, `simulate(exp, batch=False)` against `batch=True` on 2 threads) and
       64 chains of approach I (64 learners, seeds 0..63, `drive(..., batch=...)`), each as a ratio to the serial
@@ -492,13 +494,13 @@ def bench_batch(settings: dict[str, Any]) -> dict[str, Any]:
     * the exact plant at B = 64: `run_episodes` against 64 `run_episode` calls, samples/s, controller included;
     * batched throughput (member-samples/s) against B and threads on MuJoCo, and against B on the exact plant.
     The machine load (1-minute average) is recorded before and after."""
-    from ..batch import run_episodes
-    from ..config import paper_experiment
-    from ..driver import Learner, drive
+    from ..control.batch import run_episodes
+    from ..io.config import paper_experiment
+    from ..learning.driver import Learner, drive
     from .runner import simulate
-    from ..loop import run_episode
+    from ..control.loop import run_episode
     from ..plants import AnalyticJoint, MujocoJoint
-    from ..reference import paper
+    from ..control.reference import paper
 
     load = [os.getloadavg()[0]] if hasattr(os, "getloadavg") else []
     out: dict[str, Any] = {}
@@ -610,8 +612,8 @@ def bench_batch(settings: dict[str, Any]) -> dict[str, Any]:
 
 def bench_mechanism(settings: dict[str, Any]) -> dict[str, Any]:
     """The MuJoCo mechanism for a lock-step batch: B copies of the paper joint, a control written every sample
-    and the sample's substeps run, by `mujoco.batch.Batch.step(nstep=)` (what `mjilc.batch` uses, the warm start
-    zeroed per sample as there) and by `mujoco.rollout.Rollout.rollout` (one call per sample, as `mjilc.batch`
+    and the sample's substeps run, by `mujoco.batch.Batch.step(nstep=)` (what `mjilc.control.batch` uses, the warm start
+    zeroed per sample as there) and by `mujoco.rollout.Rollout.rollout` (one call per sample, as `mjilc.control.batch`
     did before), each per member-sample over B x `mj_step(m, d, nstep)` (the serial physics, measured beside
     it), minimum of repeats, at B = 5 and 64 on 1 and 2 threads."""
     import mujoco
@@ -685,7 +687,7 @@ def bench_mechanism(settings: dict[str, Any]) -> dict[str, Any]:
 def bench_arm_batch(settings: dict[str, Any]) -> dict[str, Any]:
     """`examples/puma560.toml` (7 approaches on the PUMA 560 in MuJoCo) for a few iterations, `simulate` serial
     against batched on 2 threads, interleaved, minimum of repeats."""
-    from ..config import load
+    from ..io.config import load
     from .runner import simulate
 
     example = Path(__file__).resolve().parents[2] / "examples" / "puma560.toml"
@@ -708,42 +710,17 @@ def bench_arm_batch(settings: dict[str, Any]) -> dict[str, Any]:
                 "min_over_min": min(bat) / min(ser)}}
 
 
-_MEMORY_CHILD = """
-import json, resource, sys, tempfile, time
-from pathlib import Path
-
-
-def peak_kib():
-    # VmHWM: this process's own resident high-water mark. ru_maxrss is not used: Linux carries the parent's
-    # peak over a fork + exec into it, so a child of a big process would report the parent's peak.
-    try:
-        for line in open("/proc/self/status"):
-            if line.startswith("VmHWM:"):
-                return int(line.split()[1]), "VmHWM"
-    except OSError:
-        pass
-    return resource.getrusage(resource.RUSAGE_SELF).ru_maxrss, "ru_maxrss"
-
-
-start = peak_kib()[0]
-from mjilc.config import paper_experiment
-from mjilc.experiments.runner import run_experiment
-import matplotlib.pyplot, rerun, mujoco, scipy  # noqa: F401  (the imports the protocol makes)
-base = peak_kib()[0]
-with tempfile.TemporaryDirectory() as tmp:
-    t0 = time.perf_counter()
-    run_experiment(paper_experiment(plant=sys.argv[1], iterations=int(sys.argv[2])), Path(tmp) / "out", quiet=True)
-    wall = time.perf_counter() - t0
-peak, source = peak_kib()
-print(json.dumps({"interpreter_kib": start, "after_imports_kib": base, "peak_kib": peak, "source": source,
-                  "wall_s": wall}))
-"""
+#: the memory row's child program: a fresh interpreter that runs the protocol and prints its peak RSS as JSON
+MEMORY_CHILD = Path(__file__).resolve().parents[2] / "scripts" / "bench_memory_child.py"
 
 
 def bench_memory(settings: dict[str, Any], plant: str = "mujoco") -> dict[str, Any]:
     """Peak resident memory of the protocol, in a fresh interpreter (ru_maxrss is in KiB on Linux)."""
     it = settings["protocol_iterations"]
-    p = subprocess.run([sys.executable, "-c", _MEMORY_CHILD, plant, str(it)], capture_output=True, text=True,
+    if not MEMORY_CHILD.is_file():
+        raise ConfigError(f"the memory row needs {MEMORY_CHILD} (the repository's scripts/); run `mjilc bench` from "
+                          "a checkout of the repository, or leave out the memory row")
+    p = subprocess.run([sys.executable, str(MEMORY_CHILD), plant, str(it)], capture_output=True, text=True,
                        timeout=1800)
     if p.returncode != 0:
         raise RuntimeError(f"the memory subprocess failed (exit {p.returncode}): {p.stderr.strip()[-500:]}")
@@ -768,8 +745,8 @@ def bench_memory(settings: dict[str, Any], plant: str = "mujoco") -> dict[str, A
 
 def bench_ilc(settings: dict[str, Any]) -> dict[str, Any]:
     """ILC update (and norm-optimal construction) time against N, with fitted exponents."""
-    from ..ilc import ConventionalILC, NormOptimalILC
-    from ..params import ControllerParams
+    from ..learning.ilc import ConventionalILC, NormOptimalILC
+    from ..control.feedback import ControllerParams
 
     rng = np.random.default_rng(0)
     rep, min_t = settings["ilc_repeats"], settings["ilc_min_measurement_s"]
@@ -800,7 +777,7 @@ def bench_ilc(settings: dict[str, Any]) -> dict[str, Any]:
             figures[f"{key}_update_N{N}"] = _stats(t_upd, "s", what + ".update")
             series[key].append(figures[f"{key}_update_N{N}"]["median"])
             row[f"{key}_solver"] = no.solver
-            row[f"{key}_riccati_tail"] = no._riccati.tail_length if no._riccati is not None else None
+            row[f"{key}_riccati_tail"] = no.riccati_tail_length
         rows.append(row)
     # the dense solve at the smallest N, for scale (the dense normal matrix at N = 40,000 would be 12.8 GB)
     N0 = settings["N_values"][0]
@@ -830,13 +807,13 @@ GUARD_LEAD = 0.02  # [s] the guard benchmark's lead, delta = GUARD_LEAD / T samp
 
 
 def bench_guard(settings: dict[str, Any]) -> dict[str, Any]:
-    """`mjilc.guard.guard_conventional` time against N (T = 4 / N, delta = 20 ms / T): the paper's design
+    """`mjilc.analysis.guard.guard_conventional` time against N (T = 4 / N, delta = 20 ms / T): the paper's design
     (Q 15 rad/s, gamma 0.5; settled by sigma_max) and Q = 1 (dense rho at N = 400; above DENSE_MAX the whole
     budget of Lanczos and Arnoldi steps, inconclusive; full mode only at the largest N)."""
-    from ..guard import guard_conventional
-    from ..ilc import ConventionalILC
-    from ..lifted import loop_model
-    from ..params import ControllerParams
+    from ..analysis.guard import guard_conventional
+    from ..learning.ilc import ConventionalILC
+    from ..analysis.lifted import loop_model
+    from ..control.feedback import ControllerParams
 
     rep = settings["guard_repeats"]
     figures: dict[str, Any] = {}
@@ -1070,8 +1047,8 @@ def format_bench(result: dict[str, Any]) -> str:
 
 
 def write_bench(path: str | Path, result: dict[str, Any]) -> None:
-    """Write the result as JSON, atomically (`mjilc.outputs.write_json`)."""
-    from ..outputs import write_json
+    """Write the result as JSON, atomically (`mjilc.io.outputs.write_json`)."""
+    from ..io.outputs import write_json
 
     write_json(path, result)
 

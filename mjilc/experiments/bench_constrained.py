@@ -24,11 +24,12 @@ from typing import Any
 import numpy as np
 
 from ..errors import require
-from ..ilc_constrained import ConstrainedILC
-from ..loop import run_episode
-from ..params import ControllerParams, JointParams
+from ..learning.constrained import ConstrainedILC
+from ..control.loop import run_episode
+from ..control.feedback import ControllerParams
+from ..model.joint import JointParams
 from ..plants.analytic import AnalyticJoint
-from ..reference import paper
+from ..control.reference import paper
 
 __all__ = ["ClippedPlant", "DU_MAX", "ITERATIONS", "U_MAX", "bench_constrained", "iteration_data", "main"]
 
@@ -116,7 +117,7 @@ def bench_constrained(sizes: tuple[int, ...] = (400, 4000), *, repeats: int = 5)
             iters.append(fresh.last["iterations"])
         out[str(N)] = {"setup_and_first_solve_s": first, "solve_times_s": times, "solve_min_s": min(times),
                        "solve_median_s": float(np.median(times)), "solver_iterations": int(np.median(iters)),
-                       "variables": int(fresh._nv), "load_before": load0, "load_after": _load()}
+                       "variables": int(fresh.variables), "load_before": load0, "load_after": _load()}
     return out
 
 

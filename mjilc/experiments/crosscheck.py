@@ -31,19 +31,20 @@ from dataclasses import dataclass, replace
 import numpy as np
 from scipy.integrate import solve_ivp
 
-from ..arm_control import rotation_angle, start_pose
+from ..control.design import rotation_angle, start_pose
 from ..errors import require
-from ..loop import run_episode
-from ..params import ControllerParams, JointParams
+from ..control.loop import run_episode
+from ..control.feedback import ControllerParams
+from ..model.joint import JointParams
 from ..plants import AnalyticJoint, MujocoJoint, Plant
-from ..plants.joint_friction import AsymmetricCoulomb, LuGre, PlantFriction, Stribeck
+from ..model.friction import AsymmetricCoulomb, LuGre, PlantFriction, Stribeck
 from ..plants.integrated import IntegratedJoint
 from ..plants.lugre import LuGreJoint, lugre_torque
 from ..plants.arm import FrictionTable, MujocoArm
 from ..plants.mujoco import DEFAULT_TIMESTEP, LUGRE_SETTINGS
-from ..plants.pinocchio_arm import PinocchioArm
-from ..reference import paper
-from ..robots import (MUJOCO_MIN_MASS, PUMA560_HOLDING_TORQUE_QN, ROBOTS, ArmParams, TwoLinkParams, arm_params,
+from ..plants.pinocchio import PinocchioArm
+from ..control.reference import paper
+from ..model.robot import (MUJOCO_MIN_MASS, PUMA560_HOLDING_TORQUE_QN, ROBOTS, ArmParams, TwoLinkParams, arm_params,
                       forward_kinematics)
 
 
@@ -375,7 +376,7 @@ def lugre_cases(params: JointParams = JointParams(), timestep: float = LUGRE_SET
                 lugre: LuGre | None = None, seed: int = 0, figure=None) -> list[Case]:
     """The LuGre cases (docs/lugre.md): the exact side's convergence, the closed-loop gap and
     its order in the timestep, breakaway and hysteresis on both plants. `figure`: a path for the figure of
-    both plants' breakaway and hysteresis curves (`mjilc.plots.lugre_figure`), or None."""
+    both plants' breakaway and hysteresis curves (`mjilc.io.plots.lugre_figure`), or None."""
     fr = lugre if lugre is not None else default_lugre(params)
     ref = paper()
     cases: list[Case] = []
@@ -428,7 +429,7 @@ def lugre_cases(params: JointParams = JointParams(), timestep: float = LUGRE_SET
     cases.append(Case("lugre: hysteresis loop, dissipated energy per period, MuJoCo vs exact, relative",
                       abs(a_mj - a_ex) / abs(a_ex), 0.01, f"exact {a_ex:.3e} J, MuJoCo {a_mj:.3e} J"))
     if figure is not None:
-        from ..plots import lugre_figure
+        from ..io.plots import lugre_figure
 
         lugre_figure({"exact (LSODA)": ex_b, f"MuJoCo (euler, {timestep:g} s)": mj_b},
                      {"exact (LSODA)": ex_h, f"MuJoCo (euler, {timestep:g} s)": mj_h}, fr, figure)
@@ -456,7 +457,7 @@ def lugre_cases(params: JointParams = JointParams(), timestep: float = LUGRE_SET
 #   * creep: with the table's friction, one joint held by a torque at 90 % of its Coulomb band's edge (the
 #     others by gravity alone) for 1 s; the drift, and the final velocity against the steady creep of MuJoCo's
 #     soft friction constraints (`creep_velocity`);
-#   * the closed loop (`mjilc.arm_control`: the design-rule PID at T = 10 ms, the inverse-dynamics feed-forward
+#   * the closed loop (`mjilc.control.design`: the design-rule PID at T = 10 ms, the inverse-dynamics feed-forward
 #     of the exact table, gravity preloaded into the integral, no noise), MuJoCo against the reference arm
 #     (`ReferenceArm`: Pinocchio + exact stick-slip): without friction on 2 s of the cosine out-and-back, and with
 #     the table's friction on 4 s of it (every joint reverses three times and rests at t = 0, 2, 4 s); the gap and
@@ -687,8 +688,8 @@ def closed_loop_gaps(robot: str, friction: str, duration: float, timestep: float
                      halvings: int = 2) -> tuple[list[float], float]:
     """max |x_mujoco - x_reference| [rad] of the closed loop at timestep / 2^k, k = 0..halvings, and the
     excursion max |r - r[0]| [rad]."""
-    from ..arm_control import InverseDynamicsFeedForward, cosine_reference, design_pid
-    from ..plants.reference_arm import ReferenceArm
+    from ..control.design import InverseDynamicsFeedForward, cosine_reference, design_pid
+    from ..plants.reference import ReferenceArm
 
     p = arm_params(robot)
     q0 = start_pose(p)
@@ -725,9 +726,9 @@ def closed_loop_cases(robot: str, timestep: float = DEFAULT_TIMESTEP, *, halving
 def rest_case(robot: str, timestep: float = DEFAULT_TIMESTEP, duration: float = 2.0) -> Case:
     """The arm held at its start pose by the PID whose integral is preloaded with ĝ(q0), table friction: the
     largest drift max |x - q0| [rad] on MuJoCo and on the reference arm."""
-    from ..arm_control import InverseDynamicsFeedForward, design_pid
-    from ..plants.reference_arm import ReferenceArm
-    from ..reference import Reference
+    from ..control.design import InverseDynamicsFeedForward, design_pid
+    from ..plants.reference import ReferenceArm
+    from ..control.reference import Reference
 
     p = arm_params(robot)
     q0 = start_pose(p)

@@ -1,7 +1,7 @@
 """Living friction: the studies behind the README section of that name.
 
 - `drift_study(exp, plant_kind)`: every approach of `exp` on its own drifting plant; per approach the error norms,
-  the true f_c, f_v and temperature per trial (`mjilc.drift.DriftingPlant.records`) and the learned f_c.
+  the true f_c, f_v and temperature per trial (`mjilc.plants.drift.DriftingPlant.records`) and the learned f_c.
 - `reversal_mask(reference, half_width)`, `reversal_share(episode, mask)`: how much of a trial's remaining error
   sits at the reversals. A reversal is a sign change of the reference velocity r'; its window is the samples
   within `half_width` seconds of the crossing instant (linear interpolation between the two samples of opposite
@@ -15,8 +15,8 @@ from typing import Any
 
 import numpy as np
 
-from ..config import Experiment
-from ..driver import drive
+from ..io.config import Experiment
+from ..learning.driver import drive
 from ..errors import finite, require
 from .runner import learners_for
 

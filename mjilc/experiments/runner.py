@@ -16,14 +16,14 @@ from typing import Any, Literal
 import numpy as np
 
 from .. import __version__
-from ..config import Experiment
-from ..drift import scaled_friction  # the drifting plant's friction in friction.png
+from ..io.config import Experiment
+from ..plants.drift import scaled_friction  # the drifting plant's friction in friction.png
 from ..errors import ConfigError, require
-from ..driver import Learner, LearningResult, Terminated, drive, held_signals, interrupts
-from ..outputs import output_path, prepare_output_dir, reconcile_outputs, write_csv, write_json
+from ..learning.driver import Learner, LearningResult, Terminated, drive, held_signals, interrupts
+from ..io.outputs import output_path, prepare_output_dir, reconcile_outputs, write_csv, write_json
 from ..plants import Plant, plant_for
 from ..plants.mujoco import ROBOT_ASSETS
-from ..progress import Progress
+from ..io.progress import Progress
 
 PlantKind = Literal["mujoco", "analytic"]
 PLANTS: tuple[PlantKind, ...] = ("mujoco", "analytic")
@@ -43,7 +43,7 @@ def make_plant(exp: Experiment, kind: str) -> Plant:
 
 
 def drifting_plant(exp: Experiment, kind: str):
-    """`mjilc.drift.DriftingPlant` around the plant of `kind`, its friction following `exp.drift`."""
+    """`mjilc.plants.drift.DriftingPlant` around the plant of `kind`, its friction following `exp.drift`."""
     require(exp.drift is not None, f"experiment {exp.name!r} has no [plant.drift]")
     return plant_for(exp.robot, kind, settings=exp.mujoco, mjcf=exp.mjcf, drift=exp.drift)
 
@@ -128,7 +128,7 @@ TOOL_PATH_COLUMNS = ("max_position_m", "rms_position_m", "max_angle_rad", "rms_a
 
 def _tool_path_rows(exp: Experiment, learners: list[Learner], n: int, cache: dict) -> list[list]:
     """tool_path_error.csv rows: iteration, approach, the four summary values of `ToolPathError`."""
-    from ..arm_control import tool_path_error
+    from ..control.design import tool_path_error
 
     rows = []
     for k in range(n):
@@ -159,7 +159,7 @@ def approach_summary(res: LearningResult, exp: Experiment | None = None) -> dict
     if getattr(exp, "servo", None) is not None:  # the servo's duty-limit share, RMS error per trial
         out.update(exp.servo.approach_extras(res))
     if exp is not None and per_joint_outputs(exp) and res.episodes:
-        from ..arm_control import tool_path_error
+        from ..control.design import tool_path_error
 
         last = res.episodes[-1]
         out["error_norms_per_joint_last"] = res.error_norms_per_joint[-1].tolist()
@@ -170,7 +170,7 @@ def approach_summary(res: LearningResult, exp: Experiment | None = None) -> dict
         out["theta_per_estimation"] = [[np.asarray(x).tolist() for x in t] if per_joint else np.asarray(t).tolist()
                                        for t in res.estimates]
         if per_joint and hasattr(res.approach.friction, "bases"):
-            from ..arm_learning import learned_friction
+            from ..learning.per_axis import learned_friction
 
             out["learned_friction"] = learned_friction(res.approach.friction, res.estimates)
         if res.approach.basis.describe()["kind"] in ("coulomb", "coulomb_viscous"):
@@ -191,10 +191,10 @@ def plant_agreement(a: dict[str, LearningResult], b: dict[str, LearningResult]) 
 
 
 def check_convergence(exp: Experiment) -> list[tuple[str, Any]]:
-    """The divergence guard (`mjilc.guard`) for every conventional-ILC approach on the learner's friction-free
+    """The divergence guard (`mjilc.analysis.guard`) for every conventional-ILC approach on the learner's friction-free
     model: (approach name, `GuardReport`), one guard per distinct design."""
-    from ..guard import guard_conventional
-    from ..lifted import delayed_loop_model, loop_model
+    from ..analysis.guard import guard_conventional
+    from ..analysis.lifted import delayed_loop_model, loop_model
 
     out = []
     cache: dict[tuple, Any] = {}
@@ -216,9 +216,9 @@ def check_convergence(exp: Experiment) -> list[tuple[str, Any]]:
 
 def _guard_of(exp: Experiment, a) -> Any:
     """The guard's report of a gradient, model-free or constrained approach on the learner's model: the
-    gradient laws' own (beta sigma_max(T)^2 < 2, `mjilc.ilc_gradient`), the constrained one's unconstrained
-    norm-optimal contraction (`mjilc.ilc_constrained.ConstrainedILC.guard`)."""
-    from ..approach import LearningContext
+    gradient laws' own (beta sigma_max(T)^2 < 2, `mjilc.learning.gradient`), the constrained one's unconstrained
+    norm-optimal contraction (`mjilc.learning.constrained.ConstrainedILC.guard`)."""
+    from ..learning.approach import LearningContext
 
     ctx = LearningContext(T=exp.controller.T, N=exp.reference.N, n_joints=exp.reference.n_joints,
                           model=exp.joint if exp.model is None else exp.model, controller=exp.controller,
@@ -237,10 +237,10 @@ def learners_for(exp: Experiment, plant_kind: str) -> list[Learner]:
 
 def simulate(exp: Experiment, plant_kind: str | None = None, *, threads: int | None = None,
              batch: bool = True) -> dict[str, LearningResult]:
-    """Run every approach of `exp` for its iterations (interleaved by `mjilc.driver.drive`, stopping all at a
+    """Run every approach of `exp` for its iterations (interleaved by `mjilc.learning.driver.drive`, stopping all at a
     divergence) and return approach name -> LearningResult; no files. The building block of sweeps: SIGINT and
     SIGTERM are re-raised (KeyboardInterrupt, `Terminated`) so that the study around it stops. batch: each
-    round's trials as one lock-step batch (`mjilc.batch`; MuJoCo on `threads` threads, default the cores)."""
+    round's trials as one lock-step batch (`mjilc.control.batch`; MuJoCo on `threads` threads, default the cores)."""
     learners = learners_for(exp, plant_kind or exp.plant_kind)
     outcome = drive(learners, exp.iterations, batch=batch, threads=threads)
     if outcome.signal is not None:  # a study of many runs ends on an interrupt: the caller keeps what finished
@@ -272,7 +272,7 @@ def run_experiment(exp: Experiment, out: str | Path, *, force: bool = False, pla
     takes it before deciding to run); computed here otherwise. It goes into the summary as
     "convergence_guard": approach name -> the guard's report (decision, criterion, value, structural samples,
     figures); its wall time (all designs, seconds) is "wall_time_s"["convergence_guard"], beside the others.
-    batch: all approaches of a plant advance in one lock-step batch per iteration (`mjilc.batch`), MuJoCo on
+    batch: all approaches of a plant advance in one lock-step batch per iteration (`mjilc.control.batch`), MuJoCo on
     `threads` threads (default: the cores); the serial loop's numbers (docs/batch.md)."""
     if getattr(exp, "servo", None) is not None and not exp.servo.part:  # one run per servo log
         return exp.servo.run(run_experiment, exp, out, force=force, plants=plants, quiet=quiet, rrd_name=rrd_name,
@@ -370,7 +370,7 @@ def run_experiment(exp: Experiment, out: str | Path, *, force: bool = False, pla
 
 
 def _planned_outputs(exp: Experiment, primary: dict[str, LearningResult], rrd_name: str) -> list[str]:
-    from .. import plots
+    from ..io import plots
 
     names = []
     if exp.outputs["figures"]:
@@ -395,7 +395,7 @@ def _write_outputs(exp: Experiment, folder: Path, results: dict[str, dict[str, L
         written.append(name)
 
     if exp.outputs["figures"]:
-        from .. import plots
+        from ..io import plots
 
         plots.experiment_figures(results, plants, folder, done, name=exp.name, reference=exp.reference,
                                  robot=exp.robot,
@@ -403,7 +403,7 @@ def _write_outputs(exp: Experiment, folder: Path, results: dict[str, dict[str, L
                                  drift=None if exp.drift is None else ((drift_logs or {}).get(plants[0]),
                                      lambda fc, fv: scaled_friction(plant_friction_of(exp), fc, fv).torque))
     if exp.outputs["rerun"]:
-        from .. import record
+        from ..io import record
 
         config, recording_id = {**exp.config, "plant_run": plants[0]}, f"{exp.name}-seed{exp.seed}"
         if exp.n_joints > 1:  # the arm's recording shows its bodies, stepped through the MuJoCo plant

@@ -28,7 +28,7 @@ Everything is validated before anything runs: every grid key against `config.SCH
 own, and the Experiment of every grid point is built (`config.build`); bad input is one `ConfigError` line.
 
 One task = one (grid point, seed). Its experiment is the grid point's with ``experiment.seed`` = the seed
-value, so the noise of its trial k is ``numpy.random.default_rng((seed, k))`` (`mjilc.driver`), the same for
+value, so the noise of its trial k is ``numpy.random.default_rng((seed, k))`` (`mjilc.learning.driver`), the same for
 every approach, and the task's error norms equal those of ``mjilc run`` on that grid point with that seed,
 however and wherever it ran. The same seeds are used at every grid point (common random numbers: grid
 points are compared on the same noise realisations; noise at another variance is the same draw scaled).
@@ -48,7 +48,7 @@ tasks start, running pool tasks finish (a second Ctrl-C stops them), the finishe
 summary's status is "interrupted". A task that diverges (``simulate`` stops all its approaches) is a
 finished task with fewer iterations; it is listed in sweep.json.
 
-Outputs (atomic, `mjilc.outputs`): sweep.csv (every finished task: grid_index, the grid keys, seed, approach,
+Outputs (atomic, `mjilc.io.outputs`): sweep.csv (every finished task: grid_index, the grid keys, seed, approach,
 iteration, error_norm ||r - x_k||_2 [rad]; floats as repr, so they round-trip exactly), sweep_summary.csv
 (per grid point, approach and iteration over the seeds: n, mean, std with ddof = 1 (empty when n = 1), p5 and
 p95 by `numpy.percentile`'s default linear method), fig4_band.png (`plots.fig4_band`, the first 4 grid
@@ -63,10 +63,10 @@ import traceback
 from pathlib import Path
 from typing import Any
 
-from ..config import SCHEMA
-from ..outputs import prepare_output_dir, write_json
-from ..progress import Progress
-from ..driver import Terminated, interrupts
+from ..io.config import SCHEMA
+from ..io.outputs import prepare_output_dir, write_json
+from ..io.progress import Progress
+from ..learning.driver import Terminated, interrupts
 from ..errors import PluginError, SimulationError
 from .sweep_plan import QUICK_ITERATIONS, SweepError, Task, SweepPlan, read_sweep_file, load_sweep
 from .sweep_exec import (START_METHOD, run_task, run_tasks, Failure, run_serial, run_pool, connect_dask, run_dask,

@@ -17,8 +17,8 @@ from typing import Any
 import numpy as np
 
 from .. import __version__
-from ..config import Experiment, build
-from ..driver import rounds
+from ..io.config import Experiment, build
+from ..learning.driver import rounds
 from ..errors import ConfigError
 from .runner import learners_for, simulate
 from .sweep_plan import Task
@@ -67,7 +67,7 @@ def _task_record(task: Task, results: dict[str, Any]) -> dict[str, Any]:
 
 
 def run_tasks(tasks: Sequence[Task], threads: int | None = None) -> list[dict[str, Any] | BaseException]:
-    """Run several tasks as one lock-step batch (`mjilc.batch`): every round, the trials of all their running
+    """Run several tasks as one lock-step batch (`mjilc.control.batch`): every round, the trials of all their running
     approaches together (MuJoCo on `threads` threads), each task stopping on its own as `simulate` stops it (at
     its iterations, or after the round in which one of its approaches diverged). Returns, per task, what
     `run_task` returns, or the exception its trial raised (that task stops; the others go on). Top level, so
@@ -85,7 +85,7 @@ def run_tasks(tasks: Sequence[Task], threads: int | None = None) -> list[dict[st
 
 
 def _run_tasks(tasks: Sequence[Task], threads: int | None) -> list[dict[str, Any] | BaseException]:
-    """The tasks' learners as the groups of one `mjilc.driver.rounds` (batched): each task stops on its own."""
+    """The tasks' learners as the groups of one `mjilc.learning.driver.rounds` (batched): each task stops on its own."""
     exps = [task_experiment(t) for t in tasks]
     groups = [learners_for(e, e.plant_kind) for e in exps]
     errors: list[BaseException | None] = [None] * len(tasks)

@@ -11,7 +11,7 @@ from typing import Any
 
 import numpy as np
 
-from ..outputs import write_csv
+from ..io.outputs import write_csv
 from .runner import versions
 from .sweep_plan import QUICK_RULE, SEED_RULE, SweepPlan, show_value
 
@@ -79,7 +79,7 @@ def write_summary_csv(folder: Path, plan: SweepPlan, summaries: dict[int, dict[s
 
 
 def write_sweep_figure(folder: Path, plan: SweepPlan, summaries: dict[int, dict[str, list[dict]]]) -> None:
-    from .. import plots
+    from ..io import plots
 
     panels = {}
     for point in plan.points[:FIGURE_PANELS]:

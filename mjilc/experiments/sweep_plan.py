@@ -12,7 +12,7 @@ from dataclasses import dataclass
 from pathlib import Path
 from typing import Any
 
-from ..config import PAPER_APPROACHES, SCHEMA, approach_keys, build, check_value
+from ..io.config import PAPER_APPROACHES, SCHEMA, approach_keys, build, check_value
 from ..errors import ConfigError
 
 QUICK_SEEDS = 2

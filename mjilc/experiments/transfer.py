@@ -16,16 +16,16 @@ from typing import Any
 
 import numpy as np
 
-from .. import friction as fr
-from .. import reference as refs
+from ..learning import friction_model as fr
+from ..control import reference as refs
 from ..errors import require
-from ..approach import Approach
-from ..driver import learn
-from ..loop import PAPER_NOISE_VARIANCE, run_episode
-from ..outputs import prepare_output_dir, write_csv, write_json
-from ..params import ControllerParams
+from ..learning.approach import Approach
+from ..learning.driver import learn
+from ..control.loop import PAPER_NOISE_VARIANCE, run_episode
+from ..io.outputs import prepare_output_dir, write_csv, write_json
+from ..control.feedback import ControllerParams
 from ..plants import Plant
-from ..reference import Reference
+from ..control.reference import Reference
 
 TRANSFER_SEEDS = 3  # noise realisations per evaluation; the columns share them
 
@@ -80,7 +80,7 @@ def run_transfer(make_plant: Callable[[], Plant], out: str | Path, *, iterations
         ff = evaluate(plant, ref, u_fric=model.torque(ref.velocity), **kw)
         rows.append([name, pd_only, replay, ff])
     write_csv(folder / "transfer.csv", ["reference", "pd_only", "ilc_signal", "friction_model"], rows)
-    from ..plots import transfer_figure
+    from ..io.plots import transfer_figure
 
     curves = {"learned B-spline model": model.torque}
     transfer_figure(rows, curves, true_friction, folder / "transfer.png")

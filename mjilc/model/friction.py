@@ -1,4 +1,4 @@
-"""Plant friction: what the joint really does, as opposed to the learner's friction models (`mjilc.friction`).
+"""Plant friction: what the joint really does, as opposed to the learner's friction models (`mjilc.learning.friction_model`).
 
 Three frozen, validated descriptions of the friction torque tau_F(v) [N m] of a joint at velocity v [rad/s]:
 
@@ -36,7 +36,7 @@ from typing import ClassVar
 import numpy as np
 
 from ..errors import ConfigError, finite, require
-from ..params import JointParams
+from .joint import JointParams
 
 
 def _direction(direction: int) -> int:

@@ -24,7 +24,7 @@ import math
 from ..core import ExactJointLanes
 from ..errors import ConfigError
 from .checks import StateJoint, check_duration, check_torque
-from ..params import JointParams
+from ..model.joint import JointParams
 from ..model.friction import Coulomb
 
 _SERIES = tuple((1.0 / math.factorial(k + 1), 1.0 / math.factorial(k + 2)) for k in range(9, -1, -1))
@@ -58,7 +58,7 @@ class AnalyticJoint(StateJoint):
 
     @property
     def friction(self) -> Coulomb:
-        """The plant friction, Coulomb(params.fc, params.fv) (see `mjilc.plants.joint_friction`)."""
+        """The plant friction, Coulomb(params.fc, params.fv) (see `mjilc.model.friction`)."""
         return Coulomb.from_joint(self.params)
 
     def lockstep(self) -> ExactJointLanes | None:

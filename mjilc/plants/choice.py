@@ -9,7 +9,7 @@ and the kind of simulation, the one place that knows which class simulates what 
 | "lugre" | `LuGreJoint` for a LuGre law | refused |
 | "pinocchio" | refused | `ReferenceArm` |
 
-Around the plant: `drift` (a `mjilc.drift` law: `DriftingPlant` rebuilding it with each trial's friction),
+Around the plant: `drift` (a `mjilc.plants.drift` law: `DriftingPlant` rebuilding it with each trial's friction),
 `delay` (the exact plants' `DelayedDrive`; MuJoCo's own motor delay), `drive_limit` (`ClippedDrive`).
 """
 
@@ -19,7 +19,8 @@ from pathlib import Path
 from typing import Any
 
 from ..errors import ConfigError, require
-from ..model.friction import Coulomb, LuGre, PlantFriction
+from ..model.friction import Coulomb, LuGre, PlantFriction, as_plant_friction
+from ..model.joint import JointParams
 
 PLANT_KINDS = ("mujoco", "analytic", "exact", "integrated", "lugre", "pinocchio")
 
@@ -34,7 +35,7 @@ def coulomb_or_law(robot) -> PlantFriction | None:
 def plant_for(robot, kind: str = "mujoco", *, settings: Any = None, mjcf: str | Path | None = None,
               T: float | None = None, drift: Any = None, cogging: Any = None, delay: int = 0,
               drive_limit: tuple[float, float] | None = None):
-    """A fresh plant of `robot` (a `mjilc.robots.Robot`) simulated by `kind` (`PLANT_KINDS`, table above).
+    """A fresh plant of `robot` (a `mjilc.model.robot.Robot`) simulated by `kind` (`PLANT_KINDS`, table above).
 
     settings: the `MujocoSettings` (None: the defaults); mjcf: another MJCF file of the robot; T: the sample
     time [s] (MuJoCo's motor delay in samples); drift, cogging, delay [samples], drive_limit (u_min, u_max)
@@ -49,7 +50,7 @@ def plant_for(robot, kind: str = "mujoco", *, settings: Any = None, mjcf: str | 
 
             return MujocoArm(robot.name, mjcf=mjcf, settings=settings)
         if kind in ("analytic", "exact", "pinocchio"):
-            from .reference_arm import ReferenceArm
+            from .reference import ReferenceArm
 
             return ReferenceArm(robot.name, params=robot)
         raise ConfigError(f"plant kind {kind!r} is a single joint's; an arm takes \"mujoco\" or \"analytic\" "
@@ -58,7 +59,7 @@ def plant_for(robot, kind: str = "mujoco", *, settings: Any = None, mjcf: str | 
         raise ConfigError("plant kind \"pinocchio\" is the arms' reference; a single joint takes \"analytic\"")
     J, law = robot.joint_params, coulomb_or_law(robot)
     if drift is not None:  # the friction follows the law trial by trial (cogging, delay refused with drift)
-        from ..drift import DriftingPlant
+        from .drift import DriftingPlant
 
         def build(f: PlantFriction):
             return _joint_plant(J, f, kind, settings=settings, mjcf=mjcf, T=None, cogging=None, delay=0)
@@ -93,8 +94,6 @@ def _joint_plant(J, law: PlantFriction | None, kind: str, *, settings, mjcf, T, 
     elif cogging is not None:  # no closed form with cogging: the integrated exact plant carries it
         plant = IntegratedJoint(J, law, cogging=cogging)
     else:
-        from . import analytic_plant
-
         plant = analytic_plant(J, law)
     if delay:  # the exact plants' delay: a queue of torques (mjilc.plants.disturbances.DelayedDrive)
         from .disturbances import DelayedDrive
@@ -103,4 +102,23 @@ def _joint_plant(J, law: PlantFriction | None, kind: str, *, settings, mjcf, T, 
     return plant
 
 
-__all__ = ["PLANT_KINDS", "coulomb_or_law", "plant_for"]
+def analytic_plant(params: JointParams = JointParams(), friction: PlantFriction | None = None):
+    """The non-MuJoCo plant for `friction`: `AnalyticJoint` (exact, closed form) for None or Coulomb friction,
+    `LuGreJoint` (LSODA, ~1e-11 rad) for LuGre friction, else `IntegratedJoint` (DOP853 with stop events,
+    ~1e-11 rad). J comes from `params`; a given `friction` replaces params.fc and params.fv (as in
+    `MujocoJoint(..., friction=)`)."""
+    from .analytic import AnalyticJoint
+    from .integrated import IntegratedJoint
+    from .lugre import LuGreJoint
+
+    fr = as_plant_friction(friction, params)
+    if friction is None:
+        return AnalyticJoint(params)
+    if isinstance(fr, Coulomb):
+        return AnalyticJoint(fr.joint_params(params.J))
+    if isinstance(fr, LuGre):
+        return LuGreJoint(params, fr)
+    return IntegratedJoint(params, fr)
+
+
+__all__ = ["PLANT_KINDS", "analytic_plant", "coulomb_or_law", "plant_for"]

@@ -1,4 +1,4 @@
-"""The joint with any plant friction (`mjilc.plants.joint_friction`), integrated accurately with stick/slip events.
+"""The joint with any plant friction (`mjilc.model.friction`), integrated accurately with stick/slip events.
 
 Eq. 6 in eq. 28 has no closed form. Under a torque u held over a sample, the joint is in one of two modes:
 
@@ -24,7 +24,7 @@ from scipy.integrate import solve_ivp
 
 from ..errors import ConfigError, finite, require
 from .checks import StateJoint, check_duration, check_torque
-from ..params import JointParams
+from ..model.joint import JointParams
 from ..model.friction import LuGre, PlantFriction, as_plant_friction
 
 

@@ -27,7 +27,7 @@ import numpy as np
 from scipy.integrate import odeint, solve_ivp
 
 from ..errors import ConfigError, finite, require
-from ..params import JointParams
+from ..model.joint import JointParams
 from .checks import check_duration, check_state, check_torque
 from ..model.friction import LuGre
 

@@ -4,7 +4,7 @@ f_c is the joint's `frictionloss` (a soft constraint; see the asset for the solv
 behave as ideal Coulomb stick-slip), f_v its `damping`, J the body inertia about the hinge axis. The torque
 is held over a sample by `mujoco.mj_step(m, d, nstep)`, which runs the nstep substeps in C.
 
-Richer plant friction (`mjilc.plants.joint_friction`, the `friction=` argument of `MujocoJoint`):
+Richer plant friction (`mjilc.model.friction`, the `friction=` argument of `MujocoJoint`):
 
   * Stribeck (eq. 6): frictionloss is a symmetric friction *limit*, so before every substep it is set to the
     level at the current velocity, f_c + (f_s - f_c) e^{-(v/v_s)^2} (f_s at rest: the breakaway level);
@@ -36,7 +36,7 @@ import numpy as np
 from ..core import MujocoLanes
 from ..errors import ConfigError, finite, require
 from .checks import check_duration, check_state, check_torque
-from ..params import JointParams
+from ..model.joint import JointParams
 from ..model.friction import AsymmetricCoulomb, Coulomb, LuGre, PlantFriction, Stribeck, as_plant_friction
 from .lugre import lugre_torque
 from .mjcf_checks import check_spec
@@ -295,7 +295,7 @@ class MujocoJoint:
 
     `step(torque, duration)` sets the motor's control to `torque` and calls `mujoco.mj_step` for
     duration / timestep substeps (it must be a whole number), from a zero solver warm start (the substeps
-    within the sample warm-start each other): the policy of `mujoco.rollout`, so that `mjilc.batch` gives
+    within the sample warm-start each other): the policy of `mujoco.rollout`, so that `mjilc.control.batch` gives
     this plant's results to the bit (docs/batch.md). `friction_torque` is the friction MuJoCo
     applied in the last substep (`qfrc_constraint` of the dof; it opposes the motion).
 
@@ -370,7 +370,7 @@ class MujocoJoint:
 
     def __deepcopy__(self, memo: dict) -> "MujocoJoint":
         """A new joint built from the same arguments, in the state of this one (e.g. the twin plant of a model-free
-        learner, `mjilc.driver.Learner`): a plain deep copy would keep the ctrl/qpos/qvel views of the old MjData."""
+        learner, `mjilc.learning.driver.Learner`): a plain deep copy would keep the ctrl/qpos/qvel views of the old MjData."""
         params, settings, mjcf, friction, cogging, delay, T = self._init
         twin = type(self)(params, settings=settings, mjcf=mjcf, friction=friction, cogging=cogging, delay=delay, T=T)
         twin.set_state(self.state())

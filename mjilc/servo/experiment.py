@@ -1,7 +1,7 @@
 """`mjilc run` on the XL330 servo's twin (docs/servo.md "Learning on the twin"): the experiment file's servo tables
-(`mjilc.schema.SERVO_SCHEMA`) into an `mjilc.config.Experiment`, and the run once per log reference.
+(`mjilc.io.schema.SERVO_SCHEMA`) into an `mjilc.io.config.Experiment`, and the run once per log reference.
 
-`mjilc.config.build` hands a servo file here (`is_servo`, `servo_experiment`); the runner asks the experiment's
+`mjilc.io.config.build` hands a servo file here (`is_servo`, `servo_experiment`); the runner asks the experiment's
 `ServoSetup` for the plant (`ServoSetup.plant`), for what a servo summary adds (`approach_extras`,
 `summary_extras`) and, for a file of several logs, to run each log into a folder of its own (`ServoSetup.run`).
 This module does not import the config or the runner (they import it): what it needs of them is passed in.
@@ -27,21 +27,22 @@ from typing import Any
 
 import numpy as np
 
-from ..approach import LearningContext
-from ..controllers import NoFeedForward
+from ..learning.approach import LearningContext
+from ..control.feedforward import NoFeedForward
 from ..errors import ConfigError
 from ..model.friction import Coulomb
-from ..outputs import check_name, prepare_output_dir, write_json
-from ..params import ControllerParams, JointParams
-from ..reference import Reference, from_samples
-from ..schema import PAPER_APPROACHES, servo_tables
-from ..sensors import GaussianNoise
+from ..io.outputs import check_name, prepare_output_dir, write_json
+from ..control.feedback import ControllerParams
+from ..model.joint import JointParams
+from ..control.reference import Reference, from_samples
+from ..io.schema import PAPER_APPROACHES, servo_tables
+from ..model.sensors import GaussianNoise
 from .logs import read_log, resample
 from .model import FB, FV, KT, R_, Bench, ServoParams, at_temperature, read_params
 from .twin import drive_servo, duty_limited_share, firmware_gain, loop_gain, torque_per_volt
 
 SERVO_PLANT_KEYS = frozenset({"params", "bench", "temperature"})  # keys of [plant] only a servo file has
-MAX_SUBSTEPS = 10_000  # MuJoCo substeps per sample (as mjilc.config's bound for the joint)
+MAX_SUBSTEPS = 10_000  # MuJoCo substeps per sample (as mjilc.io.config's bound for the joint)
 
 
 def is_servo(raw: dict[str, Any]) -> bool:

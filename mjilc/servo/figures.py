@@ -1,7 +1,7 @@
 """The servo's figures (PNG): a replay's measured against simulated position per log.
 
 Written with matplotlib's object API (`Figure` + `FigureCanvasAgg`: no pyplot state, no process-wide backend) and
-atomically (`mjilc.outputs.atomic_write`), like `mjilc.plots`; kept beside the servo code so the servo package
+atomically (`mjilc.io.outputs.atomic_write`), like `mjilc.io.plots`; kept beside the servo code so the servo package
 stands on its own.
 """
 
@@ -14,7 +14,7 @@ import numpy as np
 from matplotlib.backends.backend_agg import FigureCanvasAgg
 from matplotlib.figure import Figure
 
-from ..outputs import atomic_write
+from ..io.outputs import atomic_write
 from .logs import ServoLog
 
 DPI = 120

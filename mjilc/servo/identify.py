@@ -36,8 +36,8 @@ import numpy as np
 from scipy.optimize import least_squares
 
 from ..errors import ConfigError
-from ..outputs import check_output_dir, prepare_output_dir, write_json, write_text
-from ..progress import Progress
+from ..io.outputs import check_output_dir, prepare_output_dir, write_json, write_text
+from ..io.progress import Progress
 from .bam import LogBatch, mae, rollout
 from .logs import ServoLog, data_dir, load_logs
 from .model import ALL_MODELS, MODEL_PARAMETERS, UNITS, ServoParams, params_toml, read_params
@@ -256,7 +256,7 @@ def identify(log_files: Sequence[str | os.PathLike], *, model: str = "ours", val
              figures: bool = True, recording: bool = True, progress: bool | None = None,
              stream: TextIO | None = None) -> dict[str, Any]:
     """The `mjilc identify` command (module docstring; outputs in docs/servo.md "Identification"). Every input
-    is checked before anything runs (`ConfigError`, one line). progress: a `mjilc.progress.Progress` line per
+    is checked before anything runs (`ConfigError`, one line). progress: a `mjilc.io.progress.Progress` line per
     fit on `stream` (stderr): evaluations so far and their rms; None = only when it is a terminal. Returns what
     identify.json holds."""
     if model not in ALL_MODELS:
@@ -320,12 +320,12 @@ def identify(log_files: Sequence[str | os.PathLike], *, model: str = "ours", val
 
 def write_identify_recording(path: str | os.PathLike, logs: Sequence[ServoLog], q_sims: Sequence[np.ndarray],
                              roles: Sequence[str]) -> Path:
-    """A Rerun recording (through mjilc.record's one .rrd writer): per log, the measured and simulated position
+    """A Rerun recording (through mjilc.io.record's one .rrd writer): per log, the measured and simulated position
     and the goal [rad] on the `time` timeline, one time-series view per log."""
     import rerun as rr
     import rerun.blueprint as rrb
 
-    from ..record import write_rrd
+    from ..io.record import write_rrd
 
     stems = [log.name.removesuffix(".gz").removesuffix(".json") for log in logs]
 

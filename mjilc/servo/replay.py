@@ -17,7 +17,7 @@ from typing import Any, Literal
 import numpy as np
 
 from ..errors import ConfigError
-from ..outputs import check_output_dir, prepare_output_dir, write_json
+from ..io.outputs import check_output_dir, prepare_output_dir, write_json
 from .bam import LogBatch, mae, rollout
 from .logs import ServoLog, load_logs
 from .model import T_REF, Bench, ServoParams, at_temperature, read_params

@@ -1,5 +1,5 @@
 """Learning on the identified servo (docs/servo.md "Learning on the twin"): the split of the XL330 into mjilc's
-controller and plant, so that the paper's approaches run through mjilc's own loop (`mjilc.loop.run_episode`, the
+controller and plant, so that the paper's approaches run through mjilc's own loop (`mjilc.control.loop.run_episode`, the
 driver, `mjilc run examples/xl330.toml` via `mjilc.servo.experiment`) with no change to the loop.
 
 The loop's signals are torques [N m]: the plant's input u is the motor torque the commanded voltage asks for at

@@ -35,11 +35,11 @@ def run(robot: str | None) -> list[dict]:
 
     if robot is None:
         from mjilc.experiments.crosscheck import run_crosscheck
-        from mjilc.params import JointParams
+        from mjilc.model.joint import JointParams
 
         cases = run_crosscheck(JointParams(), DEFAULT_TIMESTEP)
     else:
-        from mjilc.experiments.crosscheck_arm import run_crosscheck_arm
+        from mjilc.experiments.crosscheck import run_crosscheck_arm
 
         cases = run_crosscheck_arm(robot, DEFAULT_TIMESTEP)
     return [{"name": c.name, "gap": float(c.gap), "tolerance": float(c.tolerance), "passed": bool(c.passed),
