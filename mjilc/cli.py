@@ -61,13 +61,13 @@ def _crosscheck(args: argparse.Namespace) -> int:
         print(f"{len(servo_cases) - len(failed)} passed, {len(failed)} failed")
         return 1 if failed else 0
     if args.robot is not None:
-        from .experiments.crosscheck import format_arm_table as arm_table, run_crosscheck_arm
+        from .experiments.crosscheck import format_arm_table as arm_table, run_crosscheck_robot
         from .plants.pinocchio import import_pinocchio
         from .model.robot import arm_params
 
         arm_params(args.robot)  # an unknown name is a one-line error before anything runs
         import_pinocchio()  # the reference needs the extra: one line naming it, exit 2
-        cases = run_crosscheck_arm(args.robot, args.timestep)
+        cases = run_crosscheck_robot(args.robot, args.timestep)
         print(arm_table(cases))
         failed = [c for c in cases if not c.passed]
         print(f"{len(cases) - len(failed)} passed, {len(failed)} failed")

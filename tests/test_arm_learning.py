@@ -318,9 +318,9 @@ def test_the_lifted_models_share_one_interface_apply_and_apply_transpose():
 def test_arm_theory_lives_in_the_one_theory_module_and_its_former_path_still_works():
     from mjilc.experiments import analyze, arm_theory
 
-    assert arm_theory.theory is analyze.arm_theory and arm_theory.main is analyze.theory_main
+    assert arm_theory.theory is analyze.coupled_theory and arm_theory.main is analyze.theory_main
     assert arm_theory.MIMONormOptimal is analyze.MIMONormOptimal
-    out = analyze.arm_theory(duration=0.3, iterations=3)
+    out = analyze.coupled_theory(duration=0.3, iterations=3)
     assert (out["N"], out["n"]) == (30, 6)
     # the friction-free arm under small ILC inputs is first-order linear along the trial: predicted and measured
     # ||e_k|| agree to the finite-difference linearisation (eps = 1e-4: O(eps^2) ~ 1e-8); measured 4.4e-10

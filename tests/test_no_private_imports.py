@@ -11,7 +11,7 @@ from pathlib import Path
 
 PKG = Path(__file__).resolve().parents[1] / "mjilc"
 
-# imports of private names still allowed (the six of main before the folders, issue 25, are gone); nothing may be
+# imports of private names still allowed (the six of main before the folders are gone); nothing may be
 # added to this list
 KNOWN: set[tuple[str, str]] = set()
 

@@ -40,7 +40,7 @@ def test_narrow_ranges_get_a_linear_axis(tmp_path, monkeypatch):
 
     monkeypatch.setattr(Figure, "savefig", record_scales)
     k = np.arange(5)
-    plots.arm_tool_path_norms({"I": {"max_position": 0.009 + 0.005 * k / 4, "rms_position": 1e-4 * 10.0 ** -k}},
+    plots.tool_path_norms_figure({"I": {"max_position": 0.009 + 0.005 * k / 4, "rms_position": 1e-4 * 10.0 ** -k}},
                               tmp_path / "tp.png")
     assert scales == ["linear", "log"]  # max: 9-14 mm; rms: 0.1 mm down to 1e-5 mm
 

@@ -166,7 +166,7 @@ def _check_limits(params: ArmParams, lo: np.ndarray, hi: np.ndarray, what: str) 
                               f"[{lim[j, 0]:.4g}, {lim[j, 1]:.4g}] rad; reduce its amplitude or change the start pose")
 
 
-def _arm_inputs(params: ArmParams, q0, amplitude, T) -> tuple[np.ndarray, np.ndarray, float]:
+def _robot_inputs(params: ArmParams, q0, amplitude, T) -> tuple[np.ndarray, np.ndarray, float]:
     n = params.n_joints
     T = finite("T", T, "s")
     require(T > 0, f"T must be > 0, got {T!r} s")
@@ -181,7 +181,7 @@ def cosine_reference(params: ArmParams, q0, *, amplitude: Any = None, period: fl
     with per-joint amplitudes and start), every velocity crossing zero at t = P/2, P, 3P/2, ...; the amplitudes
     A_j [rad] (default `default_amplitudes`) must keep every joint within its limits; with the acceleration
     A_j w^2 cos(w t) / 2 for the inverse-dynamics feed-forward."""
-    q0, A, T = _arm_inputs(params, q0, amplitude, T)
+    q0, A, T = _robot_inputs(params, q0, amplitude, T)
     P = finite("period", period, "s")
     require(P > 0, f"period must be > 0, got {P!r} s")
     N = samples_in(finite("duration", duration, "s"), T)
@@ -202,7 +202,7 @@ def quintic_reference(params: ArmParams, q0, *, amplitude: Any = None, move_time
     """Point to point and back per joint (`mjilc.control.reference.point_to_point` with per-joint moves and start): rest
     `dwell`, a quintic (minimum-jerk) move by A_j in `move_time`, rest, the move back, rest (3 dwell + 2 move_time
     in all); zero velocity and acceleration at the ends."""
-    q0, A, T = _arm_inputs(params, q0, amplitude, T)
+    q0, A, T = _robot_inputs(params, q0, amplitude, T)
     tm = finite("move_time", move_time, "s")
     tw = finite("dwell", dwell, "s")
     require(tm > 0, f"move_time must be > 0, got {tm!r} s")

@@ -1,5 +1,5 @@
 """The linear theory of the loop against measurements: the single joint (`analyze`, the command `mjilc analyze`)
-and the arm (`arm_theory`, `python -m mjilc.experiments.theory`; described at its section below).
+and the arm (`coupled_theory`, `python -m mjilc.experiments.theory`; described at its section below).
 
 `mjilc analyze`: convergence figures of a conventional ILC design, predicted and measured.
 
@@ -22,7 +22,7 @@ import numpy as np
 from ..analysis import criteria as analysis
 from ..learning.approach import Approach
 from ..control.design import InverseDynamicsFeedForward, cosine_reference, design_pid, start_pose
-from ..learning.per_axis import axis_inertia, norm_optimal_for_arm
+from ..learning.per_axis import axis_inertia, per_axis_norm_optimal
 from ..analysis.linearised import LinearisedLoop, guard_ltv, linearise, ltv_iteration_map, predicted_errors
 from ..learning.driver import learn
 from ..analysis.guard import guard_conventional
@@ -186,7 +186,7 @@ def _measured(plant, ref, ctl_factory, ff, update, iterations: int) -> tuple[np.
     return np.array(norms), np.asarray(e0)
 
 
-def arm_theory(*, duration: float = 2.0, iterations: int = 10, robot: str = "puma560") -> dict[str, Any]:
+def coupled_theory(*, duration: float = 2.0, iterations: int = 10, robot: str = "puma560") -> dict[str, Any]:
     """Items 1-4 of the section above for `robot` on `duration` [s] of the cosine reference and `iterations`
     trials, as plain data (lists and floats)."""
     params = arm_params(robot)
@@ -201,7 +201,7 @@ def arm_theory(*, duration: float = 2.0, iterations: int = 10, robot: str = "pum
     ilc = ConventionalILC(T=d.T)
     out: dict[str, Any] = {"N": N, "n": n, "duration": duration}
     # per-axis models, block-diagonal T_u (sample-major)
-    per_axis = norm_optimal_for_arm(params, q0, d.controller(), N)
+    per_axis = per_axis_norm_optimal(params, q0, d.controller(), N)
     tu_axis = np.zeros_like(loop.tu)
     for j, m in enumerate(per_axis.models):
         tu_axis[j::n, j::n] = lifted_matrix(m.A, m.B, m.C, N)
@@ -232,14 +232,14 @@ def arm_theory(*, duration: float = 2.0, iterations: int = 10, robot: str = "pum
 
 
 def theory_main(argv: list[str] | None = None) -> None:
-    """`python -m mjilc.experiments.theory [--duration 2.0] [--iterations 10] [--json out.json]`: `arm_theory`
+    """`python -m mjilc.experiments.theory [--duration 2.0] [--iterations 10] [--json out.json]`: `coupled_theory`
     as JSON on stdout (and in --json)."""
     p = argparse.ArgumentParser(description=ARM_THEORY_TITLE)
     p.add_argument("--duration", type=float, default=2.0)
     p.add_argument("--iterations", type=int, default=10)
     p.add_argument("--json", default="")
     args = p.parse_args(argv)
-    out = arm_theory(duration=args.duration, iterations=args.iterations)
+    out = coupled_theory(duration=args.duration, iterations=args.iterations)
     text = json.dumps(out, indent=1)
     if args.json:
         with open(args.json, "w") as fh:
@@ -247,5 +247,7 @@ def theory_main(argv: list[str] | None = None) -> None:
     print(text)
 
 
-__all__ = ["ARM_THEORY_TITLE", "MIMONormOptimal", "analyze", "arm_theory", "format_result", "norm_optimal_contraction",
+arm_theory = coupled_theory  # former name (docs/architecture.md, "Old paths"), kept for old callers
+
+__all__ = ["ARM_THEORY_TITLE", "MIMONormOptimal", "analyze", "coupled_theory", "format_result", "norm_optimal_contraction",
            "theory_main"]

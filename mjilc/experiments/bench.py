@@ -325,7 +325,7 @@ def bench_plants(settings: dict[str, Any]) -> dict[str, Any]:
     return out
 
 
-def bench_arm(settings: dict[str, Any]) -> dict[str, Any]:
+def bench_puma560(settings: dict[str, Any]) -> dict[str, Any]:
     """Raw / replay / closed-loop MuJoCo arm episodes and the reference arm's episode (module docstring)."""
     import mujoco
 
@@ -929,7 +929,7 @@ def run_bench(*, quick: bool = False) -> dict[str, Any]:
     figures.update(bench_memory(settings))
     batch = bench_batch(settings)
     figures.update(batch["figures"])
-    arm = bench_arm(settings)
+    arm = bench_puma560(settings)
     figures.update(arm)
     figures.update(bench_scheduler(settings))
     figures.update(bench_constrained_solve(settings))

@@ -1,4 +1,4 @@
-"""MuJoCo against an independent reference: the single joint (`run_crosscheck`) and the arm (`run_crosscheck_arm`).
+"""MuJoCo against an independent reference: the single joint (`run_crosscheck`) and the arm (`run_crosscheck_robot`).
 
 `crosscheck_cases(robot=None | "puma560" | "two_link")` gives the rows of `mjilc crosscheck [--robot ROBOT]`,
 `crosscheck_table` prints them. The single joint's cases follow; the arm's are described at their section.
@@ -439,7 +439,7 @@ def lugre_cases(params: JointParams = JointParams(), timestep: float = LUGRE_SET
 #
 # The arm in MuJoCo against the independent Pinocchio model, the table's check figure and closed forms.
 #
-# `run_crosscheck_arm("puma560" | "two_link")` returns `Case` rows (name, gap, tolerance, passed, detail), the
+# `run_crosscheck_robot("puma560" | "two_link")` returns `Case` rows (name, gap, tolerance, passed, detail), the
 # rows of `mjilc crosscheck --robot` (`format_arm_table` prints them):
 #
 #   * rigid-body dynamics at the named poses plus seeded random ones within the joint limits:
@@ -749,7 +749,7 @@ def format_arm_table(cases: list[Case]) -> str:
     return format_table(cases, gap="gap")
 
 
-def run_crosscheck_arm(robot: str = "puma560", timestep: float = DEFAULT_TIMESTEP) -> list[Case]:
+def run_crosscheck_robot(robot: str = "puma560", timestep: float = DEFAULT_TIMESTEP) -> list[Case]:
     """Every arm case above for `robot`; a failure is a row with `passed` False."""
     require(robot in ROBOTS, f"unknown robot {robot!r}; choose one of {list(ROBOTS)}")
     cases = rigid_body_cases(robot)
@@ -767,16 +767,18 @@ def run_crosscheck_arm(robot: str = "puma560", timestep: float = DEFAULT_TIMESTE
 
 def crosscheck_cases(robot: str | None = None, timestep: float = DEFAULT_TIMESTEP, *, figure=None) -> list[Case]:
     """The rows of `mjilc crosscheck`: the single joint's (`run_crosscheck` with the paper's joint; `figure`
-    for its LuGre figure) for robot=None, else the arm's (`run_crosscheck_arm(robot)`)."""
+    for its LuGre figure) for robot=None, else the arm's (`run_crosscheck_robot(robot)`)."""
     if robot is None:
         return run_crosscheck(JointParams(), timestep, figure=figure)
-    return run_crosscheck_arm(robot, timestep)
+    return run_crosscheck_robot(robot, timestep)
 
 
 def crosscheck_table(cases: list[Case], robot: str | None = None) -> str:
     """`format_table` with the gap column headed as `mjilc crosscheck [--robot]` heads it."""
     return format_table(cases) if robot is None else format_arm_table(cases)
 
+
+run_crosscheck_arm = run_crosscheck_robot  # former name (docs/architecture.md, "Old paths"), kept for old callers
 
 __all__ = ["BREAKAWAY_RATE", "BREAKAWAY_SPEED", "BREAKAWAY_T", "CLOSED_LOOP_FRICTION", "CLOSED_LOOP_FRICTIONLESS",
            "Case", "FK_TOL", "HYSTERESIS_AMPLITUDE", "HYSTERESIS_FREQUENCY", "MOTION_DURATION", "MOTION_TOL",
@@ -786,5 +788,5 @@ __all__ = ["BREAKAWAY_RATE", "BREAKAWAY_SPEED", "BREAKAWAY_T", "CLOSED_LOOP_FRIC
            "format_arm_table", "format_table", "friction_cases", "holding_torque_case", "hysteresis",
            "link1_mass_case", "loop_work", "lugre_cases", "lugre_closed_loop_gap", "lugre_trace", "motion_amplitudes",
            "motion_cases", "motion_torques", "mujoco_motion", "open_loop_gap", "plant_gap", "reference_motion",
-           "rest_case", "rigid_body_cases", "run_crosscheck", "run_crosscheck_arm", "spin_down", "stick_slip_torques",
+           "rest_case", "rigid_body_cases", "run_crosscheck", "run_crosscheck_robot", "spin_down", "stick_slip_torques",
            "tool_frame_cases"]

@@ -3,13 +3,13 @@
     python -m mjilc.experiments.theory [--duration 2.0] [--iterations 10] [--json out.json]
 
 Former module, kept as the command and for its imports: the code is in `mjilc.experiments.analyze`
-(`arm_theory`, beside the single joint's `analyze`); `theory` and `main` are its former names.
+(`coupled_theory`, beside the single joint's `analyze`); `theory` and `main` are its former names.
 """
 
 from __future__ import annotations
 
 from .analyze import MIMONormOptimal
-from .analyze import arm_theory as theory
+from .analyze import coupled_theory as theory
 from .analyze import theory_main as main
 
 __all__ = ["MIMONormOptimal", "main", "theory"]

@@ -249,7 +249,7 @@ def _one_or_many(values: list[float]) -> Any:
     return values[0] if len(values) == 1 else values
 
 
-def _arm_setup(raw: dict, cfg: dict, T: float, params) -> tuple[ArmSetup, refs.Reference]:
+def _robot_setup(raw: dict, cfg: dict, T: float, params) -> tuple[ArmSetup, refs.Reference]:
     """The arm of `plant.robot`: its tables, the PID by the design rule, the reference; every key the single
     joint uses is an error here."""
     from ..control.design import cosine_reference, design_pid, quintic_reference, start_pose
@@ -621,7 +621,7 @@ def build(raw: dict[str, Any], *, base: Path | None = None) -> Experiment:
     r = cfg["reference"]
     start = nominal = feedforward = None  # the single joint: the plant's own model and the design's eq. 32
     if robot:  # the arm: its design-rule PID (`mjilc.control.design.design_pid`), nominal model, inverse dynamics
-        arm, reference = _arm_setup(raw, cfg, T, described)
+        arm, reference = _robot_setup(raw, cfg, T, described)
         controller, nominal, feedforward, start = arm.design, arm.nominal, arm.feedforward, arm.start
     else:
         try:
@@ -632,7 +632,7 @@ def build(raw: dict[str, Any], *, base: Path | None = None) -> Experiment:
                                                 dwell=r["dwell"], start=r["start"])
         except ConfigError as exc:  # the messages start with the parameter's name: give it its table
             raise ConfigError(f"reference.{exc}") from None
-    if r["kind"] == "csv":  # (an arm's reference kind is refused by `_arm_setup`)
+    if r["kind"] == "csv":  # (an arm's reference kind is refused by `_robot_setup`)
         if not r["file"]:
             raise ConfigError('reference.file is required when reference.kind = "csv"; give a CSV with columns t, r')
         try:

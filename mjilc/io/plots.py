@@ -358,11 +358,11 @@ def transfer_figure(rows: Sequence[Sequence], curves: Mapping[str, Callable[[np.
     return _save(fig, path)
 
 
-def arm_joint_errors(results: Mapping[str, LearningResult], path: str | os.PathLike, *,
+def joint_errors_figure(results: Mapping[str, LearningResult], path: str | os.PathLike, *,
                      title: str | None = None) -> Path:
     """Per-joint errors of an arm: r_j - x_j [rad] against t [s] in the last trial of each approach (one panel
     per joint), and ||r_j - x_j||_2 per iteration (bottom, one line per joint and approach)."""
-    require(len(results) >= 1, "arm_joint_errors needs at least one result")
+    require(len(results) >= 1, "joint_errors_figure needs at least one result")
     first = next(iter(results.values()))
     n = first.episodes[-1].n_joints
     fig = _figure(8.0, 1.4 * n + 2.4)
@@ -464,10 +464,10 @@ def lugre_figure(breakaway: Mapping[str, object], hysteresis: Mapping[str, objec
     return _save(fig, path)
 
 
-def arm_fig4_grid(per_joint: Mapping[str, np.ndarray], path: str | os.PathLike, *, title: str | None = None) -> Path:
+def fig4_joints(per_joint: Mapping[str, np.ndarray], path: str | os.PathLike, *, title: str | None = None) -> Path:
     """Fig. 4 per joint of an arm: ||r_j - x_j||_2 [rad] against iteration k, one panel per joint (a grid of
     3 columns), one line per approach; `per_joint[name]` has shape (iterations, n)."""
-    require(len(per_joint) > 0, "arm_fig4_grid needs at least one approach")
+    require(len(per_joint) > 0, "fig4_joints needs at least one approach")
     arrays = {str(k): np.asarray(v, dtype=float) for k, v in per_joint.items()}
     n = next(iter(arrays.values())).shape[1]
     cols = min(3, n)
@@ -487,11 +487,11 @@ def arm_fig4_grid(per_joint: Mapping[str, np.ndarray], path: str | os.PathLike, 
     return _save(fig, path)
 
 
-def arm_tool_path_norms(norms: Mapping[str, Mapping[str, np.ndarray]], path: str | os.PathLike, *,
+def tool_path_norms_figure(norms: Mapping[str, Mapping[str, np.ndarray]], path: str | os.PathLike, *,
                         title: str | None = None) -> Path:
     """The tool path error over iterations: for each approach, `norms[name]` = {"max_position": (K,) [m],
     "rms_position": (K,) [m]} per iteration k; two panels (max, rms)."""
-    require(len(norms) > 0, "arm_tool_path_norms needs at least one approach")
+    require(len(norms) > 0, "tool_path_norms_figure needs at least one approach")
     fig = _figure(8.5, 6.0)
     top, bottom = fig.subplots(2, 1)
     panels = ((top, "max_position", "max ||p_ref - p|| [mm]"), (bottom, "rms_position", "rms ||p_ref - p|| [mm]"))
@@ -508,13 +508,13 @@ def arm_tool_path_norms(norms: Mapping[str, Mapping[str, np.ndarray]], path: str
     return _save(fig, path)
 
 
-def arm_friction_grid(curves: Sequence[Mapping[str, Callable[[np.ndarray], np.ndarray]]],
+def friction_joints(curves: Sequence[Mapping[str, Callable[[np.ndarray], np.ndarray]]],
                       true_friction: Sequence[Callable[[np.ndarray], np.ndarray]], v_max: Sequence[float],
                       path: str | os.PathLike, *, title: str | None = None) -> Path:
     """Learned against true friction torque per joint [N m] over velocity [rad/s]: one panel per joint j with
     `curves[j]` (approach -> callable) and `true_friction[j]` dashed, on [-v_max[j], v_max[j]]."""
     n = len(true_friction)
-    require(n >= 1 and len(curves) == n and len(v_max) == n, "arm_friction_grid needs one entry per joint")
+    require(n >= 1 and len(curves) == n and len(v_max) == n, "friction_joints needs one entry per joint")
     cols = min(3, n)
     rows = -(-n // cols)
     fig = _figure(4.2 * cols, 3.2 * rows + 0.4)
@@ -568,7 +568,7 @@ def experiment_figures(results: Mapping[str, Mapping[str, "LearningResult"]], pl
     from .outputs import output_path
 
     if reference.n_joints > 1:
-        _arm_figures(results, plants, folder, done, name=name, reference=reference, robot=robot)
+        _joint_figures(results, plants, folder, done, name=name, reference=reference, robot=robot)
         return
     primary = results[plants[0]]
     fig3(reference, output_path(folder, "fig3.png"))
@@ -588,7 +588,7 @@ def experiment_figures(results: Mapping[str, Mapping[str, "LearningResult"]], pl
         done("friction.png")
 
 
-def _arm_figures(results, plants, folder: Path, done, *, name: str, reference: "Reference", robot) -> None:
+def _joint_figures(results, plants, folder: Path, done, *, name: str, reference: "Reference", robot) -> None:
     """fig4.png, joint_errors.png, tool_path.png (the last trial's tool path of every approach on every plant against the
     reference's), fig4_joints.png, tool_path_norms.png and, when an approach learns friction, friction_joints.png."""
     from ..control.design import tool_path as tool_path_of, tool_path_error
@@ -600,7 +600,7 @@ def _arm_figures(results, plants, folder: Path, done, *, name: str, reference: "
         fig4({k: r.error_norms for k, r in primary.items()}, output_path(folder, "fig4.png"),
              title=f"{name}: {plants[0]} plant")
         done("fig4.png")
-    arm_joint_errors(primary, output_path(folder, "joint_errors.png"), title=f"{name}: per-joint error, {plants[0]} plant")
+    joint_errors_figure(primary, output_path(folder, "joint_errors.png"), title=f"{name}: per-joint error, {plants[0]} plant")
     done("joint_errors.png")
     p_ref = tool_path_of(robot, reference.r)[0]
     paths, errors = {}, {}
@@ -613,7 +613,7 @@ def _arm_figures(results, plants, folder: Path, done, *, name: str, reference: "
     tool_path(p_ref, paths, output_path(folder, "tool_path.png"), errors=errors, t=reference.t, title=f"{name}: tool path")
     done("tool_path.png")
     if several:
-        arm_fig4_grid({k: r.error_norms_per_joint for k, r in primary.items()}, output_path(folder, "fig4_joints.png"),
+        fig4_joints({k: r.error_norms_per_joint for k, r in primary.items()}, output_path(folder, "fig4_joints.png"),
                       title=f"{name}: per-joint error norm, {plants[0]} plant")
         done("fig4_joints.png")
         tp = {}
@@ -621,7 +621,7 @@ def _arm_figures(results, plants, folder: Path, done, *, name: str, reference: "
             s = [tool_path_error(robot, ep.r, ep.x) for ep in r.episodes]
             tp[k] = {"max_position": np.array([e.max_position for e in s]),
                      "rms_position": np.array([e.rms_position for e in s])}
-        arm_tool_path_norms(tp, output_path(folder, "tool_path_norms.png"),
+        tool_path_norms_figure(tp, output_path(folder, "tool_path_norms.png"),
                             title=f"{name}: tool path error, {plants[0]} plant")
         done("tool_path_norms.png")
     learned = {k: r.friction_model for k, r in primary.items() if r.friction_model is not None}
@@ -629,11 +629,11 @@ def _arm_figures(results, plants, folder: Path, done, *, name: str, reference: "
         curves = [{k: m[j].torque for k, m in learned.items()} for j in range(robot.n_joints)]
         true = [law.torque for law in robot.friction]
         vmax = 1.1 * np.abs(reference.velocity).max(axis=0)
-        arm_friction_grid(curves, true, vmax, output_path(folder, "friction_joints.png"),
+        friction_joints(curves, true, vmax, output_path(folder, "friction_joints.png"),
                           title=f"{name}: learned (solid) and true (dashed) friction per joint")
         done("friction_joints.png")
 
 
-__all__ = ["ARM_FIGURES", "DPI", "MARKERS", "PER_ITERATION", "iterations_of", "narrow", "arm_fig4_grid", "arm_friction_grid", "arm_joint_errors", "arm_tool_path_norms",
+__all__ = ["ARM_FIGURES", "DPI", "MARKERS", "PER_ITERATION", "iterations_of", "narrow", "fig4_joints", "friction_joints", "joint_errors_figure", "tool_path_norms_figure",
            "convergence_plot", "drift_friction", "experiment_figures", "fig3", "fig4", "fig4_band", "fig5", "figure_names", "friction_curves", "lugre_figure", "tool_path",
            "transfer_figure"]

@@ -359,7 +359,7 @@ def _log_geoms(rec: rr.RecordingStream, model: Any, prefix: str, index: list, po
                          columns=rr.Transform3D.columns(translation=pos[:, g], quaternion=quat[:, g]))
 
 
-def log_arm(rec: rr.RecordingStream, model: Any, results: Mapping[str, LearningResult],
+def log_robot(rec: rr.RecordingStream, model: Any, results: Mapping[str, LearningResult],
             tool_path: Callable[[np.ndarray], np.ndarray],
             tool_error: Callable[[np.ndarray, np.ndarray], np.ndarray] | None = None) -> str:
     """The 3D arm of the first approach's last trial, the tool paths and the per-joint errors (module
@@ -426,7 +426,7 @@ def log_arm_iterations(rec: rr.RecordingStream, model: Any, results: Mapping[str
                 rec.send_columns(entity, indexes=index, columns=rr.Scalars.columns(scalars=err[:, j]))
 
 
-def arm_blueprint(results: Mapping[str, LearningResult], shown: str, robot: str = "arm",
+def robot_blueprint(results: Mapping[str, LearningResult], shown: str, robot: str = "arm",
                   keep: str = "selected") -> rrb.Blueprint:
     """The 3D arm and tool paths (large), beside the per-joint errors of the last trial (a tab per approach, one
     series per joint) and, in tabs below, the tool path error, the error norms per iteration (a bar chart), the
@@ -486,12 +486,12 @@ def write_arm_recording(path: str | os.PathLike, results: Mapping[str, LearningR
     def content(rec: rr.RecordingStream) -> None:
         log_config(rec, config)
         log_error_norms(rec, results)
-        log_arm(rec, model, results, lambda q: tool_path(params, q)[0],
+        log_robot(rec, model, results, lambda q: tool_path(params, q)[0],
                 lambda r, x: tool_path_error(params, r, x).position)
         log_arm_iterations(rec, model, results, keep)
 
     chosen_iterations(1, keep)  # checks keep
-    blueprint_ = arm_blueprint(results, next(iter(results)), getattr(params, "name", "arm"), keep)
+    blueprint_ = robot_blueprint(results, next(iter(results)), getattr(params, "name", "arm"), keep)
     return write_rrd(path, application_id, recording_id, blueprint_, content)
 
 
@@ -515,7 +515,7 @@ def write_experiment_recording(path: str | os.PathLike, results: Mapping[str, Le
                            keep=keep)
 
 
-__all__ = ["KEEP", "MAX_SERIES", "PALETTE", "RRD_FOOTER", "SIGNALS", "SIGNAL_COLORS", "TIMELINE", "TRUE_COLOR", "arm_blueprint",
-           "blueprint", "chosen_iterations", "geom_poses", "log_arm", "log_arm_iterations", "log_config", "log_error_norms",
+__all__ = ["KEEP", "MAX_SERIES", "PALETTE", "RRD_FOOTER", "SIGNALS", "SIGNAL_COLORS", "TIMELINE", "TRUE_COLOR", "robot_blueprint",
+           "blueprint", "chosen_iterations", "geom_poses", "log_robot", "log_arm_iterations", "log_config", "log_error_norms",
            "log_friction", "log_trajectories", "part", "selected_iterations", "shown", "write_arm_recording",
            "write_experiment_recording", "write_recording", "write_rrd"]

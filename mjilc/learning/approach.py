@@ -265,9 +265,9 @@ def _single_joint_pd(ctx: LearningContext, who: str) -> ControllerParams:
 def _norm_optimal(ctx: LearningContext, options: dict):
     w = NormOptimalSpec(**options)
     if _per_axis(ctx):
-        from .per_axis import norm_optimal_for_arm  # each joint's own single-joint model (docs/arm-learning.md)
+        from .per_axis import per_axis_norm_optimal  # each joint's own single-joint model (docs/arm-learning.md)
 
-        return norm_optimal_for_arm(ctx.model, ctx.start, ctx.controller, ctx.N, injection=ctx.injection,
+        return per_axis_norm_optimal(ctx.model, ctx.start, ctx.controller, ctx.N, injection=ctx.injection,
                                     Q=w.q, R1=w.r1, R2=w.r2)
     return NormOptimalILC.from_loop(ctx.N, params=ctx.model, controller=_single_joint_pd(ctx, "norm-optimal"),
                                     injection=ctx.injection, Q=w.q, R1=w.r1, R2=w.r2)

@@ -17,10 +17,10 @@ x[n] = C z[n] with z = (δx, δx', δe_c[n-1], δI[n-1]):
 
 (`mjilc.analysis.lifted.axis_loop_model`, re-exported here; for ki = 0 it reduces to the PD loop of
 `mjilc.analysis.lifted.loop_model`). Norm-optimal ILC on these models is `NormOptimalILC.per_axis`
-(`norm_optimal_for_arm`; `PerAxisNormOptimal` is its former name). The constrained, gradient and model-free
+(`per_axis_norm_optimal`; `PerAxisNormOptimal` is its former name). The constrained, gradient and model-free
 learners run per axis as `PerAxisILC` / `PerAxisModelFree` (`per_axis_learner`): joint j's column of a, e and
 the total input u goes to joint j's own single-axis learner on `per_axis_models()[j]`, with the total-input
-bound per joint checked against `arm_feedforward_need` (docs/constrained.md, section 6).
+bound per joint checked against `per_axis_feedforward_need` (docs/constrained.md, section 6).
 """
 
 from __future__ import annotations
@@ -37,8 +37,8 @@ from .ilc import NormOptimalILC
 from ..analysis.lifted import LoopModel, axis_loop_model, total_input_row
 from ..control.loop import signal
 
-__all__ = ["AsymmetricViscousBasis", "PerAxisILC", "PerAxisModelFree", "PerAxisNormOptimal", "arm_feedforward_need",
-           "axis_inertia", "axis_loop_model", "learned_friction", "norm_optimal_for_arm", "parameter_names",
+__all__ = ["AsymmetricViscousBasis", "PerAxisILC", "PerAxisModelFree", "PerAxisNormOptimal", "per_axis_feedforward_need",
+           "axis_inertia", "axis_loop_model", "learned_friction", "per_axis_norm_optimal", "parameter_names",
            "per_axis_guard", "per_axis_learner", "per_axis_models", "true_friction_parameters"]
 
 
@@ -109,7 +109,7 @@ def per_axis_models(nominal: Any, q0, controller: Any, *, injection: str = "refe
             for j in range(m.size)]
 
 
-def norm_optimal_for_arm(nominal: Any, q0, controller: Any, N: int, *, injection: str = "reference",
+def per_axis_norm_optimal(nominal: Any, q0, controller: Any, N: int, *, injection: str = "reference",
                          Q: float = 1.0, R1: float = 0.0, R2: float = 10.0) -> NormOptimalILC:
     """Norm-optimal ILC per axis (`NormOptimalILC.per_axis`) on `per_axis_models` of the nominal arm."""
     return NormOptimalILC.per_axis(per_axis_models(nominal, q0, controller, injection=injection), N,
@@ -119,13 +119,13 @@ def norm_optimal_for_arm(nominal: Any, q0, controller: Any, N: int, *, injection
 class PerAxisNormOptimal(NormOptimalILC):
     """Former name of norm-optimal ILC per axis, kept as an alias: `PerAxisNormOptimal(models, N, q=, r1=, r2=)`
     is `NormOptimalILC.per_axis(models, N, Q=q, R1=r1, R2=r2)` (default r2 = 10, as before), and
-    `PerAxisNormOptimal.for_arm(...)` is `norm_optimal_for_arm(..., Q=q, R1=r1, R2=r2)`."""
+    `PerAxisNormOptimal.for_robot(...)` is `per_axis_norm_optimal(..., Q=q, R1=r1, R2=r2)`."""
 
     def __init__(self, models: list[LoopModel], N: int, *, q: float = 1.0, r1: float = 0.0, r2: float = 10.0) -> None:
         self._init_per_axis(models, N, Q=q, R1=r1, R2=r2, solver="auto")
 
     @classmethod
-    def for_arm(cls, nominal: Any, q0, controller: Any, N: int, *, injection: str = "reference",
+    def for_robot(cls, nominal: Any, q0, controller: Any, N: int, *, injection: str = "reference",
                 q: float = 1.0, r1: float = 0.0, r2: float = 10.0) -> "PerAxisNormOptimal":
         return cls(per_axis_models(nominal, q0, controller, injection=injection), N, q=q, r1=r1, r2=r2)
 
@@ -146,7 +146,7 @@ def _gains(controller: Any, n: int) -> list[np.ndarray]:
     return [np.broadcast_to(np.asarray(getattr(controller, k), dtype=float), (n,)) for k in ("kp", "kd", "ki")]
 
 
-def arm_feedforward_need(nominal: Any, reference: Any) -> np.ndarray:
+def per_axis_feedforward_need(nominal: Any, reference: Any) -> np.ndarray:
     """The torque the reference needs on the nominal arm [N m], shape (N, n): the inverse dynamics
     M̂(r) r'' + ĉ(r, r') + ĝ(r) (`mjilc.control.feedforward.InverseDynamicsFeedForward`, gravity always: the feed-forward
     or the integral part must give it) plus the table's friction at the reference velocity,
@@ -270,7 +270,7 @@ def per_axis_learner(kind: str, nominal: Any, q0, controller: Any, N: int, *, in
     arm at q0 under the PID `controller`. Every option is one number for all joints or a sequence of one per
     joint (e.g. u_max = [97, 186, 89, 24, 20, 21] N m). The constrained axes get their total-input row
     (`mjilc.analysis.lifted.total_input_row`, the PID's four states) and, with a total-input bound, their column of
-    `arm_feedforward_need(nominal, reference)`."""
+    `per_axis_feedforward_need(nominal, reference)`."""
     from .constrained import ConstrainedILC
     from .gradient import GradientILC, ModelFreeILC
 
@@ -298,7 +298,7 @@ def per_axis_learner(kind: str, nominal: Any, q0, controller: Any, N: int, *, in
             if bounded:
                 require(reference is not None, "a per-axis total-input bound needs reference= to check it against "
                                                "the torque the reference needs")
-                need = arm_feedforward_need(nominal, reference)[:, j]
+                need = per_axis_feedforward_need(nominal, reference)[:, j]
                 opts["need"] = need
         try:
             learners.append(classes[kind](controller.T, N, 1, m, injection=injection, **opts))

@@ -39,9 +39,9 @@ def run(robot: str | None) -> list[dict]:
 
         cases = run_crosscheck(JointParams(), DEFAULT_TIMESTEP)
     else:
-        from mjilc.experiments.crosscheck import run_crosscheck_arm
+        from mjilc.experiments.crosscheck import run_crosscheck_robot
 
-        cases = run_crosscheck_arm(robot, DEFAULT_TIMESTEP)
+        cases = run_crosscheck_robot(robot, DEFAULT_TIMESTEP)
     return [{"name": c.name, "gap": float(c.gap), "tolerance": float(c.tolerance), "passed": bool(c.passed),
              "detail": c.detail} for c in cases]
 
