@@ -181,9 +181,11 @@ def test_no_import_cycle():
         tree = ast.parse((ROOT / "mjilc" / path).read_text())
         return {n.module for n in ast.walk(tree) if isinstance(n, ast.ImportFrom) and n.module}
 
-    assert "lifted" in imported("ilc.py") and "lifted" in imported("analysis.py")
-    assert "analysis" not in imported("ilc.py") and "ilc" not in imported("analysis.py")
-    from mjilc import analysis, ilc, lifted
+    assert "analysis.lifted" in imported("learning/ilc.py") and "lifted" in imported("analysis/criteria.py")
+    assert not any("criteria" in m for m in imported("learning/ilc.py"))
+    assert not any("ilc" in m or "learning" in m for m in imported("analysis/criteria.py"))
+    from mjilc import analysis, ilc
+    from mjilc.analysis import lifted
 
     assert analysis.loop_model is lifted.loop_model and analysis.lifted_tu is lifted.lifted_tu
     assert ilc.markov_parameters is lifted.markov_parameters and ilc.lifted_matrix is lifted.lifted_matrix
