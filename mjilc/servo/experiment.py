@@ -34,6 +34,7 @@ from ..model.friction import Coulomb
 from ..outputs import check_name, prepare_output_dir, write_json
 from ..params import ControllerParams, JointParams
 from ..reference import Reference, from_samples
+from ..robots import single_joint
 from ..schema import PAPER_APPROACHES, servo_tables
 from ..sensors import GaussianNoise
 from .logs import read_log, resample
@@ -294,7 +295,7 @@ def servo_experiment(raw: dict[str, Any], *, base: Path | None, approach: Callab
 
     return experiment(
         name=cfg["experiment"]["name"], iterations=cfg["experiment"]["iterations"], seed=cfg["experiment"]["seed"],
-        plant_kind=kinds[0], joint=setup.joint, friction=Coulomb(fc=setup.joint.fc, fv=setup.joint.fv),
+        plant_kind=kinds[0], robot=single_joint(setup.joint.J, Coulomb(fc=setup.joint.fc, fv=setup.joint.fv)),
         mujoco=MujocoSettings(timestep=ts), mjcf=None, controller=controller, noise_variance=variance,
         reference=first, approaches=tuple(approaches), outputs=dict(cfg["outputs"]), config=config,
         sensor=GaussianNoise(variance), model=setup.joint, feedforward=NoFeedForward, servo=setup)
