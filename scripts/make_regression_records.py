@@ -48,8 +48,6 @@ def cases() -> dict[str, tuple[str, Path | None]]:
     """Case name -> (command, example file or None), in a fixed order."""
     out: dict[str, tuple[str, Path | None]] = {"paper": ("paper", None)}
     for path in sorted(EXAMPLES.glob("*.toml")):
-        if 'robot = "xl330"' in path.read_text():
-            continue  # the servo's twin: `mjilc run` does not read it yet (docs/servo.md, "What mjilc run needs")
         if _is_sweep(path):
             out[f"sweep-{path.stem}"] = ("sweep", path)
         else:
@@ -97,6 +95,7 @@ def run_case(name: str, *, workers: int | None = None) -> dict[str, str]:
         elif command == "run":
             copy = tmp_path / "examples"
             shutil.copytree(EXAMPLES, copy)
+            (tmp_path / "mjilc").symlink_to(ROOT / "mjilc")  # examples that name ../mjilc/data (the servo's logs)
             target = copy / example.name
             text, count = re.subn(r"^iterations\s*=\s*\d+", f"iterations = {ITERATIONS}", target.read_text(),
                                   count=1, flags=re.M)
