@@ -261,9 +261,11 @@ def test_example_runs_and_writes_its_outputs(tmp_path):
 
     out = tmp_path / "run"
     assert main(["run", str(EXAMPLE), "--out", str(out), "--quiet"]) == 0
-    for name in ("error_norms.csv", "error_norms_per_joint.csv", "tool_path_error.csv", "summary.json", "fig4.png",
+    for name in ("error_norms.csv", "error_norms_per_joint.csv", "tool_path_error.csv", "summary.json",
                  "joint_errors.png", "tool_path.png", "puma560-pid.rrd"):
         assert (out / name).is_file(), name
+    # one trial: Fig. 4 (the norm per iteration) would be a single dot, so it is not drawn (docs/recordings.md)
+    assert not (out / "fig4.png").exists() and not (out / "tool_path_norms.png").exists()
     rows = list(csv.DictReader(open(out / "error_norms_per_joint.csv")))
     assert [r["joint"] for r in rows] == [str(j) for j in range(1, 7)] and {r["approach"] for r in rows} == {"pid"}
     summary = json.loads((out / "summary.json").read_text())
