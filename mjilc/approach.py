@@ -110,6 +110,45 @@ class FrictionLearner:
     number weighs the previous estimate the same for every basis and trial length (W2_scale = 1: the previous
     estimate counts like one average parameter's worth of the trial's data); the first estimate uses W2 = 0.
     W2_scale = 0 is each trial's own estimate, W2_scale -> inf the first (frozen) one. `W2` must then be 0.
+
+    Parameters
+    ----------
+    basis : friction basis or tuple of them, default `mjilc.friction.CoulombBasis()`
+        The regressors phi(v) (anything with `regressors` and `n`), one for all joints or one per joint; theta
+        is in the units the basis gives it ([N m] for a Coulomb level, [N m s/rad] for a viscous one).
+    estimations : int, default 1
+        The number of trials after which theta is re-estimated, >= 1.
+    V : float, default 1.0
+        Weight of the data term of eq. 19, >= 0 [1/(N m)^2].
+    W1 : float, default 0.0
+        Weight of ||theta||^2 (regularisation towards zero), >= 0.
+    W2 : float, default 0.0
+        Weight of ||theta - theta_prev||^2 (regularisation towards the previous estimate), >= 0.
+    velocity_window : float, default 0.4
+        The Savitzky-Golay velocity estimate's window [s], > 0.
+    W2_scale : float or None, default None
+        Tracking: W2 per trial as W2_scale x trace(Phi' V Phi)/p, >= 0; None for a fixed `W2`.
+    measurement : {"u_p", "u_c"}, default "u_p"
+        Y of eq. 19: u_p = u_fb - u_I + u_fric (Section 3) or u_c = u_fb + u_fric [N m].
+
+    Raises
+    ------
+    mjilc.ConfigError
+        If estimations < 1, a weight is negative or not finite, velocity_window <= 0, both W2 and W2_scale are
+        given, `measurement` is unknown, or `basis` is not a friction basis.
+
+    Examples
+    --------
+    >>> from mjilc import AnalyticJoint, Approach, FrictionLearner, learn
+    >>> from mjilc.reference import paper
+    >>> learner = FrictionLearner(estimations=1)  # the Coulomb basis: theta = (f_c,) [N m]
+    >>> result = learn(Approach(name="friction-only", friction=learner), plant=AnalyticJoint(),
+    ...                reference=paper(0.01, duration=0.5), iterations=2, seed=0)
+    >>> round(float(result.estimates[0][0]), 3)  # the plant's f_c is 0.2 N m
+    0.187
+    >>> FrictionLearner(estimations=0)  # doctest: +IGNORE_EXCEPTION_DETAIL
+    Traceback (most recent call last):
+    ConfigError: estimations must be an integer >= 1, got 0
     """
 
     basis: Any = field(default_factory=fr.CoulombBasis)
@@ -503,7 +542,49 @@ class Approach:
     `Approach(kind, name=None, **options)` builds a preset (`PRESETS`); Approach(name=..., ilc=..., friction=...,
     ilc_start=..., injection=...) composes parts. Immutable; `name` labels it in outputs (default: the kind,
     e.g. "parametric-2" for a preset that learns friction over 2 trials). Options of a preset are readable as
-    attributes (`a.gamma`, `a.estimations`, `a.basis`, ...).
+    attributes (`a.gamma`, `a.estimations`, `a.basis`, ...). After trial k the learner re-estimates friction if
+    `friction.estimates_after(k)`, then updates the ILC input if k >= `ilc_start`.
+
+    Parameters
+    ----------
+    kind : str or None, default None
+        A preset: "conventional", "parametric", "combined", "norm-optimal", "two-step", "constrained",
+        "gradient" or "model-free"; None composes one from `ilc=` and `friction=`.
+    name : str or None, default None
+        The label in outputs, non-empty; None derives it from the kind (or from the parts' class).
+    ilc : object or None, default None
+        An ILC update (`update(u_k, e_k)`, `mjilc.core.ILCUpdate`) or an `ILCSpec`; only without a kind.
+    friction : FrictionLearner or None, default None
+        A friction learner (`mjilc.core.FrictionLearnerProtocol`); only without a kind.
+    ilc_start : int or None, default None
+        The first trial after which the ILC updates, >= 0; None is after the friction learner's last estimation
+        (0 without one).
+    injection : {"reference", "torque"}, default "reference"
+        Where the ILC input enters: added to r at the controller [rad], or to the torque [N m].
+    **options
+        A preset's options, with the units of its parts: `FrictionLearner`'s (basis, estimations, V, W1, W2,
+        velocity_window [s], W2_scale, measurement), `ConventionalILC`'s (cutoff [rad/s], order, gamma, delta
+        [samples]), norm-optimal's q, r1, r2, and those of the constrained, gradient and model-free kinds.
+
+    Raises
+    ------
+    mjilc.ConfigError
+        If the kind is unknown, an option is not used by the preset or is invalid, a preset is given `ilc=` or
+        `friction=`, a composed approach has neither, a part lacks its methods, or `injection` is unknown.
+
+    Examples
+    --------
+    >>> from mjilc import Approach, ConventionalILC
+    >>> a = Approach("parametric", estimations=2)
+    >>> a.name, a.ilc_start, a.estimations
+    ('parametric-2', 2, 2)
+    >>> Approach("conventional", gamma=0.25).gamma
+    0.25
+    >>> Approach(name="mine", ilc=ConventionalILC(T=0.01, cutoff=None)).name
+    'mine'
+    >>> Approach("ilc")  # doctest: +IGNORE_EXCEPTION_DETAIL
+    Traceback (most recent call last):
+    ConfigError: approach kind must be one of (...), got 'ilc'
     """
 
     __slots__ = ("kind", "name", "friction", "ilc", "ilc_start", "injection", "options")

@@ -477,17 +477,65 @@ def run_episodes(
     sensors: Any = None,
     threads: int | None = None,
 ) -> list[Episode | Exception]:
-    """One trial on each of the B `plants`, in lock-step (module docstring): member j is
-    `run_episode(plants[j], references[j], controller=controllers[j], ...)`.
+    """One trial on each of the B `plants`, in lock-step (module docstring).
 
-    Every keyword takes one value for all members or a `list` of B values (a tuple is one value, e.g. the seed
-    (seed, k)). `noises`: explicit measurement noise per member (None: eq. 30 from the variance and the seed).
-    `sensors`: an `mjilc.sensors` sensor per member (None: `GaussianNoise(noise_variance)`); it replaces the
-    member's noise variance, and an encoder's reading q round((x + v)/q) is formed inside every stepper alike.
-    `threads`: MuJoCo's threads (default: the cores). A group of one single-joint member whose plant offers a
-    scalar stepper (`MujocoLanes.scalar`) runs the batch's operations in Python floats (`_scalar_episode`). Returns B entries in order, each the member's
-    `Episode` or, if that member failed (a non-finite state or torque), the exception `run_episode` would have
-    raised. Bad arguments raise `ConfigError` before anything runs.
+    Member j is `run_episode(plants[j], references[j], controller=controllers[j], ...)`. Every keyword takes one
+    value for all members or a `list` of B values (a tuple is one value, e.g. the seed (seed, k)). A group of one
+    single-joint member whose plant offers a scalar stepper (`MujocoLanes.scalar`) runs the batch's operations
+    in Python floats (`_scalar_episode`).
+
+    Parameters
+    ----------
+    plants : sequence of mjilc.core.Plant
+        B >= 1 distinct plant objects (each holds its state).
+    references : mjilc.reference.Reference or list of them
+        One for all, or one per member; r [rad] at the controller's T.
+    controllers : ControllerParams, mjilc.core.Controller or list, default ControllerParams()
+        As `controller` of `run_episode`.
+    feedforwards : mjilc.core.FeedForward, None or list, default None
+        As `feedforward` of `run_episode`.
+    ilc_inputs : numpy.ndarray, None or list, default None
+        u_ilc per member ([rad] or [N m] by the injection).
+    injections : {"reference", "torque"} or list, default "reference"
+        Where u_ilc enters.
+    friction_feedforwards : numpy.ndarray, None or list, default None
+        u_fric per member [N m].
+    noise_variances : float or list, default the paper's (eq. 30)
+        Variance of the measurement noise [rad^2].
+    seeds : int, tuple or list, default 0
+        The noise's seed per member.
+    noises : numpy.ndarray, None or list, default None
+        Explicit measurement noise per member [rad] (None: eq. 30 from the variance and the seed).
+    sensors : mjilc.sensors sensor, None or list, default None
+        A sensor per member (None: `GaussianNoise(noise_variance)`); it replaces the member's noise variance,
+        and an encoder's reading q round((x + v)/q) is formed inside every stepper alike.
+    threads : int or None, default None
+        MuJoCo's threads, >= 1 (None: the cores).
+
+    Returns
+    -------
+    list of Episode or Exception
+        B entries in order, each the member's `Episode` or, if that member failed (a non-finite state or torque),
+        the exception `run_episode` would have raised.
+
+    Raises
+    ------
+    mjilc.ConfigError
+        If an argument is invalid (a list of the wrong length, a plant given twice, a reference at another sample
+        time, ...), before anything runs.
+
+    Examples
+    --------
+    >>> import numpy as np
+    >>> from mjilc import AnalyticJoint, run_episode
+    >>> from mjilc.batch import run_episodes
+    >>> from mjilc.reference import paper
+    >>> ref = paper(0.01, duration=0.5)
+    >>> eps = run_episodes([AnalyticJoint(), AnalyticJoint()], ref, seeds=[0, 1])  # one noise seed each
+    >>> [round(ep.error_norm, 4) for ep in eps]
+    [0.1115, 0.1052]
+    >>> bool(np.array_equal(eps[0].u, run_episode(AnalyticJoint(), ref, seed=0).u))  # member 0 is run_episode
+    True
     """
     plants = list(plants)
     B = len(plants)

@@ -128,9 +128,34 @@ class InverseDynamicsFeedForward:
 
 @dataclass(frozen=True)
 class InertiaFeedForward(InverseDynamicsFeedForward):
-    """Eq. 32, the one-link case of `InverseDynamicsFeedForward` in closed form: M̂ = J* [kg m^2] (a float, or
-    one per joint), ĉ = ĝ = 0, r'' the backward second difference, so u_ff = J*/T^2 (r[n] - 2 r[n-1] + r[n-2]).
-    J = None: the plant's J (`plant.params.J`). No MuJoCo model is compiled; the integral starts at 0."""
+    """Eq. 32, the one-link case of `InverseDynamicsFeedForward` in closed form.
+
+    M̂ = J* [kg m^2] (a float, or one per joint), ĉ = ĝ = 0, r'' the backward second difference, so
+    u_ff = J*/T^2 (r[n] - 2 r[n-1] + r[n-2]). No MuJoCo model is compiled; the integral starts at 0.
+
+    Parameters
+    ----------
+    J : float, sequence of float or None, default None
+        The feed-forward inertia J* [kg m^2], >= 0, one number or one per joint; None takes the plant's J
+        (`plant.params.J`) when `torque` is called.
+
+    Raises
+    ------
+    mjilc.ConfigError
+        From `torque`: if J is None and the plant has no `params.J`, or J* is not finite and >= 0.
+
+    Examples
+    --------
+    >>> from mjilc import InertiaFeedForward
+    >>> from mjilc.reference import paper
+    >>> ref = paper(0.01, duration=0.5)
+    >>> u_ff = InertiaFeedForward(J=0.0094).torque(ref, None)
+    >>> u_ff.shape
+    (50,)
+    >>> r = ref.r  # the closed form at n = 10
+    >>> bool(abs(u_ff[10] - 0.0094 / 0.01**2 * (r[10] - 2 * r[9] + r[8])) < 1e-12)
+    True
+    """
 
     J: Any = None
     gravity_in_feedforward = False

@@ -57,10 +57,13 @@ class ExactJointLanes:
 class Plant(Protocol):
     """What produces the data: n joints driven by torques held constant (zero-order hold) over each `step`.
 
+    A protocol (`typing.Protocol`, checkable with `isinstance`): it takes no parameters itself; a plant class
+    provides these members.
+
     - `n_joints`: n.
-    - `reset(q, qd)`: place the plant at joint angles q and velocities qd (shape (n,); floats for n = 1), with any
-      internal state (a LuGre bristle, a temperature) at its rest value.
-    - `step(torque, duration) -> (q, qd)`: hold `torque` (n,) for `duration` and return the new state.
+    - `reset(q, qd)`: place the plant at joint angles q [rad] and velocities qd [rad/s] (shape (n,); floats for
+      n = 1), with any internal state (a LuGre bristle, a temperature) at its rest value.
+    - `step(torque, duration) -> (q, qd)`: hold `torque` [N m] (n,) for `duration` [s] and return the new state.
     - `state() -> np.ndarray` / `set_state(s)`: the whole state as a flat vector (q, qd, then any internal
       state), for plants whose state is more than (q, qd); `set_state(state())` is a no-op.
     - `begin_trial(k)` (optional): called by the driver (`Learner.run_iteration`) before trial k, for a plant
@@ -73,7 +76,20 @@ class Plant(Protocol):
       the method). A plant offers it only when its `step` is the one the lanes describe (a subclass that
       overrides `step` gets None).
 
-    A plant friction that a plant cannot represent raises `ConfigError` at construction.
+    Raises
+    ------
+    mjilc.ConfigError
+        A plant friction that a plant cannot represent raises it at the plant's construction.
+
+    Examples
+    --------
+    >>> from mjilc import AnalyticJoint, MujocoJoint, Plant
+    >>> isinstance(AnalyticJoint(), Plant), isinstance(MujocoJoint(), Plant)
+    (True, True)
+    >>> plant = AnalyticJoint()
+    >>> plant.reset(0.0, 0.0)
+    >>> plant.step(0.1, 0.01)  # |u| <= f_c = 0.2 N m: the joint stays at rest
+    (0.0, 0.0)
     """
 
     n_joints: int
@@ -92,15 +108,36 @@ class Plant(Protocol):
 class Controller(Protocol):
     """The feedback law at sample time T, as an object with its own filter memory.
 
+    A protocol (`typing.Protocol`, checkable with `isinstance`): it takes no parameters itself; a controller class
+    provides these members.
+
     - `T`: the sample time [s].
     - `reset(n_joints, integral=None)`: clear the memory before a trial; `integral` (shape (n,)) preloads the
       integral part (e.g. with the learner's gravity torque at the start pose), None = zero.
-    - `step(e_c) -> (u_fb, u_I)`: the control error e_c[n] = r_c[n] - y[n] in, the whole feedback output u_fb[n]
-      (integral part included) and its integral part u_I[n] out. A controller without integral action returns
-      u_I = 0. Floats for n = 1, arrays (n,) otherwise.
+    - `step(e_c) -> (u_fb, u_I)`: the control error e_c[n] = r_c[n] - y[n] [rad] in, the whole feedback output
+      u_fb[n] [N m] (integral part included) and its integral part u_I[n] [N m] out. A controller without integral
+      action returns u_I = 0. Floats for n = 1, arrays (n,) otherwise.
 
     The loop measures friction as u_p = u_fb - u_I + u_fric (paper Section 3: u_c - u_I with the friction
     feed-forward applied added back; the inertia feed-forward excluded).
+
+    Examples
+    --------
+    >>> from mjilc import PD, Controller, run_episode, AnalyticJoint
+    >>> from mjilc.reference import paper
+    >>> isinstance(PD(), Controller)
+    True
+    >>> class Proportional:  # a user's controller: u_fb = 5 e_c, no integral part
+    ...     T = 0.01
+    ...     def reset(self, n_joints, integral=None):
+    ...         pass
+    ...     def step(self, e_c):
+    ...         return 5.0 * e_c, 0.0
+    >>> isinstance(Proportional(), Controller)
+    True
+    >>> ep = run_episode(AnalyticJoint(), paper(0.01, duration=0.5), controller=Proportional(), seed=0)
+    >>> ep.u_fb.shape
+    (50,)
     """
 
     T: float
@@ -114,11 +151,28 @@ class Controller(Protocol):
 class FeedForward(Protocol):
     """A model-based feed-forward computed from the reference before the trial.
 
+    A protocol (`typing.Protocol`, checkable with `isinstance`): it takes no parameters itself; a feed-forward
+    class provides these methods.
+
     - `torque(reference, plant) -> u_ff`: shape (N,) for one joint, (N, n) otherwise [N m]. `plant` is given
       for defaults only (eq. 32's J* = the plant's J when none is set); a feed-forward must not read the
       plant's state.
     - `integral_preload(reference, plant) -> (n,) | None`: what to load into a PID's integral at the start of
-      every trial (e.g. the learner's gravity torque at r[0]), None for nothing.
+      every trial [N m] (e.g. the learner's gravity torque at r[0]), None for nothing.
+
+    Examples
+    --------
+    >>> from mjilc import FeedForward, InertiaFeedForward
+    >>> isinstance(InertiaFeedForward(J=0.0094), FeedForward)
+    True
+    >>> import numpy as np
+    >>> class NoFeedForward:  # a user's feed-forward: none at all
+    ...     def torque(self, reference, plant):
+    ...         return np.zeros(reference.r.shape)
+    ...     def integral_preload(self, reference, plant):
+    ...         return None
+    >>> isinstance(NoFeedForward(), FeedForward)
+    True
     """
 
     def torque(self, reference: Any, plant: Any) -> np.ndarray: ...
@@ -128,10 +182,25 @@ class FeedForward(Protocol):
 
 @runtime_checkable
 class ILCUpdate(Protocol):
-    """An ILC law: u_{k+1} = update(u_k, e_k), arrays of shape (N,) or (N, n), u in the units of the approach's
-    injection point ([rad] at the reference, [N m] at the torque), e = r - y [rad].
+    """An ILC law: u_{k+1} = update(u_k, e_k).
 
-    From TOML a class is constructed as `ClassName(**options, T=..., N=..., n_joints=..., model=...)`."""
+    A protocol (`typing.Protocol`, checkable with `isinstance`): it takes no parameters itself; an ILC class
+    provides `update(u_k, e_k)`, arrays of shape (N,) or (N, n), u in the units of the approach's injection point
+    ([rad] at the reference, [N m] at the torque), e = r - y [rad]. From TOML a class is constructed as
+    `ClassName(**options, T=..., N=..., n_joints=..., model=...)`.
+
+    Examples
+    --------
+    >>> import numpy as np
+    >>> from mjilc import ConventionalILC, ILCUpdate
+    >>> isinstance(ConventionalILC(), ILCUpdate)
+    True
+    >>> class PType:  # a user's ILC: u_{k+1} = u_k + 0.5 e_k
+    ...     def update(self, u_k, e_k):
+    ...         return u_k + 0.5 * e_k
+    >>> PType().update(np.zeros(3), np.ones(3))
+    array([0.5, 0.5, 0.5])
+    """
 
     def update(self, u_k: np.ndarray, e_k: np.ndarray) -> np.ndarray: ...
 

@@ -110,11 +110,43 @@ def held_signals():
 
 @dataclass(frozen=True)
 class LearningResult:
-    """What a learner did. Per iteration k = 0 .. iterations_done - 1: `episodes[k]`, `error_norms[k]` =
-    ||r - x_k|| on the noise-free output [rad] (Frobenius over joints), `error_norms_per_joint[k]` (n,),
-    `thetas[k]` (the friction parameters in effect in trial k, or None). `estimates` holds theta after each
-    estimation. `u_ilc`, `u_fric`: the inputs learned for the next trial. `status`: "completed", "diverged" or
-    "interrupted"; `message` says why it stopped."""
+    """What a learner did: its trials, their error norms and the friction parameters, per iteration.
+
+    Per iteration k = 0 .. iterations_done - 1: `episodes[k]`, `error_norms[k]` = ||r - x_k|| on the noise-free
+    output [rad] (Frobenius over joints), `error_norms_per_joint[k]` (n,), `thetas[k]` (the friction parameters
+    in effect in trial k, or None). Built by `learn` and `Learner.result`, not by hand.
+
+    Parameters
+    ----------
+    approach : Approach
+        The approach that learned.
+    episodes : tuple of Episode
+        One per trial.
+    error_norms : numpy.ndarray
+        Shape (iterations_done,) [rad].
+    thetas : tuple
+        The friction parameters in effect in each trial (None without a friction learner).
+    estimates : tuple
+        theta after each estimation.
+    u_ilc : numpy.ndarray
+        The ILC input learned for the next trial, shape (N,) or (N, n) ([rad] or [N m] by the injection).
+    u_fric : numpy.ndarray
+        The friction feed-forward learned for the next trial [N m], shape (N,) or (N, n).
+    status : str
+        "completed", "diverged" or "interrupted".
+    message : str, default ""
+        Why it stopped.
+
+    Examples
+    --------
+    >>> from mjilc import AnalyticJoint, learn
+    >>> from mjilc.reference import paper
+    >>> result = learn("parametric", plant=AnalyticJoint(), reference=paper(0.01, duration=0.5), iterations=2)
+    >>> result.status, result.iterations_done, result.error_norms_per_joint.shape
+    ('completed', 2, (2, 1))
+    >>> result.u_fric.shape
+    (50,)
+    """
 
     approach: Approach
     episodes: tuple[Episode, ...]
@@ -144,7 +176,54 @@ class LearningResult:
 
 
 class Learner:
-    """One approach learning on one plant, a trial at a time (module docstring). Arguments as for `learn`."""
+    """One approach learning on one plant, a trial at a time (module docstring).
+
+    `learn` is `Learner(...)` run for `iterations` trials; a `Learner` lets the caller drive the trials one by one
+    (`run_iteration`) and read the state in between (`k`, `status`, `episodes`, `norms`, `thetas`, `u_ilc`,
+    `u_fric`); `result()` is the `LearningResult` so far.
+
+    Parameters
+    ----------
+    approach : Approach or str
+        The learner, or a preset name (`Approach(name)`).
+    plant : mjilc.core.Plant
+        What produces the data.
+    reference : mjilc.reference.Reference
+        The reference r [rad], sampled at the controller's T.
+    seed : int, default 0
+        The seed of the measurement noise; trial k uses the noise of (seed, k), >= 0.
+    controller : ControllerParams or mjilc.core.Controller, default ControllerParams()
+        As for `run_episode`.
+    feedforward : mjilc.core.FeedForward or None, default None
+        As for `run_episode`.
+    noise_variance : float or sequence of float, default the paper's (eq. 30)
+        Variance of the measurement noise [rad^2], as for `run_episode`.
+    model : object or None, default None
+        The learner's model of the plant (e.g. a `JointParams`); None is the plant's own `params`.
+    divergence_factor : float, default 10.0
+        The run stops with status "diverged" when ||r - x_k|| exceeds this times its iteration-0 value, > 1.
+    sensor : mjilc.sensors sensor or None, default None
+        As for `run_episode`.
+
+    Raises
+    ------
+    mjilc.ConfigError
+        If the approach, the reference, the seed or divergence_factor is invalid, or the ILC cannot be built for
+        this loop; `run_iteration` raises it once the learner has stopped.
+
+    Examples
+    --------
+    >>> import numpy as np
+    >>> from mjilc import AnalyticJoint, Learner
+    >>> from mjilc.reference import paper
+    >>> learner = Learner("parametric", plant=AnalyticJoint(), reference=paper(0.01, duration=0.5), seed=0)
+    >>> episode = learner.run_iteration()  # trial 0, then theta is estimated
+    >>> learner.k, learner.status, round(episode.error_norm, 4)
+    (1, 'running', 0.1115)
+    >>> _ = learner.run_iteration()  # trial 1 with the learned friction feed-forward
+    >>> np.round(learner.result().error_norms, 4)
+    array([0.1115, 0.0366])
+    """
 
     def __init__(self, approach: Approach | str, *, plant: Any, reference: Reference, seed: int = 0,
                  controller: Any = ControllerParams(), feedforward: Any = None,
@@ -448,12 +527,63 @@ def learn(
 ) -> LearningResult:
     """Run `iterations` trials of `approach` on `plant` (an `mjilc.core.Plant`; see the module docstring).
 
-    model: the learner's model of the plant (for model-based ILC such as norm-optimal's lifted G, and what a user
-    ILC class receives as `model=`); default the plant's own parameters, so plant-model mismatch is one argument.
-    controller, feedforward: as for `run_episode`. A run stops early with status "diverged" when ||r - x_k||
-    exceeds `divergence_factor` times its iteration-0 value or becomes non-finite, and with status "interrupted"
-    on SIGINT or SIGTERM; the iterations done are kept. `on_iteration(k, episode)` is called after each trial.
-    sensor: an `mjilc.sensors` sensor (None: `GaussianNoise(noise_variance)`), as for `run_episode`.
+    After trial k the approach's friction learner re-estimates theta if it estimates after k, and its ILC update
+    computes u_{k+1} if k >= `ilc_start`. A run stops early with status "diverged" when ||r - x_k|| exceeds
+    `divergence_factor` times its iteration-0 value or becomes non-finite, and with status "interrupted" on
+    SIGINT or SIGTERM; the iterations done are kept.
+
+    Parameters
+    ----------
+    approach : Approach or str
+        The learner, or a preset name (`Approach(name)`).
+    plant : mjilc.core.Plant
+        What produces the data.
+    reference : mjilc.reference.Reference
+        The reference r [rad], sampled at the controller's T.
+    iterations : int
+        The number of trials, >= 1.
+    seed : int, default 0
+        The seed of the measurement noise (trial k uses (seed, k)), >= 0; a seeded run is deterministic.
+    controller : ControllerParams or mjilc.core.Controller, default ControllerParams()
+        As for `run_episode`.
+    feedforward : mjilc.core.FeedForward or None, default None
+        As for `run_episode`.
+    noise_variance : float or sequence of float, default the paper's (eq. 30)
+        Variance of the measurement noise [rad^2].
+    model : object or None, default None
+        The learner's model of the plant (for model-based ILC such as norm-optimal's lifted G, and what a user
+        ILC class receives as `model=`); default the plant's own parameters, so plant-model mismatch is one
+        argument.
+    divergence_factor : float, default 10.0
+        The divergence threshold relative to the iteration-0 error norm, > 1.
+    on_iteration : callable or None, default None
+        `on_iteration(k, episode)` is called after each trial.
+    sensor : mjilc.sensors sensor or None, default None
+        None: `GaussianNoise(noise_variance)`, as for `run_episode`.
+
+    Returns
+    -------
+    LearningResult
+        The trials, error norms [rad], friction estimates and the inputs learned for the next trial.
+
+    Raises
+    ------
+    mjilc.ConfigError
+        If an argument is invalid (before the first trial).
+
+    Examples
+    --------
+    >>> import numpy as np
+    >>> from mjilc import AnalyticJoint, learn
+    >>> from mjilc.reference import paper
+    >>> result = learn("parametric", plant=AnalyticJoint(), reference=paper(0.01, duration=0.5), iterations=2,
+    ...                seed=0)
+    >>> np.round(result.error_norms, 4)  # ||r - x_k|| [rad]: friction learned after trial 0
+    array([0.1115, 0.0366])
+    >>> learn("parametric", plant=AnalyticJoint(), reference=paper(0.01, duration=0.5),
+    ...       iterations=0)  # doctest: +IGNORE_EXCEPTION_DETAIL
+    Traceback (most recent call last):
+    ConfigError: iterations must be an integer >= 1, got 0
     """
     iterations = _int("iterations", iterations, 1)
     learner = Learner(approach, plant=plant, reference=reference, seed=seed, controller=controller,

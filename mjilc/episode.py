@@ -46,11 +46,52 @@ INJECTIONS: tuple[Injection, ...] = ("reference", "torque")
 class Episode:
     """One trial, sampled at t[n] = n T before u[n] acts. Arrays have shape (N,) for one joint, (N, n) for n.
 
-    t [s] (always (N,)); r reference, x true angle, y measured angle, e = r - y [rad]; velocity true x' [rad/s];
-    u total torque, u_fb feedback output (integral part included), u_I its integral part (0 for a PD),
-    u_ff model-based feed-forward, u_fric friction feed-forward, u_p = u_fb - u_I + u_fric the friction
-    measurement of Section 3 [N m]; u_ilc the ILC input (a position [rad] for reference injection, a torque
-    [N m] for torque injection).
+    e = r - y, u = u_fb + u_ff + u_fric (+ u_ilc for torque injection), u_p = u_fb - u_I + u_fric (the friction
+    measurement of Section 3). Built by `run_episode` (`Episode.assemble`), every array read-only.
+
+    Parameters
+    ----------
+    t : numpy.ndarray
+        Sample times [s], always shape (N,).
+    r : numpy.ndarray
+        The reference [rad].
+    x : numpy.ndarray
+        The true angle [rad].
+    y : numpy.ndarray
+        The measured angle [rad].
+    e : numpy.ndarray
+        The error r - y [rad].
+    velocity : numpy.ndarray
+        The true velocity x' [rad/s].
+    u : numpy.ndarray
+        The total torque [N m].
+    u_fb : numpy.ndarray
+        The feedback output, integral part included [N m].
+    u_ff : numpy.ndarray
+        The model-based feed-forward [N m].
+    u_fric : numpy.ndarray
+        The friction feed-forward [N m].
+    u_ilc : numpy.ndarray
+        The ILC input: a position [rad] for reference injection, a torque [N m] for torque injection.
+    u_I : numpy.ndarray
+        The integral part of u_fb [N m] (0 for a PD).
+    u_p : numpy.ndarray
+        u_fb - u_I + u_fric, the friction measurement of Section 3 [N m].
+    injection : {"reference", "torque"}, default "reference"
+        Where u_ilc entered.
+
+    Examples
+    --------
+    >>> import numpy as np
+    >>> from mjilc import AnalyticJoint, run_episode
+    >>> from mjilc.reference import paper
+    >>> ep = run_episode(AnalyticJoint(), paper(0.01, duration=0.5), seed=0)
+    >>> ep.N, ep.T, ep.n_joints, ep.as_2d("u").shape
+    (50, 0.01, 1, (50, 1))
+    >>> bool(np.array_equal(ep.e, ep.r - ep.y)), bool(np.array_equal(ep.u_p, ep.u_fb - ep.u_I + ep.u_fric))
+    (True, True)
+    >>> round(ep.error_norm, 4)  # ||r - x|| [rad], the paper's Fig. 4 metric
+    0.1115
     """
 
     t: np.ndarray

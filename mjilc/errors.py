@@ -18,7 +18,27 @@ from typing import Any
 
 
 class ConfigError(ValueError):
-    """Invalid parameter, configuration, argument or input file. The message is one line."""
+    """Invalid parameter, configuration, argument or input file. The message is one line.
+
+    A `ValueError`, raised before anything runs: the message names the offending value and the fix, and the CLI
+    prints it as one line and exits with status 2 (module docstring).
+
+    Parameters
+    ----------
+    message : str
+        The one-line explanation: which value is wrong, what it was, and what to give instead.
+
+    Examples
+    --------
+    >>> from mjilc import ConfigError, JointParams
+    >>> try:
+    ...     JointParams(J=-1.0)
+    ... except ConfigError as e:
+    ...     print(e)
+    J must be > 0, got -1.0 kg m^2; use the joint's inertia about its axis
+    >>> issubclass(ConfigError, ValueError)
+    True
+    """
 
 
 class PluginError(ConfigError):

@@ -46,7 +46,33 @@ def _per_joint(name: str, value: float | tuple[float, ...], n: int) -> float | n
 
 
 class PD:
-    """The discrete PD of eq. 31 (module docstring). kp [N m/rad], kd [N m s/rad], T [s]."""
+    """The discrete PD of eq. 31 (module docstring): u_fb[n] = K_P e_c[n] + (K_D/T)(e_c[n] - e_c[n-1]).
+
+    Parameters
+    ----------
+    kp : float or sequence of float, default 12.7
+        Proportional gain K_P [N m/rad], one number or one per joint.
+    kd : float or sequence of float, default 0.4
+        Derivative gain K_D [N m s/rad], one number or one per joint.
+    T : float, default 0.01
+        Sample time [s], > 0.
+
+    Raises
+    ------
+    mjilc.ConfigError
+        If a gain is not finite, T <= 0, or per-joint gains have different lengths.
+
+    Examples
+    --------
+    >>> from mjilc import PD
+    >>> pd = PD(kp=2.0, kd=0.1, T=0.01)
+    >>> pd.reset(1)  # one joint, e_c[-1] = 0
+    >>> u_fb, u_I = pd.step(0.01)  # 2.0 * 0.01 + (0.1/0.01) * 0.01
+    >>> round(u_fb, 6), u_I
+    (0.12, 0.0)
+    >>> round(pd.step(0.01)[0], 6)  # the derivative part is gone once e_c is constant
+    0.02
+    """
 
     def __init__(self, kp: Any = PAPER_KP, kd: Any = PAPER_KD, T: float = PAPER_T):
         self.kp = _gains("kp", kp, "N m/rad")
@@ -85,8 +111,39 @@ class PD:
 class PID(PD):
     """The PD plus a backward-Euler integral part u_I, recorded by the loop (module docstring).
 
-    ki [N m/(rad s)]. `reset(n, integral)` preloads u_I[-1] (e.g. the learner's gravity torque at the start pose,
-    so that each trial starts at rest in the same state)."""
+    u_I[n] = u_I[n-1] + K_I T e_c[n];  u_fb[n] = K_P e_c[n] + (K_D/T)(e_c[n] - e_c[n-1]) + u_I[n].
+    `reset(n, integral)` preloads u_I[-1] (e.g. the learner's gravity torque at the start pose, so that each trial
+    starts at rest in the same state).
+
+    Parameters
+    ----------
+    kp : float or sequence of float, default 12.7
+        Proportional gain K_P [N m/rad], one number or one per joint.
+    kd : float or sequence of float, default 0.4
+        Derivative gain K_D [N m s/rad], one number or one per joint.
+    ki : float or sequence of float, default 0.0
+        Integral gain K_I [N m/(rad s)], one number or one per joint.
+    T : float, default 0.01
+        Sample time [s], > 0.
+
+    Raises
+    ------
+    mjilc.ConfigError
+        If a gain is not finite, T <= 0, per-joint gains have different lengths, or (in `reset`) the integral
+        preload is not n finite values.
+
+    Examples
+    --------
+    >>> from mjilc import PID
+    >>> pid = PID(kp=2.0, kd=0.1, ki=1.0, T=0.01)
+    >>> pid.reset(1)
+    >>> u_fb, u_I = pid.step(0.01)  # u_I = 1.0 * 0.01 * 0.01
+    >>> round(u_fb, 6), round(u_I, 6)
+    (0.1201, 0.0001)
+    >>> pid.reset(1, integral=[0.5])  # preload u_I[-1] = 0.5 N m
+    >>> round(pid.step(0.0)[1], 6)
+    0.5
+    """
 
     def __init__(self, kp: Any = PAPER_KP, kd: Any = PAPER_KD, ki: Any = 0.0,
                  T: float = PAPER_T):

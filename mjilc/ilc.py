@@ -51,6 +51,35 @@ class ConventionalILC:
     phase, and ||Q||_2 <= max|H|^2 = 1 (no padding: the padded `sosfiltfilt`/`filtfilt` is not H'H and has
     ||Q||_2 ~ 2, docs/lifted-model.md). Its frequency response is |H(e^{iwT})|^2. `cutoff=None` means Q = 1.
     Convergence (friction-free): rho(Q(I - L T_u)) < 1; eq. 4: |Q||1 - L T_u| < 1 for all w.
+
+    Parameters
+    ----------
+    T : float, default 0.01
+        Sample time [s], > 0.
+    cutoff : float or None, default 15.0
+        Q's cut-off [rad/s], 0 < cutoff < pi/T; None means no filter (Q = 1).
+    order : int, default 2
+        The Butterworth order, 1..12.
+    gamma : float, default 0.5
+        The learning gain, in [u]/[e] (1 for reference injection, [N m/rad] for torque injection).
+    delta : int, default 2
+        The lead [samples], >= 0 (and < N, `check_length`).
+
+    Raises
+    ------
+    mjilc.ConfigError
+        If T <= 0, the cut-off is not in (0, pi/T), the order is not an integer in 1..12, gamma is not finite or
+        delta is not an integer >= 0.
+
+    Examples
+    --------
+    >>> import numpy as np
+    >>> from mjilc import ConventionalILC
+    >>> ilc = ConventionalILC(T=0.01, cutoff=None, gamma=0.5, delta=2)  # Q = 1: u_{k+1} = u_k + 0.5 e_k(n + 2)
+    >>> ilc.update(np.zeros(5), np.arange(5.0))
+    array([1. , 1.5, 2. , 0. , 0. ])
+    >>> ConventionalILC(T=0.01).update(np.zeros(50), np.ones(50)).shape  # with the 15 rad/s low-pass
+    (50,)
     """
 
     T: float = 0.01  # sample time [s]
@@ -391,6 +420,44 @@ class NormOptimalILC:
     Cost: construction O(tail) Python steps, update O(N) with O(N/64 + tail) Python steps; memory O(N).
     `G` is then formed lazily on first access (and refused above N = DENSE_MAX_N, 2 GiB), as is the dense
     factorisation behind `error_map`; `apply_G(v)` computes G v in O(N) for any N.
+
+    Parameters
+    ----------
+    G : numpy.ndarray
+        The lifted model, a finite square (N, N) matrix from the ILC input (units [u]) to the output [rad].
+    Q : float or numpy.ndarray, default 1.0
+        The error weight q, a scalar (times identity) >= 0 or a symmetric (N, N) matrix [1/rad^2].
+    R1 : float or numpy.ndarray, default 0.0
+        The input weight r1 (forgetting), likewise [1/[u]^2].
+    R2 : float or numpy.ndarray, default 0.0
+        The input-change weight r2 (learning speed), likewise [1/[u]^2].
+
+    Raises
+    ------
+    mjilc.ConfigError
+        If G is not a finite square matrix, or a weight is negative, not finite, not symmetric or of the wrong
+        shape; `update` raises it for u_k, e_k of the wrong shape.
+
+    Examples
+    --------
+    With G = g I the update is closed form, u_{k+1} = u_k + q g e_k / (q g^2 + r2) for R1 = 0:
+
+    >>> import numpy as np
+    >>> from mjilc import NormOptimalILC
+    >>> NormOptimalILC(0.5 * np.eye(3)).update(np.zeros(3), np.ones(3))  # r2 = 0: the inverse, e / g
+    array([2., 2., 2.])
+    >>> NormOptimalILC(0.5 * np.eye(3), R2=0.25).update(np.zeros(3), np.ones(3))  # 0.5 / (0.25 + 0.25)
+    array([1., 1., 1.])
+
+    The paper's PD loop (`from_loop`, N = 50 samples): the riccati and the dense solvers agree to rounding.
+
+    >>> riccati = NormOptimalILC.from_loop(50, R2=10.0)
+    >>> dense = NormOptimalILC.from_loop(50, R2=10.0, solver="dense")
+    >>> riccati.solver, dense.solver
+    ('riccati', 'dense')
+    >>> e = np.sin(np.arange(50) / 8.0)
+    >>> bool(np.abs(riccati.update(np.zeros(50), e) - dense.update(np.zeros(50), e)).max() < 1e-12)
+    True
     """
 
     def __init__(self, G: np.ndarray, Q=1.0, R1=0.0, R2=0.0) -> None:

@@ -49,17 +49,65 @@ def run_episode(
     friction_torque: np.ndarray | None = None,
     sensor: Any = None,
 ) -> Episode:
-    """Run one trial of `reference` on `plant` (an `mjilc.core.Plant`) in closed loop (equations: `mjilc.episode`):
-    `run_episodes([plant], [reference], ...)[0]`, raising the member's exception if it failed.
+    """Run one trial of `reference` on `plant` (an `mjilc.core.Plant`) in closed loop (equations: `mjilc.episode`).
 
-    controller: a `ControllerParams` (the paper's PD, a PID if ki > 0, with eq. 32 unless `feedforward` is given)
-    or an `mjilc.core.Controller`; feedforward: an `mjilc.core.FeedForward` (default: eq. 32 with J* = `J_ff` or
-    the plant's J for one joint, none for several). ilc_input: u_ilc, entering at the reference of the
-    controller (`injection="reference"`, [rad]) or added to the torque (`"torque"`, [N m]).
-    friction_feedforward: u_fric [N m] (`friction_torque` is its former name, still accepted).
-    Signals have shape (N,) for one joint, (N, n) for n. The noise is `measurement_noise(N, noise_variance, seed, n)`
-    unless an explicit `noise` is given. sensor: an `mjilc.sensors` sensor (None: `GaussianNoise(noise_variance)`,
-    eq. 30), replacing `noise_variance`; an encoder quantises the reading on every plant alike (docs/sensors.md).
+    It is `run_episodes([plant], [reference], ...)[0]`, raising the member's exception if it failed. The loop at
+    sample n: y[n] = x[n] + v[n], e_c[n] = r[n] (+ u_ilc[n] for reference injection) - y[n], u[n] = u_fb[n] +
+    u_ff[n] + u_fric[n] (+ u_ilc[n] for torque injection), held over [nT, (n+1)T).
+
+    Parameters
+    ----------
+    plant : mjilc.core.Plant
+        What produces the data; reset to the reference's start at rest before the trial.
+    reference : mjilc.reference.Reference
+        r [rad] and r' [rad/s], N samples at the controller's T.
+    controller : ControllerParams or mjilc.core.Controller, default ControllerParams()
+        A `ControllerParams` (the paper's PD, a PID if ki > 0, with eq. 32 unless `feedforward` is given) or an
+        `mjilc.core.Controller`.
+    feedforward : mjilc.core.FeedForward or None, default None
+        Default: eq. 32 with J* = `J_ff` or the plant's J for one joint, none for several.
+    ilc_input : numpy.ndarray or None, default None
+        u_ilc, shape (N,) or (N, n), entering at the reference of the controller (`injection="reference"`, [rad])
+        or added to the torque (`"torque"`, [N m]); None is zero.
+    injection : {"reference", "torque"}, default "reference"
+        Where `ilc_input` enters.
+    friction_feedforward : numpy.ndarray or None, default None
+        u_fric [N m], shape (N,) or (N, n); None is zero.
+    noise_variance : float or sequence of float, default the paper's (eq. 30)
+        Variance of the measurement noise [rad^2], one value or one per joint.
+    seed : int, tuple of int or numpy.random.SeedSequence, default 0
+        The noise's seed: `measurement_noise(N, noise_variance, seed, n)`; the same seed gives the same trial.
+    noise : numpy.ndarray or None, default None
+        An explicit measurement noise v [rad], shape (N,) or (N, n), instead of the seeded one.
+    friction_torque : numpy.ndarray or None, default None
+        The former name of `friction_feedforward`, still accepted (not both).
+    sensor : mjilc.sensors sensor or None, default None
+        None: `GaussianNoise(noise_variance)`, eq. 30, replacing `noise_variance`; an encoder quantises the
+        reading on every plant alike (docs/sensors.md).
+
+    Returns
+    -------
+    Episode
+        The trial; signals have shape (N,) for one joint, (N, n) for n.
+
+    Raises
+    ------
+    mjilc.ConfigError
+        If an argument is invalid (wrong shape, non-finite, a reference at another sample time), before the trial.
+    mjilc.errors.SimulationError
+        If the simulation cannot be trusted (a non-finite state or torque).
+
+    Examples
+    --------
+    >>> import numpy as np
+    >>> from mjilc import AnalyticJoint, run_episode
+    >>> from mjilc.reference import paper
+    >>> ep = run_episode(AnalyticJoint(), paper(0.01, duration=0.5), seed=0)  # the paper's PD + eq. 32
+    >>> ep.N, ep.u.shape, round(ep.error_norm, 4)
+    (50, (50,), 0.1115)
+    >>> again = run_episode(AnalyticJoint(), paper(0.01, duration=0.5), seed=0)
+    >>> bool(np.array_equal(again.y, ep.y))  # seeded: the same trial to the bit
+    True
     """
     if friction_torque is not None:
         require(friction_feedforward is None, "give friction_feedforward or its former name friction_torque, not both")

@@ -20,6 +20,28 @@ class JointParams:
     """Rigid revolute joint with Coulomb and viscous friction (paper eq. 28-29, values of Section 6).
 
     J x'' = u - f_c sign(x') - f_v x'  while x' != 0;  x'' = 0 while x' = 0 and |u| <= f_c.
+
+    Parameters
+    ----------
+    J : float, default 0.0094
+        Inertia about the axis [kg m^2], > 0.
+    fc : float, default 0.2
+        Coulomb friction f_c [N m], >= 0.
+    fv : float, default 0.01
+        Viscous friction f_v [N m s/rad], >= 0.
+
+    Raises
+    ------
+    mjilc.ConfigError
+        If a value is not a finite number, J <= 0, fc < 0 or fv < 0.
+
+    Examples
+    --------
+    >>> from mjilc import JointParams
+    >>> JointParams()
+    JointParams(J=0.0094, fc=0.2, fv=0.01)
+    >>> JointParams(fc=0.0).fc  # a frictionless joint
+    0.0
     """
 
     J: float = 0.0094  # inertia about the axis [kg m^2]
@@ -57,22 +79,56 @@ def _floats(name: str, value: Any) -> tuple[float, ...] | None:
 
 @dataclass(frozen=True)
 class ControllerDesign:
-    """The feedback controller of any robot: a discrete PID at sample time T (the paper's PD of eq. 31 is
-    ki = 0), the feed-forward inertia of eq. 32, and, for gains chosen by a design rule, how they were chosen.
+    """The feedback controller of any robot: a discrete PID at sample time T (the paper's PD of eq. 31 is ki = 0).
+
+    It also holds the feed-forward inertia of eq. 32 and, for gains chosen by a design rule, how they were chosen.
 
     F(z) = K_P + (K_D/T)(z - 1)/z (+ K_I T z/(z - 1)) on the control error, per joint (`mjilc.controllers`);
     F_f(z) = J*(z - 1)^2/(T^2 z^2) on the reference for the single joint (eq. 32).
-
-    kp [N m/rad], kd [N m s/rad], ki [N m/(rad s)]: a number (the same for every joint) or one per joint.
-    T [s]. `J_ff` is J* [kg m^2] of eq. 32; None means "equal to the plant's J".
-    inertia, bandwidth, damping_ratio, spectral_radius: the design rule's m_j = M̂(q0)_jj [kg m^2], w_j [rad/s],
-    zeta_j and the spectral radius of the sampled linearised loop (`mjilc.arm_control.design_pid`, docs/arm.md);
-    None for gains given directly (the paper's).
 
     `controller()` is the `PD` when ki is the number 0 (the paper's loop) and a `PID` otherwise (per-joint gains
     are always a PID, whose integral part can be preloaded with the gravity torque). The positional order
     (kp, kd, T, J_ff, ki) is that of the former `ControllerParams`; `ControllerParams` and
     `mjilc.arm_control.PIDDesign` are this class under their former names.
+
+    Parameters
+    ----------
+    kp : float or tuple of float, default 12.7
+        Proportional gain K_P [N m/rad]: a number (the same for every joint) or one per joint.
+    kd : float or tuple of float, default 0.4
+        Derivative gain K_D [N m s/rad], a number or one per joint.
+    T : float, default 0.01
+        Sample time [s], > 0.
+    J_ff : float or None, default None
+        J* of eq. 32 [kg m^2], >= 0; None means "equal to the plant's J".
+    ki : float or tuple of float, default 0.0
+        Integral gain K_I [N m/(rad s)], >= 0, a number or one per joint; 0 is the paper's PD.
+    inertia : tuple of float or None, default None
+        Design rule: m_j = M̂(q0)_jj [kg m^2] (`mjilc.arm_control.design_pid`, docs/arm.md); None for gains given
+        directly (the paper's).
+    bandwidth : tuple of float or None, default None
+        Design rule: w_j [rad/s].
+    damping_ratio : tuple of float or None, default None
+        Design rule: zeta_j [-].
+    spectral_radius : float or None, default None
+        Design rule: the spectral radius of the sampled linearised loop [-].
+
+    Raises
+    ------
+    mjilc.ConfigError
+        If a gain is not finite (ki negative), T <= 0, J_ff < 0, or per-joint gains have different lengths.
+
+    Examples
+    --------
+    >>> from mjilc import ControllerParams
+    >>> c = ControllerParams()  # the paper's PD at T = 0.01 s
+    >>> c.kp, c.kd, c.T, type(c.controller()).__name__
+    (12.7, 0.4, 0.01, 'PD')
+    >>> type(ControllerParams(ki=1.0).controller()).__name__
+    'PID'
+    >>> ControllerParams(T=0.0)  # doctest: +IGNORE_EXCEPTION_DETAIL
+    Traceback (most recent call last):
+    ConfigError: T must be > 0, got 0.0 s; the paper's loop runs at T = 0.01 s
     """
 
     kp: float | tuple[float, ...] = PAPER_KP  # proportional gain K_P [N m/rad]

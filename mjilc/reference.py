@@ -106,7 +106,40 @@ def paper(T: float = 0.01, *, amplitude: Any = 1.0, period: float = 2.0, duratio
 
     Per joint when `amplitude` or `start` is a sequence (one value per joint, the other broadcast): r_j = q0_j +
     A_j (1 - cos 2 pi t/P) / 2, shape (N, n), what the arm's `cosine_reference` builds (the same doubles: the
-    halving is exact, so (A/2) x and (A x)/2 agree to the bit)."""
+    halving is exact, so (A/2) x and (A x)/2 agree to the bit).
+
+    Parameters
+    ----------
+    T : float, default 0.01
+        Sample time [s], > 0.
+    amplitude : float or sequence of float, default 1.0
+        A [rad], one value or one per joint.
+    period : float, default 2.0
+        P [s], > 0.
+    duration : float, default 4.0
+        The trial length [s]; N = duration / T samples, t[n] = n T.
+    start : float or sequence of float, default 0.0
+        q0 [rad], one value or one per joint.
+
+    Returns
+    -------
+    mjilc.reference.Reference
+        r [rad] and r' [rad/s] at t = 0, T, ..., (N-1) T, shape (N,) or (N, n).
+
+    Raises
+    ------
+    mjilc.ConfigError
+        If T, period or duration is not positive and finite, or an amplitude or start is not finite.
+
+    Examples
+    --------
+    >>> from mjilc.reference import paper
+    >>> ref = paper(0.01, duration=0.5)
+    >>> ref.N, ref.T, ref.r.shape, round(float(ref.r[-1]), 4)  # r(0.49 s) = (1 - cos(0.49 pi)) / 2
+    (50, 0.01, (50,), 0.4843)
+    >>> paper(0.01, amplitude=[1.0, 0.5], duration=0.5).r.shape  # two joints
+    (50, 2)
+    """
     T = finite("T", T, "s")
     require(T > 0, f"T must be > 0, got {T!r} s")
     P = finite("period", period, "s")

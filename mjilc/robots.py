@@ -157,12 +157,46 @@ class Robot:
 
     The one description of what is simulated, for any n: `single_joint(J, friction)` is the paper's joint (one
     link), `puma560()` and `two_link()` the arms (`ArmParams` is this class's former name, kept as an alias).
-    name: "single_joint", "puma560", "two_link" or your own. links, drives: one per joint. tool: the tool frame's origin [m] in the
-    last DH frame (its axes are that frame's). poses: named joint vectors [rad]. gravity [m/s^2] along -z of
-    the world. base_tilt [rad]: the DH base frame is the world frame turned by this angle about world x.
-    sensor: what its joints' sensors read (`mjilc.sensors`: `GaussianNoise`, eq. 30, or `Encoder`, one value or
-    one per joint), an experiment's default measurement (docs/sensors.md); the PUMA 560's encoders by default
-    on `puma560()`, the paper's noise on the others.
+
+    Parameters
+    ----------
+    name : str
+        "single_joint", "puma560", "two_link" or your own.
+    links : tuple of Link
+        One per joint: the DH row (d [m], a [m], alpha [rad]) and the mass properties; each link's inertia must
+        be physically consistent (A + B >= C).
+    drives : tuple of Drive
+        One per joint: the armature [kg m^2], the friction law (`PlantFriction`) and the joint limits [rad].
+    tool : tuple of 3 float, default (0, 0, 0)
+        The tool frame's origin [m] in the last DH frame (its axes are that frame's).
+    poses : dict, default {}
+        Named joint vectors [rad], n values each.
+    gravity : float, default 9.81
+        Gravity [m/s^2] along -z of the world.
+    base_tilt : float, default 0.0
+        The DH base frame is the world frame turned by this angle [rad] about world x.
+    sensor : mjilc.sensors sensor, default GaussianNoise()
+        What its joints' sensors read (`mjilc.sensors`: `GaussianNoise`, eq. 30, or `Encoder`, one value or
+        one per joint), an experiment's default measurement (docs/sensors.md); the PUMA 560's encoders by default
+        on `puma560()`, the paper's noise on the others.
+
+    Raises
+    ------
+    mjilc.ConfigError
+        If links and drives differ in number or are of the wrong type, a link's inertia is inconsistent, a value
+        is not finite, a pose has the wrong length, or the sensor is invalid; `pose(name)` raises it for an
+        unknown pose.
+
+    Examples
+    --------
+    >>> from mjilc import Robot, single_joint
+    >>> joint = single_joint()
+    >>> mine = Robot(name="mine", links=joint.links, drives=joint.drives, gravity=0.0)
+    >>> mine.n_joints, mine.joint_params
+    (1, JointParams(J=0.0094, fc=0.2, fv=0.01))
+    >>> Robot(name="broken", links=joint.links, drives=())  # doctest: +IGNORE_EXCEPTION_DETAIL
+    Traceback (most recent call last):
+    ConfigError: an arm needs one drive per link, got 1 links and 0 drives
     """
 
     name: str
@@ -296,10 +330,40 @@ ArmParams = Robot  # the former name (an arm's table), kept for old callers
 
 def single_joint(J: float = JointParams.J, friction: PlantFriction | None = None,
                  sensor: Sensor = GaussianNoise()) -> Robot:
-    """The paper's joint (eq. 28-29, Section 6) as a one-link robot: a body of inertia J [kg m^2] about the
-    vertical hinge axis (mass 1 kg on the axis, diagonal inertia (J, J, J), as assets/robot_joint.xml), no
-    armature, no gravity, and `friction` (default `Coulomb()`, the paper's f_c and f_v) as its drive's law.
-    `single_joint(J, friction).joint_params` is `JointParams(J, fc, fv)`; sensor: eq. 30's noise by default."""
+    """The paper's joint (eq. 28-29, Section 6) as a one-link robot.
+
+    A body of inertia J [kg m^2] about the vertical hinge axis (mass 1 kg on the axis, diagonal inertia
+    (J, J, J), as assets/robot_joint.xml), no armature, no gravity, and `friction` as its drive's law.
+    `single_joint(J, friction).joint_params` is `JointParams(J, fc, fv)`.
+
+    Parameters
+    ----------
+    J : float, default 0.0094
+        Inertia about the axis [kg m^2], > 0.
+    friction : PlantFriction or None, default None
+        The joint's friction law; None is `Coulomb()`, the paper's f_c = 0.2 N m and f_v = 0.01 N m s/rad.
+    sensor : mjilc.sensors sensor, default GaussianNoise()
+        What the joint's sensor reads; eq. 30's noise by default.
+
+    Returns
+    -------
+    Robot
+        name "single_joint", one link and drive, gravity 0, pose "zero".
+
+    Raises
+    ------
+    mjilc.ConfigError
+        If J is not finite and > 0.
+
+    Examples
+    --------
+    >>> from mjilc import Stribeck, single_joint
+    >>> single_joint().joint_params
+    JointParams(J=0.0094, fc=0.2, fv=0.01)
+    >>> joint = single_joint(0.02, Stribeck(fc=0.1, fs=0.15))
+    >>> joint.n_joints, joint.gravity, joint.joint_params  # f_c, f_v: the Coulomb-viscous summary
+    (1, 0.0, JointParams(J=0.02, fc=0.1, fv=0.01))
+    """
     J = finite("J", J, "kg m^2")
     require(J > 0, f"J must be > 0, got {J!r} kg m^2; use the joint's inertia about its axis")
     law = Coulomb() if friction is None else friction
@@ -373,9 +437,26 @@ PUMA560_HOLDING_TORQUE_DIGITS = 6  # significant figures quoted in the source
 
 
 def puma560() -> Robot:
-    """The PUMA 560 (consistent inertias, link 1 massless as published, tool 0.1 m along z6), its joints read by
-    their encoders (`mjilc.sensors.puma560_encoders`: the published counts per degree, a Gaussian part of
-    `PUMA560_NOISE_COUNTS` counts; docs/sensors.md)."""
+    """The PUMA 560: six joints, consistent inertias, link 1 massless as published, tool 0.1 m along z6.
+
+    Its joints are read by their encoders (`mjilc.sensors.puma560_encoders`: the published counts per degree, a
+    Gaussian part of `PUMA560_NOISE_COUNTS` counts; docs/sensors.md). Takes no parameters.
+
+    Returns
+    -------
+    Robot
+        name "puma560", 6 links and drives (friction from the published tables), poses "qz", "qr", "qs",
+        "qn" [rad], gravity 9.81 m/s^2.
+
+    Examples
+    --------
+    >>> from mjilc import puma560
+    >>> arm = puma560()
+    >>> arm.name, arm.n_joints, arm.tool, arm.limits.shape
+    ('puma560', 6, (0.0, 0.0, 0.1), (6, 2))
+    >>> sorted(arm.poses), type(arm.sensor).__name__
+    (['qn', 'qr', 'qs', 'qz'], 'Encoder')
+    """
     return Robot(name="puma560", links=PUMA560_LINKS, drives=tuple(m.drive() for m in PUMA560_MOTORS),
                  tool=(0.0, 0.0, 0.1), poses=PUMA560_POSES, sensor=puma560_encoders())
 
@@ -467,6 +548,29 @@ class TwoLinkParams:
 
 
 def two_link() -> Robot:
+    """The textbook two-link planar arm (Spong et al.) with its default parameters, as a `Robot`.
+
+    Two uniform rods in the vertical x-z plane (`TwoLinkParams()`: l1 = 0.5 m, l2 = 0.4 m, m1 = 2 kg,
+    m2 = 1.5 kg, armature (0.05, 0.02) kg m^2, viscous (0.2, 0.1) N m s/rad, Coulomb f_c+ (0.8, 0.5) N m and
+    f_c- (0.6, 0.3) N m), both joints about the base's -y axis, so q1 is link 1's angle up from +x and q2 link 2's
+    relative to link 1; `TwoLinkParams(...).arm()` builds other sizes. Takes no parameters.
+
+    Returns
+    -------
+    Robot
+        name "two_link", 2 links and drives, gravity 9.81 m/s^2, the DH base turned by pi/2 about x, poses
+        "down", "horizontal" and "up" [rad].
+
+    Examples
+    --------
+    >>> import numpy as np
+    >>> from mjilc import two_link
+    >>> arm = two_link()
+    >>> arm.name, arm.n_joints, sorted(arm.poses)
+    ('two_link', 2, ['down', 'horizontal', 'up'])
+    >>> arm.fc_pos, arm.fc_neg  # the Coulomb levels [N m] per joint
+    (array([0.8, 0.5]), array([0.6, 0.3]))
+    """
     return TwoLinkParams().arm()
 
 

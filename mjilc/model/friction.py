@@ -50,7 +50,24 @@ def _scalar_or_array(v, out: np.ndarray):
 
 
 class PlantFriction(abc.ABC):
-    """The friction of a plant: tau_F(v) [N m] at v [rad/s] and the breakaway levels at rest [N m]."""
+    """The friction of a plant: tau_F(v) [N m] at v [rad/s] and the breakaway levels at rest [N m].
+
+    An abstract base (`abc.ABC`): it takes no parameters itself; its subclasses (`Coulomb`, `Stribeck`,
+    `AsymmetricCoulomb`, `LuGre`) are frozen dataclasses whose fields are the law's parameters, and they provide
+    `torque(v)`, `breakaway(direction)`, `branch(direction)` and `joint_params(J)`. The sign convention:
+    J x'' = u - tau_F(x').
+
+    Examples
+    --------
+    >>> from mjilc import Coulomb, PlantFriction
+    >>> law = Coulomb(fc=0.2, fv=0.01)
+    >>> isinstance(law, PlantFriction)
+    True
+    >>> law.sticks(0.15), law.sticks(0.25)  # inside / outside the breakaway band [-0.2, 0.2] N m
+    (True, False)
+    >>> law.describe()
+    {'kind': 'coulomb', 'fc': 0.2, 'fv': 0.01}
+    """
 
     kind: ClassVar[str]
     fv: float
@@ -93,7 +110,29 @@ _FV_WHY = "viscous friction is dissipative"
 
 @dataclass(frozen=True)
 class Coulomb(PlantFriction):
-    """Coulomb and viscous friction (paper eq. 28-29): tau_F = f_c sign(v) + f_v v; stuck while |u| <= f_c."""
+    """Coulomb and viscous friction (paper eq. 28-29): tau_F = f_c sign(v) + f_v v; stuck while |u| <= f_c.
+
+    Parameters
+    ----------
+    fc : float, default 0.2
+        Coulomb friction f_c [N m], >= 0 (the paper's, typed once in `JointParams`).
+    fv : float, default 0.01
+        Viscous friction f_v [N m s/rad], >= 0.
+
+    Raises
+    ------
+    mjilc.ConfigError
+        If fc or fv is negative or not finite.
+
+    Examples
+    --------
+    >>> import numpy as np
+    >>> from mjilc import Coulomb
+    >>> Coulomb().torque(np.array([-1.0, 0.0, 1.0]))  # -f_c - f_v, 0 (sign(0) = 0), f_c + f_v [N m]
+    array([-0.21,  0.  ,  0.21])
+    >>> Coulomb(fc=0.3).breakaway(+1)
+    0.3
+    """
 
     kind: ClassVar[str] = "coulomb"
     fc: float = JointParams.fc  # Coulomb friction f_c [N m] (the paper's, typed once in `JointParams`)
@@ -147,11 +186,36 @@ class Coulomb(PlantFriction):
 
 @dataclass(frozen=True)
 class Stribeck(PlantFriction):
-    """Static friction with the Stribeck effect (paper eq. 6, the static LuGre model):
+    """Static friction with the Stribeck effect (paper eq. 6, the static LuGre model).
 
     tau_F(v) = (f_c + (f_s - f_c) e^{-(v/v_s)^2}) sign(v) + f_v v,
 
     stuck at rest while |u| <= f_s (the breakaway level), f_s >= f_c. f_s = f_c is Coulomb friction.
+
+    Parameters
+    ----------
+    fc : float, default 0.2
+        Coulomb (kinetic) friction f_c [N m], >= 0.
+    fs : float, default 0.3
+        Static (breakaway) friction f_s [N m], >= fc.
+    vs : float, default 0.1
+        Stribeck velocity v_s [rad/s], > 0.
+    fv : float, default 0.01
+        Viscous friction f_v [N m s/rad], >= 0.
+
+    Raises
+    ------
+    mjilc.ConfigError
+        If a value is not finite, fc or fv is negative, fs < fc or vs <= 0.
+
+    Examples
+    --------
+    >>> from mjilc import Stribeck
+    >>> law = Stribeck()
+    >>> round(law.torque(0.1), 4)  # (0.2 + 0.1 e^{-1}) + 0.01 * 0.1
+    0.2378
+    >>> law.breakaway(+1), law.level(0.0)  # f_s at rest
+    (0.3, 0.3)
     """
 
     kind: ClassVar[str] = "stribeck"
@@ -200,6 +264,31 @@ class AsymmetricCoulomb(PlantFriction):
     At rest the joint breaks away positive only if u > f_c+ and negative only if u < -f_c-. Equivalently:
     symmetric Coulomb friction of level (f_c+ + f_c-)/2 plus a constant torque (f_c+ - f_c-)/2 that opposes
     positive u, both at rest and in motion (that is how MuJoCo emulates it).
+
+    Parameters
+    ----------
+    fc_pos : float, default 0.25
+        Coulomb friction when moving positive, f_c+ [N m], >= 0.
+    fc_neg : float, default 0.15
+        Coulomb friction when moving negative, f_c- [N m], a magnitude >= 0 (the friction is -fc_neg).
+    fv : float, default 0.01
+        Viscous friction f_v [N m s/rad], >= 0.
+
+    Raises
+    ------
+    mjilc.ConfigError
+        If a value is negative or not finite.
+
+    Examples
+    --------
+    >>> from mjilc import AsymmetricCoulomb
+    >>> law = AsymmetricCoulomb(fc_pos=0.25, fc_neg=0.15, fv=0.01)
+    >>> law.torque(1.0), law.torque(-1.0)
+    (0.26, -0.16)
+    >>> law.symmetric, law.offset  # the band's half-width and centre [N m]
+    (0.2, 0.05)
+    >>> law.sticks(0.2), law.sticks(-0.2)  # the band is [-0.15, 0.25] N m
+    (True, False)
     """
 
     kind: ClassVar[str] = "asymmetric"
@@ -253,6 +342,37 @@ class LuGre(PlantFriction):
     The static descriptions below are the steady-sliding limit (z' = 0, z = g(v) sign(v)/sigma0):
     `torque(v)` = g(v) sign(v) + sigma2 v, the Stribeck curve with f_v = sigma2; `breakaway` is f_s, the
     level the joint breaks away at under a slowly rising torque (pre-sliding displacement before it).
+
+    Parameters
+    ----------
+    fc : float, default 0.2
+        Coulomb (kinetic) friction f_c [N m], > 0.
+    fs : float, default 0.3
+        Static (breakaway) friction f_s [N m], >= fc.
+    vs : float, default 0.1
+        Stribeck velocity v_s [rad/s], > 0.
+    sigma0 : float, default 2000.0
+        Bristle stiffness sigma_0 [N m/rad], > 0: f_c/sigma0 = 1e-4 rad of pre-sliding.
+    sigma1 : float, default 8.66
+        Bristle damping sigma_1 [N m s/rad], >= 0: damping ratio 0.9998 at J = 0.0094 kg m^2 (docs/lugre.md).
+    sigma2 : float, default 0.01
+        Viscous friction sigma_2 [N m s/rad], >= 0 (the paper's f_v).
+
+    Raises
+    ------
+    mjilc.ConfigError
+        If a value is not finite, fc <= 0, fs < fc, vs <= 0, sigma0 <= 0, or sigma1 or sigma2 is negative.
+
+    Examples
+    --------
+    >>> from mjilc import LuGre
+    >>> law = LuGre()
+    >>> round(law.torque(1.0), 4)  # steady sliding: g(1) + sigma2 = 0.2 + 0.1 e^{-100} + 0.01
+    0.21
+    >>> law.breakaway(+1), round(law.damping_ratio(0.0094), 4)
+    (0.3, 0.9998)
+    >>> law.passive()  # sigma2 > sigma1 (f_s - f_c)/f_c fails: sufficient only (docs/lugre.md)
+    False
     """
 
     kind: ClassVar[str] = "lugre"
@@ -366,6 +486,27 @@ class PerJointFriction:
     per-joint band views `fv`, `fc_pos`, `fc_neg`, `frictionloss` = (f_c+ + f_c-)/2 and `offset` =
     (f_c+ - f_c-)/2 are defined; `from_levels(fv, fc_pos, fc_neg)` builds one `AsymmetricCoulomb` per joint
     (the former `ArmFriction(fv, fc_pos, fc_neg)` and `FrictionTable(fv, fc_pos, fc_neg)`).
+
+    Parameters
+    ----------
+    laws : tuple of PlantFriction
+        One law per joint, at least one (a single `PlantFriction` is one joint).
+
+    Raises
+    ------
+    mjilc.ConfigError
+        If there is no law or one is not a `PlantFriction`.
+
+    Examples
+    --------
+    >>> from mjilc import Coulomb, PerJointFriction, Stribeck
+    >>> two = PerJointFriction.from_levels(fv=(0.1, 0.2), fc_pos=(1.0, 2.0), fc_neg=(1.0, 1.0))
+    >>> two.n_joints, two.laws[1]
+    (2, AsymmetricCoulomb(fc_pos=2.0, fc_neg=1.0, fv=0.2))
+    >>> two.laws[1].offset  # (f_c+ - f_c-)/2 [N m]
+    0.5
+    >>> PerJointFriction((Coulomb(), Stribeck())).n_joints
+    2
     """
 
     laws: tuple[PlantFriction, ...]

@@ -47,7 +47,34 @@ def _g_h(a: float) -> tuple[float, float]:
 
 
 class AnalyticJoint(StateJoint):
-    """Exact plant of eq. 28-29: `step(torque, duration)` holds the torque and integrates in closed form."""
+    """Exact plant of eq. 28-29: `step(torque, duration)` holds the torque and integrates in closed form.
+
+    J x'' = u - f_c sign(x') - f_v x' while moving; at rest the joint sticks while |u| <= f_c. Between the
+    events where the velocity reaches zero the motion is the exponential solution of the linear ODE, and each
+    stop is found exactly, so the result is exact to rounding for any `duration`.
+
+    Parameters
+    ----------
+    params : JointParams, default JointParams()
+        The joint's J [kg m^2], f_c [N m] and f_v [N m s/rad].
+
+    Raises
+    ------
+    mjilc.ConfigError
+        If `params` is not a `JointParams`; `step` raises it for a non-finite torque or a duration <= 0.
+
+    Examples
+    --------
+    >>> import math
+    >>> from mjilc import AnalyticJoint, JointParams
+    >>> plant = AnalyticJoint(JointParams(J=0.0094, fc=0.2, fv=0.01))
+    >>> plant.reset(0.0, 0.0)
+    >>> plant.step(0.1, 0.01)  # |u| <= f_c: stuck
+    (0.0, 0.0)
+    >>> x, v = plant.step(0.3, 0.01)  # v = (u - f_c)/f_v (1 - e^{-f_v t/J})
+    >>> round(v, 4), round(10.0 * (1.0 - math.exp(-0.01 * 0.01 / 0.0094)), 4)
+    (0.1058, 0.1058)
+    """
 
     def __init__(self, params: JointParams = JointParams()) -> None:
         if not isinstance(params, JointParams):

@@ -305,6 +305,47 @@ class MujocoJoint:
     before every substep; asymmetric Coulomb adds a constant offset torque (see the module docstring).
     LuGre friction adds MuJoCo's LuGre element; without `settings` it then runs `LUGRE_SETTINGS` (explicit
     Euler at 5e-5 s, or at `timestep` when given), and `state()` is (x, x', z).
+
+    Parameters
+    ----------
+    params : JointParams, default JointParams()
+        The joint's J [kg m^2], f_c [N m] and f_v [N m s/rad].
+    timestep : float or None, default None
+        MuJoCo's timestep [s] (None: 1e-4 s, T/100 at the paper's T; 5e-5 s for LuGre); T / timestep must be
+        a whole number.
+    settings : MujocoSettings or None, default None
+        MuJoCo's options (integrator, friction constraint's solref/solimp); None: the defaults above.
+    mjcf : str, pathlib.Path or None, default None
+        An MJCF file of the joint instead of the built-in model.
+    friction : PlantFriction or None, default None
+        The plant friction (`Coulomb`, `Stribeck`, `AsymmetricCoulomb` or `LuGre`); None: Coulomb from `params`.
+    cogging : mjilc.plants.disturbances.Cogging or None, default None
+        A cogging torque added as MuJoCo's cogging element.
+    delay : int, default 0
+        An actuator delay [samples of T], >= 0; needs `T`.
+    T : float or None, default None
+        The sample time [s], needed for a delay.
+
+    Raises
+    ------
+    mjilc.ConfigError
+        If `params` is not a `JointParams`, the friction cannot be represented in MuJoCo, `timestep` disagrees
+        with `settings`, or a delay is given without T.
+
+    Examples
+    --------
+    >>> from mjilc import AnalyticJoint, MujocoJoint
+    >>> plant = MujocoJoint()  # the paper's joint, timestep 1e-4 s
+    >>> plant.reset(0.0, 0.0)
+    >>> x, v = plant.step(0.1, 0.01)  # inside the breakaway band: MuJoCo's soft friction creeps by < 1e-6 rad
+    >>> abs(x) < 1e-6
+    True
+    >>> exact = AnalyticJoint()
+    >>> exact.reset(x, v)
+    >>> x1, v1 = plant.step(0.3, 0.01)
+    >>> x2, v2 = exact.step(0.3, 0.01)
+    >>> round(v1, 4), round(v2, 4)  # breakaway: MuJoCo and the closed form
+    (0.1058, 0.1058)
     """
 
     n_joints = 1
