@@ -182,12 +182,14 @@ class FrictionLearner:
                     f"basis must be a friction basis (regressors, n), got {type(b).__name__}")
 
     def bases(self, n_joints: int) -> tuple:
+        """The basis of each of `n_joints` joints (a tuple of n); `ConfigError` if a tuple of bases is not n long."""
         if isinstance(self.basis, tuple):
             require(len(self.basis) == n_joints, f"{len(self.basis)} friction bases for {n_joints} joints")
             return self.basis
         return (self.basis,) * n_joints
 
     def estimates_after(self, k: int) -> bool:
+        """True when theta is re-estimated after trial k (k < `estimations`)."""
         return k < self.estimations
 
     def initial_theta(self, n_joints: int):
@@ -237,6 +239,7 @@ class FrictionLearner:
         return fr.FrictionModel(self.basis, theta)
 
     def describe(self) -> dict:
+        """JSON-able: estimations, the basis, V, W1, W2, velocity_window (and measurement, W2_scale when set)."""
         basis = [b.describe() for b in self.basis] if isinstance(self.basis, tuple) else self.basis.describe()
         out = {"estimations": self.estimations, "basis": basis, "V": self.V, "W1": self.W1, "W2": self.W2,
                "velocity_window": self.velocity_window}
@@ -584,7 +587,7 @@ class Approach:
     'mine'
     >>> Approach("ilc")  # doctest: +IGNORE_EXCEPTION_DETAIL
     Traceback (most recent call last):
-    ConfigError: approach kind must be one of (...), got 'ilc'
+    ConfigError: approach kind must be one of ('conventional', 'parametric', ...), got 'ilc' (or compose one: ...)
     """
 
     __slots__ = ("kind", "name", "friction", "ilc", "ilc_start", "injection", "options")
@@ -667,6 +670,7 @@ class Approach:
 
     @property
     def learns_friction(self) -> bool:
+        """True when the approach has a friction learner."""
         return self.friction is not None
 
     @property
@@ -696,6 +700,7 @@ class Approach:
         return Approach(self.kind, self.name, injection=self.injection, **opts)
 
     def describe(self) -> dict:
+        """JSON-able: the name, kind ("composed" without a preset), injection and the parts' options."""
         out: dict[str, Any] = {"name": self.name, "kind": self.kind or "composed", "injection": self.injection}
         if self.friction is not None:
             out.update(self.friction.describe() if hasattr(self.friction, "describe") else

@@ -152,7 +152,7 @@ class InertiaFeedForward(InverseDynamicsFeedForward):
     >>> u_ff = InertiaFeedForward(J=0.0094).torque(ref, None)
     >>> u_ff.shape
     (50,)
-    >>> r = ref.r  # the closed form at n = 10
+    >>> r = ref.r  # the closed form at n = 10, to rounding (|u_ff| < 1 N m, so 1e-12 is ~1e4 eps)
     >>> bool(abs(u_ff[10] - 0.0094 / 0.01**2 * (r[10] - 2 * r[9] + r[8])) < 1e-12)
     True
     """
@@ -178,9 +178,11 @@ class InertiaFeedForward(InverseDynamicsFeedForward):
         return np.zeros_like(np.asarray(q, dtype=float))
 
     def integral_preload(self, reference, plant) -> None:
+        """None: the integral starts at 0 (there is no gravity in eq. 32)."""
         return None
 
     def describe(self) -> dict:
+        """JSON-able: {"kind": "inertia", "J": J* [kg m^2] or None}."""
         return {"kind": "inertia", "J": self.J if self.J is None or np.ndim(self.J) == 0 else list(self.J)}
 
 

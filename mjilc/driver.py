@@ -141,7 +141,8 @@ class LearningResult:
     --------
     >>> from mjilc import AnalyticJoint, learn
     >>> from mjilc.reference import paper
-    >>> result = learn("parametric", plant=AnalyticJoint(), reference=paper(0.01, duration=0.5), iterations=2)
+    >>> result = learn("parametric", plant=AnalyticJoint(), reference=paper(0.01, duration=0.5), iterations=2,
+    ...                seed=0)
     >>> result.status, result.iterations_done, result.error_norms_per_joint.shape
     ('completed', 2, (2, 1))
     >>> result.u_fric.shape
@@ -160,6 +161,7 @@ class LearningResult:
 
     @property
     def iterations_done(self) -> int:
+        """The number of trials run, len(episodes)."""
         return len(self.episodes)
 
     @property
@@ -355,6 +357,7 @@ class Learner:
         return ep
 
     def interrupt(self, message: str) -> None:
+        """Stop a running learner with status "interrupted" and `message` (the driver's SIGINT/SIGTERM handling)."""
         if self.status == "running":
             self.status, self.message = "interrupted", message
 

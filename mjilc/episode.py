@@ -111,14 +111,17 @@ class Episode:
 
     @property
     def N(self) -> int:
+        """The number of samples N."""
         return int(self.t.size)
 
     @property
     def T(self) -> float:
+        """The sample time T = t[1] - t[0] [s]."""
         return float(self.t[1] - self.t[0])
 
     @property
     def n_joints(self) -> int:
+        """The number of joints n (1 for signals of shape (N,))."""
         return 1 if self.x.ndim == 1 else int(self.x.shape[1])
 
     @classmethod
@@ -156,6 +159,7 @@ class Episode:
         return np.linalg.norm(self.as_2d("r") - self.as_2d("x"), axis=0)
 
     def arrays(self) -> dict[str, np.ndarray]:
+        """Every signal by name (t, r, x, y, e, velocity, u, u_fb, u_ff, u_fric, u_ilc, u_I, u_p)."""
         return {k: getattr(self, k) for k in ARRAY_FIELDS}
 
 

@@ -93,6 +93,7 @@ class PD:
         self._prev = 0.0 if n_joints == 1 else np.zeros(n_joints)
 
     def step(self, e_c: Any) -> tuple[Any, Any]:
+        """u_fb = K_P e_c + (K_D/T)(e_c - e_c[-1]) for the control error e_c [rad]; returns (u_fb, u_I = 0) [N m]."""
         fb = self._kp * e_c + self._kd_T * (e_c - self._prev)
         self._prev = e_c
         return fb, 0.0
@@ -105,6 +106,7 @@ class PD:
         return self._kp, self._kd_T, 0.0, 0.0
 
     def describe(self) -> dict:
+        """JSON-able: {"kind": "pd", kp, kd, T}."""
         return {"kind": "pd", "kp": self.kp, "kd": self.kd, "T": self.T}
 
 
@@ -167,10 +169,12 @@ class PID(PD):
         return self._kp, self._kd_T, self._ki_T, self._I
 
     def step(self, e_c: Any) -> tuple[Any, Any]:
+        """u_I += K_I T e_c, u_fb = K_P e_c + (K_D/T)(e_c - e_c[-1]) + u_I; returns (u_fb, u_I) [N m]."""
         self._I = self._I + self._ki_T * e_c
         fb = self._kp * e_c + self._kd_T * (e_c - self._prev) + self._I
         self._prev = e_c
         return fb, self._I
 
     def describe(self) -> dict:
+        """JSON-able: {"kind": "pid", kp, kd, ki, T}."""
         return {"kind": "pid", "kp": self.kp, "kd": self.kd, "ki": self.ki, "T": self.T}

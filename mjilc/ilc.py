@@ -168,6 +168,7 @@ class ConventionalILC:
         return np.abs(H) ** 2
 
     def describe(self) -> dict:
+        """JSON-able: {"kind": "conventional", T [s], cutoff [rad/s], order, gamma, delta [samples]}."""
         return {"kind": "conventional", "T": self.T, "cutoff": self.cutoff, "order": self.order,
                 "gamma": self.gamma, "delta": self.delta}
 
@@ -456,6 +457,7 @@ class NormOptimalILC:
     >>> riccati.solver, dense.solver
     ('riccati', 'dense')
     >>> e = np.sin(np.arange(50) / 8.0)
+    >>> # to ~1e-12 relative (above) of |u| < 1 here; measured 1.2e-16
     >>> bool(np.abs(riccati.update(np.zeros(50), e) - dense.update(np.zeros(50), e)).max() < 1e-12)
     True
     """
@@ -631,6 +633,7 @@ class NormOptimalILC:
         return np.eye(self.N) - self.G @ X
 
     def describe(self) -> dict:
+        """JSON-able: the kind, N, the weights (a scalar or "matrix") and the solver."""
         def w(W):
             return W if np.ndim(W) == 0 else "matrix"
 

@@ -227,22 +227,27 @@ class Robot:
 
     @property
     def n_joints(self) -> int:
+        """The number of joints n."""
         return len(self.links)
 
     @property
     def armature(self) -> np.ndarray:
+        """(n,) reflected motor inertias G^2 J_m [kg m^2]."""
         return np.array([d.armature for d in self.drives])
 
     @property
     def damping(self) -> np.ndarray:
+        """(n,) viscous friction coefficients [N m s/rad]."""
         return np.array([d.damping for d in self.drives])
 
     @property
     def fc_pos(self) -> np.ndarray:
+        """(n,) Coulomb levels moving positive, f_c+ [N m]."""
         return np.array([d.fc_pos for d in self.drives])
 
     @property
     def fc_neg(self) -> np.ndarray:
+        """(n,) Coulomb levels moving negative, f_c- [N m] (magnitudes)."""
         return np.array([d.fc_neg for d in self.drives])
 
     @property
@@ -251,6 +256,7 @@ class Robot:
         return np.array([d.limits for d in self.drives])
 
     def pose(self, name: str) -> np.ndarray:
+        """A copy of the named pose [rad], shape (n,); `ConfigError` naming the poses if there is none such."""
         if name not in self.poses:
             raise ConfigError(f"{self.name} has no pose {name!r}; choose one of {sorted(self.poses)}")
         return self.poses[name].copy()

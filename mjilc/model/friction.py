@@ -575,6 +575,7 @@ class PerJointFriction:
 
     @property
     def n_joints(self) -> int:
+        """The number of joints n, len(laws)."""
         return len(self.laws)
 
     def __len__(self) -> int:

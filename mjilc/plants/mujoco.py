@@ -337,7 +337,7 @@ class MujocoJoint:
     >>> from mjilc import AnalyticJoint, MujocoJoint
     >>> plant = MujocoJoint()  # the paper's joint, timestep 1e-4 s
     >>> plant.reset(0.0, 0.0)
-    >>> x, v = plant.step(0.1, 0.01)  # inside the breakaway band: MuJoCo's soft friction creeps by < 1e-6 rad
+    >>> x, v = plant.step(0.1, 0.01)  # inside the breakaway band: MuJoCo's soft friction creeps (1e-9 rad)
     >>> abs(x) < 1e-6
     True
     >>> exact = AnalyticJoint()
@@ -407,6 +407,7 @@ class MujocoJoint:
 
     @property
     def timestep(self) -> float:
+        """MuJoCo's timestep [s] (`settings.timestep`)."""
         return self.settings.timestep
 
     def __deepcopy__(self, memo: dict) -> "MujocoJoint":
@@ -452,10 +453,12 @@ class MujocoJoint:
 
     @property
     def position(self) -> float:
+        """Joint angle x [rad]."""
         return float(self.data.qpos[self._qadr])
 
     @property
     def velocity(self) -> float:
+        """Joint velocity x' [rad/s]."""
         return float(self.data.qvel[self._dadr])
 
     @property
@@ -518,6 +521,7 @@ class MujocoJoint:
             step(m, d, 1)
 
     def describe(self) -> dict:
+        """JSON-able: the plant, MuJoCo's version, the MJCF, the settings, the friction (and cogging, delay)."""
         return {
             "plant": "mujoco",
             "mujoco_version": mujoco.__version__,
