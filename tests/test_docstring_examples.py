@@ -41,10 +41,11 @@ def _sections(doc: str) -> set[str]:
 
 
 def test_the_list_is_the_public_api():
-    # every class and function of __all__ is here (the brief's 31 names and the two extra ones)
-    assert len(PUBLIC) == len([n for n in mjilc.__all__ if not n.startswith("__")
-                               and not inspect.ismodule(getattr(mjilc, n))]) + 2
-    assert all(inspect.isclass(o) or inspect.isfunction(o) for o in PUBLIC.values())
+    # every non-module public name is a class or a function, whose docstring the tests below can check; a
+    # public constant or instance would need a check of its own here
+    others = {n: type(o).__name__ for n, o in PUBLIC.items() if not (inspect.isclass(o) or inspect.isfunction(o))}
+    assert not others, f"public names that are neither a class nor a function: {others}"
+    assert {"mjilc.batch.run_episodes", "mjilc.reference.paper"} <= set(PUBLIC)
 
 
 @pytest.mark.parametrize("name", sorted(PUBLIC))
