@@ -420,6 +420,8 @@ class MujocoBatch:
             for i, p in enumerate(g["plants"]):
                 mj.mj_setState(p.model, p.data, g["batch"].state[i], self.spec)
                 mj.mj_forward(p.model, p.data)
+            from .batch_warnings import carry_back  # MuJoCo's instability counters (docs/faults.md)
+            carry_back(g["batch"], g["plants"])
 
     def close(self) -> None:
         self.groups = []

@@ -266,6 +266,16 @@ def _sweep(args: argparse.Namespace) -> int:
             raise
         print(f"mjilc: error: {exc}", file=sys.stderr)
         return 1
+    except OSError as exc:  # a full disk mid-sweep: sweep.json says "failed" (mjilc.disk, docs/faults.md)
+        if args.debug:
+            raise
+        from .disk import sweep_failed
+        from .experiments.sweep import default_out
+        from .outputs import write_json
+
+        folder = args.out or default_out(args.sweep)
+        print(f"mjilc: failed: {sweep_failed(folder, exc, write_json=write_json)}", file=sys.stderr)
+        return 1
     if s["status"] == "interrupted":
         print(f"mjilc: {s['message']}", file=sys.stderr)
         return 130

@@ -386,6 +386,9 @@ def _drift(d: dict[str, Any], given: Any, plant: dict[str, Any], iterations: int
     if plant["friction"] not in ("coulomb", "stribeck"):
         raise ConfigError(f"plant.drift needs plant.friction = \"coulomb\" or \"stribeck\", got "
                           f"\"{plant['friction']}\"; remove [plant.drift] or change the friction")
+    from . import limits  # a ramp of `trials` levels is a list that long (docs/faults.md, Bounds)
+    limits.check_trials(d["trials"] if d["trials"] is not None else iterations,
+                        "plant.drift.trials" if d["trials"] is not None else "experiment.iterations")
     try:
         if kind == "thermal":
             return dr.ThermalDrift(**{k: d[k] for k in uses})
@@ -482,12 +485,14 @@ def episode_arrays() -> int:
 
 
 def check_resources(N: int, iterations: int, approaches, *, plants: int = 1,
-                    controller: ControllerParams | None = None, joint: JointParams | None = None) -> int:
+                    controller: ControllerParams | None = None, joint: JointParams | None = None,
+                    n_joints: int = 1) -> int:
     """Estimated bytes a run keeps in memory, or `ConfigError` past MAX_RUN_BYTES / MAX_DENSE_BYTES naming the key.
 
-    Trials: plants x approaches x iterations x N x (arrays per Episode) x 8 B; friction regressors: 3 N n x 8 B
+    Trials: plants x approaches x iterations x `limits.episode_bytes(N, n_joints)` (t, and 12 arrays of (N, n)); friction regressors: 3 N n x 8 B
     per learning approach (n basis functions); the dense norm-optimal fallback: DENSE_MATRICES x 8 N^2 B."""
-    per_trial = episode_arrays() * 8 * N
+    from . import limits  # t (N,) and the other arrays (N, n) of an Episode (docs/faults.md, Resource bounds)
+    per_trial = limits.episode_bytes(N, n_joints, episode_arrays())
     trials = plants * len(approaches) * iterations * per_trial
     sizes = [_basis_size(a) for a in approaches]
     regressors = sum(3 * 8 * N * n + 8 * n ** 2 for n in sizes)
@@ -567,6 +572,9 @@ def build(raw: dict[str, Any], *, base: Path | None = None) -> Experiment:
     described = arm_params(robot) if robot else single_joint(joint.J, friction or Coulomb.from_joint(joint))
     _check_robot_keys(described, raw, cfg)
     drift = _drift(cfg["plant.drift"], drift_raw, pl, cfg["experiment"]["iterations"])
+    from . import limits  # 0 K, the friction bounds, the trial count (docs/faults.md, Bounds)
+    limits.check_drift(drift, given=drift_raw if isinstance(drift_raw, dict) else {})
+    limits.check_friction(pl)
     c = cfg["controller"]
     controller = ControllerParams(c["kp"], c["kd"], c["T"], c["J_ff"], c["ki"])
     cogging, delay = _disturbances(pl, controller)
@@ -676,7 +684,8 @@ def build(raw: dict[str, Any], *, base: Path | None = None) -> Experiment:
     _check_magnitudes(reference, controller, described, r["kind"], sensor, cfg["plant"], eq32=feedforward is None)
     if cfg["controller"]["J_ff"] is None:
         cfg["controller"]["J_ff"] = "plant J" if feedforward is None else "inverse dynamics"
-    check_resources(reference.N, cfg["experiment"]["iterations"], approaches, controller=controller, joint=joint)
+    check_resources(reference.N, cfg["experiment"]["iterations"], approaches, controller=controller, joint=joint,
+                    n_joints=reference.n_joints)
     for key in _DISTURBANCE_KEYS:  # absent from the resolved file at their defaults: earlier summaries stay as they were
         if cfg["plant"].get(key) == SCHEMA["plant"][key].default:
             del cfg["plant"][key]

@@ -216,10 +216,9 @@ def check_output_dir(path: str | Path, *, force: bool = False, need_bytes: int =
     if not parent.is_dir():
         raise ConfigError(f"cannot create output folder {str(out)!r}: {str(parent)!r} is not a folder; "
                           "choose another --out")
-    try:
-        check_writable(parent, need_bytes=need_bytes)
-    except ConfigError as exc:
-        raise ConfigError(f"cannot create output folder {str(out)!r}: {exc}") from None
+    from .disk import probe_new_folder  # the probe inside --out (made, probed, removed), never in its parent
+
+    probe_new_folder(out, check=lambda folder: check_writable(folder, need_bytes=need_bytes))
 
 
 def prepare_output_dir(path: str | Path, *, force: bool = False, need_bytes: int = MIN_FREE_BYTES) -> Path:

@@ -216,6 +216,9 @@ class MujocoPlant:
 
     def _build(self) -> mujoco.MjModel:
         path, n = self.mjcf, self.n_joints
+        if path is not None:
+            from .. import limits  # before MuJoCo prints "XML contains a 'NaN'" (docs/faults.md, Bounds)
+            limits.check_mjcf_text(path)
         try:
             if path is None:
                 path = f"<{self.robot} from params>"
@@ -241,6 +244,8 @@ class MujocoPlant:
             model = spec.compile()
         except Exception as exc:
             raise ConfigError(f"MJCF {str(path)!r} does not compile: {_first_line(exc)}") from None
+        from .. import limits  # NaN or a tool site 1e30 m away compiles in MuJoCo (docs/faults.md, Bounds)
+        limits.check_model(model, f"MJCF {str(path)!r}")
         require(model.nv == n and model.nq == n, f"MJCF {str(path)!r} must have {n} degrees of freedom, it has {model.nv}")
         for i in range(n):
             act = mujoco.mj_name2id(model, mujoco.mjtObj.mjOBJ_ACTUATOR, f"motor{i + 1}")
@@ -272,6 +277,8 @@ class MujocoPlant:
         """Place the arm at q [rad] (default zeros) with velocity qd [rad/s] (default zeros)."""
         q = np.zeros(self.n_joints) if q is None else self._vector("q", q, "rad")
         qd = np.zeros(self.n_joints) if qd is None else self._vector("qd", qd, "rad/s")
+        from .. import limits  # MuJoCo resets a pose past 1e10 and goes on (docs/faults.md, Bounds)
+        limits.check_vector("q", q, "angle", "rad"), limits.check_vector("qd", qd, "speed", "rad/s")
         mujoco.mj_resetData(self.model, self.data)
         self.data.qfrc_applied[:] = self._offset  # mj_resetData zeroes it
         self.data.qpos[:] = q

@@ -28,6 +28,8 @@ __all__ = ["load_spec", "check_spec"]
 
 def load_spec(path: str | Path) -> mujoco.MjSpec:
     """Parse the MJCF at `path`; a file that does not load raises `ConfigError` with MuJoCo's message on one line."""
+    from .. import limits  # before MuJoCo prints "XML contains a 'NaN'" and compiles it (docs/faults.md, Bounds)
+    limits.check_mjcf_text(path)
     try:
         return mujoco.MjSpec.from_file(str(path))
     except Exception as exc:  # mujoco raises ValueError with a multi-line message

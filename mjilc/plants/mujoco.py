@@ -222,6 +222,8 @@ def build_model(
     whose inertia about the axis does not come out as J (e.g. extra bodies below the joint).
     """
     path = Path(mjcf) if mjcf is not None else asset_path()
+    from .. import limits  # before MuJoCo prints "XML contains a 'NaN'" and compiles it (docs/faults.md, Bounds)
+    limits.check_mjcf_text(path)
     try:
         spec = mujoco.MjSpec.from_file(str(path))
     except Exception as exc:  # mujoco raises ValueError with a multi-line message
@@ -262,6 +264,8 @@ def build_model(
         model = spec.compile()
     except Exception as exc:
         raise ConfigError(f"MJCF {str(path)!r} does not compile: {str(exc).strip().splitlines()[0]}") from None
+    from .. import limits  # NaN or a length of 1e30 m compiles in MuJoCo (docs/faults.md, Bounds)
+    limits.check_model(model, f"MJCF {str(path)!r}")
     require(model.nv == 1, f"MJCF {str(path)!r} must have one degree of freedom, it has {model.nv}")
     act = mujoco.mj_name2id(model, mujoco.mjtObj.mjOBJ_ACTUATOR, motors[0].name) if motors[0].name else 0
     require(
