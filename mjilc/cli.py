@@ -467,8 +467,10 @@ def _main(argv: Sequence[str] | None) -> int:
             raise
         print(f"mjilc: error: {exc}", file=sys.stderr)
         return 2
-    except KeyboardInterrupt:
-        print("mjilc: interrupted", file=sys.stderr)
+    except KeyboardInterrupt as exc:
+        from .endings import interrupted_line  # names the signal and the command (docs/faults.md)
+
+        print(interrupted_line(exc, argv), file=sys.stderr)
         return 130
 
 

@@ -1,0 +1,95 @@
+"""Every command, SIGINT and SIGTERM mid-run: exit 130, one line that says so, and for run, paper and sweep a
+summary.json / sweep.json with status "interrupted" (docs/faults.md, "Endings of every command").
+
+"Mid-run" is measured, not slept for: the process has used the CPU time of `import mjilc.cli` (measured here
+once, in a child of this test) plus 1 s, so it is past its start-up and inside the command's own work."""
+
+import json
+import os
+import resource
+import signal
+import subprocess
+import sys
+import textwrap
+from pathlib import Path
+
+import pytest
+
+from support import spawned, wait_until
+
+ROOT = Path(__file__).resolve().parents[1]
+DATA = ROOT / "mjilc" / "data" / "bam-xl330"
+pytestmark = pytest.mark.skipif(not Path("/proc/self/stat").exists(), reason="reads /proc (Linux)")
+_IMPORT_CPU: list[float] = []
+
+
+def _import_cpu() -> float:
+    """CPU seconds of `python -c "import mjilc.cli"` (user + system), measured once."""
+    if not _IMPORT_CPU:
+        before = resource.getrusage(resource.RUSAGE_CHILDREN)
+        subprocess.run([sys.executable, "-c", "import mjilc.cli"], check=True, cwd=ROOT, timeout=300)
+        after = resource.getrusage(resource.RUSAGE_CHILDREN)
+        _IMPORT_CPU.append((after.ru_utime - before.ru_utime) + (after.ru_stime - before.ru_stime))
+    return _IMPORT_CPU[0]
+
+
+def _cpu(pid: int) -> float:
+    try:
+        fields = Path(f"/proc/{pid}/stat").read_text().rsplit(")", 1)[1].split()
+    except OSError:
+        return 0.0
+    return (int(fields[11]) + int(fields[12])) / os.sysconf("SC_CLK_TCK")
+
+
+EXPERIMENT = textwrap.dedent("""
+    [experiment]
+    name = "long"
+    iterations = 400
+    [plant]
+    kind = "analytic"
+    [outputs]
+    rerun = false
+    """)
+SWEEP = EXPERIMENT + "[sweep]\nseed_count = 400\n"
+
+
+def _command(name: str, tmp: Path) -> tuple[list[str], Path | None]:
+    """The command's arguments and the summary file it must leave (None: it writes none)."""
+    (tmp / "e.toml").write_text(EXPERIMENT)
+    (tmp / "s.toml").write_text(SWEEP)
+    logs = [str(p) for p in sorted((DATA / "processed").glob("*.json"))]
+    return {
+        "run": (["run", str(tmp / "e.toml"), "--out", str(tmp / "out"), "--quiet"], tmp / "out" / "summary.json"),
+        "paper": (["paper", "--plant", "analytic", "--out", str(tmp / "out"), "--quiet"], tmp / "out" / "summary.json"),
+        "sweep": (["sweep", str(tmp / "s.toml"), "--out", str(tmp / "out"), "--workers", "1", "--quiet"],
+                  tmp / "out" / "sweep.json"),
+        "crosscheck": (["crosscheck"], None),
+        "bench": (["bench", "--quick", "--out", str(tmp / "bench.json")], None),
+        "replay": (["replay", str(DATA / "bam-params" / "m1.json"), *logs, "--out", str(tmp / "out")], None),
+        "identify": (["identify", *logs, "--out", str(tmp / "out")], None),
+    }[name]
+
+
+@pytest.mark.parametrize("sig", [signal.SIGINT, signal.SIGTERM], ids=["SIGINT", "SIGTERM"])
+@pytest.mark.parametrize("name", ["run", "paper", "sweep", "crosscheck", "bench", "replay", "identify"])
+def test_a_signal_mid_run_ends_every_command_with_130_and_a_summary_that_says_so(tmp_path, name, sig):
+    args, summary = _command(name, tmp_path)
+    busy = _import_cpu() + 1.0
+    with spawned([sys.executable, "-m", "mjilc.cli", *args], cwd=tmp_path, stdout=subprocess.DEVNULL,
+                 stderr=subprocess.PIPE, text=True) as proc:
+        wait_until(lambda: _cpu(proc.pid) >= busy, f"{name} to be past its start-up", proc=proc)
+        proc.send_signal(sig)
+        err = proc.stderr.read()
+        proc.wait()
+    lines = [line for line in err.splitlines() if line.strip()]
+    assert proc.returncode == 130, err
+    assert len(lines) == 1 and "Traceback" not in err, err
+    said = lines[0]
+    signame = "SIGTERM" if sig == signal.SIGTERM else "SIGINT"
+    if summary is None:
+        assert said == (f"mjilc: interrupted: mjilc {name} ended by {signame} before it finished; its outputs are "
+                        "not complete"), said
+        assert not (tmp_path / "bench.json").exists()
+    else:
+        assert "interrupt" in said.lower() or signame in said, said
+        assert json.loads(summary.read_text())["status"] == "interrupted"
