@@ -131,6 +131,70 @@ PHYSICS = [
 ]
 
 
+# The bounds class: an experiment file with one absurd value, run as `mjilc run`; each must be refused up front
+# (exit 2, one line naming the key, nothing written; mjilc.limits). (case name, TOML text, what the line names)
+_JOINT = '[experiment]\nname = "probe"\niterations = 3\n[plant]\nkind = "analytic"\n'
+_ARM = ('[experiment]\nname = "probe"\niterations = 2\n[plant]\nrobot = "two_link"\nkind = "mujoco"\n'
+        '[reference]\nkind = "paper"\nduration = 1.0\n')
+BOUNDS = [
+    ("thermal ambient -1e6 deg C", _JOINT + '[plant.drift]\nkind = "thermal"\ntheta_amb = -1e6\n', "theta_amb"),
+    ("thermal ambient -300 deg C", _JOINT + '[plant.drift]\nkind = "thermal"\ntheta_amb = -300.0\n', "theta_amb"),
+    ("scheduled f_c of 1e12 N m", _JOINT + '[plant.drift]\nkind = "schedule"\nfc = [0.2, 1e12]\n', "drift.fc[1]"),
+    ("ramp to f_c = 1e12 N m", _JOINT + '[plant.drift]\nkind = "schedule"\nfc_end = 1e12\n', "fc_end"),
+    ("ramp over 1e9 trials", _JOINT + '[plant.drift]\nkind = "schedule"\nfc_end = 0.1\ntrials = 1000000000\n',
+     "drift.trials"),
+    ("drift file with iterations = 1e9", _JOINT.replace("iterations = 3", "iterations = 1000000000")
+     + '[plant.drift]\nkind = "schedule"\nfc_end = 0.1\n', "experiment.iterations"),
+    ("LuGre file with iterations = 1e9", _JOINT.replace("iterations = 3", "iterations = 1000000000")
+     + 'friction = "lugre"\n', "experiment.iterations"),
+    ("arm with iterations = 1e9", _ARM.replace("iterations = 2", "iterations = 1000000000"), "experiment.iterations"),
+    ("plant.fv = 1e25", _JOINT + "fv = 1e25\n", "plant.fv"),
+    ("LuGre sigma1 = 1e25", _JOINT + 'friction = "lugre"\nsigma1 = 1e25\n', "plant.sigma1"),
+    ("joint kp = 1e25", _JOINT + "[controller]\nkp = 1e25\n", "controller.kp"),
+    ("arm kp = 1e25", _ARM + "[controller]\nkp = 1e25\n", "kp"),
+    ("arm kd = 1e25", _ARM + "[controller]\nkd = 1e25\n", "kd"),
+    ("arm amplitudes = [1e25]", _ARM + "amplitudes = [1e25]\n", "reference.amplitudes"),
+    ("arm MJCF tool site 1e30 m away", _ARM.replace('kind = "mujoco"', 'kind = "mujoco"\nmjcf = "arm_far.xml"'),
+     "1000 m"),
+    ("arm MJCF tool site at NaN", _ARM.replace('kind = "mujoco"', 'kind = "mujoco"\nmjcf = "arm_nan.xml"'),
+     "not finite"),
+    ("joint MJCF body at NaN", _JOINT.replace('kind = "analytic"', 'kind = "mujoco"\nmjcf = "joint_nan.xml"'),
+     "not finite"),
+    ("reference CSV with NaN", _JOINT + '[reference]\nkind = "csv"\nfile = "nan.csv"\n', "non-finite"),
+    ("reference CSV with inf", _JOINT + '[reference]\nkind = "csv"\nfile = "inf.csv"\n', "non-finite"),
+    ("noise.variance = nan", _JOINT + "[noise]\nvariance = nan\n", "variance"),
+    ("approach gamma = inf", _JOINT + '[[approach]]\nkind = "conventional"\ngamma = inf\n', "gamma"),
+]
+
+
+def bounds_files(folder: Path) -> None:
+    """The MJCF and CSV files the bounds cases name."""
+    import re
+
+    from mjilc.plants.arm import asset_path as arm_asset
+    from mjilc.plants.mujoco import asset_path
+
+    src = arm_asset("two_link").read_text()
+    site = re.search(r'<site name="tool" pos="[^"]*"', src).group(0)
+    (folder / "arm_far.xml").write_text(src.replace(site, '<site name="tool" pos="1e30 0 0"'))
+    (folder / "arm_nan.xml").write_text(src.replace(site, '<site name="tool" pos="nan 0 0"'))
+    (folder / "joint_nan.xml").write_text(asset_path().read_text().replace('<body name="arm">',
+                                                                            '<body name="arm" pos="0 NaN 0">'))
+    (folder / "nan.csv").write_text("t,r\n0,0\n0.01,nan\n0.02,0\n")
+    (folder / "inf.csv").write_text("t,r\n0,0\n0.01,inf\n0.02,0\n")
+
+
+def run_bounds(folder: Path, text: str) -> dict:
+    exp = folder / "e.toml"
+    exp.write_text(text)
+    out = folder / "out"
+    proc = subprocess.run([sys.executable, "-m", "mjilc.cli", "run", str(exp), "--out", str(out), "--quiet"],
+                          capture_output=True, text=True, timeout=600)
+    lines = [line for line in (proc.stdout + proc.stderr).splitlines() if line.strip()]
+    return {"exit": proc.returncode, "line": lines[-1] if lines else "", "lines": len(lines),
+            "traceback": "Traceback" in proc.stderr, "written": out.exists()}
+
+
 def run_physics(code: str) -> dict:
     full = PHYSICS_PRELUDE + code + "\nprint(res.status)\nprint(res.message)\n"
     proc = subprocess.run([sys.executable, "-c", full], capture_output=True, text=True, timeout=600)
@@ -194,7 +258,7 @@ def holds(expected: str, got: dict) -> bool:
 def main() -> int:
     parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     parser.add_argument("--keep", default=None, help="keep the cases' folders here")
-    parser.add_argument("--only", choices=("user code", "physics"), default=None, help="one class only")
+    parser.add_argument("--only", choices=("user code", "physics", "bounds"), default=None, help="one class only")
     args = parser.parse_args()
     root = Path(args.keep) if args.keep else Path(tempfile.mkdtemp(prefix="probe_faults_"))
     counts: dict[str, list[int]] = {}
@@ -208,6 +272,19 @@ def main() -> int:
         c[0] += 1
         c[1] += ok
         print(f"{'ok  ' if ok else 'FAIL'} [physics] {name}: status {got['status']}; {got['message'][:160]}")
+    if args.only in (None, "bounds"):
+        folder = root / "bounds"
+        folder.mkdir(parents=True, exist_ok=True)
+        bounds_files(folder)
+        for name, text, named in BOUNDS:
+            got = run_bounds(folder, text)
+            ok = (got["exit"] == 2 and got["lines"] == 1 and not got["traceback"] and not got["written"]
+                  and named in got["line"])
+            c = counts.setdefault("bounds", [0, 0])
+            c[0] += 1
+            c[1] += ok
+            print(f"{'ok  ' if ok else 'FAIL'} [bounds] {name}: exit {got['exit']}, {got['lines']} line(s); "
+                  f"{got['line'][:160]}")
     for i, (klass, name, cls, mode, at, imp, expected) in enumerate(CASES if args.only in (None, "user code") else []):
         folder = root / f"case{i:02d}"
         folder.mkdir(parents=True, exist_ok=True)
