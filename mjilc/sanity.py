@@ -9,8 +9,8 @@ one line naming the approach, the sample and the cause, when
   non-finite or huge acceleration, position, velocity or control (mjWARN_BADQACC, BADQPOS, BADQVEL, BADCTRL)
   are non-zero. MuJoCo then resets the simulation to the model's initial state and goes on, so the trial's
   numbers are those of a reset joint, not of the loop. `mj_resetData` (every plant's `reset`) zeroes the
-  counters, so they count this trial. The lock-step batch (`mjilc.batch`) steps copies of the states and
-  does not carry these counters back; its members are covered by the bound below and by its own MuJoCo errors;
+  counters, so they count this trial. The lock-step batch (`mjilc.batch`) steps rows of states whose counters
+  `mjilc.batch_warnings.carry_back` adds to each member's MjData as the batch ends, so they are read the same;
 - the position left the reference by more than `SPAN_FACTOR` = 100 times the reference's span (max - min over
   the trial, per joint, the largest joint's; floored at `MIN_SPAN` = 0.01 rad for a constant reference). A loop
   that tracks has an error of a fraction of the span; 100 spans is no tracking at all (unstable arm runs
