@@ -8,8 +8,8 @@
 - `sweep_failed(folder, exc)`: a sweep whose writes hit a full disk (or any `OSError`) mid-run ends "failed":
   sweep.json, written "running" before the first task, is rewritten with status "failed" and the error, so it
   never stays "running". The rewrite goes through `mjilc.outputs.write_json` (a temporary file renamed into
-  place); when even that finds no space it overwrites sweep.json in place (its blocks are already allocated:
-  truncating frees them for the shorter or equal text).
+  place); when even that finds no space it overwrites sweep.json in place with compact JSON, shorter than the
+  indented text it replaces, so it fits in the blocks that file already holds.
 """
 
 from __future__ import annotations
@@ -59,12 +59,15 @@ def probe_new_folder(out: str | Path, *, check: Callable[[Path], None], key: str
 
 
 def write_in_place(path: str | Path, text: str) -> None:
-    """Overwrite `path` (an existing regular file) with `text` without a temporary file."""
-    fd = os.open(path, os.O_WRONLY | os.O_TRUNC)
+    """Overwrite `path` (an existing regular file) with `text` without a temporary file: written over the old
+    bytes from offset 0, then cut to its length, so a text no longer than the old one needs no new block."""
+    fd = os.open(path, os.O_WRONLY)
     try:
         data = text.encode()
+        size = len(data)
         while data:
             data = data[os.write(fd, data):]
+        os.ftruncate(fd, size)
         os.fsync(fd)
     finally:
         os.close(fd)
@@ -96,8 +99,8 @@ def sweep_failed(folder: str | Path, exc: BaseException, *, write_json: Callable
     try:
         write_json(path, summary)
     except OSError:
-        try:
-            write_in_place(path, json.dumps(summary, indent=2) + "\n")
+        try:  # compact: shorter than the indented "running" text it replaces, so it fits in that file's blocks
+            write_in_place(path, json.dumps(summary, separators=(",", ":")) + "\n")
         except OSError:
             return message.rsplit(";", 1)[0] + "; sweep.json could not be rewritten either"
     return message

@@ -347,3 +347,31 @@ def test_sweep_failed_rewrites_in_place_when_even_the_temporary_file_finds_no_sp
 
     msg = disk.sweep_failed(tmp_path, OSError(errno.ENOSPC, "No space left on device"), write_json=no_space)
     assert json.loads((tmp_path / "sweep.json").read_text())["status"] == "failed" and "free space" in msg
+
+
+def test_a_real_full_disk_mid_sweep_ends_failed_and_sweep_json_says_so(tmp_path):
+    # a private 4 MiB tmpfs (root, a mount namespace of its own): the sweep starts (sweep.json "running"), then
+    # `dd` fills the file system to its last block while the tasks run, so the sweep's next write finds ENOSPC
+    import shutil
+
+    if shutil.which("unshare") is None:
+        pytest.skip("no unshare here")
+    disk, err = tmp_path / "disk", tmp_path / "err.txt"
+    disk.mkdir()
+    (tmp_path / "s.toml").write_text(SWEEP.replace("iterations = 2", "iterations = 40").replace("seed_count = 2",
+                                                                                              "seed_count = 6"))
+    script = (f"mount -t tmpfs -o size=4m tmpfs {disk} || exit 99; "
+              f"{sys.executable} -m mjilc.cli sweep {tmp_path / 's.toml'} --out {disk / 'out'} --workers 1 --quiet "
+              f"2> {err} & pid=$!; "
+              f"while [ ! -s {disk / 'out' / 'sweep.json'} ] && kill -0 $pid 2>/dev/null; do sleep 0.02; done; "
+              f"dd if=/dev/zero of={disk / 'fill'} bs=4k 2>/dev/null; "
+              f"wait $pid; echo \"exit=$?\"; cat {disk / 'out' / 'sweep.json'}")
+    r = subprocess.run(["unshare", "-m", "sh", "-c", script], capture_output=True, text=True, timeout=600,
+                       cwd=ROOT)
+    if r.returncode == 99 or "exit=" not in r.stdout:
+        pytest.skip(f"no private tmpfs here: {r.stderr.strip()[:200]}")
+    head, _, body = r.stdout.partition("\n")
+    lines = [line for line in err.read_text().splitlines() if line.strip()]
+    assert head == "exit=1" and len(lines) == 1 and "No space left on device" in lines[0], (head, lines)
+    summary = json.loads(body)
+    assert summary["status"] == "failed" and "ENOSPC" in summary["message"]
