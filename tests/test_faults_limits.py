@@ -233,7 +233,7 @@ def test_the_arm_estimate_scales_with_its_joints():
     approaches = config.build(JOINT).approaches  # conventional: no regressors, the trials only
     one = config.check_resources(1000, 10, approaches, n_joints=1)
     six = config.check_resources(1000, 10, approaches, n_joints=6)
-    # 1 + 12 n arrays: 13 for one joint, 73 for six (issue 30 measured the old estimate 5.6 x low on the PUMA 560)
+    # 1 + 12 n arrays: 13 for one joint, 73 for six (the old estimate, 13 for any arm, was 5.6 x low on the PUMA 560: docs/faults.md)
     assert six / one == pytest.approx(73 / 13)
 
 

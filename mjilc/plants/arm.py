@@ -278,7 +278,8 @@ class MujocoPlant:
         q = np.zeros(self.n_joints) if q is None else self._vector("q", q, "rad")
         qd = np.zeros(self.n_joints) if qd is None else self._vector("qd", qd, "rad/s")
         from .. import limits  # MuJoCo resets a pose past 1e10 and goes on (docs/faults.md, Bounds)
-        limits.check_vector("q", q, "angle", "rad"), limits.check_vector("qd", qd, "speed", "rad/s")
+        limits.check_vector("q", q, "angle", "rad")
+        limits.check_vector("qd", qd, "speed", "rad/s")
         mujoco.mj_resetData(self.model, self.data)
         self.data.qfrc_applied[:] = self._offset  # mj_resetData zeroes it
         self.data.qpos[:] = q
