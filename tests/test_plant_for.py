@@ -12,8 +12,8 @@ from mjilc.errors import ConfigError
 from mjilc.experiments.runner import make_plant
 from mjilc.model.friction import AsymmetricCoulomb, Coulomb, LuGre, Stribeck
 from mjilc.params import JointParams
-from mjilc.plants import (AnalyticJoint, IntegratedJoint, LuGreJoint, MujocoArm, MujocoJoint, ReferenceArm,
-                          plant_for)
+from mjilc.plants import (AnalyticJoint, IntegratedJoint, LuGreJoint, MujocoArm, MujocoJoint, MujocoPlant,
+                          ReferenceArm, plant_for)
 from mjilc.plants.choice import coulomb_or_law
 from mjilc.plants.disturbances import DelayedDrive
 from mjilc.plants.drive import ClippedDrive
@@ -57,7 +57,14 @@ def test_wrappers_around_the_joint():
 
 
 def test_the_arm_class_by_kind():
-    assert type(plant_for(two_link(), "mujoco")) is MujocoArm
+    # the one MuJoCo class for every n (issue 24 item 3): the arm's is MujocoPlant, the joint's its one-link case;
+    # the former constructor MujocoArm builds the same model (same frictionloss, damping, armature, masses)
+    arm = plant_for(two_link(), "mujoco")
+    assert type(arm) is MujocoPlant and isinstance(plant_for(single_joint(), "mujoco"), MujocoPlant)
+    old = MujocoArm("two_link")
+    for attr in ("dof_frictionloss", "dof_damping", "dof_armature", "body_mass", "body_inertia", "body_pos"):
+        np.testing.assert_array_equal(getattr(arm.model, attr), getattr(old.model, attr), err_msg=attr)
+    assert arm.describe() == old.describe()
     robot = two_link()
     ref = plant_for(robot, "analytic")
     assert type(ref) is ReferenceArm and ref.params is robot

@@ -3,7 +3,7 @@ and the kind of simulation, the one place that knows which class simulates what 
 
 | kind | one joint (`single_joint(J, law)`) | n joints (an arm's table) |
 |---|---|---|
-| "mujoco" | `MujocoJoint` (Coulomb, asymmetric, Stribeck, LuGre; cogging, delay) | `MujocoArm` (the bundled asset or `mjcf`) |
+| "mujoco" | `MujocoPlant` for every n: its one-link case `MujocoJoint` (`assets/robot_joint.xml`; Coulomb, asymmetric, Stribeck, LuGre; cogging, delay) | `MujocoPlant.from_mjcf` (the bundled asset or `mjcf`) |
 | "analytic" / "exact" | `analytic_plant`: `AnalyticJoint` (closed form, Coulomb), `IntegratedJoint` (Stribeck, asymmetric, or with cogging), `LuGreJoint` | `ReferenceArm` (Pinocchio + exact stick-slip) |
 | "integrated" | `IntegratedJoint` (DOP853 with stick/slip events) for a static law | refused |
 | "lugre" | `LuGreJoint` for a LuGre law | refused |
@@ -44,10 +44,10 @@ def plant_for(robot, kind: str = "mujoco", *, settings: Any = None, mjcf: str | 
         if drift is not None or cogging is not None or delay or drive_limit is not None:
             raise ConfigError(f"drift, cogging, delay and the drive limit are the single joint's; {robot.name} "
                               "takes none of them")
-        if kind == "mujoco":
-            from .arm import MujocoArm
+        if kind == "mujoco":  # the one MuJoCo plant: the robot's bundled asset (or `mjcf`) with its laws
+            from .mujoco import MujocoPlant, asset_path
 
-            return MujocoArm(robot.name, mjcf=mjcf, settings=settings)
+            return MujocoPlant.from_mjcf(mjcf if mjcf is not None else asset_path(robot.name), robot, settings=settings)
         if kind in ("analytic", "exact", "pinocchio"):
             from .reference_arm import ReferenceArm
 

@@ -1,4 +1,7 @@
-"""The joint simulated by MuJoCo: `assets/robot_joint.xml` with J, f_c, f_v written into the model.
+"""The one MuJoCo plant for n joints (`MujocoPlant`) and its one-link case, the paper's joint (`MujocoJoint`):
+`assets/robot_joint.xml` with J, f_c, f_v written into the model. One MjSpec editor (`edit_spec`) writes every
+joint's plant friction, cogging and motor delay for any n; one asset lookup (`asset_path`); one substeps check
+(`MujocoSettings.substeps`). What follows describes the joint; an arm's joints are written alike, joint by joint.
 
 f_c is the joint's `frictionloss` (a soft constraint; see the asset for the solver settings that make it
 behave as ideal Coulomb stick-slip), f_v its `damping`, J the body inertia about the hinge axis. The torque
@@ -29,6 +32,7 @@ import math
 from dataclasses import asdict, dataclass, replace
 from importlib import resources
 from pathlib import Path
+from typing import Literal
 
 import mujoco
 import numpy as np
@@ -36,13 +40,18 @@ import numpy as np
 from ..core import MujocoLanes
 from ..errors import ConfigError, finite, require
 from .checks import check_duration, check_state, check_torque
+from .disturbances import mujoco_delay
 from ..params import JointParams
-from ..model.friction import AsymmetricCoulomb, Coulomb, LuGre, PlantFriction, Stribeck, as_plant_friction
+from ..model.friction import (STATIC_COULOMB, AsymmetricCoulomb, Coulomb, LuGre, PerJointFriction, PlantFriction,
+                              Stribeck, as_plant_friction)
+from ..robots import MUJOCO_MIN_MASS, ROBOTS, Robot, arm_params, dh_fixed, rot_x
 from .lugre import lugre_torque
 from .mjcf_checks import check_spec
 
 # the plant frictions this plant models exactly (module docstring); any other PlantFriction is refused
 REPRESENTABLE: tuple[type[PlantFriction], ...] = (Coulomb, Stribeck, AsymmetricCoulomb, LuGre)
+FrictionName = Literal["table", "none"]  # the named `friction=` of `MujocoPlant`
+TOOL_SITE = "tool"  # the site of a robot's tool frame (`MujocoPlant.tool_pose`)
 DEFAULT_TIMESTEP = 1e-4  # [s]; T/100 at the paper's T = 10 ms (see assets/robot_joint.xml)
 INTEGRATORS = {
     "euler": mujoco.mjtIntegrator.mjINT_EULER,
@@ -163,7 +172,7 @@ def write_options(spec: mujoco.MjSpec, settings: MujocoSettings) -> None:
     spec.option.noslip_iterations = settings.noslip_iterations
 
 
-def add_lugre(spec: mujoco.MjSpec, joint, friction: LuGre) -> None:
+def add_lugre(spec: mujoco.MjSpec, joint, friction: LuGre, *, name: str = "lugre") -> None:
     """Add MuJoCo's LuGre element to `joint` of `spec` (docs/lugre.md): the XML equivalent is
     `<dcmotor name="lugre" joint=J input="none" resistance="1" motorconst="0 0"
     lugre="sigma0 sigma1 fc fs vs" damping="sigma2"/>`. `set_to_dcmotor` refuses a zero motor constant, so
@@ -171,7 +180,7 @@ def add_lugre(spec: mujoco.MjSpec, joint, friction: LuGre) -> None:
     The joint's own frictionloss and damping are set to 0: the element carries all the friction."""
     joint.frictionloss = 0.0
     joint.damping = np.zeros(np.shape(joint.damping)) if np.ndim(joint.damping) else 0.0
-    act = spec.add_actuator(name="lugre", target=joint.name, trntype=mujoco.mjtTrn.mjTRN_JOINT)
+    act = spec.add_actuator(name=name, target=joint.name, trntype=mujoco.mjtTrn.mjTRN_JOINT)
     act.dyntype = mujoco.mjtDyn.mjDYN_DCMOTOR
     act.gaintype = mujoco.mjtGain.mjGAIN_DCMOTOR
     act.biastype = mujoco.mjtBias.mjBIAS_DCMOTOR
@@ -188,14 +197,14 @@ def add_lugre(spec: mujoco.MjSpec, joint, friction: LuGre) -> None:
     act.gear = [1.0, 0, 0, 0, 0, 0]
 
 
-def add_cogging(spec: mujoco.MjSpec, joint, cogging) -> None:
+def add_cogging(spec: mujoco.MjSpec, joint, cogging, *, name: str = "cogging") -> None:
     """Add cogging (`mjilc.plants.disturbances.Cogging`) to `joint` of `spec`: the XML equivalent is
     `<dcmotor name="cogging" joint=J input="none" resistance="1" motorconst="K K" cogging="A p phi" gear="G"/>`
     with K = `COGGING_MOTORCONST`; MuJoCo applies G A sin(p G q + phi) on the joint (tests/test_disturbances.py
     measures it). Written as `add_lugre` writes its dcmotor (the compiler's slots: biasprm[0:3] = A, p, phi)."""
     from .disturbances import COGGING_MOTORCONST
 
-    act = spec.add_actuator(name="cogging", target=joint.name, trntype=mujoco.mjtTrn.mjTRN_JOINT)
+    act = spec.add_actuator(name=name, target=joint.name, trntype=mujoco.mjtTrn.mjTRN_JOINT)
     act.dyntype = mujoco.mjtDyn.mjDYN_DCMOTOR  # as the XML compiler writes it (no state without inductance)
     act.actdim = 0
     act.gaintype = mujoco.mjtGain.mjGAIN_DCMOTOR
@@ -207,6 +216,51 @@ def add_cogging(spec: mujoco.MjSpec, joint, cogging) -> None:
     bias[0], bias[1], bias[2] = cogging.A, cogging.p, cogging.phi
     act.gainprm, act.biasprm, act.dynprm = gain, bias, np.zeros(10)  # dynprm 0: no inductance, no state
     act.gear = [cogging.gear, 0, 0, 0, 0, 0]
+
+
+def actuator_names(n: int, kind: str) -> tuple[str, ...]:
+    """The names `edit_spec` gives the `kind` ("lugre" or "cogging") element of each of n joints: the bare name
+    for one joint (the single joint's model, as before), `kind` + the joint's number (1-based) for an arm."""
+    return (kind,) if n == 1 else tuple(f"{kind}{i + 1}" for i in range(n))
+
+
+def edit_spec(
+    spec: mujoco.MjSpec, joints, motors, laws, settings: MujocoSettings, *,
+    cogging=None, delay: tuple[float, int] = (0.0, 0),
+) -> None:
+    """The one MjSpec editor of a MuJoCo plant of n joints (the single joint is its one-link case).
+
+    For joint i (`joints[i]`, driven by `motors[i]`) with plant friction `laws[i]`: `write_friction` (frictionloss
+    = f_c, damping = f_v of the law's Coulomb-viscous summary, the friction solver settings), then, for a LuGre
+    law, MuJoCo's LuGre element (`add_lugre`, which moves all the friction onto it); `cogging[i]` (a
+    `mjilc.plants.disturbances.Cogging` or None; one `Cogging` is the one joint's) adds a cogging dcmotor
+    (`add_cogging`); `delay` = (delay [s], nsample) (`mjilc.plants.disturbances.mujoco_delay`) is written into
+    every motor, (0, 0) for none; last the simulation options (`write_options`). The LuGre and cogging elements
+    are named by `actuator_names`. Asymmetric Coulomb's constant torque and Stribeck's per-substep level are not
+    model fields: the plant applies them (`MujocoPlant`).
+    """
+    joints, motors, laws = list(joints), list(motors), list(laws)
+    n = len(joints)
+    require(len(motors) == n and len(laws) == n,
+            f"edit_spec needs one motor and one friction law per joint: {n} joints, {len(motors)} motors, "
+            f"{len(laws)} laws")
+    if cogging is None or not isinstance(cogging, (tuple, list)):
+        require(cogging is None or n == 1, f"one Cogging is the one joint's; give one per joint (or None) for {n}")
+        cogging = [cogging] + [None] * (n - 1)
+    require(len(cogging) == n, f"cogging needs one entry (a Cogging or None) per joint, {n}, got {len(cogging)}")
+    for joint, law in zip(joints, laws):
+        write_friction(joint, law, settings)
+    lugre_names, cogging_names = actuator_names(n, "lugre"), actuator_names(n, "cogging")
+    for i, (joint, law) in enumerate(zip(joints, laws)):
+        if isinstance(law, LuGre):
+            add_lugre(spec, joint, law, name=lugre_names[i])
+    for i, (joint, cog) in enumerate(zip(joints, cogging)):
+        if cog is not None:
+            add_cogging(spec, joint, cog, name=cogging_names[i])
+    if delay[1]:
+        for motor in motors:
+            motor.delay, motor.nsample = float(delay[0]), int(delay[1])
+    write_options(spec, settings)
 
 
 def build_model(
@@ -242,7 +296,6 @@ def build_model(
         f"<motor joint=\"{joint.name or 'NAME'}\" gear=\"1\"/>",
     )
     body = joint.parent
-    write_friction(joint, Coulomb.from_joint(params), settings)
     joint.armature = 0.0
     body.explicitinertial = True
     body.ipos = list(joint.pos)
@@ -251,13 +304,8 @@ def build_model(
     body.fullinertia = [math.nan] * 6
     if body.mass <= 0:
         body.mass = 1.0
-    if lugre is not None:
-        add_lugre(spec, joint, lugre)
-    if cogging is not None:
-        add_cogging(spec, joint, cogging)
-    if delay[1]:
-        motors[0].delay, motors[0].nsample = float(delay[0]), int(delay[1])
-    write_options(spec, settings)
+    edit_spec(spec, [joint], [motors[0]], [lugre if lugre is not None else Coulomb.from_joint(params)], settings,
+              cogging=cogging, delay=delay)
     try:
         model = spec.compile()
     except Exception as exc:
@@ -290,8 +338,452 @@ def joint_inertia(model: mujoco.MjModel) -> float:
     return float(mass[0, 0])
 
 
-class MujocoJoint:
-    """The joint in MuJoCo, with the plant protocol of `AnalyticJoint`.
+# --- the MJCF text of a Robot (the bundled arms are its output) -------------------------------------------------
+
+JOINT_NAMES = ("joint1", "joint2", "joint3", "joint4", "joint5", "joint6")
+
+
+def _num(x: float) -> str:
+    """A float written so that it reads back to the same double (repr), with -0 as 0."""
+    x = float(x)
+    if x == 0.0:
+        return "0"
+    return repr(x)
+
+
+def _quat_x(angle: float) -> str:
+    """The unit quaternion (w x y z) of a rotation by `angle` about x, exact for 0 and +-pi/2."""
+    if angle == 0.0:
+        return "1 0 0 0"
+    return " ".join(_num(v) for v in (math.cos(angle / 2), math.sin(angle / 2), 0.0, 0.0))
+
+
+def _vec(v) -> str:
+    return " ".join(_num(x) for x in v)
+
+
+def mjcf_text(params: Robot, *, timestep: float = DEFAULT_TIMESTEP) -> str:
+    """The MJCF of `params` (deterministic text; the committed assets are its output)."""
+    n = params.n_joints
+    mass_floor = {i: MUJOCO_MIN_MASS for i, lk in enumerate(params.links) if lk.mass < MUJOCO_MIN_MASS}
+    lines = [
+        f"<!-- {params.name}: generated by scripts/make_puma560_xml.py from mjilc.robots; do not edit by hand.",
+        "  Joint i turns about z_(i-1) of the standard DH frames; q = 0 is the table's zero pose. Units SI.",
+        "  Body i's frame is DH frame i-1 turned by q_i; its inertial element is link i's mass properties, placed",
+        "  at Tz(d_i) Tx(a_i) Rx(alpha_i) (DH frame i). Geoms are display only: massless, colliding with nothing.",
+        "  armature = G^2 Jm, damping = G^2 B (viscous), frictionloss = (f_c+ + f_c-)/2; the rest of the asymmetric",
+        "  Coulomb friction is the constant joint torque -(f_c+ - f_c-)/2 of the custom numeric coulomb_offset,",
+        "  which mjilc.plants.MujocoArm writes into qfrc_applied (MJCF has no constant joint torque).",
+    ]
+    if mass_floor:
+        names = ", ".join(f"link{i + 1}" for i in mass_floor)
+        lines.append(f"  {names}: mass 0 in the table; {MUJOCO_MIN_MASS!r} kg here, the least MuJoCo compiles for a moving")
+        lines.append("  body (its centre of mass is on a fixed axis, so the mass enters no torque).")
+    lines += [
+        "  Friction constraints: solreffriction = (2 timesteps, 1), the stiffest refsafe allows; solimpfriction",
+        "  d = 0.9999, so the creep under a held torque is (1 - d)/d of MuJoCo's default (see docs/arm.md). -->",
+        f'<mujoco model="{params.name}">',
+        '  <compiler angle="radian" autolimits="true" inertiafromgeom="false"/>',
+        f'  <option timestep="{_num(timestep)}" gravity="0 0 {_num(-params.gravity)}" integrator="implicitfast">',
+        '    <flag contact="disable"/>',
+        "  </option>",
+        "  <default>",
+        '    <geom contype="0" conaffinity="0" group="1" mass="0" rgba="0.7 0.7 0.75 1"/>',
+        f'    <joint type="hinge" axis="0 0 1" limited="false" solreffriction="{_num(2 * timestep)} 1"'
+        ' solimpfriction="0.9999 0.9999 0.001 0.5 2"/>',
+        "  </default>",
+        "  <custom>",
+        f'    <numeric name="coulomb_offset" data="{_vec(-_band(d)[1] for d in params.drives)}"/>',
+        "  </custom>",
+        "  <worldbody>",
+        '    <geom name="base" type="cylinder" size="0.08 0.02" pos="0 0 0.02" rgba="0.3 0.3 0.35 1"/>',
+    ]
+    indent = "    "
+    parent_fixed = (rot_x(params.base_tilt), np.zeros(3))
+    for i, (link, drive) in enumerate(zip(params.links, params.drives)):
+        pos = parent_fixed[1]
+        quat = _quat_x(params.base_tilt) if i == 0 else _quat_x(params.links[i - 1].alpha)
+        lines.append(f'{indent}<body name="link{i + 1}" pos="{_vec(pos)}" quat="{quat}">')
+        inner = indent + "  "
+        lo, hi = drive.limits
+        rng = f' range="{_num(lo)} {_num(hi)}"' if math.isfinite(lo) and math.isfinite(hi) else ""
+        lines.append(
+            f'{inner}<joint name="{JOINT_NAMES[i]}"{rng} armature="{_num(drive.armature)}" '
+            f'damping="{_num(drive.damping)}" frictionloss="{_num(_band(drive)[0])}"/>'
+        )
+        R, p = dh_fixed(link)
+        com = p + R @ np.array(link.com)
+        mass = mass_floor.get(i, link.mass)
+        lines.append(
+            f'{inner}<inertial pos="{_vec(com)}" quat="{_quat_x(link.alpha)}" mass="{_num(mass)}" '
+            f'diaginertia="{_vec(link.inertia)}"/>'
+        )
+        if link.d != 0.0:
+            lines.append(f'{inner}<geom type="capsule" size="0.04" fromto="0 0 0 0 0 {_num(link.d)}"/>')
+        if link.a != 0.0:
+            lines.append(f'{inner}<geom type="capsule" size="0.035" fromto="0 0 {_num(link.d)} {_num(link.a)} 0 '
+                         f'{_num(link.d)}"/>')
+        if link.d == 0.0 and link.a == 0.0:
+            lines.append(f'{inner}<geom type="sphere" size="0.03"/>')
+        if i == n - 1:
+            tool = p + R @ np.array(params.tool)
+            lines.append(f'{inner}<site name="{TOOL_SITE}" pos="{_vec(tool)}" quat="{_quat_x(link.alpha)}" '
+                         'size="0.015" rgba="1 0.4 0 1"/>')
+        parent_fixed = (R, p)
+        indent = inner
+    for i in reversed(range(n)):
+        indent = indent[:-2]
+        lines.append(f"{indent}</body>")
+    lines.append("  </worldbody>")
+    lines.append("  <actuator>")
+    for i in range(n):
+        lines.append(f'    <motor name="motor{i + 1}" joint="{JOINT_NAMES[i]}" gear="1" ctrllimited="false" '
+                     'forcelimited="false"/>')
+    lines.append("  </actuator>")
+    lines.append("</mujoco>")
+    return "\n".join(lines) + "\n"
+
+
+def _band(drive) -> tuple[float, float]:
+    """(frictionloss, offset) [N m] of a drive's law as the MJCF text writes them: the static Coulomb laws' band
+    ((f_c+ + f_c-)/2, (f_c+ - f_c-)/2); a Stribeck or LuGre law's Coulomb level and no offset (the plant writes
+    its friction into the model through `mjilc.plants.mujoco.edit_spec` in any case)."""
+    if isinstance(drive.friction, STATIC_COULOMB):
+        return drive.frictionloss, drive.offset
+    return drive.friction.joint_params(1.0).fc, 0.0
+
+
+def _first_line(exc: Exception) -> str:
+    text = str(exc).strip()
+    return text.splitlines()[0] if text else type(exc).__name__
+
+
+def plant_laws(friction, n: int, *, table: PerJointFriction, robot: str) -> PerJointFriction:
+    """What `MujocoPlant` accepts as `friction=`: "table" (`table`, the robot's own laws), "none", a
+    `PerJointFriction` or a sequence of n laws, each one MuJoCo models (`REPRESENTABLE`: Coulomb, asymmetric
+    Coulomb, Stribeck, LuGre), or any object with per-joint fv, fc_pos, fc_neg (`PerJointFriction.coerce`)."""
+    if isinstance(friction, str) and friction == "table":
+        laws = table
+    elif isinstance(friction, PerJointFriction):
+        laws = friction
+    elif isinstance(friction, (tuple, list)) and friction and all(isinstance(f, PlantFriction) for f in friction):
+        laws = PerJointFriction(tuple(friction))
+    else:
+        return PerJointFriction.coerce(friction, n, table=table, robot=robot)
+    require(laws.n_joints == n, f"friction has {laws.n_joints} joints, {robot} has {n}; give one per joint")
+    for i, law in enumerate(laws.laws):
+        require(type(law) in REPRESENTABLE, f"joint {i}: MuJoCo cannot represent plant friction "
+                f"{type(law).__name__}; it models {', '.join(c.__name__ for c in REPRESENTABLE)}")
+    return laws
+
+
+class MujocoPlant:
+    """A serial robot of n joints in MuJoCo with the `Plant` protocol of the n-joint core: the one MuJoCo plant
+    class (`MujocoJoint`, the paper's joint from `assets/robot_joint.xml`, is its one-link case).
+
+    `MujocoPlant(robot)` compiles the MJCF generated from the `Robot` (`mjcf_text`: links, drives, tool) and
+    writes each joint's friction law, cogging and motor delay into it (`mjilc.plants.mujoco.edit_spec`, the one
+    MjSpec editor); `MujocoPlant.from_mjcf(path, robot)` loads another MJCF file with the robot's joints
+    (joint1..joint<n>, each driven by a gear-1 motor, and a site "tool") and edits it alike;
+    `MujocoPlant.bundled(name)` is the bundled asset of "puma560" or "two_link".
+    friction: "table" (the robot's own laws, the default), "none" (no damping, no Coulomb: the rigid body with
+    armature only), a `PerJointFriction` or one law per joint (Coulomb, AsymmetricCoulomb, Stribeck, LuGre), or
+    any object with per-joint fv, fc_pos, fc_neg. Per joint (docs/architecture.md): asymmetric Coulomb is the
+    symmetric frictionloss plus a constant torque in `qfrc_applied`; Stribeck raises the joint's frictionloss to
+    the level at its current velocity before every substep (the substeps then run one `mj_step` at a time);
+    LuGre is MuJoCo's element (a dcmotor with a bristle state z in `d.act`). cogging: a
+    `mjilc.plants.disturbances.Cogging` per joint (or None; one Cogging for a one-link robot); delay: the
+    motors' delay in samples of T [s] (`mujoco_delay`). settings: timestep, integrator and friction-solver
+    options; the friction time constant is 2 x timestep unless given.
+
+    `step(torque, duration)` holds `torque` (shape (n,), N m) for duration / timestep substeps through
+    `mujoco.mj_step(m, d, nstep)` and returns copies of (q, qd), carrying the solver's warm start from sample to
+    sample (as `mj_step` does). `state()` is (q, qd, z) concatenated, z the LuGre joints' bristles in joint
+    order. A one-link `MujocoPlant(single_joint(J, law))` compiles to the model of `MujocoJoint`
+    (tests/test_mujoco_plant.py).
+    """
+
+    def __init__(self, robot: Robot, *, settings: MujocoSettings | None = None,
+                 friction: FrictionName | PerJointFriction = "table", cogging=None, delay: int = 0,
+                 T: float | None = None) -> None:
+        self._setup(robot, settings, friction, None, cogging=cogging, delay=delay, T=T)
+
+    @classmethod
+    def from_mjcf(cls, path: str | Path, robot: Robot, *, settings: MujocoSettings | None = None,
+                  friction: FrictionName | PerJointFriction = "table", cogging=None, delay: int = 0,
+                  T: float | None = None) -> "MujocoPlant":
+        """The MJCF file `path` (its masses and geometry) with `robot`'s friction written in."""
+        self = cls.__new__(cls)
+        self._setup(robot, settings, friction, Path(path), cogging=cogging, delay=delay, T=T)
+        return self
+
+    @classmethod
+    def bundled(cls, name: str, *, settings: MujocoSettings | None = None,
+                friction: FrictionName | PerJointFriction = "table") -> "MujocoPlant":
+        """The bundled asset of the arm `name` ("puma560" or "two_link", `asset_path`) with its table."""
+        require(name in ROBOTS, f"unknown robot {name!r}; choose one of {list(ROBOTS)}")
+        return cls.from_mjcf(asset_path(name), arm_params(name), settings=settings, friction=friction)
+
+    def _setup(self, robot: Robot, settings: MujocoSettings | None, friction, mjcf: Path | None, *,
+               cogging=None, delay: int = 0, T: float | None = None) -> None:
+        require(isinstance(robot, Robot), f"robot must be a Robot (single_joint(), puma560(), two_link()), got "
+                                          f"{type(robot).__name__}")
+        require(settings is None or isinstance(settings, MujocoSettings),
+                f"settings must be a MujocoSettings, got {type(settings).__name__}")
+        require(isinstance(delay, (int, np.integer)) and not isinstance(delay, bool) and delay >= 0,
+                f"delay must be an integer >= 0 samples, got {delay!r}")
+        require(delay == 0 or T is not None, "a delay in samples needs T= (the sample time) [s]")
+        self.robot = robot.name
+        self.params: Robot = robot
+        self.n_joints = robot.n_joints
+        self.friction = plant_laws(friction, self.n_joints, table=robot.friction, robot=robot.name)
+        if settings is None and any(isinstance(law, LuGre) for law in self.friction):
+            settings = LUGRE_SETTINGS  # the LuGre element's integrator (docs/lugre.md)
+        self.settings = settings if settings is not None else MujocoSettings()
+        self.mjcf = mjcf
+        self.cogging, self.delay = cogging, int(delay)
+        self._delay = mujoco_delay(delay, T, self.settings.timestep) if delay else (0.0, 0)
+        self.model = self._build()
+        self.data = mujoco.MjData(self.model)
+        self._bind()
+        self._site = mujoco.mj_name2id(self.model, mujoco.mjtObj.mjOBJ_SITE, TOOL_SITE)
+        self._scratch = mujoco.MjData(self.model)
+        self.reset()
+
+    def _bind(self) -> None:
+        """The per-joint quantities the stepper applies (model addresses, with motor k on joint k): asymmetric
+        Coulomb's constant torques, Stribeck's (joint, f_c, f_s - f_c, 1/v_s), the LuGre bristles' act addresses."""
+        laws = self.friction.laws
+        self._offset = -np.array([law.offset if isinstance(law, STATIC_COULOMB) else 0.0 for law in laws])
+        self._nstep_cache: tuple[float, int] = (math.nan, 0)
+        self._stribecks = tuple((i, law.fc, law.fs - law.fc, 1.0 / law.vs) for i, law in enumerate(laws)
+                                if isinstance(law, Stribeck))
+        for i, _, _, _ in self._stribecks:
+            self.model.dof_frictionloss[i] = laws[i].fs  # at rest: the breakaway level
+        names = actuator_names(self.n_joints, "lugre")
+        self._zadrs = tuple(int(self.model.actuator_actadr[mujoco.mj_name2id(
+            self.model, mujoco.mjtObj.mjOBJ_ACTUATOR, names[i])]) for i, law in enumerate(laws)
+            if isinstance(law, LuGre))
+        self._lugre_joints = tuple(i for i, law in enumerate(laws) if isinstance(law, LuGre))
+
+    def _build(self) -> mujoco.MjModel:
+        path, n = self.mjcf, self.n_joints
+        try:
+            if path is None:
+                path = f"<{self.robot} from params>"
+                spec = mujoco.MjSpec.from_string(mjcf_text(self.params, timestep=self.settings.timestep))
+            else:
+                spec = mujoco.MjSpec.from_file(str(path))
+        except Exception as exc:
+            raise ConfigError(f"MJCF {str(path)!r} does not load: {_first_line(exc)}") from None
+        names = [j.name for j in spec.joints]
+        want = [f"joint{i + 1}" for i in range(n)]
+        require(names == want and all(j.type == mujoco.mjtJoint.mjJNT_HINGE for j in spec.joints),
+                f"MJCF {str(path)!r} must have exactly the hinge joints {want} of {self.robot}, it has {names}")
+        motors = {a.target: a for a in spec.actuators}
+        missing = [j for j in want if j not in motors]
+        require(not missing, f"MJCF {str(path)!r} needs a motor on each joint; add "
+                f"<motor joint=\"{missing[0] if missing else ''}\" gear=\"1\"/>")
+        require(any(s.name == TOOL_SITE for s in spec.sites),
+                f"MJCF {str(path)!r} needs a site named {TOOL_SITE!r} at the tool frame")
+        edit_spec(spec, spec.joints, [motors[j] for j in want], self.friction, self.settings,
+                  cogging=self.cogging, delay=self._delay)
+        try:
+            model = spec.compile()
+        except Exception as exc:
+            raise ConfigError(f"MJCF {str(path)!r} does not compile: {_first_line(exc)}") from None
+        require(model.nv == n and model.nq == n, f"MJCF {str(path)!r} must have {n} degrees of freedom, it has {model.nv}")
+        for i in range(n):
+            act = mujoco.mj_name2id(model, mujoco.mjtObj.mjOBJ_ACTUATOR, f"motor{i + 1}")
+            require(act == i and model.actuator_trnid[i, 0] == i
+                    and model.actuator_biastype[i] == mujoco.mjtBias.mjBIAS_NONE
+                    and model.actuator_gainprm[i, 0] == 1.0 and model.actuator_gear[i, 0] == 1.0,
+                    f"MJCF {str(path)!r}: actuator {i} must be motor{i + 1}, gear 1, no bias, on {want[i]}")
+        model.actuator_ctrllimited[:n] = 0
+        model.actuator_forcelimited[:n] = 0
+        return model
+
+    # --- the plant protocol ----------------------------------------------------------------------------
+
+    @property
+    def timestep(self) -> float:
+        return self.settings.timestep
+
+    def _vector(self, name: str, value, unit: str) -> np.ndarray:
+        arr = np.asarray(value, dtype=float) if not isinstance(value, str) else None
+        if arr is not None and arr.ndim == 0:  # a float: one joint's value (mjilc.core; any other n is refused below)
+            arr = arr.reshape(1)
+        if arr is None or arr.shape != (self.n_joints,):
+            raise ConfigError(f"{name} must have shape ({self.n_joints},) for {self.robot}, got {value!r}")
+        if not np.all(np.isfinite(arr)):
+            raise ConfigError(f"{name} must be finite, got {arr.tolist()!r} {unit}")
+        return arr
+
+    def reset(self, q=None, qd=None, z=None) -> None:
+        """Place the robot at q [rad] (default zeros) with velocity qd [rad/s] (default zeros); z [rad]: the LuGre
+        joints' bristle deflections in joint order (default zeros, unloaded; only with LuGre friction)."""
+        q = np.zeros(self.n_joints) if q is None else self._vector("q", q, "rad")
+        qd = np.zeros(self.n_joints) if qd is None else self._vector("qd", qd, "rad/s")
+        nz = len(self._zadrs)
+        if z is not None:
+            zs = np.asarray(z, dtype=float).reshape(-1)
+            require(zs.shape == (nz,) and bool(np.all(np.isfinite(zs))),
+                    f"z must be {nz} finite bristle deflections [rad] (one per LuGre joint), got {z!r}")
+        mujoco.mj_resetData(self.model, self.data)
+        self.data.qfrc_applied[:] = self._offset  # mj_resetData zeroes it
+        self.data.qpos[:] = q
+        self.data.qvel[:] = qd
+        if z is not None:
+            self.data.act[list(self._zadrs)] = zs
+        mujoco.mj_forward(self.model, self.data)
+
+    def substeps(self, duration: float) -> int:
+        """duration / timestep as a whole number, or `ConfigError` (`MujocoSettings.substeps`, the one check)."""
+        cached_duration, cached_n = self._nstep_cache
+        if duration == cached_duration:
+            return cached_n
+        check_duration(duration)
+        n = self.settings.substeps(duration)
+        self._nstep_cache = (duration, n)
+        return n
+
+    def step(self, torque, duration: float) -> tuple[np.ndarray, np.ndarray]:
+        """Hold `torque` (n,) [N m] for `duration` [s]; return (q, qd) after it."""
+        n = self.substeps(duration)
+        self.data.ctrl[:self.n_joints] = self._vector("torque", torque, "N m")
+        if self._stribecks:
+            self._step_stribeck(n)
+        else:
+            mujoco.mj_step(self.model, self.data, n)
+        return self.data.qpos.copy(), self.data.qvel.copy()
+
+    def _step_stribeck(self, n: int) -> None:
+        """n substeps, each after setting every Stribeck joint's frictionloss to f_c + (f_s - f_c) e^{-(v/v_s)^2}
+        at its current velocity v (eq. 6)."""
+        m, d = self.model, self.data
+        limit, qvel, step, exp = m.dof_frictionloss, d.qvel, mujoco.mj_step, math.exp
+        for _ in range(n):
+            for i, fc, dfs, k in self._stribecks:
+                w = qvel[i] * k
+                limit[i] = fc + dfs * exp(-w * w)
+            step(m, d, 1)
+
+    def lockstep(self) -> MujocoLanes | None:
+        """The lanes the lock-step batch steps this plant through (`mjilc.core.MujocoLanes`: motor k drives joint
+        k, checked when the model is built; q = qpos, qd = qvel; the warm start carried, as `mj_step` does), or
+        None with Stribeck friction (its per-substep update runs in `step`) and for a subclass that overrides
+        `step`."""
+        if type(self).step is not MujocoPlant.step or self._stribecks:
+            return None
+        lanes = tuple(range(self.n_joints))
+        return MujocoLanes(self.model, self.data, lanes, lanes, lanes)
+
+    def state(self) -> np.ndarray:
+        """(q, qd, z) as one flat vector of length 2n + (the number of LuGre joints)."""
+        if self._zadrs:
+            return np.concatenate([self.data.qpos, self.data.qvel, self.data.act[list(self._zadrs)]])
+        return np.concatenate([self.data.qpos, self.data.qvel])
+
+    def set_state(self, s) -> None:
+        s = np.asarray(s, dtype=float)
+        n, nz = self.n_joints, len(self._zadrs)
+        require(s.shape == (2 * n + nz,), f"state must have shape ({2 * n + nz},), got {s.shape}")
+        self.reset(s[:n], s[n:2 * n], s[2 * n:] if nz else None)
+
+    @property
+    def q(self) -> np.ndarray:
+        return self.data.qpos.copy()
+
+    @property
+    def qd(self) -> np.ndarray:
+        return self.data.qvel.copy()
+
+    @property
+    def friction_torque(self) -> np.ndarray:
+        """Friction of the last substep per joint [N m]: qfrc_constraint plus the constant offset; a LuGre joint's
+        -(sigma0 z + sigma1 z') at the current state (it opposes the motion; viscous friction not included)."""
+        out = self.data.qfrc_constraint.copy() + self._offset
+        for i, adr in zip(self._lugre_joints, self._zadrs):
+            fr, v, z = self.friction[i], float(self.data.qvel[i]), float(self.data.act[adr])
+            out[i] = -(lugre_torque(fr, v, z) - fr.sigma2 * v)
+        return out
+
+    # --- rigid-body quantities (a scratch MjData; the simulation state is untouched) --------------------
+
+    def _at(self, q, qd=None) -> mujoco.MjData:
+        d = self._scratch
+        d.qpos[:] = self._vector("q", q, "rad")
+        d.qvel[:] = 0.0 if qd is None else self._vector("qd", qd, "rad/s")
+        d.qacc[:] = 0.0
+        d.qfrc_applied[:] = 0.0
+        d.ctrl[:] = 0.0
+        mujoco.mj_forward(self.model, d)
+        return d
+
+    def mass_matrix(self, q) -> np.ndarray:
+        """M(q) [kg m^2], armature included (mj_fullM)."""
+        d = self._at(q)
+        M = np.zeros((self.n_joints, self.n_joints))
+        mujoco.mj_fullM(self.model, d, M)  # MuJoCo 4 argument order: (m, d, dst)
+        return M
+
+    def inverse_dynamics(self, q, qd, qdd) -> np.ndarray:
+        """The joint torque [N m] that gives acceleration qdd at (q, qd): M qdd + c + g + damping qd
+        (mj_inverse; no Coulomb friction, no constraint forces)."""
+        d = self._at(q, qd)
+        d.qacc[:] = self._vector("qdd", qdd, "rad/s^2")
+        saved = self.model.opt.disableflags
+        self.model.opt.disableflags = saved | mujoco.mjtDisableBit.mjDSBL_FRICTIONLOSS
+        try:
+            mujoco.mj_inverse(self.model, d)
+        finally:
+            self.model.opt.disableflags = saved
+        return d.qfrc_inverse.copy()
+
+    def gravity_torque(self, q) -> np.ndarray:
+        """g(q) [N m]: the torque that holds the arm still against gravity (mj_inverse at qd = qdd = 0)."""
+        zero = np.zeros(self.n_joints)
+        return self.inverse_dynamics(q, zero, zero)
+
+    def bias(self, q, qd) -> np.ndarray:
+        """C(q, qd) qd + g(q) [N m] (MuJoCo's qfrc_bias; no damping)."""
+        return self._at(q, qd).qfrc_bias.copy()
+
+    def tool_pose(self, q) -> tuple[np.ndarray, np.ndarray]:
+        """Tool frame (position [m], rotation matrix) in the world at q (the model's site "tool")."""
+        require(self._site >= 0, f"{self.robot}'s MJCF has no site {TOOL_SITE!r}; tool_pose needs one at the tool")
+        d = self._at(q)
+        return d.site_xpos[self._site].copy(), d.site_xmat[self._site].reshape(3, 3).copy()
+
+    def describe(self) -> dict:
+        return {
+            "plant": "mujoco_arm",
+            "robot": self.robot,
+            "mujoco_version": mujoco.__version__,
+            "mjcf": str(self.mjcf) if self.mjcf is not None else "generated from params",
+            **self.settings.as_dict(),
+            "friction": ({"fv": list(self.friction.fv), "fc_pos": list(self.friction.fc_pos),
+                          "fc_neg": list(self.friction.fc_neg)}
+                         if all(isinstance(law, STATIC_COULOMB) for law in self.friction)
+                         else [law.describe() for law in self.friction]),
+            **({"cogging": self.cogging.describe() if not isinstance(self.cogging, (tuple, list))
+                else [c.describe() if c is not None else None for c in self.cogging]}
+               if self.cogging is not None else {}),
+            **({"delay_samples": self.delay} if self.delay else {}),
+        }
+
+
+
+class MujocoJoint(MujocoPlant):
+    """The paper's joint in MuJoCo: the one-link case of `MujocoPlant`, from `assets/robot_joint.xml` (or `mjcf`)
+    with J, the friction law, cogging and delay written in by the same MjSpec editor (`edit_spec`).
+
+    Kept with its former constructor, `MujocoJoint(params, timestep, *, settings, mjcf, friction, cogging, delay,
+    T)`, and the (N,) edge of one joint: `position`, `velocity` and `friction_torque` are floats, `step(torque,
+    duration)` takes and returns floats (the scalar hot loop; `lockstep()` offers the batch's scalar stepper),
+    `reset(position, velocity, bristle)` and `state()` (x, x'[, z]) as before. `params` is the `JointParams`
+    and `friction` the one law (a `MujocoPlant`'s are the `Robot` and the `PerJointFriction`). It compiles to
+    the model of `MujocoPlant(single_joint(J, law))` (tests/test_mujoco_plant.py).
 
     `step(torque, duration)` sets the motor's control to `torque` and calls `mujoco.mj_step` for
     duration / timestep substeps (it must be a whole number), from a zero solver warm start (the substeps
@@ -363,10 +855,8 @@ class MujocoJoint:
         if self._stribeck is not None:
             self.model.dof_frictionloss[self._dadr] = fr.fs  # at rest: the breakaway level
         self.data.qfrc_applied[self._dadr] = self._offset
-
-    @property
-    def timestep(self) -> float:
-        return self.settings.timestep
+        # what the inherited rigid-body methods (`mass_matrix`, `inverse_dynamics`, `bias`) read
+        self.robot, self._site, self._scratch = "single_joint", -1, mujoco.MjData(self.model)
 
     def __deepcopy__(self, memo: dict) -> "MujocoJoint":
         """A new joint built from the same arguments, in the state of this one (e.g. the twin plant of a model-free
@@ -427,16 +917,6 @@ class MujocoJoint:
             return -(lugre_torque(fr, v, z) - fr.sigma2 * v)
         return float(self.data.qfrc_constraint[self._dadr]) + self._offset
 
-    def substeps(self, duration: float) -> int:
-        """duration / timestep as a whole number, or `ConfigError` if it is not one."""
-        cached_duration, cached_n = self._nstep_cache
-        if duration == cached_duration:
-            return cached_n
-        check_duration(duration)
-        n = self.settings.substeps(duration)
-        self._nstep_cache = (duration, n)
-        return n
-
     def step(self, torque: float, duration: float) -> tuple[float, float]:
         """Hold `torque` [N m] for `duration` [s] (a whole number of timesteps); return (position, velocity).
 
@@ -488,5 +968,6 @@ class MujocoJoint:
         }
 
 
-__all__ = ["LUGRE_SETTINGS", "MujocoJoint", "MujocoSettings", "ROBOT_ASSETS", "add_cogging", "add_lugre", "asset_path", "build_model",
-           "joint_inertia", "write_friction", "write_options", "DEFAULT_TIMESTEP"]
+__all__ = ["DEFAULT_TIMESTEP", "FrictionName", "LUGRE_SETTINGS", "MujocoJoint", "MujocoPlant", "MujocoSettings",
+           "REPRESENTABLE", "ROBOT_ASSETS", "TOOL_SITE", "actuator_names", "add_cogging", "add_lugre", "asset_path",
+           "JOINT_NAMES", "build_model", "edit_spec", "mjcf_text", "joint_inertia", "plant_laws", "write_friction", "write_options"]
