@@ -70,7 +70,7 @@ def test_arm_plants_take_one_law_per_joint():
     np.testing.assert_array_equal(arm.model.dof_frictionloss, [0.3, 0.4])
     np.testing.assert_array_equal(arm.model.dof_damping, [0.1, 0.2])
     np.testing.assert_allclose(arm.data.qfrc_applied, [0.0, -0.1], rtol=0, atol=1e-15)  # -(f_c+ - f_c-)/2
-    # the one MuJoCo plant takes every law MuJoCo models on any joint (issue 24 item 3; tests/test_mujoco_plant.py):
+    # the one MuJoCo plant takes every law MuJoCo models on any joint (docs/architecture.md; tests/test_mujoco_plant.py):
     # Stribeck's frictionloss starts at the breakaway level f_s; the exact arms keep the static Coulomb laws
     assert MujocoArm("two_link", friction=(Stribeck(), Coulomb())).model.dof_frictionloss[0] == Stribeck().fs
     with pytest.raises(ConfigError, match="stribeck friction is not simulated on an arm"):

@@ -57,7 +57,7 @@ def test_wrappers_around_the_joint():
 
 
 def test_the_arm_class_by_kind():
-    # the one MuJoCo class for every n (issue 24 item 3): the arm's is MujocoPlant, the joint's its one-link case;
+    # the one MuJoCo class for every n (docs/architecture.md): the arm's is MujocoPlant, the joint's its one-link case;
     # the former constructor MujocoArm builds the same model (same frictionloss, damping, armature, masses)
     arm = plant_for(two_link(), "mujoco")
     assert type(arm) is MujocoPlant and isinstance(plant_for(single_joint(), "mujoco"), MujocoPlant)
