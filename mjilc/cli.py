@@ -177,9 +177,14 @@ def _print_table(summary: dict) -> None:
     for plant, res in summary["results"].items():
         w = max(16, *(len(n) for n in res))
         print(f"{plant} plant: ||r - x_k||_2 [rad]")
-        print(f"  {'approach':<{w}} {'k=0':>8} {'k=1':>8} {'k=5':>8} {'final':>8}  estimated f_c")
+        limited = any("samples_at_limit" in r for r in res.values())  # [plant] u_max: the last trial's use of it
+        head = f" {'at limit':>8} {'max |u|':>8}" if limited else ""
+        print(f"  {'approach':<{w}} {'k=0':>8} {'k=1':>8} {'k=5':>8} {'final':>8}{head}  estimated f_c")
         for name, r in res.items():
             cells = [f"{r[k]:8.4f}" if r[k] is not None else f"{'-':>8}" for k in ("norm_0", "norm_1", "norm_5", "final")]
+            if limited:
+                cells += [f"{r['samples_at_limit'][-1]:8d}", f"{r['largest_request'][-1]:8.4f}"] \
+                    if r.get("samples_at_limit") else [f"{'-':>8}"] * 2
             shown = [f"{v:.4f}" if not isinstance(v, list) else "(" + ", ".join(f"{x:.3g}" for x in v) + ")"
                      for v in r.get("fc_per_estimation", [])]
             if len(shown) > 4:  # a tracking learner estimates after every trial: the first two and the last
@@ -189,6 +194,9 @@ def _print_table(summary: dict) -> None:
     if "plant_agreement" in summary:
         pa = summary["plant_agreement"]
         print(f"largest relative difference between the plants' curves: {100 * pa['max_relative_difference']:.3f} %")
+    if any("samples_at_limit" in r for res in summary["results"].values() for r in res.values()):
+        print("at limit: samples of the last trial the drive limit clipped or the learner put on it; max |u|: its "
+              "largest requested torque [N m] (summary.json: per trial)")
     print(f"wall time: {summary['wall_time_s']['total']:.1f} s")
 
 

@@ -219,8 +219,6 @@ _ONE_LINK_KEYS = (
     ("plant.cogging and plant.delay", lambda raw, cfg: bool(cfg["plant"]["cogging"] or cfg["plant"]["delay"] or
                                                           cfg["plant"]["delay_time"] is not None),
      "are the single joint's; remove them or plant.robot = \"{robot}\""),
-    ("plant.u_max", lambda raw, cfg: cfg["plant"]["u_min"] is not None or cfg["plant"]["u_max"] is not None,
-     "is the single joint's drive limit; remove it or plant.robot = \"{robot}\""),
 )
 _TABLE_KEYS = (
     *((f"{t}.{k}", _given_key(t, k), "is for an arm; " + _AN_ARM) for t, keys in
@@ -645,7 +643,16 @@ def build(raw: dict[str, Any], *, base: Path | None = None) -> Experiment:
     approaches, resolved = [], []
     context = LearningContext(T=T, N=reference.N, n_joints=reference.n_joints, model=joint if nominal is None else nominal,
                               controller=controller, injection="reference", start=reference.r[0], reference=reference)
-    drive_limit = _drive_limit(pl, reference, joint, controller)
+    drive_limit = _drive_limit(pl, reference, joint, controller, nominal)
+    if cogging is not None:  # its amplitude against the reference's torque need and the drive (docs/disturbances.md)
+        import numpy as np
+
+        from .ilc_constrained import feedforward_need
+
+        try:
+            cogging.check_scale(float(np.max(np.abs(feedforward_need(reference, joint, controller)))), drive_limit)
+        except ConfigError as exc:
+            raise ConfigError(f"plant.{exc} (plant.cogging = [A, p, phi])") from None
     for i, a_raw in enumerate(approaches_raw):
         ap, entry = _approach(f"approach[{i}]", a_raw, reference.N, T, base, context)
         approaches.append(ap)
@@ -778,10 +785,11 @@ def _disturbances(pl: dict[str, Any], controller: ControllerParams):
     return cogging, int(delay)
 
 
-def _drive_limit(pl: dict[str, Any], reference, joint: JointParams, controller: ControllerParams):
+def _drive_limit(pl: dict[str, Any], reference, joint: JointParams, controller: ControllerParams, nominal: Any = None):
     """[plant] u_min, u_max -> (u_min, u_max) [N m] or None, refused when it excludes the torque the reference's
     feed-forward needs (eq. 32's inertia term + the model's friction at r', `feedforward_need`): the drive
-    could then not follow r even with perfect learning."""
+    could then not follow r even with perfect learning. On an arm (`nominal` given, n joints) the one limit holds
+    for every joint and each joint's need is the nominal arm's (`mjilc.arm_learning.arm_feedforward_need`)."""
     import numpy as np
 
     from .ilc_constrained import feedforward_need
@@ -790,6 +798,20 @@ def _drive_limit(pl: dict[str, Any], reference, joint: JointParams, controller: 
     limits = drive_limits(pl["u_min"], pl["u_max"])
     if limits is None:
         return None
+    if nominal is not None and reference.n_joints > 1:  # an arm: every joint, against its nominal model's need
+        from .arm_learning import arm_feedforward_need
+
+        need = arm_feedforward_need(nominal, reference)
+        for side, bound in (("u_max", limits[1]), ("u_min", limits[0])):
+            worst = need.max(axis=0) if side == "u_max" else need.min(axis=0)
+            j = int(np.argmax(worst) if side == "u_max" else np.argmin(worst))
+            v = float(worst[j])
+            if (v > bound) if side == "u_max" else (v < bound):
+                i = int(np.argmax(need[:, j]) if side == "u_max" else np.argmin(need[:, j]))
+                raise ConfigError(f"plant.{side} = {bound!r} N m excludes the {v:.6g} N m joint {j + 1} needs at t = "
+                                  f"{i * controller.T:.6g} s (the nominal arm's inverse dynamics + friction at r'); "
+                                  f"{'raise' if side == 'u_max' else 'lower'} plant.{side} past {v:.6g} N m")
+        return limits
     need = feedforward_need(reference, joint, controller)
     for side, i, bound in (("u_max", int(np.argmax(need)), limits[1]), ("u_min", int(np.argmin(need)), limits[0])):
         v = float(need[i])

@@ -40,7 +40,7 @@ from typing import Any, Literal
 import numpy as np
 
 from .errors import require
-from .lifted import LoopModel
+from .lifted import LoopModel, require_dense_size
 
 Operator = Callable[[np.ndarray], np.ndarray]
 Decision = Literal["converges", "inconclusive", "diverges"]
@@ -365,5 +365,121 @@ def guard_conventional(ilc, model: LoopModel, N: int, *, dense_max: int = DENSE_
     return decide(conventional_map(ilc, model, N), dense_max=dense_max)
 
 
+def norm_optimal_map(ilc, plant: LoopModel) -> IterationMap:
+    """The `IterationMap` of a single-axis `mjilc.ilc.NormOptimalILC` (eq. 15, scalar weights q, r1, r2, its
+    lifted model G) learning on the friction-free loop `plant` (T_p: the learner's model, or with an actuator
+    delay the delayed loop, docs/disturbances.md).
+
+    With W = q G'G + (r1 + r2) I the update is u_{k+1} = W^{-1}((q G'G + r2 I) u_k + q G' e_k), and on the loop
+    e_k = e_0' - T_p u_k, so the input iterates by
+
+        M = I - W^{-1}(r1 I + q G'T_p)            (T_p = G: M = r2 W^{-1}, symmetric, eigenvalues
+                                                   r2 / (r1 + r2 + q sigma_i(G)^2) <= 1).
+
+    Matrix-free, O(N) per product: M u = ilc.update(u, -T_p u) (the learning-filter recursion itself, its
+    Riccati passes); M' w = w - (r1 + q T_p'G) W^{-1} w with W^{-1} w = (w - ilc.update(0, G w)) / (r1 + r2)
+    (r1 + r2 > 0; for r1 = r2 = 0, the deadbeat inverse, M' is the transpose of M formed column by column,
+    N <= `mjilc.lifted` dense limit). In the `IterationMap` form Q(I - L T_u) this is Q = I, T_u = I and
+    L = I - M. Frozen: with r1 = 0 the last sample (G's last column is zero: u[N-1] reaches no output, its
+    change is -r1 u/(r1 + r2) = 0, the deflation of the module docstring). `frequency_criterion`: for long
+    trials the stationary M(w) = (q|G|^2 + r2 - q conj(G) T_p) / (q|G|^2 + r1 + r2) on the grid of eq. 4."""
+    require(getattr(ilc, "axes", None) is None, "norm_optimal_map is one axis: per axis use each of ilc.axes")
+    N = int(ilc.N)
+    q, r1, r2 = (float(ilc.Q), float(ilc.R1), float(ilc.R2))
+    rho = r1 + r2
+
+    def columns(f: Operator, v: np.ndarray) -> np.ndarray:
+        v = np.asarray(v, dtype=float)
+        return f(v) if v.ndim == 1 else np.column_stack([f(v[:, j]) for j in range(v.shape[1])]).reshape(v.shape)
+
+    def step(u: np.ndarray) -> np.ndarray:  # M u
+        return ilc.update(u, -plant.apply(u))
+
+    def step_t_one(w: np.ndarray) -> np.ndarray:  # M' w
+        if rho > 0:
+            x = (w - ilc.update(np.zeros(N), ilc.apply_G(w))) / rho  # W^{-1} w
+            return w - r1 * x - q * plant.apply_transpose(ilc.apply_G(x))
+        if dense_t[0] is None:
+            require_dense_size(N, "the deadbeat norm-optimal guard (r1 = r2 = 0)")
+            dense_t[0] = np.column_stack([step(c) for c in np.eye(N)]).T
+        return dense_t[0] @ w
+
+    dense_t: list = [None]
+    frozen = np.zeros(N, dtype=bool)
+    reason = ""
+    if r1 == 0 and rho > 0:
+        frozen[N - 1] = True
+        reason = ("norm-optimal with r1 = 0: the last input reaches no output (G's last column is zero), its change "
+                  "-r1 u/(r1 + r2) is zero and it keeps its initial value")
+
+    def frequency() -> tuple[float, float]:
+        w = np.linspace(np.pi / plant.T / N_FREQUENCIES, np.pi / plant.T, N_FREQUENCIES)
+        Gw = _frequency_response(ilc, plant.T, w)
+        Pw = plant.frequency_response(w)
+        mag = np.abs(q * np.abs(Gw) ** 2 + r2 - q * np.conj(Gw) * Pw) / np.maximum(q * np.abs(Gw) ** 2 + rho, 1e-300)
+        return float(mag.max()), float(w[np.argmax(mag)])
+
+    identity: Operator = lambda v: np.asarray(v, dtype=float)  # noqa: E731
+    return IterationMap(
+        shape=(N,), apply_tu=identity, apply_tu_t=identity, apply_q=identity,
+        apply_l=lambda v: np.asarray(v, dtype=float) - columns(step, v),
+        apply_l_t=lambda v: np.asarray(v, dtype=float) - columns(step_t_one, v), frozen=frozen,
+        frozen_reason=reason, frequency_criterion=frequency)
+
+
+def _frequency_response(ilc, T: float, w: np.ndarray) -> np.ndarray:
+    """G(e^{i w T}) of the norm-optimal learner's state-space model (dense G: from its first column)."""
+    model = getattr(ilc, "_state_space_model", None)
+    if model is not None:
+        A, B, C = model
+        return np.array([C @ np.linalg.solve(np.exp(1j * x * T) * np.eye(A.shape[0]) - A, B) for x in w])
+    h = ilc.G[:, 0]
+    return np.exp(-1j * np.outer(w * T, np.arange(h.size))) @ h
+
+
+def _norm_optimal_matched(ilc, op: IterationMap) -> GuardReport:
+    """The report on the learner's own model: M = r2 W^{-1} is symmetric, so its spectral radius is its 2-norm and
+    its eigenvalues are r2 / (r1 + r2 + q s_i^2) for the singular values s_i of G's learnable columns (dense SVD,
+    O(N^3), for at most `DENSE_MAX` inputs; well conditioned, no perturbation probe needed). < 1 when r1 > 0,
+    and for r1 = 0 because G's learnable block G[1:, :N-1] is lower triangular with diagonal C B != 0."""
+    t0 = time.perf_counter()
+    q, r1, r2 = float(ilc.Q), float(ilc.R1), float(ilc.R2)
+    s = np.linalg.svd(ilc.G[:, op.free], compute_uv=False)
+    factors = r2 / (r1 + r2 + q * s**2)
+    value = float(factors.max()) if factors.size else 0.0
+    decision: Decision = "converges" if value < 1 else "inconclusive"
+    structural = op.structural_samples()
+    text = (f"{decision}: spectral_radius = {value:.10g} (M = r2 (q G'G + (r1 + r2) I)^-1 on the learner's model, "
+            f"symmetric: monotone convergence of the input in the 2-norm and of ||e|| on the model) on "
+            f"{op.learnable} of {op.size} inputs")
+    if structural:
+        text += f"; {len(structural)} structural samples {_short(structural)}: {op.frozen_reason}"
+    return GuardReport(decision, "spectral_radius", value, time.perf_counter() - t0, structural, op.frozen_reason,
+                       op.learnable, op.size, {"spectral_radius": value, "sigma_max": value, "symmetric": True,
+                                               "sigma_min_G": float(s.min()) if s.size else 0.0}, text)
+
+
+def guard_norm_optimal(ilc, plant: LoopModel, *, dense_max: int = DENSE_MAX) -> GuardReport:
+    """`decide` for a single-axis `mjilc.ilc.NormOptimalILC` (`norm_optimal_map`) on the loop `plant` (the
+    learner's own model gives M = r2 W^{-1}, symmetric: its spectral radius in closed form up to `dense_max`
+    inputs). Per axis (`NormOptimalILC.per_axis`) each of `ilc.axes` on its `ilc.models` entry, combined by
+    `mjilc.arm_learning.per_axis_guard` (the runner's `check_convergence`)."""
+    require(getattr(ilc, "axes", None) is None, "guard_norm_optimal is one axis: per axis take each of ilc.axes on "
+                                                "its ilc.models entry and combine them (mjilc.arm_learning.per_axis_guard)")
+    require(plant is not None, "guard_norm_optimal of one axis needs the loop it learns on (plant=, a LoopModel)")
+    op = norm_optimal_map(ilc, plant)
+    own = getattr(ilc, "_state_space_model", None)
+    q, rho = float(ilc.Q), float(ilc.R1) + float(ilc.R2)
+    matched = own is not None and all(np.array_equal(x, y) for x, y in zip(own, (plant.A, plant.B, plant.C)))
+    if matched and rho > 0 and op.learnable <= dense_max:
+        report = _norm_optimal_matched(ilc, op)
+    else:
+        report = decide(op, dense_max=dense_max)
+    return GuardReport(report.decision, report.criterion, report.value, report.wall_time_s, report.structural_samples,
+                       report.structural_reason, report.learnable_inputs, report.inputs,
+                       {**report.figures, "law": "norm-optimal", "q": float(ilc.Q), "r1": float(ilc.R1),
+                        "r2": float(ilc.R2)}, "norm-optimal: " + report.message)
+
+
 __all__ = ["DENSE_MAX", "frequency_criterion", "GuardReport", "IterationMap", "conventional_map", "decide", "growing_mode",
-           "guard_conventional", "sigma_max"]
+           "guard_conventional", "guard_norm_optimal", "norm_optimal_map", "sigma_max"]

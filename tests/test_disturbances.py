@@ -113,6 +113,11 @@ SMALL = '[experiment]\niterations = 2\n[plant]\nkind = "analytic"\n{plant}\n[out
     ("", '[[approach]]\nkind = "gradient"\nbeta = 1.0\n', "beta sigma^2 = 3.09"),
     ("cogging = [0.1, 0.0, 0.0]", "", "cogging p must be > 0"),
     ("cogging = [0.1, 6.0]", "", "plant.cogging"),
+    # the amplitude against 10 x the reference's peak need (0.249434 N m) and against the drive's limit
+    ("cogging = [1e308, 6.0, 0.0]", "", "cogging G A = 1e+308 N m exceeds 10 x the 0.249434 N m"),
+    ("cogging = [1e6, 6.0, 0.0]", "", "lower cogging A to at most 2.49434 N m"),
+    ("cogging = [1.3, 6.0, 0.0]\ncogging_gear = 2.0", "", "cogging G A = 2.6 N m exceeds 10 x"),
+    ("cogging = [0.3, 6.0, 0.0]\nu_max = 0.28", "", "cogging G A = 0.3 N m exceeds the drive limit 0.28 N m"),
 ])
 def test_bad_limits_and_disturbances_are_one_line(tmp_path, capsys, plant, approach, fragment):
     path = tmp_path / "exp.toml"
@@ -160,6 +165,57 @@ def test_driver_passes_the_total_input_to_constrained():
         assert pred is not None and np.max(np.abs(pred)) <= 0.3 + 1e-8
         assert learner.ilc.last["status"] == "PIQP_SOLVED"
     assert learner.result().error_norms[-1] < learner.result().error_norms[0]
+
+
+def test_cogging_scale_is_the_reference_need_times_ten():
+    """`Cogging.check_scale` on its own: G A at exactly 10 x the need passes, a hair above is refused; the drive's
+    limit is the larger of |u_min|, |u_max|."""
+    from mjilc import ConfigError
+    from mjilc.plants.disturbances import COGGING_SCALE
+
+    Cogging(0.5, 6.0, gear=2.0).check_scale(1.0 / COGGING_SCALE)
+    with pytest.raises(ConfigError, match="exceeds 10 x"):
+        Cogging(0.5 * (1 + 1e-12), 6.0, gear=2.0).check_scale(1.0 / COGGING_SCALE)
+    Cogging(0.2, 6.0).check_scale(1.0, (-0.3, 0.1))
+    with pytest.raises(ConfigError, match="exceeds the drive limit 0.3 N m"):
+        Cogging(0.31, 6.0).check_scale(1.0, (-0.3, 0.1))
+
+
+def test_integrated_event_overflow_is_a_simulation_error(monkeypatch):
+    """The exact plant's stick/slip event overflow is a one-line `SimulationError` (the driver ends the run
+    "failed"), not a RuntimeError asking to report it. The budget is lowered to 2 events per sample (monkeypatch)
+    and the joint released on a cogging well's slope (1e6 N m: it swings through the wells, reversing many times
+    in one 10 ms sample)."""
+    from mjilc.errors import SimulationError
+    from mjilc.plants import integrated
+
+    monkeypatch.setattr(integrated, "MAX_COGGING_EVENTS", 2)
+    plant = IntegratedJoint(JointParams(), cogging=Cogging(1e6, 6.0))
+    plant.reset(0.2, 0.0)
+    with pytest.raises(SimulationError, match="stick/slip events in one sample") as info:
+        plant.step(0.5, T)
+    assert "\n" not in str(info.value) and "please report" not in str(info.value)
+
+
+def test_clipped_drive_clips_per_joint():
+    """On an arm the clip is per joint, one number for every joint or one per joint; what reaches the arm is
+    np.clip of the request (the same arm stepped with the clipped torques gives the same state, bit for bit)."""
+    from mjilc.plants.reference_arm import ReferenceArm
+
+    q0 = np.zeros(6)
+    lo, hi = -np.array([5.0, 60, 20, 3, 3, 3]), np.array([5.0, 60, 20, 3, 3, 2])
+    clipped, plain = ClippedDrive(ReferenceArm("puma560"), lo, hi), ReferenceArm("puma560")
+    request = np.array([[10.0, -80, 15, 4, -4, 1], [-10.0, 80, -25, 0, 0, 5]])
+    for p in (clipped, plain):
+        p.reset(q0, np.zeros(6))
+    for u in request:
+        a, b = clipped.step(u, T), plain.step(np.clip(u, lo, hi), T)
+        for x, y in zip(a, b):
+            np.testing.assert_array_equal(np.asarray(x), np.asarray(y))
+    np.testing.assert_array_equal(ClippedDrive(ReferenceArm("puma560"), None, 4.0).clip(request[0]),
+                                  np.clip(request[0], -4.0, 4.0))
+    with pytest.raises(Exception, match="one number or 6"):
+        ClippedDrive(ReferenceArm("puma560"), None, [1.0, 2.0])
 
 
 def test_clipped_drive_clips():

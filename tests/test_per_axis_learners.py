@@ -195,9 +195,14 @@ def test_the_arm_example_runs_per_axis_from_the_cli(tmp_path, capsys):
     assert main(["run", str(path), "--out", str(out), "--quiet", "--no-rerun", "--threads", "1"]) == 0
     summary = json.loads((out / "summary.json").read_text())
     guard = summary["convergence_guard"]
-    for name in ("constrained", "gradient", "model-free"):
+    for name in ("norm-optimal", "constrained", "gradient", "model-free"):
         assert guard[name]["decision"] == "converges", guard[name]
         assert guard[name]["figures"]["per_axis"] and len(guard[name]["figures"]["axes"]) == 6
+    for name in ("norm-optimal", "constrained", "gradient", "model-free"):  # behind the drive's +-60 N m per joint
+        r = summary["results"]["mujoco"][name]
+        assert len(r["samples_at_limit"]) == len(r["largest_request"]) == 2 and len(r["largest_request_per_joint_last"]) == 6
+        assert r["largest_request"][0] >= 55.3  # joint 2's need on the nominal arm
+        assert (r["samples_at_limit"][-1] > 0) == (r["largest_request"][-1] >= 60.0 - 1e-9)
     rows = list(csv.DictReader((out / "error_norms.csv").open()))
     norms = {name: [float(row[name]) for row in rows] for name in rows[0] if name != "iteration"}
     for name in ("norm-optimal", "constrained", "gradient", "model-free"):
@@ -207,11 +212,20 @@ def test_the_arm_example_runs_per_axis_from_the_cli(tmp_path, capsys):
 
 def test_an_arm_bound_below_the_need_is_one_line(tmp_path, capsys):
     path = tmp_path / "arm.toml"
-    path.write_text(EXAMPLE.read_text().replace("u_max = 60.0 ", "u_max = 20.0 "))
+    text = EXAMPLE.read_text()
+    plant_line = "u_max = 60.0    # N m, every joint: the drive"
+    assert plant_line in text
+    path.write_text(text.replace(plant_line, plant_line.replace("60.0", "70.0")).replace("u_max = 60.0 ", "u_max = 20.0 "))
     out = tmp_path / "out"
     assert main(["run", str(path), "--out", str(out), "--quiet"]) == 2
     err = capsys.readouterr().err
     assert err.count("\n") == 1 and err.startswith("mjilc: error: "), err
     # joint 1 needs 34.1 N m on the nominal arm at t = 0.13 s (inverse dynamics + friction at r')
     assert "approach[1].u_max = 20.0 N m excludes the 34.132 N m" in err and "(joint 1 of the per-axis" in err, err
+    assert not out.exists()
+    # the drive's own limit, per joint against the same need: joint 2 needs 55.3 N m
+    path.write_text(text.replace(plant_line, plant_line.replace("60.0", "50.0")))
+    assert main(["run", str(path), "--out", str(out), "--quiet"]) == 2
+    err = capsys.readouterr().err
+    assert err.count("\n") == 1 and "plant.u_max = 50.0 N m excludes the 55.3" in err and "joint 2 needs" in err, err
     assert not out.exists()

@@ -98,5 +98,7 @@ def test_the_robot_says_which_keys_a_file_may_give():
         build({"plant": {"robot": "two_link", "fc": 0.3}})
     with pytest.raises(ConfigError, match="noise.per_joint is for an arm"):
         build({"noise": {"per_joint": [1e-6]}})
-    with pytest.raises(ConfigError, match=r"plant.u_max is the single joint's drive limit"):
-        build({"plant": {"robot": "two_link", "u_max": 5.0}})
+    # an arm's drive limit is per joint (every joint the same number) and is checked against the arm's need
+    assert build({"plant": {"robot": "two_link", "u_max": 500.0}}).drive_limit == (-500.0, 500.0)
+    with pytest.raises(ConfigError, match=r"plant.u_max = 0.5 N m excludes the .* N m joint \d needs"):
+        build({"plant": {"robot": "two_link", "u_max": 0.5}})

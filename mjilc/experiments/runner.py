@@ -156,6 +156,9 @@ def approach_summary(res: LearningResult, exp: Experiment | None = None) -> dict
         "final_definition": "mean of ||r - x_k||_2 over the last 10 iterations (or all, if fewer)",
         "approach": res.approach.describe(),
     }
+    limit = getattr(exp, "drive_limit", None)
+    if limit is not None and res.episodes:  # [plant] u_max: how each trial met the drive's limit
+        out.update(drive_use(res, limit))
     if getattr(exp, "servo", None) is not None:  # the servo's duty-limit share, RMS error per trial
         out.update(exp.servo.approach_extras(res))
     if exp is not None and per_joint_outputs(exp) and res.episodes:
@@ -178,6 +181,29 @@ def approach_summary(res: LearningResult, exp: Experiment | None = None) -> dict
     return out
 
 
+AT_LIMIT_TOL = 1e-9  # [N m]: a request within this of a limit is at it (the QP's bound holds to ~1e-10 relative)
+
+
+def drive_use(res: LearningResult, limit: Any) -> dict[str, Any]:
+    """Per trial k of `res`, from `Episode.u` (the torque the controller asked for, before the drive's clip):
+    "samples_at_limit"[k], the samples (times joints) with u >= u_max - `AT_LIMIT_TOL` or u <= u_min +
+    `AT_LIMIT_TOL` (what the drive clipped, and what a constrained learner put exactly on the bound), and
+    "largest_request"[k] = max |u| [N m]; on an arm also "largest_request_per_joint_last" [N m], (n,).
+    `limit` = (u_min, u_max), each a number or one per joint [N m]."""
+    lo, hi = (np.asarray(x, dtype=float) for x in limit)
+    at, largest = [], []
+    for ep in res.episodes:
+        u = np.asarray(ep.u, dtype=float)
+        at.append(int(np.count_nonzero((u >= hi - AT_LIMIT_TOL) | (u <= lo + AT_LIMIT_TOL))))
+        largest.append(float(np.max(np.abs(u))))
+    out: dict[str, Any] = {"samples_at_limit": at, "largest_request": largest,
+                           "drive_limit": {"u_min": lo.tolist(), "u_max": hi.tolist()}}
+    last = np.asarray(res.episodes[-1].u, dtype=float)
+    if last.ndim == 2 and last.shape[1] > 1:
+        out["largest_request_per_joint_last"] = np.max(np.abs(last), axis=0).tolist()
+    return out
+
+
 def plant_agreement(a: dict[str, LearningResult], b: dict[str, LearningResult]) -> dict[str, Any]:
     """Largest relative difference |a - b| / b between two plants' error-norm curves (same approaches)."""
     worst, where = 0.0, None
@@ -191,8 +217,9 @@ def plant_agreement(a: dict[str, LearningResult], b: dict[str, LearningResult]) 
 
 
 def check_convergence(exp: Experiment) -> list[tuple[str, Any]]:
-    """The divergence guard (`mjilc.guard`) for every conventional-ILC approach on the learner's friction-free
-    model: (approach name, `GuardReport`), one guard per distinct design."""
+    """The divergence guard (`mjilc.guard`) for every conventional-ILC and norm-optimal approach on the
+    friction-free loop, and the gradient, model-free and constrained learners' own reports: (approach name,
+    `GuardReport`), one guard per distinct design."""
     from ..guard import guard_conventional
     from ..lifted import delayed_loop_model, loop_model
 
@@ -201,6 +228,12 @@ def check_convergence(exp: Experiment) -> list[tuple[str, Any]]:
     for a in exp.approaches:
         if a.ilc_kind in ("gradient", "model-free", "constrained"):  # on an arm: their guard per axis
             out.append((a.name, _guard_of(exp, a)))
+            continue
+        if a.ilc_kind == "norm-optimal":  # its iteration matrix on the loop that runs (per axis on an arm)
+            key = ("norm-optimal", a.injection, repr(sorted(getattr(a.ilc, "options", {"name": a.name}).items())))
+            if key not in cache:
+                cache[key] = _norm_optimal_guard(exp, a)
+            out.append((a.name, cache[key]))
             continue
         if a.ilc_kind != "conventional" or exp.arm is not None:  # the lifted single-joint model is not an arm's
             continue
@@ -212,6 +245,25 @@ def check_convergence(exp: Experiment) -> list[tuple[str, Any]]:
             cache[key] = guard_conventional(a.conventional(exp.controller.T), model, exp.reference.N)
         out.append((a.name, cache[key]))
     return out
+
+
+def _norm_optimal_guard(exp: Experiment, a) -> Any:
+    """`mjilc.guard.guard_norm_optimal` of a norm-optimal (or two-step) approach: its learner's update on the
+    friction-free loop of the joint that runs (with an actuator delay, the delayed loop: docs/disturbances.md);
+    on an arm per axis, each joint's update on its own axis model."""
+    from ..approach import LearningContext
+    from ..guard import guard_norm_optimal
+    from ..lifted import delayed_loop_model
+
+    ctx = LearningContext(T=exp.controller.T, N=exp.reference.N, n_joints=exp.reference.n_joints,
+                          model=exp.joint if exp.model is None else exp.model, controller=exp.controller,
+                          injection=a.injection, start=exp.reference.r[0], reference=exp.reference)
+    ilc = a.build_ilc(ctx)
+    if exp.arm is not None:
+        from ..arm_learning import per_axis_guard
+
+        return per_axis_guard([guard_norm_optimal(x, m) for x, m in zip(ilc.axes, ilc.models)], "norm-optimal")
+    return guard_norm_optimal(ilc, delayed_loop_model(exp.joint, exp.controller, a.injection, exp.delay))
 
 
 def _guard_of(exp: Experiment, a) -> Any:
@@ -447,7 +499,7 @@ def _summary(exp: Experiment, plants: tuple[str, ...], results: dict[str, dict[s
     return summary
 
 
-__all__ = ["ARM_FIGURES", "PER_JOINT_STEMS", "PLANTS", "PlantKind", "TOOL_PATH_COLUMNS", "Terminated", "approach_summary", "check_convergence",
+__all__ = ["ARM_FIGURES", "AT_LIMIT_TOL", "drive_use", "PER_JOINT_STEMS", "PLANTS", "PlantKind", "TOOL_PATH_COLUMNS", "Terminated", "approach_summary", "check_convergence",
            "drift_log", "drifting_plant", "fig5_pair", "learners_for", "make_plant", "norms_csv_name",
            "per_joint_csv_name", "per_joint_outputs", "plant_agreement", "plant_friction_of", "run_experiment", "sigterm_as_interrupt",
            "simulate", "true_friction", "versions", "write_drift_csv"]

@@ -38,20 +38,27 @@ def plant_for(robot, kind: str = "mujoco", *, settings: Any = None, mjcf: str | 
 
     settings: the `MujocoSettings` (None: the defaults); mjcf: another MJCF file of the robot; T: the sample
     time [s] (MuJoCo's motor delay in samples); drift, cogging, delay [samples], drive_limit (u_min, u_max)
-    [N m]: the single joint's drifting friction, cogging torque, actuator delay and drive limit."""
+    [N m]: the single joint's drifting friction, cogging torque and actuator delay, and the drive limit (on an arm
+    per joint: each side a number or one per joint)."""
     require(kind in PLANT_KINDS, f"plant must be one of {PLANT_KINDS}, got {kind!r}")
     if robot.n_joints > 1:  # the choice of class: an arm's plants
-        if drift is not None or cogging is not None or delay or drive_limit is not None:
-            raise ConfigError(f"drift, cogging, delay and the drive limit are the single joint's; {robot.name} "
-                              "takes none of them")
+        if drift is not None or cogging is not None or delay:
+            raise ConfigError(f"drift, cogging and delay are the single joint's; {robot.name} takes none of them")
+        arm = None
         if kind == "mujoco":
             from .arm import MujocoArm
 
-            return MujocoArm(robot.name, mjcf=mjcf, settings=settings)
-        if kind in ("analytic", "exact", "pinocchio"):
+            arm = MujocoArm(robot.name, mjcf=mjcf, settings=settings)
+        elif kind in ("analytic", "exact", "pinocchio"):
             from .reference_arm import ReferenceArm
 
-            return ReferenceArm(robot.name, params=robot)
+            arm = ReferenceArm(robot.name, params=robot)
+        if arm is not None:
+            if drive_limit is not None:  # [plant] u_max: the drive clips each joint's torque (mjilc.plants.drive)
+                from .drive import ClippedDrive
+
+                return ClippedDrive(arm, *drive_limit)
+            return arm
         raise ConfigError(f"plant kind {kind!r} is a single joint's; an arm takes \"mujoco\" or \"analytic\" "
                           "(the Pinocchio reference arm)")
     if kind == "pinocchio":

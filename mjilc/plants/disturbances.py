@@ -20,9 +20,15 @@ import numpy as np
 
 from ..errors import finite, require
 
-__all__ = ["COGGING_MOTORCONST", "Cogging", "DelayedDrive", "mujoco_delay"]
+__all__ = ["COGGING_MOTORCONST", "COGGING_SCALE", "Cogging", "DelayedDrive", "mujoco_delay"]
 
 COGGING_MOTORCONST = 1e-12  # [N m/A]: MuJoCo's dcmotor refuses 0; its braking K^2/R G^2 v is then ~1e-24 N m
+# The largest cogging amplitude at the joint, G A, as a multiple of the peak torque the reference needs (eq. 32's
+# inertia feed-forward + the friction at r', `mjilc.ilc_constrained.feedforward_need`: 0.249 N m on the paper's
+# joint). Cogging is a ripple on the drive's torque; ten times what the whole motion needs is a different
+# mechanism (the joint then locks in the cogging's wells), and the exact plant's event handling is sized below
+# it (`mjilc.plants.integrated.MAX_COGGING_EVENTS`; docs/disturbances.md).
+COGGING_SCALE = 10.0
 
 
 @dataclass(frozen=True)
@@ -43,6 +49,24 @@ class Cogging:
         require(self.A >= 0, f"cogging A must be >= 0, got {self.A!r} N m")
         require(self.p > 0, f"cogging p must be > 0, got {self.p!r} periods per motor revolution")
         require(self.gear > 0, f"cogging gear must be > 0, got {self.gear!r}")
+
+    def check_scale(self, need_peak: float, drive_limit: tuple[float, float] | None = None) -> None:
+        """Refuse (`ConfigError`, one line) G A above `COGGING_SCALE` times `need_peak` [N m], the peak |torque| the
+        reference needs, or above the drive's limit max(|u_min|, |u_max|) [N m] (the drive could not hold the
+        joint against it). Without this bound a huge A overflows the plants (MuJoCo's integrator, the exact
+        plant's stick/slip events) instead of being refused."""
+        need = finite("the reference's peak torque need", need_peak, "N m")
+        amplitude = self.gear * self.A
+        bound = COGGING_SCALE * need
+        require(amplitude <= bound,
+                f"cogging G A = {amplitude:.6g} N m exceeds {COGGING_SCALE:g} x the {need:.6g} N m the reference needs "
+                f"at its peak ({bound:.6g} N m, docs/disturbances.md); lower cogging A to at most {bound / self.gear:.6g} N m")
+        if drive_limit is not None:
+            limit = max(abs(float(drive_limit[0])), abs(float(drive_limit[1])))
+            require(amplitude <= limit,
+                    f"cogging G A = {amplitude:.6g} N m exceeds the drive limit {limit:.6g} N m (plant.u_min, "
+                    f"plant.u_max): the drive could not hold the joint against it; lower cogging A to at most "
+                    f"{limit / self.gear:.6g} N m")
 
     def torque(self, q: Any) -> Any:
         """G A sin(p G q + phi) [N m] at the joint angle q [rad] (a float or an array)."""

@@ -1,7 +1,8 @@
 """A saturating drive: the torque is clipped to [u_min, u_max] before it reaches the plant (`[plant] u_max`).
 
 The clip sits in the loop, between the controller and the plant, as a wrapper around any single-joint plant
-(`mjilc.core.Plant`), the same for the exact plants and for MuJoCo. Why not MuJoCo's own `ctrlrange`: the exact
+(`mjilc.core.Plant`) or arm (per joint: one limit for every joint or one per joint), the same for the exact
+plants and for MuJoCo. Why not MuJoCo's own `ctrlrange`: the exact
 plants have no actuator to clip, and one clip for both plants keeps the two comparable sample for sample; the
 loop's `Episode.u` stays the torque the controller asked for (the constrained ILC's `u_total` needs the request,
 docs/constrained.md). The cost: a clipped plant offers no lock-step stepper (`lockstep()`), so its trials run
@@ -38,14 +39,28 @@ def drive_limits(u_min: Any, u_max: Any) -> tuple[float, float] | None:
 
 class ClippedDrive:
     """`plant` behind a drive that clips the torque to [u_min, u_max] [N m] (module docstring). Everything but
-    `step` and `lockstep` is the wrapped plant's."""
+    `step` and `lockstep` is the wrapped plant's. For an arm (`plant.n_joints` = n > 1) the clip is per joint:
+    u_min and u_max are each a number (every joint) or a sequence of n (one per joint), held as (n,) arrays."""
 
-    def __init__(self, plant: Any, u_min: float, u_max: float) -> None:
-        limits = drive_limits(u_min, u_max)
-        require(limits is not None, "ClippedDrive needs a limit u_max")
-        require(int(getattr(plant, "n_joints", 1)) == 1, "the drive limit is for the single joint")
-        self.plant = plant
-        self.u_min, self.u_max = limits  # type: ignore[misc]
+    def __init__(self, plant: Any, u_min: Any, u_max: Any) -> None:
+        n = int(getattr(plant, "n_joints", 1))
+        self.plant, self.n_joints = plant, n
+        if n == 1:
+            limits = drive_limits(u_min, u_max)
+            require(limits is not None, "ClippedDrive needs a limit u_max")
+            self.u_min, self.u_max = limits  # type: ignore[misc]
+            return
+        require(u_max is not None, "ClippedDrive needs a limit u_max")
+        if u_min is None:  # u_max alone: the symmetric limit +-u_max, joint by joint
+            u_min = -np.asarray(u_max, dtype=float)
+        lo, hi = (np.broadcast_to(np.asarray(x, dtype=float), (n,)).copy() if np.size(x) in (1, n) else None
+                  for x in (u_min, u_max))
+        require(lo is not None and hi is not None, f"the drive limit needs one number or {n} (one per joint), got "
+                                                   f"u_min = {u_min!r}, u_max = {u_max!r}")
+        for j in range(n):
+            pair = drive_limits(float(lo[j]), float(hi[j]))  # finite, u_min < u_max, joint by joint
+            lo[j], hi[j] = pair  # type: ignore[misc]
+        self.u_min, self.u_max = lo, hi
 
     def __getattr__(self, name: str) -> Any:
         if name == "plant":  # not yet set (copy, deepcopy, unpickling): no recursion
@@ -56,8 +71,12 @@ class ClippedDrive:
         """No fast stepper: the clip is in `step`, which the lanes would bypass."""
         return None
 
-    def clip(self, torque: Any) -> float:
-        """min(max(torque, u_min), u_max); a non-finite torque is passed on for the plant to refuse."""
+    def clip(self, torque: Any) -> Any:
+        """min(max(torque, u_min), u_max) (per joint on an arm: an (n,) array); a non-finite torque is passed on
+        for the plant to refuse."""
+        if self.n_joints > 1:
+            t = np.asarray(torque, dtype=float).reshape(self.n_joints)
+            return np.where(np.isfinite(t), np.clip(t, self.u_min, self.u_max), t)
         t = float(np.asarray(torque, dtype=float).reshape(-1)[0])
         return t if not math.isfinite(t) else min(max(t, self.u_min), self.u_max)
 
@@ -66,4 +85,4 @@ class ClippedDrive:
 
     def describe(self) -> dict:
         inner = self.plant.describe() if hasattr(self.plant, "describe") else {"plant": type(self.plant).__name__}
-        return {**inner, "u_min": self.u_min, "u_max": self.u_max}
+        return {**inner, "u_min": np.asarray(self.u_min).tolist(), "u_max": np.asarray(self.u_max).tolist()}

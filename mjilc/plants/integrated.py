@@ -22,7 +22,7 @@ from __future__ import annotations
 import numpy as np
 from scipy.integrate import solve_ivp
 
-from ..errors import ConfigError, finite, require
+from ..errors import ConfigError, SimulationError, finite, require
 from .checks import StateJoint, check_duration, check_torque
 from ..params import JointParams
 from ..model.friction import LuGre, PlantFriction, as_plant_friction
@@ -93,8 +93,9 @@ class IntegratedJoint(StateJoint):
                 break
             rest -= used  # the stop event: exactly at rest, then stick or reverse
         else:
-            raise RuntimeError(f"more than {3 if cog is None else MAX_COGGING_EVENTS - 1} stick/slip events in one "
-                               f"sample (u = {u!r} N m); please report")
+            raise SimulationError(f"more than {3 if cog is None else MAX_COGGING_EVENTS - 1} stick/slip events in "
+                                  f"one sample (u = {u!r} N m): the exact plant cannot resolve this motion; lower "
+                                  "the cogging amplitude or the torque")
         self._x, self._v = x, v
         return x, v
 

@@ -71,7 +71,7 @@ import numpy as np
 from scipy.integrate import solve_ivp
 from scipy.linalg import LinAlgError, cho_factor, cho_solve, solve_triangular
 
-from ..errors import ConfigError, finite, require
+from ..errors import ConfigError, SimulationError, finite, require
 from ..model.friction import PerJointFriction
 from .checks import check_duration
 
@@ -328,8 +328,8 @@ class StickSlipArm:
             if t >= duration:
                 break
         else:
-            raise RuntimeError(f"more than {self.max_events} stick/slip events in one step of {duration!r} s "
-                               f"(torque {tau.tolist()} N m); please report")
+            raise SimulationError(f"more than {self.max_events} stick/slip events in one step of {duration!r} s "
+                                  f"(torque {tau.tolist()} N m): the exact plant cannot resolve this motion")
         self._y = y
         if scalar:
             return float(y[0]), float(y[1])
