@@ -788,8 +788,10 @@ class MujocoPlant:
 
 
 class MujocoJoint(MujocoPlant):
-    """The paper's joint in MuJoCo: the one-link case of `MujocoPlant`, from `assets/robot_joint.xml` (or `mjcf`)
-    with J, the friction law, cogging and delay written in by the same MjSpec editor (`edit_spec`).
+    """The paper's joint in MuJoCo: the one-link case of `MujocoPlant`.
+
+    Built from `assets/robot_joint.xml` (or `mjcf`) with J, the friction law, cogging and delay written in by the
+    same MjSpec editor (`edit_spec`).
 
     Kept with its former constructor, `MujocoJoint(params, timestep, *, settings, mjcf, friction, cogging, delay,
     T)`, and the (N,) edge of one joint: `position`, `velocity` and `friction_torque` are floats, `step(torque,
