@@ -27,7 +27,8 @@ from .model.friction import Coulomb, PlantFriction, plant_friction
 from .robots import Robot, arm_params, single_joint
 from .plants.mujoco import LUGRE_SETTINGS, MujocoSettings
 from .stability import check_loop
-from .schema import PAPER_APPROACHES, SCHEMA, Key, _A, _show, _suggest, _table, check_value, schema_markdown
+from .schema import (PAPER_APPROACHES, SCHEMA, Key, _A, _show, _suggest, _table, check_approach_names, check_value,
+                     schema_markdown)
 
 # Resource bounds, checked before anything is allocated (docs/faults.md): a run keeps every trial's Episode
 # (memory linear in N times the iterations); only the dense norm-optimal fallback is quadratic in N.
@@ -665,14 +666,7 @@ def build(raw: dict[str, Any], *, base: Path | None = None) -> Experiment:
         ap, entry = _approach(f"approach[{i}]", a_raw, reference.N, T, base, context)
         approaches.append(ap)
         resolved.append(entry)
-    names = [a.name for a in approaches]
-    dup = sorted({n for n in names if names.count(n) > 1})
-    if dup:
-        raise ConfigError(f"approach names must be unique; {dup[0]!r} appears {names.count(dup[0])} times "
-                          "(set approach.name)")
-    for n in names:
-        if n == "iteration" or "," in n or "/" in n:
-            raise ConfigError(f"approach name {n!r} cannot be 'iteration' or contain ',' or '/'")
+    check_approach_names([a.name for a in approaches])
     cfg["approach"] = resolved
     noise_variance: Any = cfg["noise"]["variance"]
     per_joint = cfg["noise"]["per_joint"]

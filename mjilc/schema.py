@@ -422,5 +422,19 @@ def schema_markdown(schema: dict[str, dict[str, Key]] | None = None) -> str:
     return "\n".join(lines)
 
 
-__all__ = ["Key", "PAPER_APPROACHES", "SCHEMA", "SERVO_NOISE", "SERVO_SCHEMA", "check_value", "schema_markdown",
+
+def check_approach_names(names: list[str]) -> None:
+    """Refuse (ConfigError, one line) approach names that repeat or that the outputs cannot carry: "iteration" is
+    error_norms.csv's first column, ',' would split its header and '/' a recording's entity path."""
+    dup = sorted({n for n in names if names.count(n) > 1})
+    if dup:
+        raise ConfigError(f"approach names must be unique; {dup[0]!r} appears {names.count(dup[0])} times "
+                          "(set approach.name)")
+    for n in names:
+        if n == "iteration" or "," in n or "/" in n:
+            raise ConfigError(f"approach name {n!r} cannot be 'iteration' or contain ',' or '/'")
+
+
+__all__ = ["Key", "PAPER_APPROACHES", "SCHEMA", "SERVO_NOISE", "SERVO_SCHEMA", "check_approach_names", "check_value",
+           "schema_markdown",
            "servo_tables"]

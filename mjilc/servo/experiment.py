@@ -35,7 +35,7 @@ from ..outputs import check_name, prepare_output_dir, write_json
 from ..params import ControllerParams, JointParams
 from ..reference import Reference, from_samples
 from ..robots import single_joint
-from ..schema import PAPER_APPROACHES, servo_tables
+from ..schema import PAPER_APPROACHES, check_approach_names, servo_tables
 from ..sensors import GaussianNoise
 from .logs import read_log, resample
 from .model import FB, FV, KT, R_, Bench, ServoParams, at_temperature, read_params
@@ -279,14 +279,7 @@ def servo_experiment(raw: dict[str, Any], *, base: Path | None, approach: Callab
                               "position, so its ILC injects at the reference; remove the key")
         approaches.append(ap)
         resolved.append(entry)
-    names = [a.name for a in approaches]
-    dup = sorted({n for n in names if names.count(n) > 1})
-    if dup:
-        raise ConfigError(f"approach names must be unique; {dup[0]!r} appears {names.count(dup[0])} times "
-                          "(set approach.name)")
-    for n in names:
-        if n == "iteration" or "," in n or "/" in n:
-            raise ConfigError(f"approach name {n!r} cannot be 'iteration' or contain ',' or '/'")
+    check_approach_names([a.name for a in approaches])
     variance = cfg["noise"]["variance"]
     config = {"experiment": cfg["experiment"], "plant": {**pl, "bench": dict(b)}, "plant.mujoco": cfg["plant.mujoco"],
               "controller": cfg["controller"], "noise": cfg["noise"], "reference": cfg["reference"],
