@@ -444,6 +444,26 @@ def _terminate(signum, frame) -> None:
     raise Terminated()
 
 
+def _redeliver(unraisable) -> None:
+    """`sys.unraisablehook` of the program: a signal's exception raised while Python ran a finalizer or a weakref
+    callback (e.g. matplotlib's, during garbage collection) is printed as "Exception ignored in ..." and
+    swallowed, and the command would go on and exit 0. Here the signal is delivered again instead: its handler is
+    put back and the signal raised, so the exception comes in the interrupted code (docs/faults.md, "Endings")."""
+    from .driver import Terminated
+
+    exc = unraisable.exc_value
+    if isinstance(exc, Terminated):
+        sig, handler = signal.SIGTERM, _terminate
+    elif isinstance(exc, KeyboardInterrupt):
+        sig, handler = signal.SIGINT, _interrupt_once
+    else:
+        sys.__unraisablehook__(unraisable)
+        return
+    if signal.getsignal(sig) == signal.SIG_IGN:  # the handler's "once" already spent on the swallowed exception
+        signal.signal(sig, handler)
+    signal.raise_signal(sig)
+
+
 def main(argv: Sequence[str] | None = None) -> int:
     """The `mjilc` program (argv None: `sys.argv`, with the program's signal handling) or one call of it from
     Python (argv given: the process's signal handlers are left as they are)."""
@@ -454,6 +474,8 @@ def main(argv: Sequence[str] | None = None) -> int:
         signal.signal(signal.SIGINT, _interrupt_once)  # an inherited SIG_IGN is kept
     if program and signal.getsignal(signal.SIGTERM) in (signal.SIG_DFL, during_startup):
         signal.signal(signal.SIGTERM, _terminate)  # every command, not only while a run drives its trials
+    if program:
+        sys.unraisablehook = _redeliver  # a signal's exception swallowed by a finalizer is delivered again
     status = _main(argv)
     if program and status == 130:  # interrupted: the run has ended truthfully; a late signal must not undo it
         signal.signal(signal.SIGINT, signal.SIG_IGN)

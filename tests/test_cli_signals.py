@@ -53,3 +53,25 @@ def test_is_program_knows_the_program_from_a_library_user():
     assert not is_program("-c", ["python", "-c", "import mjilc"])
     assert not is_program("/x/pytest", ["python", "-m", "pytest"])
     assert not is_program("t.py", ["python", "t.py"])
+
+
+def test_a_signal_exception_swallowed_by_a_finalizer_is_delivered_again():
+    # a SIGTERM whose Terminated was raised inside a weakref callback is "ignored" by Python; the program's
+    # unraisable hook puts the handler back (the handler had set SIG_IGN, its "once") and raises the signal again,
+    # so the exception arrives in ordinary code (docs/faults.md, "Endings")
+    import signal as _signal
+    import types
+
+    from mjilc import cli
+    from mjilc.driver import Terminated
+
+    before = _signal.getsignal(_signal.SIGTERM)
+    try:
+        _signal.signal(_signal.SIGTERM, _signal.SIG_IGN)
+        with pytest.raises(Terminated):
+            cli._redeliver(types.SimpleNamespace(exc_value=Terminated(), exc_type=Terminated))
+            for _ in range(1000):  # the Python-level handler runs at the next bytecode boundaries
+                pass
+        assert _signal.getsignal(_signal.SIGTERM) == _signal.SIG_IGN  # the handler ran (and spent its once)
+    finally:
+        _signal.signal(_signal.SIGTERM, before)
