@@ -53,6 +53,10 @@ ALIASES: dict[str, str] = {
     "mjilc.progress": "mjilc.io.progress",
     "mjilc.experiments.arm_ablation": "mjilc.experiments.ablation",
     "mjilc.experiments.arm_theory": "mjilc.experiments.theory",
+    "mjilc.limits": "mjilc.model.limits",
+    "mjilc.batch_warnings": "mjilc.control.batch_warnings",
+    "mjilc.disk": "mjilc.io.disk",
+    "mjilc.endings": "mjilc.io.endings",
 }
 
 

@@ -177,9 +177,14 @@ def _print_table(summary: dict) -> None:
     for plant, res in summary["results"].items():
         w = max(16, *(len(n) for n in res))
         print(f"{plant} plant: ||r - x_k||_2 [rad]")
-        print(f"  {'approach':<{w}} {'k=0':>8} {'k=1':>8} {'k=5':>8} {'final':>8}  estimated f_c")
+        limited = any("samples_at_limit" in r for r in res.values())  # [plant] u_max: the last trial's use of it
+        head = f" {'at limit':>8} {'max |u|':>8}" if limited else ""
+        print(f"  {'approach':<{w}} {'k=0':>8} {'k=1':>8} {'k=5':>8} {'final':>8}{head}  estimated f_c")
         for name, r in res.items():
             cells = [f"{r[k]:8.4f}" if r[k] is not None else f"{'-':>8}" for k in ("norm_0", "norm_1", "norm_5", "final")]
+            if limited:
+                cells += [f"{r['samples_at_limit'][-1]:8d}", f"{r['largest_request'][-1]:8.4f}"] \
+                    if r.get("samples_at_limit") else [f"{'-':>8}"] * 2
             shown = [f"{v:.4f}" if not isinstance(v, list) else "(" + ", ".join(f"{x:.3g}" for x in v) + ")"
                      for v in r.get("fc_per_estimation", [])]
             if len(shown) > 4:  # a tracking learner estimates after every trial: the first two and the last
@@ -189,6 +194,9 @@ def _print_table(summary: dict) -> None:
     if "plant_agreement" in summary:
         pa = summary["plant_agreement"]
         print(f"largest relative difference between the plants' curves: {100 * pa['max_relative_difference']:.3f} %")
+    if any("samples_at_limit" in r for res in summary["results"].values() for r in res.values()):
+        print("at limit: samples of the last trial the drive limit clipped or the learner put on it; max |u|: its "
+              "largest requested torque [N m] (summary.json: per trial)")
     print(f"wall time: {summary['wall_time_s']['total']:.1f} s")
 
 
@@ -265,6 +273,16 @@ def _sweep(args: argparse.Namespace) -> int:
         if args.debug:
             raise
         print(f"mjilc: error: {exc}", file=sys.stderr)
+        return 1
+    except OSError as exc:  # a full disk mid-sweep: sweep.json says "failed" (mjilc.io.disk, docs/faults.md)
+        if args.debug:
+            raise
+        from .io.disk import sweep_failed
+        from .experiments.sweep import default_out
+        from .io.outputs import write_json
+
+        folder = args.out or default_out(args.sweep)
+        print(f"mjilc: failed: {sweep_failed(folder, exc, write_json=write_json)}", file=sys.stderr)
         return 1
     if s["status"] == "interrupted":
         print(f"mjilc: {s['message']}", file=sys.stderr)
@@ -426,6 +444,26 @@ def _terminate(signum, frame) -> None:
     raise Terminated()
 
 
+def _redeliver(unraisable) -> None:
+    """`sys.unraisablehook` of the program: a signal's exception raised while Python ran a finalizer or a weakref
+    callback (e.g. matplotlib's, during garbage collection) is printed as "Exception ignored in ..." and
+    swallowed, and the command would go on and exit 0. Here the signal is delivered again instead: its handler is
+    put back and the signal raised, so the exception comes in the interrupted code (docs/faults.md, "Endings")."""
+    from .learning.driver import Terminated
+
+    exc = unraisable.exc_value
+    if isinstance(exc, Terminated):
+        sig, handler = signal.SIGTERM, _terminate
+    elif isinstance(exc, KeyboardInterrupt):
+        sig, handler = signal.SIGINT, _interrupt_once
+    else:
+        sys.__unraisablehook__(unraisable)
+        return
+    if signal.getsignal(sig) == signal.SIG_IGN:  # the handler's "once" already spent on the swallowed exception
+        signal.signal(sig, handler)
+    signal.raise_signal(sig)
+
+
 def main(argv: Sequence[str] | None = None) -> int:
     """The `mjilc` program (argv None: `sys.argv`, with the program's signal handling) or one call of it from
     Python (argv given: the process's signal handlers are left as they are)."""
@@ -436,6 +474,8 @@ def main(argv: Sequence[str] | None = None) -> int:
         signal.signal(signal.SIGINT, _interrupt_once)  # an inherited SIG_IGN is kept
     if program and signal.getsignal(signal.SIGTERM) in (signal.SIG_DFL, during_startup):
         signal.signal(signal.SIGTERM, _terminate)  # every command, not only while a run drives its trials
+    if program:
+        sys.unraisablehook = _redeliver  # a signal's exception swallowed by a finalizer is delivered again
     status = _main(argv)
     if program and status == 130:  # interrupted: the run has ended truthfully; a late signal must not undo it
         signal.signal(signal.SIGINT, signal.SIG_IGN)
@@ -457,8 +497,10 @@ def _main(argv: Sequence[str] | None) -> int:
             raise
         print(f"mjilc: error: {exc}", file=sys.stderr)
         return 2
-    except KeyboardInterrupt:
-        print("mjilc: interrupted", file=sys.stderr)
+    except KeyboardInterrupt as exc:
+        from .io.endings import interrupted_line  # names the signal and the command (docs/faults.md)
+
+        print(interrupted_line(exc, argv), file=sys.stderr)
         return 130
 
 

@@ -56,6 +56,12 @@ BRANCHES = {
     ("plants/choice.py", "plant_for"): (1, "the one place that chooses the plant class"),
     ("plants/stickslip.py", "StickSlipArm.step"): (1, "squeezing at the edge: a float in, a float out"),
     ("plants/stickslip.py", "StickSlipArm._vector"): (1, "squeezing at the edge: a float in, a float out"),
+    ("experiments/runner.py", "_norm_optimal_guard"): (1, "the lifted joint's guard or the arm's per-axis guard"),
+    ("io/config.py", "_drive_limit"): (1, "the drive limit against the joint's or each axis's feed-forward need"),
+    ("plants/drive.py", "ClippedDrive.__init__"): (1, "squeezing at the edge: a float bound for one joint"),
+    ("plants/drive.py", "ClippedDrive.clip"): (1, "squeezing at the edge: a float in, a float out"),
+    ("plants/mujoco.py", "actuator_names"): (1, "the one-link asset's actuator name or an arm's per joint"),
+    ("plants/mujoco.py", "edit_spec"): (1, "the one-link asset's laws or an arm's per joint"),
 }
 
 

@@ -12,8 +12,8 @@ from mjilc.errors import ConfigError
 from mjilc.experiments.runner import make_plant
 from mjilc.model.friction import AsymmetricCoulomb, Coulomb, LuGre, Stribeck
 from mjilc.model.joint import JointParams
-from mjilc.plants import (AnalyticJoint, IntegratedJoint, LuGreJoint, MujocoArm, MujocoJoint, ReferenceArm,
-                          plant_for)
+from mjilc.plants import (AnalyticJoint, IntegratedJoint, LuGreJoint, MujocoArm, MujocoJoint, MujocoPlant,
+                          ReferenceArm, plant_for)
 from mjilc.plants.choice import coulomb_or_law
 from mjilc.plants.disturbances import DelayedDrive
 from mjilc.plants.drive import ClippedDrive
@@ -57,7 +57,14 @@ def test_wrappers_around_the_joint():
 
 
 def test_the_arm_class_by_kind():
-    assert type(plant_for(two_link(), "mujoco")) is MujocoArm
+    # the one MuJoCo class for every n (docs/architecture.md): the arm's is MujocoPlant, the joint's its one-link case;
+    # the former constructor MujocoArm builds the same model (same frictionloss, damping, armature, masses)
+    arm = plant_for(two_link(), "mujoco")
+    assert type(arm) is MujocoPlant and isinstance(plant_for(single_joint(), "mujoco"), MujocoPlant)
+    old = MujocoArm("two_link")
+    for attr in ("dof_frictionloss", "dof_damping", "dof_armature", "body_mass", "body_inertia", "body_pos"):
+        np.testing.assert_array_equal(getattr(arm.model, attr), getattr(old.model, attr), err_msg=attr)
+    assert arm.describe() == old.describe()
     robot = two_link()
     ref = plant_for(robot, "analytic")
     assert type(ref) is ReferenceArm and ref.params is robot
@@ -98,5 +105,7 @@ def test_the_robot_says_which_keys_a_file_may_give():
         build({"plant": {"robot": "two_link", "fc": 0.3}})
     with pytest.raises(ConfigError, match="noise.per_joint is for an arm"):
         build({"noise": {"per_joint": [1e-6]}})
-    with pytest.raises(ConfigError, match=r"plant.u_max is the single joint's drive limit"):
-        build({"plant": {"robot": "two_link", "u_max": 5.0}})
+    # an arm's drive limit is per joint (every joint the same number) and is checked against the arm's need
+    assert build({"plant": {"robot": "two_link", "u_max": 500.0}}).drive_limit == (-500.0, 500.0)
+    with pytest.raises(ConfigError, match=r"plant.u_max = 0.5 N m excludes the .* N m joint \d needs"):
+        build({"plant": {"robot": "two_link", "u_max": 0.5}})

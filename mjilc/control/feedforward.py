@@ -128,9 +128,34 @@ class InverseDynamicsFeedForward:
 
 @dataclass(frozen=True)
 class InertiaFeedForward(InverseDynamicsFeedForward):
-    """Eq. 32, the one-link case of `InverseDynamicsFeedForward` in closed form: M̂ = J* [kg m^2] (a float, or
-    one per joint), ĉ = ĝ = 0, r'' the backward second difference, so u_ff = J*/T^2 (r[n] - 2 r[n-1] + r[n-2]).
-    J = None: the plant's J (`plant.params.J`). No MuJoCo model is compiled; the integral starts at 0."""
+    """Eq. 32, the one-link case of `InverseDynamicsFeedForward` in closed form.
+
+    M̂ = J* [kg m^2] (a float, or one per joint), ĉ = ĝ = 0, r'' the backward second difference, so
+    u_ff = J*/T^2 (r[n] - 2 r[n-1] + r[n-2]). No MuJoCo model is compiled; the integral starts at 0.
+
+    Parameters
+    ----------
+    J : float, sequence of float or None, default None
+        The feed-forward inertia J* [kg m^2], >= 0, one number or one per joint; None takes the plant's J
+        (`plant.params.J`) when `torque` is called.
+
+    Raises
+    ------
+    mjilc.ConfigError
+        From `torque`: if J is None and the plant has no `params.J`, or J* is not finite and >= 0.
+
+    Examples
+    --------
+    >>> from mjilc import InertiaFeedForward
+    >>> from mjilc.control.reference import paper
+    >>> ref = paper(0.01, duration=0.5)
+    >>> u_ff = InertiaFeedForward(J=0.0094).torque(ref, None)
+    >>> u_ff.shape
+    (50,)
+    >>> r = ref.r  # the closed form at n = 10, to rounding (|u_ff| < 1 N m, so 1e-12 is ~1e4 eps)
+    >>> bool(abs(u_ff[10] - 0.0094 / 0.01**2 * (r[10] - 2 * r[9] + r[8])) < 1e-12)
+    True
+    """
 
     J: Any = None
     gravity_in_feedforward = False
@@ -153,9 +178,11 @@ class InertiaFeedForward(InverseDynamicsFeedForward):
         return np.zeros_like(np.asarray(q, dtype=float))
 
     def integral_preload(self, reference, plant) -> None:
+        """None: the integral starts at 0 (there is no gravity in eq. 32)."""
         return None
 
     def describe(self) -> dict:
+        """JSON-able: {"kind": "inertia", "J": J* [kg m^2] or None}."""
         return {"kind": "inertia", "J": self.J if self.J is None or np.ndim(self.J) == 0 else list(self.J)}
 
 

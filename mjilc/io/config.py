@@ -28,7 +28,8 @@ from ..model.friction import Coulomb, PlantFriction, plant_friction
 from ..model.robot import Robot, arm_params, single_joint
 from ..plants.mujoco import LUGRE_SETTINGS, MujocoSettings
 from ..analysis.stability import check_loop
-from .schema import PAPER_APPROACHES, SCHEMA, Key, APPROACH_DEFAULTS, show_value, suggestion, check_table, check_value, schema_markdown
+from .schema import (APPROACH_DEFAULTS, PAPER_APPROACHES, SCHEMA, Key, check_approach_names, check_table, check_value,
+                     schema_markdown, show_value, suggestion)
 
 # Resource bounds, checked before anything is allocated (docs/faults.md): a run keeps every trial's Episode
 # (memory linear in N times the iterations); only the dense norm-optimal fallback is quadratic in N.
@@ -220,8 +221,6 @@ _ONE_LINK_KEYS = (
     ("plant.cogging and plant.delay", lambda raw, cfg: bool(cfg["plant"]["cogging"] or cfg["plant"]["delay"] or
                                                           cfg["plant"]["delay_time"] is not None),
      "are the single joint's; remove them or plant.robot = \"{robot}\""),
-    ("plant.u_max", lambda raw, cfg: cfg["plant"]["u_min"] is not None or cfg["plant"]["u_max"] is not None,
-     "is the single joint's drive limit; remove it or plant.robot = \"{robot}\""),
 )
 _TABLE_KEYS = (
     *((f"{t}.{k}", _given_key(t, k), "is for an arm; " + _AN_ARM) for t, keys in
@@ -387,6 +386,9 @@ def _drift(d: dict[str, Any], given: Any, plant: dict[str, Any], iterations: int
     if plant["friction"] not in ("coulomb", "stribeck"):
         raise ConfigError(f"plant.drift needs plant.friction = \"coulomb\" or \"stribeck\", got "
                           f"\"{plant['friction']}\"; remove [plant.drift] or change the friction")
+    from ..model import limits  # a ramp of `trials` levels is a list that long (docs/faults.md, Bounds)
+    limits.check_trials(d["trials"] if d["trials"] is not None else iterations,
+                        "plant.drift.trials" if d["trials"] is not None else "experiment.iterations")
     try:
         if kind == "thermal":
             return dr.ThermalDrift(**{k: d[k] for k in uses})
@@ -483,12 +485,14 @@ def episode_arrays() -> int:
 
 
 def check_resources(N: int, iterations: int, approaches, *, plants: int = 1,
-                    controller: ControllerParams | None = None, joint: JointParams | None = None) -> int:
+                    controller: ControllerParams | None = None, joint: JointParams | None = None,
+                    n_joints: int = 1) -> int:
     """Estimated bytes a run keeps in memory, or `ConfigError` past MAX_RUN_BYTES / MAX_DENSE_BYTES naming the key.
 
-    Trials: plants x approaches x iterations x N x (arrays per Episode) x 8 B; friction regressors: 3 N n x 8 B
+    Trials: plants x approaches x iterations x `limits.episode_bytes(N, n_joints)` (t, and 12 arrays of (N, n)); friction regressors: 3 N n x 8 B
     per learning approach (n basis functions); the dense norm-optimal fallback: DENSE_MATRICES x 8 N^2 B."""
-    per_trial = episode_arrays() * 8 * N
+    from ..model import limits  # t (N,) and the other arrays (N, n) of an Episode (docs/faults.md, Resource bounds)
+    per_trial = limits.episode_bytes(N, n_joints, episode_arrays())
     trials = plants * len(approaches) * iterations * per_trial
     sizes = [_basis_size(a) for a in approaches]
     regressors = sum(3 * 8 * N * n + 8 * n ** 2 for n in sizes)
@@ -568,6 +572,9 @@ def build(raw: dict[str, Any], *, base: Path | None = None) -> Experiment:
     described = arm_params(robot) if robot else single_joint(joint.J, friction or Coulomb.from_joint(joint))
     _check_robot_keys(described, raw, cfg)
     drift = _drift(cfg["plant.drift"], drift_raw, pl, cfg["experiment"]["iterations"])
+    from ..model import limits  # 0 K, the friction bounds, the trial count (docs/faults.md, Bounds)
+    limits.check_drift(drift, given=drift_raw if isinstance(drift_raw, dict) else {})
+    limits.check_friction(pl)
     c = cfg["controller"]
     controller = ControllerParams(c["kp"], c["kd"], c["T"], c["J_ff"], c["ki"])
     cogging, delay = _disturbances(pl, controller)
@@ -646,19 +653,21 @@ def build(raw: dict[str, Any], *, base: Path | None = None) -> Experiment:
     approaches, resolved = [], []
     context = LearningContext(T=T, N=reference.N, n_joints=reference.n_joints, model=joint if nominal is None else nominal,
                               controller=controller, injection="reference", start=reference.r[0], reference=reference)
-    drive_limit = _drive_limit(pl, reference, joint, controller)
+    drive_limit = _drive_limit(pl, reference, joint, controller, nominal)
+    if cogging is not None:  # its amplitude against the reference's torque need and the drive (docs/disturbances.md)
+        import numpy as np
+
+        from ..learning.constrained import feedforward_need
+
+        try:
+            cogging.check_scale(float(np.max(np.abs(feedforward_need(reference, joint, controller)))), drive_limit)
+        except ConfigError as exc:
+            raise ConfigError(f"plant.{exc} (plant.cogging = [A, p, phi])") from None
     for i, a_raw in enumerate(approaches_raw):
         ap, entry = _approach(f"approach[{i}]", a_raw, reference.N, T, base, context)
         approaches.append(ap)
         resolved.append(entry)
-    names = [a.name for a in approaches]
-    dup = sorted({n for n in names if names.count(n) > 1})
-    if dup:
-        raise ConfigError(f"approach names must be unique; {dup[0]!r} appears {names.count(dup[0])} times "
-                          "(set approach.name)")
-    for n in names:
-        if n == "iteration" or "," in n or "/" in n:
-            raise ConfigError(f"approach name {n!r} cannot be 'iteration' or contain ',' or '/'")
+    check_approach_names([a.name for a in approaches])
     cfg["approach"] = resolved
     noise_variance: Any = cfg["noise"]["variance"]
     per_joint = cfg["noise"]["per_joint"]
@@ -677,7 +686,8 @@ def build(raw: dict[str, Any], *, base: Path | None = None) -> Experiment:
     _check_magnitudes(reference, controller, described, r["kind"], sensor, cfg["plant"], eq32=feedforward is None)
     if cfg["controller"]["J_ff"] is None:
         cfg["controller"]["J_ff"] = "plant J" if feedforward is None else "inverse dynamics"
-    check_resources(reference.N, cfg["experiment"]["iterations"], approaches, controller=controller, joint=joint)
+    check_resources(reference.N, cfg["experiment"]["iterations"], approaches, controller=controller, joint=joint,
+                    n_joints=reference.n_joints)
     for key in _DISTURBANCE_KEYS:  # absent from the resolved file at their defaults: earlier summaries stay as they were
         if cfg["plant"].get(key) == SCHEMA["plant"][key].default:
             del cfg["plant"][key]
@@ -779,10 +789,11 @@ def _disturbances(pl: dict[str, Any], controller: ControllerParams):
     return cogging, int(delay)
 
 
-def _drive_limit(pl: dict[str, Any], reference, joint: JointParams, controller: ControllerParams):
+def _drive_limit(pl: dict[str, Any], reference, joint: JointParams, controller: ControllerParams, nominal: Any = None):
     """[plant] u_min, u_max -> (u_min, u_max) [N m] or None, refused when it excludes the torque the reference's
     feed-forward needs (eq. 32's inertia term + the model's friction at r', `feedforward_need`): the drive
-    could then not follow r even with perfect learning."""
+    could then not follow r even with perfect learning. On an arm (`nominal` given, n joints) the one limit holds
+    for every joint and each joint's need is the nominal arm's (`mjilc.learning.per_axis.per_axis_feedforward_need`)."""
     import numpy as np
 
     from ..learning.constrained import feedforward_need
@@ -791,6 +802,20 @@ def _drive_limit(pl: dict[str, Any], reference, joint: JointParams, controller: 
     limits = drive_limits(pl["u_min"], pl["u_max"])
     if limits is None:
         return None
+    if nominal is not None and reference.n_joints > 1:  # an arm: every joint, against its nominal model's need
+        from ..learning.per_axis import per_axis_feedforward_need
+
+        need = per_axis_feedforward_need(nominal, reference)
+        for side, bound in (("u_max", limits[1]), ("u_min", limits[0])):
+            worst = need.max(axis=0) if side == "u_max" else need.min(axis=0)
+            j = int(np.argmax(worst) if side == "u_max" else np.argmin(worst))
+            v = float(worst[j])
+            if (v > bound) if side == "u_max" else (v < bound):
+                i = int(np.argmax(need[:, j]) if side == "u_max" else np.argmin(need[:, j]))
+                raise ConfigError(f"plant.{side} = {bound!r} N m excludes the {v:.6g} N m joint {j + 1} needs at t = "
+                                  f"{i * controller.T:.6g} s (the nominal arm's inverse dynamics + friction at r'); "
+                                  f"{'raise' if side == 'u_max' else 'lower'} plant.{side} past {v:.6g} N m")
+        return limits
     need = feedforward_need(reference, joint, controller)
     for side, i, bound in (("u_max", int(np.argmax(need)), limits[1]), ("u_min", int(np.argmin(need)), limits[0])):
         v = float(need[i])

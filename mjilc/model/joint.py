@@ -18,6 +18,28 @@ class JointParams:
     """Rigid revolute joint with Coulomb and viscous friction (paper eq. 28-29, values of Section 6).
 
     J x'' = u - f_c sign(x') - f_v x'  while x' != 0;  x'' = 0 while x' = 0 and |u| <= f_c.
+
+    Parameters
+    ----------
+    J : float, default 0.0094
+        Inertia about the axis [kg m^2], > 0.
+    fc : float, default 0.2
+        Coulomb friction f_c [N m], >= 0.
+    fv : float, default 0.01
+        Viscous friction f_v [N m s/rad], >= 0.
+
+    Raises
+    ------
+    mjilc.ConfigError
+        If a value is not a finite number, J <= 0, fc < 0 or fv < 0.
+
+    Examples
+    --------
+    >>> from mjilc import JointParams
+    >>> JointParams()
+    JointParams(J=0.0094, fc=0.2, fv=0.01)
+    >>> JointParams(fc=0.0).fc  # a frictionless joint
+    0.0
     """
 
     J: float = 0.0094  # inertia about the axis [kg m^2]

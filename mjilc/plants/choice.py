@@ -3,7 +3,7 @@ and the kind of simulation, the one place that knows which class simulates what 
 
 | kind | one joint (`single_joint(J, law)`) | n joints (an arm's table) |
 |---|---|---|
-| "mujoco" | `MujocoJoint` (Coulomb, asymmetric, Stribeck, LuGre; cogging, delay) | `MujocoArm` (the bundled asset or `mjcf`) |
+| "mujoco" | `MujocoPlant` for every n: its one-link case `MujocoJoint` (`assets/robot_joint.xml`; Coulomb, asymmetric, Stribeck, LuGre; cogging, delay) | `MujocoPlant.from_mjcf` (the bundled asset or `mjcf`) |
 | "analytic" / "exact" | `analytic_plant`: `AnalyticJoint` (closed form, Coulomb), `IntegratedJoint` (Stribeck, asymmetric, or with cogging), `LuGreJoint` | `ReferenceArm` (Pinocchio + exact stick-slip) |
 | "integrated" | `IntegratedJoint` (DOP853 with stick/slip events) for a static law | refused |
 | "lugre" | `LuGreJoint` for a LuGre law | refused |
@@ -39,20 +39,27 @@ def plant_for(robot, kind: str = "mujoco", *, settings: Any = None, mjcf: str | 
 
     settings: the `MujocoSettings` (None: the defaults); mjcf: another MJCF file of the robot; T: the sample
     time [s] (MuJoCo's motor delay in samples); drift, cogging, delay [samples], drive_limit (u_min, u_max)
-    [N m]: the single joint's drifting friction, cogging torque, actuator delay and drive limit."""
+    [N m]: the single joint's drifting friction, cogging torque and actuator delay, and the drive limit (on an arm
+    per joint: each side a number or one per joint)."""
     require(kind in PLANT_KINDS, f"plant must be one of {PLANT_KINDS}, got {kind!r}")
     if robot.n_joints > 1:  # the choice of class: an arm's plants
-        if drift is not None or cogging is not None or delay or drive_limit is not None:
-            raise ConfigError(f"drift, cogging, delay and the drive limit are the single joint's; {robot.name} "
-                              "takes none of them")
-        if kind == "mujoco":
-            from .arm import MujocoArm
+        if drift is not None or cogging is not None or delay:
+            raise ConfigError(f"drift, cogging and delay are the single joint's; {robot.name} takes none of them")
+        arm = None
+        if kind == "mujoco":  # the one MuJoCo plant: the robot's bundled asset (or `mjcf`) with its laws
+            from .mujoco import MujocoPlant, asset_path
 
-            return MujocoArm(robot.name, mjcf=mjcf, settings=settings)
-        if kind in ("analytic", "exact", "pinocchio"):
+            arm = MujocoPlant.from_mjcf(mjcf if mjcf is not None else asset_path(robot.name), robot, settings=settings)
+        elif kind in ("analytic", "exact", "pinocchio"):
             from .reference import ReferenceArm
 
-            return ReferenceArm(robot.name, params=robot)
+            arm = ReferenceArm(robot.name, params=robot)
+        if arm is not None:
+            if drive_limit is not None:  # [plant] u_max: the drive clips each joint's torque (mjilc.plants.drive)
+                from .drive import ClippedDrive
+
+                return ClippedDrive(arm, *drive_limit)
+            return arm
         raise ConfigError(f"plant kind {kind!r} is a single joint's; an arm takes \"mujoco\" or \"analytic\" "
                           "(the Pinocchio reference arm)")
     if kind == "pinocchio":
