@@ -24,10 +24,13 @@ _IMPORT_CPU: list[float] = []
 
 
 def _import_cpu() -> float:
-    """CPU seconds of `python -c "import mjilc.cli"` (user + system), measured once."""
+    """CPU seconds of importing what a command runs on (user + system), measured once: `mjilc.cli` itself imports
+    no numerical library (docs/architecture.md, "Import time"), so the start-up a command must be past is the CLI
+    plus the runner's stack (numpy, scipy, MuJoCo, matplotlib)."""
     if not _IMPORT_CPU:
         before = resource.getrusage(resource.RUSAGE_CHILDREN)
-        subprocess.run([sys.executable, "-c", "import mjilc.cli"], check=True, cwd=ROOT, timeout=300)
+        subprocess.run([sys.executable, "-c", "import mjilc.cli, mjilc.experiments.runner, mjilc.io.plots"],
+                       check=True, cwd=ROOT, timeout=300)
         after = resource.getrusage(resource.RUSAGE_CHILDREN)
         _IMPORT_CPU.append((after.ru_utime - before.ru_utime) + (after.ru_stime - before.ru_stime))
     return _IMPORT_CPU[0]
