@@ -93,5 +93,78 @@ def measured_rate(norms: np.ndarray, first: int = 1, last: int = 5) -> float:
     return float(np.exp(np.mean(np.diff(np.log(n)))))
 
 
-__all__ = ["Convergence", "LoopModel", "analyze_conventional", "frequency_criterion", "lifted_tr", "lifted_tu",
-           "loop_model", "measured_rate", "plant_zoh", "spectral_radius"]
+FINAL_WINDOW = 10  # iterations that "final" averages over (fewer when the run is shorter): the noise's spread
+FINAL_DEFINITION = ("mean of ||r - x_k||_2 over the last min(10, K - 1) iterations k = max(1, K - 10) .. K - 1 of a "
+                    "run of K iterations; iteration 0 (no learning yet) only when K = 1")
+
+
+def final_window(iterations: int) -> tuple[int, int]:
+    """The first and last iteration (inclusive) that `final_norm` averages for a run of `iterations` = K trials:
+    (max(1, K - 10), K - 1), and (0, 0) when K = 1.
+
+    Parameters
+    ----------
+    iterations : int
+        K >= 1, the trials of the run, iteration 0 included.
+
+    Returns
+    -------
+    tuple of int
+        (first, last), both inclusive.
+
+    Examples
+    --------
+    >>> from mjilc.analysis.criteria import final_window
+    >>> final_window(50), final_window(3), final_window(1)
+    ((40, 49), (1, 2), (0, 0))
+    """
+    if isinstance(iterations, bool) or not isinstance(iterations, (int, np.integer)) or iterations < 1:
+        raise ValueError(f"iterations must be an integer >= 1, got {iterations!r}")
+    K = int(iterations)
+    return (0, 0) if K == 1 else (max(1, K - FINAL_WINDOW), K - 1)
+
+
+def final_norm(norms) -> float:
+    """The run's "final" error norm, the one definition every command uses (docs/experiments.md): the mean of
+    ||r - x_k||_2 over the last min(10, K - 1) iterations of K, i.e. k = max(1, K - 10) .. K - 1
+    (`final_window`). Iteration 0 is the loop without learning and is never averaged in, unless it is the only
+    one (K = 1). The mean over 10 iterations damps the trial-to-trial spread that the measurement noise gives a
+    single iteration: in `mjilc paper` (seed 0) ||r - x_k||_2 over k = 20 .. 49 has a standard deviation of
+    0.005 rad (about 6 % of its value) for every approach, the mean of 10 about 0.0016 rad.
+
+    Parameters
+    ----------
+    norms : array_like, shape (K,)
+        ||r - x_k||_2 [rad] for k = 0 .. K - 1, K >= 1 (a non-finite norm in the window, as a diverged
+        simulation may leave, makes the mean non-finite: it is reported, not hidden).
+
+    Returns
+    -------
+    float
+        The mean [rad].
+
+    Raises
+    ------
+    ValueError
+        `norms` is empty or not one-dimensional.
+
+    Examples
+    --------
+    >>> from mjilc.analysis.criteria import final_norm
+    >>> final_norm([0.3, 0.2, 0.1])     # iterations 1 and 2: (0.2 + 0.1) / 2
+    0.15000000000000002
+    >>> final_norm([0.32])              # one trial: iteration 0 is all there is
+    0.32
+    >>> final_norm([1.0] * 40 + [0.5] * 10)  # K = 50: iterations 40 .. 49
+    0.5
+    """
+    n = np.asarray(norms, dtype=float)
+    if n.ndim != 1 or n.size == 0:
+        raise ValueError(f"norms must be a non-empty 1-D sequence of error norms, got shape {n.shape}")
+    first, last = final_window(n.size)
+    return float(n[first : last + 1].mean())
+
+
+__all__ = ["Convergence", "FINAL_DEFINITION", "FINAL_WINDOW", "LoopModel", "analyze_conventional", "final_norm",
+           "final_window", "frequency_criterion", "lifted_tr", "lifted_tu", "loop_model", "measured_rate", "plant_zoh",
+           "spectral_radius"]

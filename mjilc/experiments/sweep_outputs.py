@@ -11,6 +11,7 @@ from typing import Any
 
 import numpy as np
 
+from ..analysis.criteria import FINAL_DEFINITION, final_norm, final_window
 from ..io.outputs import write_csv
 from .runner import versions
 from .sweep_plan import QUICK_RULE, SEED_RULE, SweepPlan, show_value
@@ -67,6 +68,21 @@ def grid_summaries(plan: SweepPlan, results: Sequence[dict[str, Any] | None]) ->
     return out
 
 
+def final_statistics(plan: SweepPlan, results: Sequence[dict[str, Any] | None],
+                     grid_index: int) -> dict[str, dict[str, Any]]:
+    """approach -> statistics over the seeds of each seed's `final_norm` (the mean over its last min(10, K - 1)
+    iterations, the one "final" of every command: `mjilc.analysis.criteria.FINAL_DEFINITION`) at one grid
+    point, with "iterations": [first, last] of that window (of the longest run; a diverged seed, stopped early,
+    averages its own last iterations)."""
+    runs = [r for t, r in zip(plan.tasks, results) if t.grid_index == grid_index and r is not None]
+    out: dict[str, dict[str, Any]] = {}
+    for name in (runs[0]["norms"] if runs else {}):
+        curves = [r["norms"][name] for r in runs]
+        first, last = final_window(max(map(len, curves)))
+        out[name] = {"iterations": [first, last], **seed_statistics([final_norm(c) for c in curves])}
+    return out
+
+
 def write_summary_csv(folder: Path, plan: SweepPlan, summaries: dict[int, dict[str, list[dict]]]) -> None:
     header = ["grid_index", *plan.keys, "approach", "iteration", "n", "mean", "std", "p5", "p95"]
     rows = []
@@ -107,8 +123,7 @@ def sweep_summary(plan: SweepPlan, results: Sequence[dict[str, Any] | None], exe
                                  "approaches": list(p.approaches),
                                  "tasks_finished": sum(t.grid_index == p.index for t, _ in finished)}
         if summaries is not None:
-            entry["final"] = {name: {"iteration": len(stats) - 1, **stats[-1]}
-                              for name, stats in summaries[p.index].items()}
+            entry["final"] = final_statistics(plan, results, p.index)
         points.append(entry)
     summary: dict[str, Any] = {
         "status": status, "message": message, "file": str(plan.path), "name": plan.name,
@@ -121,6 +136,7 @@ def sweep_summary(plan: SweepPlan, results: Sequence[dict[str, Any] | None], exe
         "diverged": diverged, "failure": failure,
         "statistics": "per grid point, approach and iteration over the seeds: mean, std (ddof = 1), "
                       "p5 and p95 (numpy.percentile, linear)",
+        "final_definition": f"per seed: {FINAL_DEFINITION}; then its statistics over the seeds",
         "base_config": plan.base_config, "versions": versions(), "worker_versions": worker_versions,
         "wall_time_s": time.perf_counter() - start,
     }
@@ -130,7 +146,7 @@ def sweep_summary(plan: SweepPlan, results: Sequence[dict[str, Any] | None], exe
 
 
 def format_summary(summary: dict[str, Any]) -> str:
-    """The table the CLI prints: per grid point, the last iteration's error norm over the seeds."""
+    """The table the CLI prints: per grid point, the final error norm (`final_statistics`) over the seeds."""
     ex, c = summary["execution"], summary["counts"]
     how = {"serial": "serial", "processes": f"{ex['workers']} processes", "dask": f"dask at {ex['scheduler']}"}
     head = (f"sweep {summary['name']}: {c['grid_points']} grid points x {c['seeds']} seeds = {c['tasks']} tasks "
@@ -138,15 +154,18 @@ def format_summary(summary: dict[str, Any]) -> str:
     lines = [head]
     if c["diverged"]:
         lines.append(f"{c['diverged']} tasks diverged (stopped early); see sweep.json")
-    lines.append("final ||r - x_k||_2 [rad] over the seeds: mean (std) [p5, p95]")
+    lines.append("final ||r - x_k||_2 [rad] (per seed the mean over its last min(10, K - 1) iterations k), over the "
+                 "seeds: mean (std) [p5, p95]")
     for p in summary["points"]:
         desc = ", ".join(f"{k} = {show_value(v)}" for k, v in p["values"].items()) or "the file as written"
         lines.append(f"grid point {p['grid_index']}: {desc}")
         for name, s in p.get("final", {}).items():
             std = f"{s['std']:.4f}" if s["std"] is not None and math.isfinite(s["std"]) else "-"
-            lines.append(f"  {name:<12} k={s['iteration']:<3} {s['mean']:.4f} ({std}) [{s['p5']:.4f}, {s['p95']:.4f}]")
+            first, last = s["iterations"]
+            ks = f"{first}-{last}" if last > first else f"{last}"
+            lines.append(f"  {name:<12} k={ks:<5} {s['mean']:.4f} ({std}) [{s['p5']:.4f}, {s['p95']:.4f}]")
     return "\n".join(lines)
 
 
-__all__ = ["FIGURE_PANELS", "OUTPUT_FILES", "format_summary", "grid_summaries", "seed_statistics", "sweep_summary",
+__all__ = ["FIGURE_PANELS", "OUTPUT_FILES", "final_statistics", "format_summary", "grid_summaries", "seed_statistics", "sweep_summary",
            "write_summary_csv", "write_sweep_csv", "write_sweep_figure"]

@@ -10,6 +10,7 @@ import math
 from dataclasses import dataclass, fields
 from typing import Any
 
+from ..analysis.criteria import FINAL_DEFINITION
 from ..errors import ConfigError
 from ..learning.approach import KINDS, preset_options
 from ..plants.drift import ThermalDrift
@@ -235,6 +236,10 @@ SCHEMA: dict[str, dict[str, Key]] = {
         "summary": Key("bool", True, doc="summary.json"),
         "figures": Key("bool", True, doc="fig3.png, fig4.png, fig5.png, and friction.png when a model is learned"),
         "rerun": Key("bool", True, doc="a Rerun recording (.rrd)"),
+        "record": Key("choice", "selected", doc="what the recording keeps of the trajectories: selected = every "
+                      "iteration's error norm and the full trajectories of iterations 0, 1, the last and 4 "
+                      "log-spaced ones between (a file that opens fast, docs/recordings.md); all = every "
+                      "iteration's trajectories", choices=("selected", "all")),
     },
 }
 
@@ -321,6 +326,11 @@ PAPER_APPROACHES: tuple[dict[str, Any], ...] = (
     {"name": "III-1", "kind": "combined", "estimations": 1},
     {"name": "III-2", "kind": "combined", "estimations": 2},
 )
+
+
+FINAL_NOTE = ("**\"final\"** in every output that reports one (the tables `mjilc run`, `mjilc paper` and `mjilc sweep` "
+              "print, summary.json, sweep.json): the " + FINAL_DEFINITION + " (`mjilc.analysis.criteria.final_norm`); "
+              "a sweep gives its statistics over the seeds of each seed's final.")
 
 
 def suggestion(word: str, options) -> str:
@@ -420,6 +430,8 @@ def schema_markdown(schema: dict[str, dict[str, Key]] | None = None) -> str:
                                                               f"{k.default!r}".replace("'", '"')))
             lines.append(f"| `{name}` | {typ} | {default} | {k.unit} | {k.doc} |")
         lines.append("")
+    if schema is None:
+        lines += [FINAL_NOTE, ""]
     return "\n".join(lines)
 
 
@@ -436,6 +448,6 @@ def check_approach_names(names: list[str]) -> None:
             raise ConfigError(f"approach name {n!r} cannot be 'iteration' or contain ',' or '/'")
 
 
-__all__ = ["APPROACH_DEFAULTS", "Key", "PAPER_APPROACHES", "SCHEMA", "SERVO_NOISE", "SERVO_SCHEMA", "check_approach_names",
+__all__ = ["APPROACH_DEFAULTS", "FINAL_NOTE", "Key", "PAPER_APPROACHES", "SCHEMA", "SERVO_NOISE", "SERVO_SCHEMA", "check_approach_names",
            "check_table", "check_value", "schema_markdown", "show_value", "suggestion",
            "servo_tables"]
