@@ -37,6 +37,7 @@ def rrd(results, tmp_path_factory):
 
 def test_entity_paths(rrd):
     expected = {"config", "friction/true", "friction/learned/II-1", "friction/learned/III-1"}
+    expected |= {"friction_trial/plant", "friction_trial/II-1", "friction_trial/III-1"}
     expected |= {f"error_norms/{name}" for name in ("I", "II-1", "III-1")}
     expected |= {f"trajectories/{name}/{signal}/k{k}" for name in ("I", "II-1", "III-1")
                  for signal in record.SIGNALS for k in range(ITERATIONS)}
@@ -64,6 +65,13 @@ def test_values_round_trip(rrd, results):
     assert np.max(np.abs(friction["abscissa"] - v)) < 0.4 * 0.05  # bars side by side within 0.4 of a step
     np.testing.assert_array_equal(friction["values"], res.friction_model.torque(v))
     np.testing.assert_array_equal(bars["friction/true"]["values"], true_friction(v))
+    # the last trial's friction as lines on the trial time: each learner's u_fric, the plant's law at the true velocity
+    for name in ("II-1", "III-1"):
+        last = results[name].episodes[-1]
+        np.testing.assert_array_equal(scalars[f"friction_trial/{name}"]["scalars"], last.u_fric)
+    shown = results["III-1"].episodes[-1]
+    np.testing.assert_array_equal(scalars["friction_trial/plant"]["scalars"], true_friction(shown.velocity))
+    np.testing.assert_allclose(scalars["friction_trial/plant"]["time"], shown.t, rtol=0, atol=1e-15)
 
 
 def test_timelines_carry_no_wall_clock(rrd):
@@ -93,12 +101,15 @@ def test_every_view_shows_data_on_open(rrd, results):
                 assert bars[entity]["values"].size > 0, entity
             else:
                 assert view["kind"] == "TextDocument" and entity == "config"
-    assert kinds == {"TimeSeries": 3, "BarChart": 2, "TextDocument": 1}
+    assert kinds == {"TimeSeries": 4, "BarChart": 2, "TextDocument": 1}
     names = {view["name"] for view in blueprint["views"]}
     assert "III-1, iteration 3: r, x, y [rad]" in names and "III-1: e = r - y [rad], iterations 0 and 3" in names
     ((friction_view),) = [v for v in blueprint["views"] if v["origin"] == "friction"]
     assert recordings.view_entities(friction_view, entities) == {"friction/true", "friction/learned/II-1",
                                                              "friction/learned/III-1"}
+    ((trial_view),) = [v for v in blueprint["views"] if v["origin"] == "friction_trial"]
+    assert recordings.view_entities(trial_view, entities) == {"friction_trial/plant", "friction_trial/II-1",
+                                                          "friction_trial/III-1"}
 
 
 def test_config_and_blueprint(rrd):

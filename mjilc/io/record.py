@@ -4,8 +4,16 @@ Entity paths (approach names escaped with `rr.escape_entity_path_part`):
 
 What a file keeps (`chosen_iterations`, docs/recordings.md): every iteration's error norm, and the trajectories of
 0, 1, the last and a few log-spaced iterations of each approach (keep = "selected", the default: paper.rrd
-20.5 MB -> 3.0 MB), or of every iteration (keep = "all"). No view of the default blueprints draws more
-than `MAX_SERIES` series: they are grouped by approach or joint, one tab each.
+20.5 MB -> 3.0 MB), or of every iteration (keep = "all"); the experiment file chooses with ``[outputs] record``,
+read from the resolved configuration each writer is given (`record_choice`). No view of the default blueprints
+draws more than `MAX_SERIES` series: they are grouped by approach or joint, one tab each.
+
+Lines or bars: Rerun 0.41 plots a line only against a timeline, and one timeline is active in the whole viewer
+(rerun-io/rerun#8286 asks for an arbitrary x axis). Everything over the trial time is a line on ``time``;
+what is indexed by the iteration or by the velocity (error norms, friction curves, a drifting plant's f_c and
+temperature per trial) is a static bar chart, the one plot Rerun draws whatever the active timeline, so every
+view of the default blueprint shows its data on open. The friction the viewer shows first is the last trial's,
+as lines over time (`log_friction_trial`); the curves over velocity are bars in a tab behind it.
 
 - ``trajectories/{approach}/{signal}/k{k}``: signal in `SIGNALS` of iteration k against the trial time, on the
   ``time`` timeline (duration, t [s]), the only timeline in the file. The iteration is a path part: a
@@ -16,6 +24,10 @@ than `MAX_SERIES` series: they are grouped by approach or joint, one tab each.
 - ``friction/true`` and ``friction/learned/{approach}`` (approaches with a learned model; "learned/" keeps an
   approach called "true" apart): friction torque [N m] over velocity [rad/s] as static bar charts (see
   `log_friction`).
+- ``friction_trial/plant`` and ``friction_trial/{approach}``: the plant's friction tau_F(x') along the shown
+  trial and each learning approach's feed-forward u_fric [N m] of its last trial, on ``time``;
+- ``drift/fc/{approach}`` and ``drift/temperature_start/{approach}`` (runs with [plant.drift], given `drift`): the
+  plant's f_c [N m] and temperature [deg C] per trial as static bar charts;
 - ``config``: the resolved configuration as a Markdown document with a JSON block (static).
 
 Every view of the default blueprint shows its data when the file is opened (`blueprint`);
@@ -89,6 +101,18 @@ def chosen_iterations(iterations: int, keep: str = "selected", *, count: int = 4
         return list(range(last + 1))
     between = np.rint(np.geomspace(2, last - 1, count)).astype(int) if last - 1 >= 2 else []
     return sorted({0, 1, last, *(int(k) for k in between)})
+
+
+def record_choice(config: Mapping[str, Any], keep: str | None = None) -> str:
+    """What a recording keeps: `keep` when given, else the experiment file's ``[outputs] record`` key of the
+    resolved configuration `config` (``config["outputs"]["record"]``), else "selected". The runner passes the
+    resolved configuration to every recording, so an experiment's ``record = "all"`` reaches it without a
+    keyword of its own."""
+    if keep is None:
+        outputs = config.get("outputs") if isinstance(config, Mapping) else None
+        keep = outputs.get("record", "selected") if isinstance(outputs, Mapping) else "selected"
+    require(keep in KEEP, f'record must be "selected" or "all", got {keep!r} (the [outputs] record key)')
+    return keep
 
 
 def part(name: str) -> str:
@@ -180,9 +204,61 @@ def log_friction(rec: rr.RecordingStream, results: Mapping[str, LearningResult],
                                     widths=np.full(v.size, width), color=color), static=True)
 
 
-def blueprint(results: Mapping[str, LearningResult]) -> rrb.Blueprint:
-    """Error norms beside one approach's trajectories (`shown`); below, tabs with the friction curves, that
-    iteration's torques with the configuration in a tab behind them.
+def log_friction_trial(rec: rr.RecordingStream, results: Mapping[str, LearningResult],
+                       true_friction: Callable[[np.ndarray], np.ndarray]) -> list[str]:
+    """The friction of the last trial as lines on the `time` timeline (shown on open, unlike a curve over
+    velocity, which Rerun can draw only as bars: its plots have no x axis but the active timeline):
+    ``friction_trial/plant`` the plant's friction law at the shown approach's true velocity, tau_F(x'(t)) [N m],
+    and ``friction_trial/{approach}`` the friction feed-forward u_fric(t) [N m] each approach with a learned
+    model applied in its last trial. Returns the entities logged."""
+    name, k = shown(results)
+    ep = results[name].episodes[k]
+    index = _time_index(ep.t)
+    tau = np.asarray(true_friction(np.asarray(ep.velocity, dtype=float)), dtype=float)
+    entities = ["friction_trial/plant"]
+    rec.log(entities[0], rr.SeriesLines(names=f"plant tau_F(x') ({name}, trial {k})", colors=TRUE_COLOR), static=True)
+    rec.send_columns(entities[0], indexes=index, columns=rr.Scalars.columns(scalars=tau))
+    for i, (other, res) in enumerate(results.items()):
+        if res.friction_model is None:
+            continue
+        last = res.episodes[res.iterations_done - 1]
+        entity = f"friction_trial/{part(other)}"
+        rec.log(entity, rr.SeriesLines(names=f"{other} u_fric", colors=PALETTE[i % len(PALETTE)]), static=True)
+        rec.send_columns(entity, indexes=_time_index(last.t), columns=rr.Scalars.columns(scalars=last.u_fric))
+        entities.append(entity)
+    return entities
+
+
+DRIFT_QUANTITIES = (("fc", "plant f_c [N m]"), ("temperature_start", "temperature at the trial's start [deg C]"))
+
+
+def log_drift(rec: rr.RecordingStream, drift: Mapping[str, Iterable[Mapping[str, Any]]]) -> list[str]:
+    """The drifting plant's f_c [N m] and temperature [deg C] per trial (drift.csv's `fc` and
+    `temperature_start`), as static bar charts ``drift/{quantity}/{approach}`` over the trial k (bars of the
+    approaches side by side within 0.4 of k, as `log_error_norms`); a schedule's temperature (NaN) is not
+    logged. Returns the quantities logged."""
+    logged = []
+    names = list(drift)
+    width = 0.8 / max(1, len(names))
+    for quantity, _ in DRIFT_QUANTITIES:
+        for i, name in enumerate(names):
+            records = list(drift[name])
+            values = np.array([float(r[quantity]) for r in records])
+            if values.size == 0 or not np.all(np.isfinite(values)):
+                continue
+            k = np.array([float(r["trial"]) for r in records]) + (i - (len(names) - 1) / 2) * width
+            rec.log(f"drift/{quantity}/{part(name)}", rr.BarChart(values, abscissa=k, widths=np.full(k.size, width),
+                                                                  color=PALETTE[i % len(PALETTE)]), static=True)
+            if quantity not in logged:
+                logged.append(quantity)
+    return logged
+
+
+def blueprint(results: Mapping[str, LearningResult], drift: Iterable[str] = ()) -> rrb.Blueprint:
+    """Error norms (with the drifting plant's f_c and temperature per trial in tabs behind, for the quantities
+    in `drift`) beside one approach's trajectories (`shown`); below, the friction of the last trial as lines
+    (`log_friction_trial`; the curves over velocity, bars, in a tab behind) and that iteration's torques with
+    the configuration in a tab behind them.
 
     Every view shows its data on open: the trajectory views plot against `time`, the one timeline in the
     file and the active one; the error norms and friction curves are bar charts, which need no timeline (a
@@ -195,10 +271,16 @@ def blueprint(results: Mapping[str, LearningResult]) -> rrb.Blueprint:
     def trajectory_view(title: str, entities: list[str]) -> rrb.TimeSeriesView:
         return rrb.TimeSeriesView(name=title, contents=entities)
 
+    norms = rrb.BarChartView(origin="error_norms", name="Error norm ||r - x_k||_2 [rad] per iteration")
+    labels = dict(DRIFT_QUANTITIES)
+    drift_views = [rrb.BarChartView(origin=f"drift/{q}", name=f"Drift: {labels[q]} per trial") for q in drift]
+    learned = [n for n, r in results.items() if r.friction_model is not None]
+    trial_title = (f"Friction [N m], last trial: plant tau_F(x') and u_fric of {', '.join(learned)}" if learned
+                   else "Friction [N m], last trial: plant tau_F(x')")
     return rrb.Blueprint(
         rrb.Vertical(
             rrb.Horizontal(
-                rrb.BarChartView(origin="error_norms", name="Error norm ||r - x_k||_2 [rad] per iteration"),
+                rrb.Tabs(norms, *drift_views) if drift_views else norms,
                 rrb.Vertical(
                     trajectory_view(f"{name}, iteration {k}: r, x, y [rad]", [f"{base}/{s}/k{k}" for s in "rxy"]),
                     trajectory_view(f"{name}: e = r - y [rad], iterations 0 and {k}",
@@ -206,7 +288,10 @@ def blueprint(results: Mapping[str, LearningResult]) -> rrb.Blueprint:
                 ),
             ),
             rrb.Horizontal(
-                rrb.BarChartView(origin="friction", name="Friction torque [N m] vs velocity [rad/s]"),
+                rrb.Tabs(
+                    rrb.TimeSeriesView(origin="friction_trial", name=trial_title),
+                    rrb.BarChartView(origin="friction", name="Friction torque [N m] vs velocity [rad/s] (bars)"),
+                ),
                 rrb.Tabs(
                     trajectory_view(f"{name}, iteration {k}: u, u_fric [N m]",
                                     [f"{base}/u/k{k}", f"{base}/u_fric/k{k}"]),
@@ -223,11 +308,15 @@ def blueprint(results: Mapping[str, LearningResult]) -> rrb.Blueprint:
 def write_recording(path: str | os.PathLike, results: Mapping[str, LearningResult], *,
                     true_friction: Callable[[np.ndarray], np.ndarray], config: Mapping[str, Any],
                     application_id: str = "mjilc", recording_id: str | None = None, v_max: float = 2.0,
-                    keep: str = "selected") -> Path:
+                    keep: str | None = None,
+                    drift: Mapping[str, Iterable[Mapping[str, Any]]] | None = None) -> Path:
     """Write `results` (approach name -> `LearningResult`) to the `.rrd` file `path`, atomically.
 
     keep: "selected" records the trajectories of `chosen_iterations` of each approach (a file that opens fast:
     docs/recordings.md), "all" those of every iteration; the error norms of every iteration are kept either way.
+    None (the default) reads the experiment file's ``[outputs] record`` from `config` (`record_choice`).
+    drift: approach name -> the drifting plant's per-trial records (drift.csv's rows: trial, fc, fv,
+    temperature_start, ...), drawn per trial (`log_drift`); None without [plant.drift].
 
     true_friction maps velocities [rad/s] to the plant's friction torque [N m]; learned curves are drawn for
     approaches with a `friction_model`, on [-v_max, v_max] rad/s. config: the resolved run configuration
@@ -239,12 +328,18 @@ def write_recording(path: str | os.PathLike, results: Mapping[str, LearningResul
     require(np.isfinite(v_max) and v_max > 0, f"v_max must be finite and > 0, got {v_max!r} rad/s")
     for name, res in results.items():
         require(res.iterations_done > 0, f"approach {name!r} has no iterations to record")
-    chosen_iterations(1, keep)  # checks keep
+    keep = record_choice(config, keep)
+    drifted = [q for q, _ in DRIFT_QUANTITIES
+               if drift and any(rows and all(np.isfinite(float(r[q])) for r in rows)
+                                for rows in (list(v) for v in drift.values()))]
 
     def content(rec: rr.RecordingStream) -> None:
         log_config(rec, config)
         # what the default views show goes first: the viewer draws while it is still reading a large file
         log_error_norms(rec, results)
+        log_friction_trial(rec, results, true_friction)
+        if drift:
+            log_drift(rec, drift)
         log_friction(rec, results, true_friction, v_max)
         name, k = shown(results)
         log_trajectories(rec, name, results[name], iterations=dict.fromkeys([k, 0]))
@@ -254,7 +349,7 @@ def write_recording(path: str | os.PathLike, results: Mapping[str, LearningResul
             if other != name:
                 log_trajectories(rec, other, res, iterations=chosen_iterations(res.iterations_done, keep))
 
-    return write_rrd(path, application_id, recording_id, blueprint(results), content)
+    return write_rrd(path, application_id, recording_id, blueprint(results, drifted), content)
 
 
 def write_rrd(path: str | os.PathLike, application_id: str, recording_id: str | None, default_blueprint,
@@ -472,9 +567,10 @@ def robot_blueprint(results: Mapping[str, LearningResult], shown: str, robot: st
 
 def write_arm_recording(path: str | os.PathLike, results: Mapping[str, LearningResult], params: Any, *,
                         config: Mapping[str, Any], plant: Any, application_id: str = "mjilc",
-                        recording_id: str | None = None, keep: str = "selected") -> Path:
+                        recording_id: str | None = None, keep: str | None = None) -> Path:
     """An arm run as an `.rrd` file (module docstring), atomically: `params` the arm's `ArmParams` (tool path by
-    forward kinematics), `plant` a `MujocoArm` whose `.model` supplies the geoms; keep as in `write_recording`."""
+    forward kinematics), `plant` a `MujocoArm` whose `.model` supplies the geoms; keep as in `write_recording`
+    (None: the configuration's ``[outputs] record``)."""
     from ..control.design import tool_path, tool_path_error
 
     require(len(results) > 0, "write_arm_recording needs at least one LearningResult, got an empty mapping")
@@ -482,6 +578,7 @@ def write_arm_recording(path: str | os.PathLike, results: Mapping[str, LearningR
         require(res.iterations_done > 0, f"approach {name!r} has no iterations to record")
     model = getattr(plant, "model", None)
     require(model is not None and hasattr(model, "ngeom"), "plant must be a MujocoArm (its .model has the geoms)")
+    keep = record_choice(config, keep)
 
     def content(rec: rr.RecordingStream) -> None:
         log_config(rec, config)
@@ -490,7 +587,6 @@ def write_arm_recording(path: str | os.PathLike, results: Mapping[str, LearningR
                 lambda r, x: tool_path_error(params, r, x).position)
         log_arm_iterations(rec, model, results, keep)
 
-    chosen_iterations(1, keep)  # checks keep
     blueprint_ = robot_blueprint(results, next(iter(results)), getattr(params, "name", "arm"), keep)
     return write_rrd(path, application_id, recording_id, blueprint_, content)
 
@@ -498,10 +594,12 @@ def write_arm_recording(path: str | os.PathLike, results: Mapping[str, LearningR
 def write_experiment_recording(path: str | os.PathLike, results: Mapping[str, LearningResult], *,
                                config: Mapping[str, Any], recording_id: str | None = None,
                                true_friction: Callable[[np.ndarray], np.ndarray] | None = None,
-                               arm: Any = None, plant: Any = None, keep: str = "selected") -> Path:
+                               arm: Any = None, plant: Any = None, keep: str | None = None,
+                               drift: Mapping[str, Iterable[Mapping[str, Any]]] | None = None) -> Path:
     """The recording of a run, its layout chosen by the number of joints: `write_recording` for one joint
     (`true_friction` its tau_F(v) [N m]), `write_arm_recording` for several (`arm` the `ArmParams`, `plant` the
-    `MujocoArm` whose model has the geoms). keep: "selected" (default) or "all" (`chosen_iterations`)."""
+    `MujocoArm` whose model has the geoms). keep: "selected" or "all" (`chosen_iterations`); None (the default)
+    reads the experiment file's ``[outputs] record`` from `config` (`record_choice`)."""
     require(len(results) > 0, "write_experiment_recording needs at least one LearningResult, got an empty mapping")
     first = next(iter(results.values()))
     require(first.iterations_done > 0, "the first approach has no iterations to record")
@@ -512,10 +610,10 @@ def write_experiment_recording(path: str | os.PathLike, results: Mapping[str, Le
                                    keep=keep)
     require(true_friction is not None, "a recording of one joint needs true_friction= (tau_F(v) [N m])")
     return write_recording(path, results, true_friction=true_friction, config=config, recording_id=recording_id,
-                           keep=keep)
+                           keep=keep, drift=drift)
 
 
-__all__ = ["KEEP", "MAX_SERIES", "PALETTE", "RRD_FOOTER", "SIGNALS", "SIGNAL_COLORS", "TIMELINE", "TRUE_COLOR", "robot_blueprint",
+__all__ = ["DRIFT_QUANTITIES", "KEEP", "MAX_SERIES", "PALETTE", "RRD_FOOTER", "SIGNALS", "SIGNAL_COLORS", "TIMELINE", "TRUE_COLOR", "robot_blueprint",
            "blueprint", "chosen_iterations", "geom_poses", "log_robot", "log_arm_iterations", "log_config", "log_error_norms",
-           "log_friction", "log_trajectories", "part", "selected_iterations", "shown", "write_arm_recording",
+           "log_drift", "log_friction", "log_friction_trial", "log_trajectories", "part", "record_choice", "selected_iterations", "shown", "write_arm_recording",
            "write_experiment_recording", "write_recording", "write_rrd"]
