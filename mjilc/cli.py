@@ -52,6 +52,9 @@ def _crosscheck(args: argparse.Namespace) -> int:
     from .experiments.crosscheck import format_table, run_crosscheck
     from .model.joint import JointParams
 
+    if args.robot is not None and args.figure is not None:
+        raise ConfigError(f"--figure draws the single joint's LuGre cases, which --robot {args.robot} does not run; "
+                          "drop --figure, or --robot for the single joint")
     if args.robot == "xl330":  # the servo of BAM's bench (docs/servo.md): MuJoCo against the scipy reference
         from .servo.crosscheck import format_servo_table, run_crosscheck_servo
 
@@ -72,10 +75,17 @@ def _crosscheck(args: argparse.Namespace) -> int:
         failed = [c for c in cases if not c.passed]
         print(f"{len(cases) - len(failed)} passed, {len(failed)} failed")
         return 1 if failed else 0
+    if args.figure is not None:  # an output file: checked before the cases run, like every command's outputs
+        from .io.outputs import check_existing_file, check_output_file
+
+        check_output_file(args.figure, key="--figure")
+        check_existing_file(args.figure, force=args.force, key="--figure")
     cases = run_crosscheck(JointParams(), args.timestep, figure=args.figure)
     print(format_table(cases))
     failed = [c for c in cases if not c.passed]
     print(f"{len(cases) - len(failed)} passed, {len(failed)} failed")
+    if args.figure is not None:
+        print(f"wrote {args.figure}")
     return 1 if failed else 0
 
 
@@ -258,7 +268,8 @@ def _transfer(args: argparse.Namespace) -> int:
     if not args.quiet:
         print(f"||r - x||_2 [rad], {args.plant} plant, mean of 3 noise seeds; learned on the first motion only")
         print(format_rows(result["rows"]))
-        print(f"wrote {Path(args.out) / 'transfer.csv'} and {Path(args.out) / 'transfer.png'}")
+        print(_wrote(args.out, [n for n in ("transfer.csv", "transfer.json", "transfer.png")
+                                if (Path(args.out) / n).is_file()]))
     return 0
 
 
@@ -289,15 +300,28 @@ def _sweep(args: argparse.Namespace) -> int:
         return 130
     if not args.quiet:
         print(format_summary(s))
+        print(_wrote(s["out"], _sweep_files(s["out"])))
     return 0
+
+
+def _sweep_files(folder: str) -> list[str]:
+    from .experiments.sweep_outputs import OUTPUT_FILES
+
+    return [name for name in OUTPUT_FILES if (Path(folder) / name).is_file()]
+
+
+def _wrote(folder: str | Path, names: Sequence[str]) -> str:
+    """The line every command ends with: what it wrote and where (the house's wording)."""
+    return f"wrote {len(names)} file(s) in {folder}: {', '.join(names)}"
 
 
 def _bench(args: argparse.Namespace) -> int:
     from .experiments.bench import format_bench, run_bench, write_bench
 
-    from .io.outputs import check_output_file
+    from .io.outputs import check_existing_file, check_output_file
 
     out = check_output_file(args.out)  # a regular file or a new name: never a device, a folder or a symlink
+    check_existing_file(out, force=args.force)  # the folders' rule for a file: an existing one only with --force
     result = run_bench(quick=args.quick)
     print(format_bench(result))
     check_output_file(out)  # again: the path may have changed while the benchmarks ran
@@ -342,6 +366,7 @@ def build_parser() -> argparse.ArgumentParser:
                    help="check an arm instead of the single joint: puma560 or two_link (needs mjilc[reference]), "
                         "or the xl330 servo (docs/servo.md)")
     p.add_argument("--figure", default=None, help="write the LuGre breakaway and hysteresis figure (PNG) here")
+    p.add_argument("--force", action="store_true", help="overwrite an existing --figure file")
     p.set_defaults(func=_crosscheck)
 
     p = sub.add_parser("paper", help="reproduce the paper's Section 6 (Figs. 3-5): CSV, JSON, PNG and .rrd")
@@ -392,6 +417,7 @@ def build_parser() -> argparse.ArgumentParser:
                                       "ILC update cost against trial length")
     p.add_argument("--quick", action="store_true", help="fewer repeats and iterations (well under a minute)")
     p.add_argument("--out", default="bench.json", help="JSON file to write (default bench.json)")
+    p.add_argument("--force", action="store_true", help="overwrite an existing --out file")
     p.set_defaults(func=_bench)
 
     p = sub.add_parser("replay", help="free-run the XL330 servo model on BAM's logs: MAE table, replay.json, "

@@ -29,7 +29,8 @@ from typing import Any
 from ..errors import ConfigError
 
 
-__all__ = ["MAX_NAME_LENGTH", "MIN_FREE_BYTES", "atomic_write", "check_name", "check_output_dir", "check_output_file",
+__all__ = ["MAX_NAME_LENGTH", "MIN_FREE_BYTES", "atomic_write", "check_existing_file", "check_name", "check_output_dir",
+           "check_output_file", "free_sibling", "not_empty_message",
            "OUTPUT_SUFFIXES", "check_collisions", "check_path_length", "check_writable", "csv_text", "output_path", "prepare_output_dir", "reconcile_outputs",
            "remove_stale_temporaries", "stale_outputs",
            "write_csv", "write_json", "write_text"]
@@ -190,6 +191,37 @@ def check_collisions(folder: str | Path, key: str = "--out") -> None:
                               "may be written; remove it or choose another --out")
 
 
+def free_sibling(path: str | Path, *, limit: int = 1000) -> Path | None:
+    """The first of `path`-2, `path`-3, ... that does not exist (a folder --out may name instead), or None."""
+    path = Path(path)
+    for i in range(2, limit):
+        candidate = path.with_name(f"{path.name}-{i}")
+        if not os.path.lexists(candidate):
+            return candidate
+    return None
+
+
+def not_empty_message(folder: str | Path, entries: Sequence[Path], *, key: str = "--out") -> str:
+    """The one line that refuses a non-empty output folder: the folder, what is in it, and both fixes (--force
+    to overwrite its files, or another `key`, naming a free sibling folder)."""
+    names = sorted(e.name for e in entries)
+    held = f"it holds {len(names)} entr{'y' if len(names) == 1 else 'ies'}, e.g. {names[0]!r}" if names else "it holds files"
+    free = free_sibling(folder)
+    other = f"; {key} {free} is free" if free is not None else ""
+    return (f"output folder {str(folder)!r} is not empty; choose another {key} or pass --force to overwrite its "
+            f"files ({held}{other})")
+
+
+def check_existing_file(path: str | Path, *, force: bool = False, key: str = "--out") -> None:
+    """The file form of the folder rule: an existing output file is refused (ConfigError, one line naming it and
+    both fixes) unless `force`; a new name is fine."""
+    p = Path(path)
+    if not force and os.path.lexists(p):
+        free = p.with_name(f"{p.stem}-2{p.suffix}")
+        raise ConfigError(f"{key} {str(p)!r} exists; pass --force to overwrite it, or choose another {key}, e.g. "
+                          f"{key} {free}")
+
+
 def check_output_dir(path: str | Path, *, force: bool = False, need_bytes: int = MIN_FREE_BYTES) -> None:
     """Everything `prepare_output_dir` checks, creating nothing: `path` is a folder (or can be made in its
     nearest existing parent), empty unless `force` (leftover temporaries do not count), writable with
@@ -205,8 +237,7 @@ def check_output_dir(path: str | Path, *, force: bool = False, need_bytes: int =
             raise ConfigError(f"output folder {str(out)!r} cannot be listed: {exc.strerror}; choose another --out") \
                 from None
         if leftovers and not force:
-            raise ConfigError(f"output folder {str(out)!r} is not empty; choose another --out or pass --force to "
-                              "overwrite")
+            raise ConfigError(not_empty_message(out, leftovers))
         check_collisions(out)
         check_writable(out, need_bytes=need_bytes)
         return
