@@ -52,9 +52,6 @@ def _crosscheck(args: argparse.Namespace) -> int:
     from .experiments.crosscheck import format_table, run_crosscheck
     from .model.joint import JointParams
 
-    if args.robot is not None and args.figure is not None:
-        raise ConfigError(f"--figure draws the single joint's LuGre cases, which --robot {args.robot} does not run; "
-                          "drop --figure, or --robot for the single joint")
     if args.robot == "xl330":  # the servo of BAM's bench (docs/servo.md): MuJoCo against the scipy reference
         from .servo.crosscheck import format_servo_table, run_crosscheck_servo
 
@@ -362,10 +359,12 @@ def build_parser() -> argparse.ArgumentParser:
 
     p = sub.add_parser("crosscheck", help="MuJoCo against the exact plant: table of gaps; exit 1 on a failure")
     p.add_argument("--timestep", type=positive_float, default=DEFAULT_TIMESTEP, help="MuJoCo timestep [s]")
-    p.add_argument("--robot", default=None, metavar="ROBOT",
-                   help="check an arm instead of the single joint: puma560 or two_link (needs mjilc[reference]), "
-                        "or the xl330 servo (docs/servo.md)")
-    p.add_argument("--figure", default=None, help="write the LuGre breakaway and hysteresis figure (PNG) here")
+    which = p.add_mutually_exclusive_group()  # the figure is of the single joint's LuGre cases
+    which.add_argument("--robot", default=None, metavar="ROBOT",
+                       help="check an arm instead of the single joint: puma560 or two_link (needs mjilc[reference]), "
+                            "or the xl330 servo (docs/servo.md)")
+    which.add_argument("--figure", default=None,
+                       help="write the single joint's LuGre breakaway and hysteresis figure (PNG) here")
     p.add_argument("--force", action="store_true", help="overwrite an existing --figure file")
     p.set_defaults(func=_crosscheck)
 

@@ -132,4 +132,4 @@ def test_crosscheck_figure_is_an_output_file(tmp_path, capsys):
     assert "is a folder" in capsys.readouterr().err
     assert main(["crosscheck", "--robot", "xl330", "--figure", str(tmp_path / "x.png")]) == 2
     err = capsys.readouterr().err.strip().splitlines()
-    assert len(err) == 1 and "--figure draws the single joint's LuGre cases" in err[0]
+    assert len(err) == 1 and "argument --figure: not allowed with argument --robot" in err[0], err

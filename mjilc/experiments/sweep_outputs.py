@@ -4,6 +4,7 @@ sweep.json, all from the gathered task results in task order (format: `mjilc.exp
 from __future__ import annotations
 
 import math
+import textwrap
 import time
 from collections.abc import Sequence
 from pathlib import Path
@@ -13,11 +14,12 @@ import numpy as np
 
 from ..analysis.criteria import FINAL_DEFINITION, final_norm, final_window
 from ..io.outputs import write_csv
+from ..io.schema import SCHEMA
 from .runner import versions
 from .sweep_plan import QUICK_RULE, SEED_RULE, SweepPlan, show_value
 
 
-FIGURE_PANELS = 4  # fig4_band.png shows the first 4 grid points
+FIGURE_PANELS = 4  # fig4_band.png draws up to 4 grid points as Fig. 4 columns; more as `overview_figure`
 OUTPUT_FILES = ("sweep.csv", "sweep_summary.csv", "fig4_band.png", "sweep.json")
 
 
@@ -94,9 +96,16 @@ def write_summary_csv(folder: Path, plan: SweepPlan, summaries: dict[int, dict[s
     write_csv(folder / "sweep_summary.csv", header, rows)
 
 
-def write_sweep_figure(folder: Path, plan: SweepPlan, summaries: dict[int, dict[str, list[dict]]]) -> None:
+def write_sweep_figure(folder: Path, plan: SweepPlan, summaries: dict[int, dict[str, list[dict]]],
+                       results: Sequence[dict[str, Any] | None] | None = None) -> None:
+    """fig4_band.png: Fig. 4 with the seeds' 5-95 % band, one column per grid point, for up to `FIGURE_PANELS`
+    points; a larger grid with `results` is drawn as `overview_figure` (every grid point, what the sweep is
+    about); without `results` they are read back from the sweep.csv just written (`read_sweep_csv`)."""
     from ..io import plots
 
+    if len(plan.points) > FIGURE_PANELS and plan.keys:
+        overview_figure(folder, plan, summaries, read_sweep_csv(folder, plan) if results is None else results)
+        return
     panels = {}
     for point in plan.points[:FIGURE_PANELS]:
         panels[f"grid point {point.index}: {point.describe(units=True)}"] = {
@@ -105,6 +114,67 @@ def write_sweep_figure(folder: Path, plan: SweepPlan, summaries: dict[int, dict[
     shown = "" if len(plan.points) <= FIGURE_PANELS else f" (grid points 0-{FIGURE_PANELS - 1} of {len(plan.points)})"
     plots.fig4_band(panels, folder / "fig4_band.png", band_label="5-95 % over seeds",
                     title=f"{plan.name}: error norm, mean over {len(plan.seeds)} seeds{shown}")
+
+
+def _short(value: Any) -> str:
+    """A grid value for a figure: numbers in %g (1e+06, not 1000000.0), the rest as `show_value`."""
+    if isinstance(value, float):
+        return f"{value:g}"
+    return show_value(value)
+
+
+def _unit(key: str) -> str:
+    """" N m" for a dotted key with a unit in the schema ("plant.drift.fc_end"), "" otherwise."""
+    table, _, name = key.rpartition(".")
+    unit = SCHEMA.get(table, {}).get(name)
+    return f" {unit.unit}" if unit is not None and unit.unit else ""
+
+
+def read_sweep_csv(folder: Path, plan: SweepPlan) -> list[dict[str, Any] | None]:
+    """The task results of `plan` as sweep.csv in `folder` holds them, in task order: {"norms": approach ->
+    [||r - x_k||_2 for k = 0..]} per finished task, None for a task without rows (the numbers round-trip: the
+    CSV holds each float's repr)."""
+    import csv
+
+    by_task: dict[tuple[int, int], dict[str, list[float]]] = {}
+    with open(folder / "sweep.csv", newline="") as fh:
+        for row in csv.DictReader(fh):
+            norms = by_task.setdefault((int(row["grid_index"]), int(row["seed"])), {})
+            norms.setdefault(row["approach"], []).append(float(row["error_norm"]))
+    return [{"norms": by_task[(t.grid_index, t.seed)]} if (t.grid_index, t.seed) in by_task else None
+            for t in plan.tasks]
+
+
+def overview_figure(folder: Path, plan: SweepPlan, summaries: dict[int, dict[str, list[dict]]],
+                    results: Sequence[dict[str, Any] | None]) -> None:
+    """fig4_band.png of a grid of more than `FIGURE_PANELS` points (`mjilc.io.plots.sweep_overview`): the swept
+    key is the grid's last; the grid points that share the other keys' values form a group, one panel of mean
+    error norms per group and approach (a line per value of the swept key), and one series of the final error
+    norm (`final_statistics`) against the swept key per group and approach."""
+    from ..io import plots
+
+    key = plan.keys[-1]
+    groups: dict[tuple, list] = {}
+    for point in plan.points:
+        others = tuple((k, v) for k, v in point.values if k != key)
+        groups.setdefault(others, []).append(point)
+    approaches = list(dict.fromkeys(name for p in plan.points for name in summaries[p.index]))
+    panels: dict[str, dict[str, np.ndarray]] = {}
+    finals: dict[str, tuple[list[str], np.ndarray, np.ndarray, np.ndarray]] = {}
+    for others, points in groups.items():
+        where = ", ".join(f"{k} = {_short(v)}{_unit(k)}" for k, v in others) or "every grid point"
+        for name in approaches:
+            label = where if len(approaches) == 1 else f"{name}: {where}"
+            panels[label] = {_short(dict(p.values)[key]): np.array([s["mean"] for s in summaries[p.index][name]])
+                             for p in points if name in summaries[p.index]}
+            stats = [final_statistics(plan, results, p.index).get(name) for p in points]
+            kept = [(p, st) for p, st in zip(points, stats) if st is not None]
+            finals[label] = ([_short(dict(p.values)[key]) for p, _ in kept],
+                             *(np.array([st[q] for _, st in kept]) for q in ("mean", "p5", "p95")))
+    who = approaches[0] if len(approaches) == 1 else ", ".join(approaches)
+    title = (f"{plan.name}: {who}, {len(plan.points)} grid points x {len(plan.seeds)} seeds; swept {key}"
+             f"{_unit(key)}, mean error norm over the seeds")
+    plots.sweep_overview(panels, finals, folder / "fig4_band.png", key=f"{key}{_unit(key)}", title=textwrap.fill(title, 110))
 
 
 def sweep_summary(plan: SweepPlan, results: Sequence[dict[str, Any] | None], execution: dict[str, Any], status: str,
@@ -167,5 +237,5 @@ def format_summary(summary: dict[str, Any]) -> str:
     return "\n".join(lines)
 
 
-__all__ = ["FIGURE_PANELS", "OUTPUT_FILES", "final_statistics", "format_summary", "grid_summaries", "seed_statistics", "sweep_summary",
+__all__ = ["FIGURE_PANELS", "OUTPUT_FILES", "final_statistics", "format_summary", "overview_figure", "read_sweep_csv", "grid_summaries", "seed_statistics", "sweep_summary",
            "write_summary_csv", "write_sweep_csv", "write_sweep_figure"]

@@ -336,6 +336,63 @@ def fig4_band(panels: Mapping[str, Mapping[str, tuple[np.ndarray, np.ndarray, np
     return _save(fig, path)
 
 
+def sweep_overview(panels: Mapping[str, Mapping[str, np.ndarray]],
+                   finals: Mapping[str, tuple[Sequence[str], np.ndarray, np.ndarray, np.ndarray]],
+                   path: str | os.PathLike, *, key: str, title: str, first: int = 1) -> Path:
+    """A sweep of many grid points on one page: what it is about, readable.
+
+    Top, one panel per group of grid points (`panels`: title -> line label -> the mean ||r - x_k||_2 [rad] over
+    the seeds for k = 0..K-1, drawn from iteration `first` on, where the curves part), each line a value of the
+    swept `key` in a sequential colour map (light to dark along the values). Bottom, across the page, the final
+    error norm against `key` (`finals`: series label -> (the values of `key` as tick labels, mean, p5, p95 over
+    the seeds), the key's values placed evenly, so 0 and 1e6 both show), one series per group; the error bars
+    are the 5-95 % band. Legends sit outside the axes.
+    """
+    require(len(panels) > 0 and len(finals) > 0, "sweep_overview needs at least one panel and one final series")
+    from matplotlib import colormaps
+
+    n = len(panels)
+    fig = _figure(max(9.0, 4.6 * n), 8.0)
+    grid = fig.add_gridspec(2, n, height_ratios=[1.1, 1.0])
+    for j, (panel, curves) in enumerate(panels.items()):
+        ax = fig.add_subplot(grid[0, j])
+        require(len(curves) > 0, f"sweep_overview panel {panel!r} has no curves")
+        cmap = colormaps["viridis"]
+        for i, (label, mean) in enumerate(curves.items()):
+            mean = np.asarray(mean, dtype=float)
+            require(mean.ndim == 1, f"sweep_overview {panel!r}/{label!r}: a 1-D curve, got shape {mean.shape}")
+            k = np.arange(mean.size)
+            keep = (k >= first) & np.isfinite(mean)
+            shade = 0.9 * (1 - i / max(1, len(curves) - 1))  # first value light (0.9), last dark (0)
+            ax.plot(k[keep], mean[keep], color=cmap(shade), linewidth=1.4, label=label)
+        ax.set(xlabel="iteration k", ylabel=_NORM_LABEL)
+        ax.set_title(textwrap.fill(panel, 44), fontsize="small")
+        ax.xaxis.set_major_locator(MaxNLocator(integer=True))
+        ax.grid(True, alpha=0.3)
+        if j == n - 1:
+            _legend_outside(ax, title=key)
+    ax = fig.add_subplot(grid[1, :])
+    ticks: Sequence[str] = ()
+    for i, (label, (values, mean, low, high)) in enumerate(finals.items()):
+        mean, low, high = (np.asarray(a, dtype=float) for a in (mean, low, high))
+        require(mean.shape == low.shape == high.shape == (len(values),),
+                f"sweep_overview final {label!r}: mean, p5, p95 need one entry per value of {key}")
+        x = np.arange(len(values)) + 0.06 * (i - (len(finals) - 1) / 2)  # series side by side, never hidden
+        ax.errorbar(x, mean, yerr=[mean - low, high - mean], color=f"C{i % 10}", marker=MARKERS[i % len(MARKERS)],
+                    markersize=5, capsize=3, linewidth=1.4, label=label)
+        if len(values) > len(ticks):
+            ticks = values
+    ax.set_xticks(range(len(ticks)), list(ticks))
+    ax.set(xlabel=key, ylabel="final " + _NORM_LABEL,
+           title="final error norm over the seeds: mean and 5-95 % (per seed: mean of its last min(10, K - 1) "
+                 "iterations)")
+    ax.title.set_fontsize("medium")
+    ax.grid(True, alpha=0.3)
+    _legend_outside(ax)
+    fig.suptitle(title)
+    return _save(fig, path)
+
+
 def transfer_figure(rows: Sequence[Sequence], curves: Mapping[str, Callable[[np.ndarray], np.ndarray]],
                     true_friction: Callable[[np.ndarray], np.ndarray] | None, path: str | os.PathLike, *,
                     v_max: float = 2.0) -> Path:
@@ -636,4 +693,4 @@ def _joint_figures(results, plants, folder: Path, done, *, name: str, reference:
 
 __all__ = ["ARM_FIGURES", "DPI", "MARKERS", "PER_ITERATION", "iterations_of", "narrow", "fig4_joints", "friction_joints", "joint_errors_figure", "tool_path_norms_figure",
            "convergence_plot", "drift_friction", "experiment_figures", "fig3", "fig4", "fig4_band", "fig5", "figure_names", "friction_curves", "lugre_figure", "tool_path",
-           "transfer_figure"]
+           "sweep_overview", "transfer_figure"]
