@@ -2,6 +2,7 @@
 in headless Chromium (driven by selenium), wait, save a PNG.
 
     python scripts/screenshot_recording.py results/paper/paper.rrd docs/paper_rrd.png
+    python scripts/screenshot_recording.py results/puma560/puma560.rrd shot.png --at 30,45,60   # when do views fill
 
 A tool for people checking what a recording looks like, not part of the test suite. Needs the `rerun` executable
 (rerun-sdk), Chromium with its driver and selenium; when they are missing it installs them (`--install`, the
@@ -103,7 +104,16 @@ def save(browser, out: Path, attempts: int = 5) -> None:
     raise SystemExit(f"chromium did not write {out}")
 
 
-def screenshot(recording: Path, out: Path, *, wait: float, width: int, height: int) -> None:
+def shot_name(out: Path, at: float) -> Path:
+    """The screenshot taken `at` seconds after the request, beside `out`: OUT-30s.png for out = OUT.png."""
+    return out.with_name(f"{out.stem}-{at:.0f}s{out.suffix}")
+
+
+def screenshot(recording: Path, out: Path, *, wait: float, width: int, height: int,
+               at: tuple[float, ...] = ()) -> list[tuple[Path, float]]:
+    """Serve `recording`, open it in headless Chromium, save a screenshot at each of the times `at` (seconds
+    after the page was requested, `shot_name`) and at `wait` (`out`); returns each file with the time it was
+    actually taken (a starved renderer answers late)."""
     web_port, grpc_port = free_port(), free_port()
     server = subprocess.Popen(["rerun", "--serve-web", "--web-viewer-port", str(web_port), "--port", str(grpc_port),
                                str(recording)], stdout=subprocess.DEVNULL, stderr=subprocess.DEVNULL,
@@ -124,9 +134,13 @@ def screenshot(recording: Path, out: Path, *, wait: float, width: int, height: i
                 browser.get(f"http://127.0.0.1:{web_port}/?url={source}&renderer=webgl")
             except TimeoutException:
                 pass
-            time.sleep(max(0.0, wait - (time.monotonic() - start)))
             out.parent.mkdir(parents=True, exist_ok=True)
-            save(browser, out, attempts=max(5, round(wait / 5)))  # a starved renderer answers late
+            taken = []
+            for t, path in [*((t, shot_name(out, t)) for t in sorted(at) if t < wait), (wait, out)]:
+                time.sleep(max(0.0, t - (time.monotonic() - start)))
+                save(browser, path, attempts=max(5, round(wait / 5)))  # a starved renderer answers late
+                taken.append((path, time.monotonic() - start))
+            return taken
         finally:
             browser.quit()
     finally:
@@ -147,6 +161,8 @@ def main(argv: list[str] | None = None) -> int:
     parser.add_argument("--no-install", dest="install", action="store_false",
                         help="do not install a missing Chromium or selenium; say how instead")
     parser.add_argument("--size", default="1600x1000", help="window WIDTHxHEIGHT in pixels (default 1600x1000)")
+    parser.add_argument("--at", default="", metavar="T1,T2,...",
+                        help="also save screenshots T seconds after opening (OUT-Ts.png), to see when the views fill")
     args = parser.parse_args(argv)
     if not args.recording.is_file():
         parser.error(f"{args.recording} is not a file")
@@ -158,12 +174,21 @@ def main(argv: list[str] | None = None) -> int:
         parser.error(f"--size {args.size!r} is not WIDTHxHEIGHT, e.g. 1600x1000")
     if args.wait is not None and not (args.wait >= 0 and args.wait < float("inf")):
         parser.error(f"--wait {args.wait!r} must be a finite number of seconds >= 0")
+    try:
+        at = tuple(float(t) for t in args.at.split(",") if t.strip())
+    except ValueError:
+        parser.error(f"--at {args.at!r} is not a list of seconds, e.g. 30,45,60")
+    if not all(0 <= t < float("inf") for t in at):
+        parser.error(f"--at {args.at!r}: every time must be a finite number of seconds >= 0")
     missing = ensure_browser(args.install)
     if missing:
         parser.error(missing)
     wait = default_wait(args.recording) if args.wait is None else args.wait
-    screenshot(args.recording, args.out, wait=wait, width=width, height=height)
-    print(f"{args.out} (after {wait:.0f} s)")
+    size = args.recording.stat().st_size
+    print(f"{args.recording}: {size} B, wait {wait:.0f} s, load average {os.getloadavg()[0]:.1f}", flush=True)
+    for path, t in screenshot(args.recording, args.out, wait=wait, width=width, height=height, at=at):
+        print(f"wrote {path} (taken {t:.0f} s after opening)")
+    print(f"load average at the end {os.getloadavg()[0]:.1f}")
     return 0
 
 

@@ -11,6 +11,7 @@ import pytest
 
 from mjilc import record
 from mjilc.cli import main
+from mjilc.errors import ConfigError
 from mjilc.io.schema import SCHEMA
 
 import recordings
@@ -93,8 +94,23 @@ def results():
 def test_a_drifting_plants_fc_and_temperature_per_trial(results, tmp_path, thermal):
     drift = {name: drift_records(4, thermal) for name in results}
     drift["II-1"] = [{**r, "fc": 0.15 + 0.01 * r["trial"]} for r in drift["II-1"]]  # each approach its own plant
-    path = record.write_recording(tmp_path / "d.rrd", results, true_friction=paper_friction, config={}, drift=drift)
+
+    def friction_at(fc, fv):  # the plant's law at those levels: Coulomb + viscous (eq. 28)
+        return lambda v: fc * np.sign(v) + fv * v
+
+    path = record.write_recording(tmp_path / "d.rrd", results, true_friction=paper_friction, config={},
+                                  drift=(drift, friction_at))
     bars = recordings.read_bar_charts(path)
+    scalars = recordings.read_scalars(path)
+    # the last trial's friction: each learner's own plant in that trial (not the cold plant of trial 0)
+    assert "friction_trial/plant" not in scalars
+    for name in ("II-1", "III-1"):
+        last = results[name].episodes[-1]
+        fc = drift[name][-1]["fc"]
+        np.testing.assert_array_equal(scalars[f"friction_trial/plant/{name}"]["scalars"],
+                                      fc * np.sign(last.velocity) + 0.01 * last.velocity)
+        np.testing.assert_array_equal(scalars[f"friction_trial/{name}"]["scalars"], last.u_fric)
+    assert "friction_trial/plant/I" not in scalars  # I learns no friction: nothing to compare
     for name, rows in drift.items():
         np.testing.assert_array_equal(bars[f"drift/fc/{name}"]["values"], [r["fc"] for r in rows])
         # side by side within 0.4 of the trial, as the error norms
@@ -117,4 +133,8 @@ def test_a_drifting_plants_fc_and_temperature_per_trial(results, tmp_path, therm
 def test_without_drift_the_recording_has_no_drift_views(results, tmp_path):
     path = record.write_recording(tmp_path / "n.rrd", results, true_friction=paper_friction, config={})
     assert not any(e.startswith("drift/") for e in recordings.read_entity_paths(path))
+    assert "friction_trial/plant" in recordings.read_entity_paths(path)
+    with pytest.raises(ConfigError, match="drift must be"):
+        record.write_recording(tmp_path / "bad.rrd", results, true_friction=paper_friction, config={},
+                               drift=({"I": drift_records(4, True)}, None))
     assert not any(v["origin"].startswith("drift") for v in recordings.read_blueprint(path)["views"])

@@ -25,7 +25,8 @@ as lines over time (`log_friction_trial`); the curves over velocity are bars in 
   approach called "true" apart): friction torque [N m] over velocity [rad/s] as static bar charts (see
   `log_friction`).
 - ``friction_trial/plant`` and ``friction_trial/{approach}``: the plant's friction tau_F(x') along the shown
-  trial and each learning approach's feed-forward u_fric [N m] of its last trial, on ``time``;
+  trial and each learning approach's feed-forward u_fric [N m] of its last trial, on ``time``; with a drifting
+  plant ``friction_trial/plant/{approach}``, each learner's own plant in its last trial, instead of the first;
 - ``drift/fc/{approach}`` and ``drift/temperature_start/{approach}`` (runs with [plant.drift], given `drift`): the
   plant's f_c [N m] and temperature [deg C] per trial as static bar charts;
 - ``config``: the resolved configuration as a Markdown document with a JSON block (static).
@@ -205,27 +206,41 @@ def log_friction(rec: rr.RecordingStream, results: Mapping[str, LearningResult],
 
 
 def log_friction_trial(rec: rr.RecordingStream, results: Mapping[str, LearningResult],
-                       true_friction: Callable[[np.ndarray], np.ndarray]) -> list[str]:
+                       true_friction: Callable[[np.ndarray], np.ndarray],
+                       friction_in_trial: Callable[[str, int], Callable[[np.ndarray], np.ndarray]] | None = None
+                       ) -> list[str]:
     """The friction of the last trial as lines on the `time` timeline (shown on open, unlike a curve over
-    velocity, which Rerun can draw only as bars: its plots have no x axis but the active timeline):
-    ``friction_trial/plant`` the plant's friction law at the shown approach's true velocity, tau_F(x'(t)) [N m],
-    and ``friction_trial/{approach}`` the friction feed-forward u_fric(t) [N m] each approach with a learned
-    model applied in its last trial. Returns the entities logged."""
-    name, k = shown(results)
-    ep = results[name].episodes[k]
-    index = _time_index(ep.t)
-    tau = np.asarray(true_friction(np.asarray(ep.velocity, dtype=float)), dtype=float)
-    entities = ["friction_trial/plant"]
-    rec.log(entities[0], rr.SeriesLines(names=f"plant tau_F(x') ({name}, trial {k})", colors=TRUE_COLOR), static=True)
-    rec.send_columns(entities[0], indexes=index, columns=rr.Scalars.columns(scalars=tau))
+    velocity, which Rerun can draw only as bars: its plots have no x axis but the active timeline).
+
+    Without drift: ``friction_trial/plant``, the plant's friction law at the shown approach's true velocity,
+    tau_F(x'(t)) [N m], and ``friction_trial/{approach}``, the friction feed-forward u_fric(t) [N m] each
+    approach with a learned model applied in its last trial. With a drifting plant (`friction_in_trial(name, k)`:
+    approach `name`'s plant law in its trial k; each approach drives its own plant), the plant line of each
+    such approach is its own plant's law in that last trial, ``friction_trial/plant/{approach}``, beside its
+    u_fric (the plant of trial 0 would make a correctly tracked estimate look wrong). Returns the entities."""
+    entities = []
+
+    def line(entity: str, label: str, color, t: np.ndarray, values: np.ndarray) -> None:
+        rec.log(entity, rr.SeriesLines(names=label, colors=color), static=True)
+        rec.send_columns(entity, indexes=_time_index(t), columns=rr.Scalars.columns(scalars=values))
+        entities.append(entity)
+
+    if friction_in_trial is None:
+        name, k = shown(results)
+        ep = results[name].episodes[k]
+        line("friction_trial/plant", f"plant tau_F(x') ({name}, trial {k})", TRUE_COLOR, ep.t,
+             np.asarray(true_friction(np.asarray(ep.velocity, dtype=float)), dtype=float))
     for i, (other, res) in enumerate(results.items()):
         if res.friction_model is None:
             continue
-        last = res.episodes[res.iterations_done - 1]
-        entity = f"friction_trial/{part(other)}"
-        rec.log(entity, rr.SeriesLines(names=f"{other} u_fric", colors=PALETTE[i % len(PALETTE)]), static=True)
-        rec.send_columns(entity, indexes=_time_index(last.t), columns=rr.Scalars.columns(scalars=last.u_fric))
-        entities.append(entity)
+        k = res.iterations_done - 1
+        last = res.episodes[k]
+        color = PALETTE[i % len(PALETTE)]
+        if friction_in_trial is not None:
+            law = friction_in_trial(str(other), k)
+            line(f"friction_trial/plant/{part(other)}", f"{other}: its plant, trial {k}",
+                 _shade(color, 0, 1), last.t, np.asarray(law(np.asarray(last.velocity, dtype=float)), dtype=float))
+        line(f"friction_trial/{part(other)}", f"{other} u_fric", color, last.t, np.asarray(last.u_fric))
     return entities
 
 
@@ -275,7 +290,8 @@ def blueprint(results: Mapping[str, LearningResult], drift: Iterable[str] = ()) 
     labels = dict(DRIFT_QUANTITIES)
     drift_views = [rrb.BarChartView(origin=f"drift/{q}", name=f"Drift: {labels[q]} per trial") for q in drift]
     learned = [n for n, r in results.items() if r.friction_model is not None]
-    trial_title = (f"Friction [N m], last trial: plant tau_F(x') and u_fric of {', '.join(learned)}" if learned
+    plant = "each learner's own plant" if drift else "plant"
+    trial_title = (f"Friction [N m], last trial: {plant} tau_F(x') and u_fric of {', '.join(learned)}" if learned
                    else "Friction [N m], last trial: plant tau_F(x')")
     return rrb.Blueprint(
         rrb.Vertical(
@@ -309,14 +325,17 @@ def write_recording(path: str | os.PathLike, results: Mapping[str, LearningResul
                     true_friction: Callable[[np.ndarray], np.ndarray], config: Mapping[str, Any],
                     application_id: str = "mjilc", recording_id: str | None = None, v_max: float = 2.0,
                     keep: str | None = None,
-                    drift: Mapping[str, Iterable[Mapping[str, Any]]] | None = None) -> Path:
+                    drift: tuple[Mapping[str, Iterable[Mapping[str, Any]]], Callable] | None = None) -> Path:
     """Write `results` (approach name -> `LearningResult`) to the `.rrd` file `path`, atomically.
 
     keep: "selected" records the trajectories of `chosen_iterations` of each approach (a file that opens fast:
     docs/recordings.md), "all" those of every iteration; the error norms of every iteration are kept either way.
     None (the default) reads the experiment file's ``[outputs] record`` from `config` (`record_choice`).
-    drift: approach name -> the drifting plant's per-trial records (drift.csv's rows: trial, fc, fv,
-    temperature_start, ...), drawn per trial (`log_drift`); None without [plant.drift].
+    drift: for a run with [plant.drift], (records, friction_at) as `mjilc.io.plots.experiment_figures` takes it:
+    approach name -> the drifting plant's per-trial records (drift.csv's rows: trial, fc, fv,
+    temperature_start, ...), drawn per trial (`log_drift`), and friction_at(fc, fv), the plant's law at those
+    levels (v [rad/s] -> [N m]), with which the last trial's friction is drawn (`log_friction_trial`); None
+    without drift.
 
     true_friction maps velocities [rad/s] to the plant's friction torque [N m]; learned curves are drawn for
     approaches with a `friction_model`, on [-v_max, v_max] rad/s. config: the resolved run configuration
@@ -329,17 +348,29 @@ def write_recording(path: str | os.PathLike, results: Mapping[str, LearningResul
     for name, res in results.items():
         require(res.iterations_done > 0, f"approach {name!r} has no iterations to record")
     keep = record_choice(config, keep)
+    records: dict[str, list] = {}
+    in_trial = None
+    if drift is not None and drift[0]:
+        require(len(drift) == 2 and callable(drift[1]), "drift must be (records, friction_at(fc, fv))")
+        records = {str(name): list(rows) for name, rows in drift[0].items()}
+        friction_at = drift[1]
+
+        def in_trial(name: str, k: int) -> Callable[[np.ndarray], np.ndarray]:
+            rows = records.get(name) or []
+            row = next((r for r in rows if int(r["trial"]) == k), None)
+            require(row is not None, f"drift: no record of approach {name!r}'s trial {k}")
+            return friction_at(float(row["fc"]), float(row["fv"]))
+
     drifted = [q for q, _ in DRIFT_QUANTITIES
-               if drift and any(rows and all(np.isfinite(float(r[q])) for r in rows)
-                                for rows in (list(v) for v in drift.values()))]
+               if any(rows and all(np.isfinite(float(r[q])) for r in rows) for rows in records.values())]
 
     def content(rec: rr.RecordingStream) -> None:
         log_config(rec, config)
         # what the default views show goes first: the viewer draws while it is still reading a large file
         log_error_norms(rec, results)
-        log_friction_trial(rec, results, true_friction)
-        if drift:
-            log_drift(rec, drift)
+        log_friction_trial(rec, results, true_friction, in_trial)
+        if records:
+            log_drift(rec, records)
         log_friction(rec, results, true_friction, v_max)
         name, k = shown(results)
         log_trajectories(rec, name, results[name], iterations=dict.fromkeys([k, 0]))
@@ -595,7 +626,7 @@ def write_experiment_recording(path: str | os.PathLike, results: Mapping[str, Le
                                config: Mapping[str, Any], recording_id: str | None = None,
                                true_friction: Callable[[np.ndarray], np.ndarray] | None = None,
                                arm: Any = None, plant: Any = None, keep: str | None = None,
-                               drift: Mapping[str, Iterable[Mapping[str, Any]]] | None = None) -> Path:
+                               drift: tuple[Mapping[str, Iterable[Mapping[str, Any]]], Callable] | None = None) -> Path:
     """The recording of a run, its layout chosen by the number of joints: `write_recording` for one joint
     (`true_friction` its tau_F(v) [N m]), `write_arm_recording` for several (`arm` the `ArmParams`, `plant` the
     `MujocoArm` whose model has the geoms). keep: "selected" or "all" (`chosen_iterations`); None (the default)
