@@ -79,6 +79,9 @@ def chrome(width: int, height: int):
     from selenium.webdriver.chrome.service import Service
 
     options = webdriver.ChromeOptions()
+    # "none": get() returns at once instead of waiting for the viewer's WebAssembly bundle (its load event), so
+    # the waits below count from the request and a screenshot at 30 s is taken at 30 s
+    options.page_load_strategy = "none"
     for flag in ("--headless=new", "--no-sandbox", "--use-angle=swiftshader", "--enable-unsafe-swiftshader",
                  f"--window-size={width},{height}", "--disable-dev-shm-usage"):
         options.add_argument(flag)
@@ -126,8 +129,7 @@ def screenshot(recording: Path, out: Path, *, wait: float, width: int, height: i
         try:
             from selenium.common.exceptions import TimeoutException
 
-            # the page's load event waits for the viewer's WebAssembly bundle, which a loaded machine serves slowly:
-            # the wait counts from the request, and a load still pending when it ends is not an error
+            # the waits count from the request; a load still pending when one ends is not an error
             browser.set_page_load_timeout(max(wait, 1.0))
             start = time.monotonic()
             try:
