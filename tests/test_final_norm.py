@@ -41,7 +41,7 @@ def test_final_norm_is_the_mean_of_its_window():
         first, last = final_window(K)
         assert final_norm(n) == float(np.mean(n[first:last + 1]))  # the same arithmetic: bit for bit
         assert final_norm(list(n)) == final_norm(n)
-    # the old definitions differ where the issue found them: the last iteration alone, and iteration 0 mixed in
+    # the two former definitions differ: the last iteration alone, and a mean with iteration 0 in it
     n = np.array([0.32, 0.18, 0.12, 0.10])
     assert final_norm(n) == pytest.approx((0.18 + 0.12 + 0.10) / 3, rel=1e-15)
     assert final_norm(n) != n[-10:].mean() and final_norm(n) != n[-1]
