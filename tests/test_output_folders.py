@@ -133,3 +133,13 @@ def test_crosscheck_figure_is_an_output_file(tmp_path, capsys):
     assert main(["crosscheck", "--robot", "xl330", "--figure", str(tmp_path / "x.png")]) == 2
     err = capsys.readouterr().err.strip().splitlines()
     assert len(err) == 1 and "argument --figure: not allowed with argument --robot" in err[0], err
+
+
+def test_crosscheck_says_where_it_wrote_its_figure(tmp_path, capsys):
+    figure = tmp_path / "lugre.png"
+    assert main(["crosscheck", "--figure", str(figure)]) == 0
+    assert capsys.readouterr().out.strip().splitlines()[-1] == f"wrote {figure}"
+    with open(figure, "rb") as fh:
+        assert fh.read(8) == b"\x89PNG\r\n\x1a\n"
+    assert main(["crosscheck", "--figure", str(figure), "--force"]) == 0  # an existing figure, with --force
+    assert capsys.readouterr().out.strip().splitlines()[-1] == f"wrote {figure}"
