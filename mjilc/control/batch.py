@@ -49,6 +49,7 @@ from .episode import INJECTIONS, PAPER_NOISE_VARIANCE, Episode, measurement_nois
 from .feedback import ControllerParams
 from .reference import Reference
 from ..model.sensors import check_sensor, measure
+from ..model.edge import joint_value
 
 __all__ = ["AnalyticBatch", "MujocoBatch", "default_threads", "lockstep_kind", "run_episodes", "run_trials"]
 
@@ -568,8 +569,8 @@ def run_episodes(
         kind = lockstep_kind(plant)
         n = int(getattr(plant, "n_joints", 1))
         ctl = ff = gains = None
-        if kind != "serial" and n == 1 and isinstance(ctls[j], ControllerParams):  # the paper's PD / PID
-            ctl = ctls[j]
+        if kind != "serial" and isinstance(ctls[j], ControllerParams):  # the paper's PD / PID, one gain per lane
+            ctl = ctls[j]  # (resolve's feed-forward, without building the controller: its gains are read below)
             ff = ffs[j] if ffs[j] is not None else InertiaFeedForward(ctl.J_ff)
         elif kind != "serial":
             ctl, ff = resolve(ctls[j], ffs[j], n)
@@ -590,19 +591,19 @@ def run_episodes(
         if sens[j] is not None:
             var, quantum = sens[j].noise_variance(n), sens[j].quanta(n)
         v = measurement_noise(N, var, seeds_[j], n) if explicit[j] is None else signal("noise", explicit[j], N, n)
-        if type(ff) is InertiaFeedForward and n == 1:  # eq. 32 depends only on the reference and J*: once per pair
-            J = ff.J if ff.J is not None else plant.params.J
+        if type(ff) is InertiaFeedForward:  # eq. 32 depends only on the reference and J*: once per pair
+            J = ff.J if ff.J is not None else getattr(getattr(plant, "params", None), "J", None)
             key = (id(ref), J) if isinstance(J, (int, float)) else None  # (an array J: computed, not cached)
             u_ff = ff_cache.get(key) if key is not None else None
             if u_ff is None:
-                u_ff = signal("feed-forward torque", ff.torque(ref, plant), N)
+                u_ff = signal("feed-forward torque", ff.torque(ref, plant), N, n)
                 if key is not None:
                     ff_cache[key] = u_ff
         else:
             u_ff = signal("feed-forward torque", ff.torque(ref, plant), N, n)
         preload = ff.integral_preload(ref, plant)
         if isinstance(ctl, ControllerParams) and not ctl.per_joint and preload is None:  # the integral starts at 0
-            one = np.ones(1)
+            one = np.ones(n)  # the PD's reset to the bit: np.full(n, kd) / T is 1.0 * (kd / T) per lane
             gains = (one * ctl.kp, one * (float(ctl.kd) / ctl.T), one * (float(ctl.ki) * ctl.T), one * 0.0)
         else:
             if isinstance(ctl, ControllerParams):
@@ -738,10 +739,7 @@ def _lockstep(plants: list, items: list[dict], T: float, N: int, threads: int) -
     ia = np.array([int(offsets[b]) for b in ana_members], dtype=int)  # one lane each
     im = np.concatenate([lanes[b] for b in muj_members]) if muj_members else np.zeros(0, dtype=int)
     for it, p, n in zip(items, plants, ns):
-        if n == 1:
-            p.reset(float(it["ref"].r[0]), 0.0)
-        else:
-            p.reset(it["ref"].r[0].copy(), np.zeros(n))
+        p.reset(joint_value(it["ref"].r[0], n), joint_value(np.zeros(n), n))  # floats for one joint (the edge)
     ana = AnalyticBatch([plants[b] for b in ana_members], T) if ana_members else None
     muj = MujocoBatch([plants[b] for b in muj_members], T, threads) if muj_members else None
 
@@ -817,7 +815,7 @@ def _lockstep(plants: list, items: list[dict], T: float, N: int, threads: int) -
                     bad = ~np.isfinite(u)
                     for b in np.flatnonzero(bad & ~failed).tolist():
                         m = int(lane_member[b])  # an arm's message names its torque vector, as `MujocoArm.step`'s
-                        got = float(u[b]) if ns[m] == 1 else u[offsets[m]:offsets[m + 1]].tolist()
+                        got = np.asarray(joint_value(u[offsets[m]:offsets[m + 1]], ns[m])).tolist()
                         fail_msg[b] = f"torque must be finite, got {got!r} N m"
                     failed |= bad
                     if bad.any():

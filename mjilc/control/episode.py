@@ -23,7 +23,6 @@ Shapes: (N,) for one joint, (N, n) for n joints (`Episode.as_2d` gives (N, n) al
 
 from __future__ import annotations
 
-import math
 from dataclasses import dataclass
 from typing import Any, Literal
 
@@ -33,6 +32,7 @@ from .feedforward import resolve
 from ..errors import ConfigError, finite, require
 from .feedback import ControllerParams
 from .reference import Reference
+from ..model.edge import joint_shape, joint_value, per_sample
 from ..model.sensors import PAPER_NOISE_VARIANCE, check_sensor, measure, quantize
 
 __all__ = ["ARRAY_FIELDS", "Episode", "INJECTIONS", "Injection", "PAPER_NOISE_VARIANCE", "measurement_noise",
@@ -170,23 +170,23 @@ ARRAY_FIELDS = ("t", "r", "x", "y", "e", "velocity", "u", "u_fb", "u_I", "u_ff",
 def signal(name: str, value: Any, N: int, n: int = 1) -> np.ndarray:
     """`value` as a float array of shape (N,) for n = 1 or (N, n) (zeros for None), or `ConfigError` naming
     `name`. For several joints an (N,) value is not broadcast: every joint's signal is explicit."""
-    shape = (N,) if n == 1 else (N, n)
+    shape = (N, *joint_shape(n))  # the edge's shape: (N,) for one joint (mjilc.model.edge)
     if value is None:
         return np.zeros(shape)
     a = np.asarray(value, dtype=float)
-    joints = f" and the plant's {n} joints" if n > 1 else ""
-    require(a.shape == shape, f"{name} must have shape {shape} to match the reference{joints}, got {a.shape}")
+    require(a.shape == shape, f"{name} must have shape {shape} to match the reference, got {a.shape} (the plant "
+                              f"has {n} joint(s))")
     if not np.all(np.isfinite(a)):
-        where = np.argwhere(~np.isfinite(a))[0]
-        at = f"index {int(where[0])}" if n == 1 else f"sample {int(where[0])}, joint {int(where[1])}"
+        where = np.argwhere(~np.isfinite(a))[0]  # (sample,) or (sample, joint)
+        at = f"index {int(where[0])}" + "".join(f", joint {int(j)}" for j in where[1:])
         raise ConfigError(f"{name} has a non-finite value at {at}")
     return a
 
 
 def measurement_noise(N: int, variance: Any, seed: int | tuple[int, ...] | np.random.SeedSequence,
                       n: int = 1) -> np.ndarray:
-    """v of eq. 30 from `numpy.random.default_rng(seed)`: shape (N,) for n = 1, else (N, n) (row-major draws);
-    `variance` [rad^2] a number or one per joint."""
+    """v of eq. 30 from `numpy.random.default_rng(seed)`: shape (N,) for n = 1, else (N, n) (row-major draws:
+    one joint's N draws are the (N, 1) draws); `variance` [rad^2] a number or one per joint."""
     if np.ndim(variance) == 0:
         var = finite("noise_variance", variance, "rad^2")
         require(var >= 0, f"noise_variance must be >= 0, got {var!r} rad^2")
@@ -196,21 +196,19 @@ def measurement_noise(N: int, variance: Any, seed: int | tuple[int, ...] | np.ra
         require(bool(np.all(np.isfinite(var))) and bool(np.all(var >= 0)),
                 f"noise_variance must be finite and >= 0 for every joint, got {variance!r} rad^2")
     rng = np.random.default_rng(seed)
-    if n == 1:
-        v = rng.standard_normal(N)  # drawn even for variance 0, so a seed names one realisation at any level
-        return math.sqrt(float(var)) * v
-    return np.sqrt(var) * rng.standard_normal((N, n))
+    # drawn even for variance 0, so a seed names one realisation at any level; sqrt is correctly rounded
+    # (IEEE 754), so np.sqrt of a number is math.sqrt's to the bit
+    return (np.sqrt(var) * rng.standard_normal((N, n))).reshape((N, *joint_shape(n)))
 
 
 def _initial_state(plant: Any, n: int) -> tuple[Any, Any]:
-    """(q, qd) of a plant just reset: its `position`/`velocity` for one joint, else the head of `state()`."""
-    if n == 1 and hasattr(plant, "position") and hasattr(plant, "velocity"):
-        return float(plant.position), float(plant.velocity)
+    """(q, qd) of a plant just reset, as the edge holds them (floats for one joint, `mjilc.model.edge`): its
+    `position`/`velocity` if it has them (the single joint's plants), else the head of `state()`."""
+    if hasattr(plant, "position") and hasattr(plant, "velocity"):
+        return joint_value(plant.position, n), joint_value(plant.velocity, n)
     s = np.asarray(plant.state(), dtype=float).reshape(-1)
     require(s.size >= 2 * n, f"plant.state() must start with q and qd ({2 * n} values), got {s.size}")
-    if n == 1:
-        return float(s[0]), float(s[1])
-    return s[:n].copy(), s[n:2 * n].copy()
+    return joint_value(s[:n], n), joint_value(s[n:2 * n], n)
 
 
 def serial_episode(
@@ -281,32 +279,20 @@ def serial_episode(
     step = plant.step
     ctl.reset(n, preload)
     ctl_step = ctl.step
-    if n == 1:
-        plant.reset(float(r[0]), 0.0)
-        pos, vel = _initial_state(plant, 1)
-        # The hot loop: plain floats (tolist) are several times cheaper to index than numpy scalars.
-        q = None if quantum is None else float(quantum[0])
-        for i, (rc_i, v_i, uo_i) in enumerate(zip(r_c.tolist(), v.tolist(), u_open.tolist())):
-            x[i] = pos
-            xd[i] = vel
-            fb, ui = ctl_step(rc_i - (pos + v_i) if q is None else rc_i - q * round((pos + v_i) / q))
-            u_fb[i] = fb
-            u_I[i] = ui
-            pos, vel = step(fb + uo_i, T)
-        final = (pos,)
-    else:
-        plant.reset(r[0].copy(), np.zeros(n))
-        pos, vel = _initial_state(plant, n)
-        for i in range(N):
-            x[i] = pos
-            xd[i] = vel
-            fb, ui = ctl_step(r_c[i] - (pos + v[i] if quantum is None else quantize(pos + v[i], quantum)))
-            u_fb[i] = fb
-            u_I[i] = ui
-            pos, vel = step(u_fb[i] + u_open[i], T)
-            pos = np.asarray(pos, dtype=float)
-        final = pos
-    if not (np.all(np.isfinite(x)) and np.all(np.isfinite(final))):
+    plant.reset(joint_value(r[0], n), joint_value(np.zeros(n), n))
+    pos, vel = _initial_state(plant, n)
+    # The hot loop over the edge's samples (mjilc.model.edge.per_sample): for one joint plain floats, several
+    # times cheaper to compute with than NumPy scalars; for n joints (n,) rows. An encoder's reading is
+    # q round((x + v)/q) (`quantize`, NumPy's round: half to even, as `_scalar_episode`'s Python round).
+    q = None if quantum is None else joint_value(quantum, n)
+    for i, (rc_i, v_i, uo_i) in enumerate(zip(per_sample(r_c, n), per_sample(v, n), per_sample(u_open, n))):
+        x[i] = pos
+        xd[i] = vel
+        fb, ui = ctl_step(rc_i - (pos + v_i) if q is None else rc_i - quantize(pos + v_i, q))
+        u_fb[i] = fb
+        u_I[i] = ui
+        pos, vel = step(fb + uo_i, T)
+    if not (np.all(np.isfinite(x)) and np.all(np.isfinite(pos))):
         raise FloatingPointError("the closed loop produced a non-finite state; check gains and sample time")
     y = None if quantum is None else measure(sensor, x, v)  # the readings the loop used, the same operations
     return Episode.assemble(reference, x=x, velocity=xd, noise=v, u_fb=u_fb, u_I=u_I, u_open=u_open, u_ff=u_ff,

@@ -22,6 +22,7 @@ from typing import Any
 import numpy as np
 
 from ..errors import finite, require
+from ..model.edge import joint_value
 from ..model.joint import JointParams  # noqa: F401 (re-exported: the former mjilc.control.feedback held it)
 
 __all__ = ["ControllerDesign", "ControllerParams", "JointParams", "PAPER_KD", "PAPER_KP", "PAPER_T", "PD", "PID"]
@@ -44,7 +45,7 @@ def _per_joint(name: str, value: float | tuple[float, ...], n: int) -> float | n
     if isinstance(value, tuple):
         require(len(value) == n, f"{name} has {len(value)} values for {n} joints; give one per joint or a number")
         return np.array(value)
-    return value if n == 1 else np.full(n, value)
+    return joint_value(np.full(n, value), n)  # a float for one joint (the edge, mjilc.model.edge)
 
 
 class PD:
@@ -92,7 +93,7 @@ class PD:
         self._n = n_joints
         self._kp = _per_joint("kp", self.kp, n_joints)
         self._kd_T = _per_joint("kd", self.kd, n_joints) / self.T
-        self._prev = 0.0 if n_joints == 1 else np.zeros(n_joints)
+        self._prev = joint_value(np.zeros(n_joints), n_joints)
 
     def step(self, e_c: Any) -> tuple[Any, Any]:
         """u_fb = K_P e_c + (K_D/T)(e_c - e_c[-1]) for the control error e_c [rad]; returns (u_fb, u_I = 0) [N m]."""
@@ -158,12 +159,12 @@ class PID(PD):
         super().reset(n_joints)
         self._ki_T = _per_joint("ki", self.ki, n_joints) * self.T
         if integral is None:
-            self._I = 0.0 if n_joints == 1 else np.zeros(n_joints)
+            self._I = joint_value(np.zeros(n_joints), n_joints)
         else:
             I0 = np.asarray(integral, dtype=float).reshape(-1)
             require(I0.size == n_joints and bool(np.all(np.isfinite(I0))),
                     f"integral preload must be {n_joints} finite values, got {integral!r}")
-            self._I = float(I0[0]) if n_joints == 1 else I0.copy()
+            self._I = joint_value(I0, n_joints)
 
     def lockstep_gains(self) -> tuple[Any, Any, Any, Any] | None:
         if type(self).step is not PID.step:

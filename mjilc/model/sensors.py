@@ -28,6 +28,7 @@ from typing import Any
 import numpy as np
 
 from ..errors import ConfigError, require
+from .edge import joint_value
 
 PAPER_NOISE_VARIANCE: float = 2.5e-5  # [rad^2], paper Section 6 (eq. 30's variance); typed here only
 # The PUMA 560's default sensor's Gaussian part, in counts (docs/sensors.md, "The arm's default sensor")
@@ -137,7 +138,7 @@ class Encoder:
     def noise_variance(self, n: int) -> Any:
         """The Gaussian part's variance as `measurement_noise` takes it: a float for n = 1, else (n,) [rad^2]."""
         v = self.variances(n)
-        return float(v[0]) if n == 1 else v
+        return joint_value(v, n)
 
     def noise_torque(self, kp: float, kd_T: float, n: int = 1) -> float:
         """What the PD answers to the reading [N m], the largest over joints: the reading's error is at most half

@@ -11,12 +11,12 @@ through the batch's generic per-member path (the same arithmetic, one member at 
 
 from __future__ import annotations
 
-import math
 from typing import Any
 
 import numpy as np
 
 from ..errors import finite, require
+from ..model.edge import joint_value
 
 __all__ = ["ClippedDrive", "drive_limits"]
 
@@ -45,22 +45,17 @@ class ClippedDrive:
     def __init__(self, plant: Any, u_min: Any, u_max: Any) -> None:
         n = int(getattr(plant, "n_joints", 1))
         self.plant, self.n_joints = plant, n
-        if n == 1:
-            limits = drive_limits(u_min, u_max)
-            require(limits is not None, "ClippedDrive needs a limit u_max")
-            self.u_min, self.u_max = limits  # type: ignore[misc]
-            return
         require(u_max is not None, "ClippedDrive needs a limit u_max")
-        if u_min is None:  # u_max alone: the symmetric limit +-u_max, joint by joint
-            u_min = -np.asarray(u_max, dtype=float)
-        lo, hi = (np.broadcast_to(np.asarray(x, dtype=float), (n,)).copy() if np.size(x) in (1, n) else None
-                  for x in (u_min, u_max))
-        require(lo is not None and hi is not None, f"the drive limit needs one number or {n} (one per joint), got "
-                                                   f"u_min = {u_min!r}, u_max = {u_max!r}")
-        for j in range(n):
-            pair = drive_limits(float(lo[j]), float(hi[j]))  # finite, u_min < u_max, joint by joint
-            lo[j], hi[j] = pair  # type: ignore[misc]
-        self.u_min, self.u_max = lo, hi
+        # each side: one value for every joint or n (one per joint), each checked by `drive_limits` as given
+        sides = [[None] * n if x is None else list(np.asarray(x, dtype=object).reshape(-1)) for x in (u_min, u_max)]
+        require(all(len(s) in (1, n) for s in sides), f"the drive limit needs one number or {n} (one per joint), "
+                                                      f"got u_min = {u_min!r}, u_max = {u_max!r}")
+        lo, hi = (np.broadcast_to(np.array(s + [None], dtype=object)[:-1], (n,)) for s in sides)  # (None: 1-D)
+        pairs = [drive_limits(a, b) for a, b in zip(lo, hi)]  # finite, u_min < u_max, +-u_max alone
+        require(None not in pairs, "ClippedDrive needs a limit u_max for every joint")
+        pairs = np.array(pairs, dtype=float)  # (n, 2)
+        self._lo, self._hi = pairs[:, 0].copy(), pairs[:, 1].copy()
+        self.u_min, self.u_max = joint_value(self._lo, n), joint_value(self._hi, n)  # floats for one joint
 
     def __getattr__(self, name: str) -> Any:
         if name == "plant":  # not yet set (copy, deepcopy, unpickling): no recursion
@@ -74,11 +69,8 @@ class ClippedDrive:
     def clip(self, torque: Any) -> Any:
         """min(max(torque, u_min), u_max) (per joint on an arm: an (n,) array); a non-finite torque is passed on
         for the plant to refuse."""
-        if self.n_joints > 1:
-            t = np.asarray(torque, dtype=float).reshape(self.n_joints)
-            return np.where(np.isfinite(t), np.clip(t, self.u_min, self.u_max), t)
-        t = float(np.asarray(torque, dtype=float).reshape(-1)[0])
-        return t if not math.isfinite(t) else min(max(t, self.u_min), self.u_max)
+        t = np.asarray(torque, dtype=float).reshape(self.n_joints)
+        return joint_value(np.where(np.isfinite(t), np.clip(t, self._lo, self._hi), t), self.n_joints)
 
     def step(self, torque: Any, duration: float) -> tuple[Any, Any]:
         return self.plant.step(self.clip(torque), duration)

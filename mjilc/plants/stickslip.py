@@ -72,6 +72,7 @@ from scipy.integrate import solve_ivp
 from scipy.linalg import LinAlgError, cho_factor, cho_solve, solve_triangular
 
 from ..errors import ConfigError, SimulationError, finite, require
+from ..model.edge import joint_shape
 from ..model.friction import PerJointFriction
 from .checks import check_duration
 
@@ -293,7 +294,7 @@ class StickSlipArm:
     def step(self, torque, duration: float):
         """Hold `torque` (n,) [N m] for `duration` [s]; return the new (q, qd), each (n,). A one-joint arm given
         a float torque returns floats (the single joint's convention of `mjilc.core.Plant`)."""
-        scalar = self.n_joints == 1 and np.ndim(torque) == 0
+        scalar = np.ndim(torque) == 0  # a number: one joint's (`_vector` refuses it for n > 1), floats out
         tau = self._vector("torque", torque, "N m")
         duration = check_duration(duration)
         n = self.n_joints
@@ -348,12 +349,11 @@ class StickSlipArm:
         except (TypeError, ValueError):
             arr = None
         n = self.n_joints
-        if arr is not None and arr.ndim == 0 and n == 1:
-            arr = arr.reshape(1)
         if arr is None:
             raise ConfigError(f"{name} must be {n} real numbers [{unit}], got {value!r}")
-        if arr.shape != (n,):
+        if arr.shape != (n,) and arr.shape != joint_shape(n):  # (n,), or a number for one joint (the edge)
             raise ConfigError(f"{name} must have shape ({n},) [{unit}], got shape {arr.shape}")
+        arr = arr.reshape(n)
         if not np.all(np.isfinite(arr)):
             raise ConfigError(f"{name} must be finite, got {arr.tolist()} {unit}")
         return arr
