@@ -345,9 +345,9 @@ def test_arm_experiment_with_an_mjcf_without_the_joints_is_one_line(tmp_path, ca
 
 
 def test_bench_arm_section_reports_positive_figures():
-    from mjilc.experiments.bench import _settings, bench_puma560
+    from mjilc.experiments.bench import bench_puma560, settings as bench_settings
 
-    settings = {**_settings(True), "repeats": 1}
+    settings = {**bench_settings(quick=True), "repeats": 1}
     out = bench_puma560(settings)
     assert {"arm_mujoco_raw_episode", "arm_mujoco_replay_episode", "arm_mujoco_closed_episode",
             "arm_mujoco_closed_loop_ratio", "arm_reference_closed_episode"} <= set(out)

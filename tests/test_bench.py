@@ -68,6 +68,7 @@ def test_structure(result):
     assert s["quick"] is True and s["protocol_iterations"] == 5 and s["N_values"] == [400, 4000, 40000]
     assert "quick mode" in s["note"]
     assert set(result["summary"]) == SUMMARY_KEYS
+    assert result["not_measured"] == {}  # a checkout measures every row (the memory row's child is in scripts/)
     assert FIGURE_KEYS <= set(result["figures"])
     assert {"cpu", "cores"} <= set(result["machine"]) and result["machine"]["cores"] >= 1
     assert {"mjilc", "python", "numpy", "scipy", "mujoco"} <= set(result["versions"])
@@ -121,3 +122,35 @@ def test_format_bench_is_a_table(result):
 
 def test_fitted_exponent_recovers_a_power_law():
     assert fitted_exponent([400, 4000, 40000], [2e-6 * n**1.5 for n in (400, 4000, 40000)]) == pytest.approx(1.5)
+
+
+def test_the_memory_row_from_a_wheel_says_it_is_not_measured(monkeypatch, tmp_path):
+    # an installed wheel carries no scripts/: the row is left out with its reason, and nothing is run for it
+    import subprocess
+
+    from mjilc.experiments import bench
+
+    assert bench.memory_not_measured() is None  # a checkout has the child program
+    missing = tmp_path / "scripts" / "bench_memory_child.py"
+    monkeypatch.setattr(bench, "MEMORY_CHILD", missing)
+
+    def no_run(*args, **kwargs):
+        raise AssertionError(f"the memory row ran {args!r} without its child program")
+
+    monkeypatch.setattr(subprocess, "run", no_run)
+    why = bench.memory_not_measured()
+    assert why.startswith("not measured:") and str(missing) in why and "wheel" in why
+    assert bench.bench_memory(bench.settings(quick=True)) == {}
+    result = {"settings": bench.settings(quick=True), "machine": {"cpu": "cpu", "cores": 2},
+              "versions": {"mujoco": "m", "numpy": "n", "scipy": "s", "python": "p"},
+              "figures": {"x": {"min": 1.0, "median": 1.0, "max": 1.0, "unit": "s"}}, "summary": {"x_s": 1.0},
+              "not_measured": {"memory": why}, "wall_time_s": 1.0}
+    assert f"  memory: {why}" in bench.format_bench(result).splitlines()
+
+
+def test_the_settings_are_public():
+    from mjilc.experiments import bench
+
+    quick, full = bench.settings(quick=True), bench.settings()
+    assert quick["quick"] is True and full["quick"] is False and quick["protocol_iterations"] == 5
+    assert bench._settings(True) == quick  # the former name, for old callers

@@ -86,7 +86,6 @@ from typing import Any
 
 import numpy as np
 
-from ..errors import ConfigError
 
 SCHEMA = "mjilc-bench/1"
 N_VALUES = (400, 4000, 40000)
@@ -94,7 +93,9 @@ TRIAL_DURATION = 4.0  # [s] of the ILC-scaling trials (T = 4 / N)
 APPROACHES_PER_ITERATION = 5  # the paper protocol's I, II-1, II-2, III-1, III-2
 
 
-def _settings(quick: bool) -> dict[str, Any]:
+def settings(*, quick: bool = False) -> dict[str, Any]:
+    """The bench's settings (repeats, iterations, N values): `run_bench(quick=...)` runs with these, and
+    scripts and tests that time one row alone take them from here."""
     return {
         "quick": quick,
         "repeats": 5 if quick else 30,  # MuJoCo / analytic episodes per kind (interleaved)
@@ -121,6 +122,11 @@ def _settings(quick: bool) -> dict[str, Any]:
         "note": ("quick mode: fewer repeats and 5 protocol iterations instead of 50 (physics reference "
                  "5 x 5 = 25 episodes, not 250)") if quick else "full mode: 50 protocol iterations (250 episodes)",
     }
+
+
+def _settings(quick: bool) -> dict[str, Any]:
+    """Former name of `settings` (scripts/bench_compare.py reads it), kept for old callers."""
+    return settings(quick=quick)
 
 
 def _stats(values: list[float], unit: str, what: str = "") -> dict[str, Any]:
@@ -714,12 +720,22 @@ def bench_arm_batch(settings: dict[str, Any]) -> dict[str, Any]:
 MEMORY_CHILD = Path(__file__).resolve().parents[2] / "scripts" / "bench_memory_child.py"
 
 
+def memory_not_measured() -> str | None:
+    """Why the memory row cannot be measured here, or None: its child program (`MEMORY_CHILD`) is a file of the
+    repository's scripts/, which an installed wheel does not carry."""
+    if MEMORY_CHILD.is_file():
+        return None
+    return (f"not measured: the memory row runs {MEMORY_CHILD.name} in a fresh interpreter, and {MEMORY_CHILD} is "
+            "not there (an installed wheel carries no scripts/); run `mjilc bench` from a checkout of the "
+            "repository to measure it")
+
+
 def bench_memory(settings: dict[str, Any], plant: str = "mujoco") -> dict[str, Any]:
-    """Peak resident memory of the protocol, in a fresh interpreter (ru_maxrss is in KiB on Linux)."""
+    """Peak resident memory of the protocol, in a fresh interpreter (ru_maxrss is in KiB on Linux); {} when
+    `memory_not_measured()` says why it cannot run (the bench then records that reason instead)."""
     it = settings["protocol_iterations"]
-    if not MEMORY_CHILD.is_file():
-        raise ConfigError(f"the memory row needs {MEMORY_CHILD} (the repository's scripts/); run `mjilc bench` from "
-                          "a checkout of the repository, or leave out the memory row")
+    if memory_not_measured() is not None:
+        return {}
     p = subprocess.run([sys.executable, str(MEMORY_CHILD), plant, str(it)], capture_output=True, text=True,
                        timeout=1800)
     if p.returncode != 0:
@@ -910,30 +926,32 @@ def run_bench(*, quick: bool = False) -> dict[str, Any]:
     "figures" (every measured figure as {min, median, max, unit, repeats, what}, all > 0), "derived" (signed
     differences of medians: closed loop minus replay per sample [us], MuJoCo protocol minus simulate [s]),
     "ilc_scaling" (rows per N, fitted exponents), "guard_scaling" (the guard's decision per N and design),
-    "mujoco_substeps", "wall_time_s". Full mode takes a few minutes, quick mode well under one."""
+    "mujoco_substeps", "not_measured" (a row that cannot run here -> why: the memory row from an installed wheel,
+    `memory_not_measured`), "wall_time_s". Full mode takes a few minutes, quick mode well under one."""
     t_start = time.perf_counter()
-    settings = _settings(quick)
-    result: dict[str, Any] = {"schema": SCHEMA, "settings": settings, "machine": machine(), "versions": versions()}
+    settings_ = settings(quick=quick)
+    result: dict[str, Any] = {"schema": SCHEMA, "settings": settings_, "machine": machine(), "versions": versions()}
     figures: dict[str, Any] = {}
-    plants = bench_plants(settings)
+    plants = bench_plants(settings_)
     substeps = {k: plants.pop(k) for k in [k for k in plants if k.startswith("mujoco_substeps_")]}
     figures.update(plants)
-    ilc = bench_ilc(settings)
+    ilc = bench_ilc(settings_)
     figures.update(ilc["figures"])
-    guard = bench_guard(settings)
+    guard = bench_guard(settings_)
     figures.update(guard["figures"])
-    figures.update(bench_stribeck(settings))
-    protocol = bench_protocol(settings)
+    figures.update(bench_stribeck(settings_))
+    protocol = bench_protocol(settings_)
     mujoco_difference = protocol.pop("_protocol_mujoco_difference")
     figures.update(protocol)
-    figures.update(bench_memory(settings))
-    batch = bench_batch(settings)
+    figures.update(bench_memory(settings_))
+    not_measured = {"memory": why} if (why := memory_not_measured()) is not None else {}
+    batch = bench_batch(settings_)
     figures.update(batch["figures"])
-    arm = bench_puma560(settings)
+    arm = bench_puma560(settings_)
     figures.update(arm)
-    figures.update(bench_scheduler(settings))
-    figures.update(bench_constrained_solve(settings))
-    figures.update(bench_servo_identify(settings))
+    figures.update(bench_scheduler(settings_))
+    figures.update(bench_constrained_solve(settings_))
+    figures.update(bench_servo_identify(settings_))
     result["arm"] = {
         "closed_loop_ratio": arm["arm_mujoco_closed_loop_ratio"]["median"],
         "closed_over_replay_ratio": arm["arm_mujoco_replay_episode"]["median"] / arm["arm_mujoco_closed_episode"]["median"],
@@ -942,7 +960,7 @@ def run_bench(*, quick: bool = False) -> dict[str, Any]:
         "reference_over_mujoco_ratio": arm["arm_reference_closed_episode"]["median"]
         / arm["arm_mujoco_closed_episode"]["median"],
     }
-    N_max = max(settings["N_values"])
+    N_max = max(settings_["N_values"])
     summary = {
         "mujoco_closed_loop_ratio": figures["mujoco_closed_loop_ratio_default"]["median"],
         "mujoco_closed_loop_ratio_T_over_10": figures["mujoco_closed_loop_ratio_T_over_10"]["median"],
@@ -971,8 +989,9 @@ def run_bench(*, quick: bool = False) -> dict[str, Any]:
         "guard_q1_N4000_s": figures["guard_q1_N4000"]["median"],
         "constrained_solve_N400_s": figures["constrained_solve_N400"]["median"],
         "constrained_solve_N4000_s": figures["constrained_solve_N4000"]["median"],
-        "protocol_peak_rss_bytes": figures["protocol_peak_rss"]["median"],
-        "protocol_rss_after_imports_bytes": figures["protocol_rss_after_imports"]["median"],
+        **({"protocol_peak_rss_bytes": figures["protocol_peak_rss"]["median"],
+            "protocol_rss_after_imports_bytes": figures["protocol_rss_after_imports"]["median"]}
+           if "protocol_peak_rss" in figures else {}),
         # serial against lock-step batched (`bench_batch`): minimum of repeats
         **{f"{k}_mujoco_{m}_over_serial_physics": figures[f"batch_{k}_mujoco_{m}_over_serial_physics"]["min_over_min"]
            for k in ("protocol", "sweep64") for m in ("batched", "serial")},
@@ -984,7 +1003,8 @@ def run_bench(*, quick: bool = False) -> dict[str, Any]:
            if "batch_arm_puma560_batched_over_serial" in figures else {}),
     }
     result["summary"] = summary
-    N_ep = settings["episode_N"]
+    result["not_measured"] = not_measured  # row -> why it was not measured here (the memory row from a wheel)
+    N_ep = settings_["episode_N"]
     result["derived"] = {  # signed differences of medians (may be <= 0 within the noise)
         f"mujoco_overhead_us_per_sample_{t}": (figures[f"mujoco_closed_episode_{t}"]["median"]
                                                - figures[f"mujoco_replay_episode_{t}"]["median"]) / N_ep * 1e6
@@ -1042,6 +1062,8 @@ def format_bench(result: dict[str, Any]) -> str:
         lines.append(f"  {k:<{sw}}  {_si(val, unit)}")
     for k, val in result.get("derived", {}).items():
         lines.append(f"  {k:<{sw}}  {val:.3g} {'s' if k.endswith('_s') else 'us'} (signed difference)")
+    for row, why in result.get("not_measured", {}).items():
+        lines.append(f"  {row}: {why}")
     lines.append(f"  wall time of the bench: {result['wall_time_s']:.1f} s")
     return "\n".join(lines)
 
@@ -1053,5 +1075,5 @@ def write_bench(path: str | Path, result: dict[str, Any]) -> None:
     write_json(path, result)
 
 
-__all__ = ["bench_servo_identify", "run_bench", "format_bench", "write_bench", "fitted_exponent", "machine",
+__all__ = ["bench_memory", "bench_servo_identify", "memory_not_measured", "run_bench", "settings", "format_bench", "write_bench", "fitted_exponent", "machine",
            "versions"]

@@ -244,10 +244,12 @@ def edit_spec(
     require(len(motors) == n and len(laws) == n,
             f"edit_spec needs one motor and one friction law per joint: {n} joints, {len(motors)} motors, "
             f"{len(laws)} laws")
-    if cogging is None or not isinstance(cogging, (tuple, list)):
-        require(cogging is None or n == 1, f"one Cogging is the one joint's; give one per joint (or None) for {n}")
-        cogging = [cogging] + [None] * (n - 1)
-    require(len(cogging) == n, f"cogging needs one entry (a Cogging or None) per joint, {n}, got {len(cogging)}")
+    if cogging is None:
+        cogging = [None] * n
+    elif not isinstance(cogging, (tuple, list)):  # one Cogging: one joint's entry (refused below for an arm)
+        cogging = [cogging]
+    require(len(cogging) == n, f"cogging needs one entry (a Cogging or None) per joint, {n}, got {len(cogging)}; "
+                               "one Cogging is the one joint's")
     for joint, law in zip(joints, laws):
         write_friction(joint, law, settings)
     lugre_names, cogging_names = actuator_names(n, "lugre"), actuator_names(n, "cogging")
