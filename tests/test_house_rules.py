@@ -23,46 +23,43 @@ ROBOT_DESCRIPTION = {"model/robot.py"}
 # former names kept for old callers (module-level assignments `old = new`), each documented as a former name
 ALIASES = {("experiments/analyze.py", "arm_theory"), ("experiments/crosscheck.py", "run_crosscheck_arm")}
 
-# (file, function) -> how many branch nodes it holds, and why; nothing may be added
+# (file, function) -> how many branch nodes it holds, and why; nothing may be added, and the total may only fall
+# (`CEILING`) towards the goal of `GOAL`
 BRANCHES = {
-    ("analysis/lifted.py", "axis_learner_size"): (1, "a one-joint learner takes (N,) arrays, an arm's (N, n)"),
+    # squeezing at the edge: the one place (mjilc/model/edge.py) that gives one joint's signals the shape (N,)
+    # and its per-joint values Python floats; every caller (Episode.signal, measurement_noise, serial_episode,
+    # the PD/PID state and gains, Encoder.noise_variance, StickSlipArm, ClippedDrive, the lock-step batch) uses it
+    ("model/edge.py", "joint_shape"): (1, "squeezing at the edge: a sample of one joint is (), of n joints (n,)"),
+    ("model/edge.py", "per_sample"): (1, "squeezing at the edge (the scalar stepper's floats): one joint's samples "
+                                         "are Python floats, n joints' (n,) rows"),
+    # the choice of the plant class, of a table, of figures
+    ("plants/choice.py", "plant_for"): (1, "the one place that chooses the plant class"),
     ("cli.py", "_crosscheck"): (1, "the arm's cross-check table (`--robot`) or the joint's"),
-    ("control/batch.py", "run_episodes"): (2, "the scalar stepper of a one-joint member (Python floats)"),
-    ("control/batch.py", "_lockstep"): (1, "the scalar stepper of a one-joint member (Python floats)"),
-    ("control/episode.py", "signal"): (3, "squeezing at the edge: (N,) for one joint, (N, n) for an arm"),
-    ("control/episode.py", "measurement_noise"): (1, "squeezing at the edge: one joint's noise is (N,)"),
-    ("control/episode.py", "_initial_state"): (2, "squeezing at the edge: a scalar start for one joint"),
-    ("control/episode.py", "serial_episode"): (1, "squeezing at the edge: the Episode of one joint is (N,)"),
-    ("control/feedback.py", "_per_joint"): (1, "a gain per joint: a float for one joint (the scalar stepper)"),
-    ("control/feedback.py", "PD.reset"): (1, "the scalar stepper: one joint's state is a float"),
-    ("control/feedback.py", "PID.reset"): (2, "the scalar stepper: one joint's state is a float"),
+    ("io/plots.py", "figure_names"): (1, "the choice of figures"),
+    ("io/plots.py", "experiment_figures"): (1, "the choice of figures"),
+    # not yet reduced (docs/architecture.md, "Branches on the number of joints")
+    ("analysis/lifted.py", "axis_learner_size"): (1, "a single-axis learner refuses n_joints != 1 (an arm: per axis)"),
     ("control/feedforward.py", "resolve"): (1, "eq. 32's inertia feed-forward is the one-joint default"),
-    ("experiments/crosscheck.py", "crosscheck_cases"): (1, "the joint's cases or a named arm's"),
+    ("experiments/crosscheck.py", "crosscheck_cases"): (1, "the joint's cases or a named arm's (the choice of a "
+                                                           "table)"),
     ("experiments/crosscheck.py", "crosscheck_table"): (1, "the joint's table or a named arm's"),
     ("experiments/runner.py", "plant_friction_of"): (1, "the plant's friction: one law, or one per joint"),
     ("experiments/runner.py", "per_joint_outputs"): (1, "per-joint CSV columns exist only for an arm"),
     ("experiments/runner.py", "check_convergence"): (1, "the convergence check of the lifted joint or of the arm"),
     ("experiments/runner.py", "_write_outputs"): (1, "the arm's recording shows its bodies (the choice of figures)"),
+    ("experiments/runner.py", "_norm_optimal_guard"): (1, "the lifted joint's guard or the arm's per-axis guard"),
     ("io/config.py", "Experiment.joint"): (1, "the single joint's view of the experiment"),
     ("io/config.py", "Experiment.friction"): (1, "the single joint's view of the experiment"),
     ("io/config.py", "Experiment.arm"): (1, "the arm's view of the experiment"),
     ("io/config.py", "_check_robot_keys"): (1, "keys that only an arm (or only the joint) reads are refused"),
     ("io/config.py", "_check_magnitudes"): (1, "the joint's magnitude bounds"),
-    ("io/plots.py", "figure_names"): (1, "the choice of figures"),
-    ("io/plots.py", "experiment_figures"): (1, "the choice of figures"),
+    ("io/config.py", "_drive_limit"): (1, "the drive limit against the joint's or each axis's feed-forward need"),
     ("learning/approach.py", "_per_axis"): (1, "an arm learns per axis"),
     ("model/robot.py", "Robot.joint_params"): (1, "the one-link robot's JointParams view"),
-    ("model/sensors.py", "Encoder.noise_variance"): (1, "squeezing at the edge: a float for one joint"),
-    ("plants/choice.py", "plant_for"): (1, "the one place that chooses the plant class"),
-    ("plants/stickslip.py", "StickSlipArm.step"): (1, "squeezing at the edge: a float in, a float out"),
-    ("plants/stickslip.py", "StickSlipArm._vector"): (1, "squeezing at the edge: a float in, a float out"),
-    ("experiments/runner.py", "_norm_optimal_guard"): (1, "the lifted joint's guard or the arm's per-axis guard"),
-    ("io/config.py", "_drive_limit"): (1, "the drive limit against the joint's or each axis's feed-forward need"),
-    ("plants/drive.py", "ClippedDrive.__init__"): (1, "squeezing at the edge: a float bound for one joint"),
-    ("plants/drive.py", "ClippedDrive.clip"): (1, "squeezing at the edge: a float in, a float out"),
     ("plants/mujoco.py", "actuator_names"): (1, "the one-link asset's actuator name or an arm's per joint"),
-    ("plants/mujoco.py", "edit_spec"): (1, "the one-link asset's laws or an arm's per joint"),
 }
+GOAL = 8  # the scalar stepper, squeezing at the edge, the choice of figures (and of the plant class)
+CEILING = 24  # the total today; lowered with every reduction, never raised
 
 
 def _is_n(e: ast.expr) -> bool:
@@ -70,25 +67,77 @@ def _is_n(e: ast.expr) -> bool:
         isinstance(e, ast.Attribute) and e.attr in ("n", "n_joints"))
 
 
-def _is_one(e: ast.expr) -> bool:
-    return isinstance(e, ast.Constant) and type(e.value) is int and e.value == 1
+#: what `len(...)` counts one per joint: a robot's links and drives, a plant's friction laws, a learner's axes
+PER_JOINT = ("links", "drives", "laws", "axes", "frictions")
+
+
+def _is_len(e: ast.expr) -> bool:
+    """`len(x)` of a per-joint collection (`PER_JOINT`, a name or an attribute): the number of joints."""
+    if not (isinstance(e, ast.Call) and isinstance(e.func, ast.Name) and e.func.id == "len" and len(e.args) == 1):
+        return False
+    a = e.args[0]
+    return (isinstance(a, ast.Name) and a.id in PER_JOINT) or (isinstance(a, ast.Attribute) and a.attr in PER_JOINT)
+
+
+def _is_n_joints(e: ast.expr) -> bool:
+    return (isinstance(e, ast.Name) and e.id == "n_joints") or (isinstance(e, ast.Attribute) and e.attr == "n_joints")
+
+
+def _is_int(e: ast.expr, value: int) -> bool:
+    return isinstance(e, ast.Constant) and type(e.value) is int and e.value == value
 
 
 def _is_arm_or_robot(e: ast.expr) -> bool:
     return (isinstance(e, ast.Attribute) and e.attr in ("arm", "robot")) or (isinstance(e, ast.Name) and e.id == "robot")
 
 
-def is_branch(node: ast.AST) -> bool:
-    """`n == 1`, `n != 1`, `n > 1` (either side) on `n`, `n_joints`, `.n`, `.n_joints`, or `is (not) None` on
-    `.arm`, `.robot`, `robot`."""
+#: predicates that say "one joint" under another name: `x.one_link`, `is_single(x)`, `single_joint` (a name or an
+#: attribute, not a call: `single_joint(J)` builds a robot) where a branch tests them
+PREDICATES = ("one_link", "is_single", "single_joint", "is_one_joint", "single")
+
+# (op, constant) pairs that single out one joint: n == 1, n != 1, n > 1 on any count of joints, and n_joints < 2,
+# n_joints >= 2 on the named ones (a bare `n` >= 2 is also the samples' count)
+_ONE_JOINT = {(ast.Eq, 1), (ast.NotEq, 1), (ast.Gt, 1)}
+_NAMED = {(ast.Lt, 2), (ast.GtE, 2)}
+_FLIP = {ast.Eq: ast.Eq, ast.NotEq: ast.NotEq, ast.Gt: ast.Lt, ast.Lt: ast.Gt, ast.GtE: ast.LtE, ast.LtE: ast.GtE}
+
+
+def _is_predicate(e: ast.expr) -> bool:
+    if isinstance(e, ast.Call):
+        e = e.func
+    return (isinstance(e, ast.Name) and e.id in PREDICATES) or (isinstance(e, ast.Attribute) and e.attr in PREDICATES)
+
+
+def _tests(node: ast.AST) -> list[ast.expr]:
+    """The expressions `node` decides on: an if/while/ternary/assert test, the operands of and/or/not."""
+    if isinstance(node, (ast.If, ast.IfExp, ast.While, ast.Assert)):
+        return [node.test]
+    if isinstance(node, ast.BoolOp):
+        return list(node.values)
+    if isinstance(node, ast.UnaryOp) and isinstance(node.op, ast.Not):
+        return [node.operand]
+    return []
+
+
+def is_branch(node: ast.AST, parent: ast.AST | None = None) -> bool:
+    """A comparison that singles out one joint: `n == 1`, `n != 1`, `n > 1` (either side) on `n`, `n_joints`,
+    `.n`, `.n_joints` or `len(...)` of a per-joint collection (`PER_JOINT`), `n_joints < 2`, `n_joints >= 2` on
+    those but a bare `n`; `is (not) None` on `.arm`, `.robot`, `robot`; or a one-joint predicate (`PREDICATES`: `x.one_link`, `is_single(x)`, ...) that `parent` (an if, a ternary, and/or/not)
+    decides on."""
+    if _is_predicate(node) and parent is not None and any(t is node for t in _tests(parent)):
+        return True
     if not (isinstance(node, ast.Compare) and len(node.ops) == 1):
         return False
     left, right, op = node.left, node.comparators[0], node.ops[0]
-    if isinstance(op, (ast.Eq, ast.NotEq, ast.Gt)):
-        return (_is_n(left) and _is_one(right)) or (_is_one(left) and _is_n(right))
     if isinstance(op, (ast.Is, ast.IsNot)):
         return _is_arm_or_robot(left) and isinstance(right, ast.Constant) and right.value is None
-    return False
+    if isinstance(left, ast.Constant) and type(op) in _FLIP:  # 1 == n, 2 > n: read as n == 1, n < 2
+        left, right, op = right, left, _FLIP[type(op)]()
+    if not (isinstance(right, ast.Constant) and type(right.value) is int):
+        return False
+    key = (type(op), right.value)
+    return ((_is_n(left) or _is_len(left)) and key in _ONE_JOINT) or \
+        ((_is_n_joints(left) or _is_len(left)) and key in _NAMED)
 
 
 def branches(root: Path = PKG) -> Counter:
@@ -100,7 +149,7 @@ def branches(root: Path = PKG) -> Counter:
                 inner = where
                 if isinstance(child, (ast.FunctionDef, ast.AsyncFunctionDef, ast.ClassDef)):
                     inner = f"{where}.{child.name}" if where else child.name
-                if is_branch(child):
+                if is_branch(child, node):
                     found[(path.relative_to(root).as_posix(), where)] += 1
                 walk(child, inner)
         walk(ast.parse(path.read_text(encoding="utf-8")), "")
@@ -152,6 +201,17 @@ def test_every_branch_on_the_number_of_joints_is_listed():
     assert sum(c for c, _ in BRANCHES.values()) == sum(found.values())
 
 
+def test_the_branch_list_only_shrinks_and_names_what_exists():
+    # every listed entry is a function that exists and still branches (no stale entry), each with its reason
+    found = branches()
+    stale = [k for k in BRANCHES if found.get(k, 0) == 0]
+    assert not stale, f"listed but gone (remove them from BRANCHES): {stale}"
+    assert all(c >= 1 and reason for c, reason in BRANCHES.values())
+    total = sum(c for c, _ in BRANCHES.values())
+    assert total <= CEILING, f"{total} branch nodes, above the ceiling {CEILING} (the list may only shrink)"
+    assert GOAL <= CEILING
+
+
 def test_the_rules_see_what_they_forbid(tmp_path):
     (tmp_path / "arm_thing.py").write_text(
         "def f(robot, n):\n    if n == 1 or 1 != robot.n_joints or robot is None:\n        pass\n"
@@ -159,3 +219,25 @@ def test_the_rules_see_what_they_forbid(tmp_path):
     assert branches(tmp_path) == Counter({("arm_thing.py", "f"): 3})
     assert arm_names(tmp_path) == [("arm_thing.py", "arm_thing"), ("arm_thing.py", "for_arm"),
                                    ("arm_thing.py", "old_arm")]
+
+
+def test_the_rules_see_a_branch_under_another_name(tmp_path):
+    # a predicate that means "one joint" is a branch wherever a test decides on it; a range check, a count of
+    # samples and building a robot are not
+    (tmp_path / "hidden.py").write_text(
+        "def f(robot, x, n, N, J):\n"
+        "    a = 1 if robot.one_link else 2\n"                       # 1: an attribute predicate in a ternary
+        "    if is_single(robot) or not x.single_joint:\n"           # 2, 3: a call and an attribute, under or/not
+        "        pass\n"
+        "    if robot.n_joints < 2 or 2 <= x.n_joints:\n"            # 4, 5: n_joints < 2, n_joints >= 2 (flipped)
+        "        pass\n"
+        "    if len(robot.links) == 1 or len(x.drives) > 1 or len(laws) >= 2:\n"  # 6, 7, 8: joints via len(...)
+        "        pass\n"
+        "    while 1 == x.n:\n"                                      # 9: a constant on the left
+        "        pass\n"
+        "    assert n != 1\n"                                        # 10
+        "    if n >= 2 or N < 2 or len(items) == 1 or n_joints >= 1:\n"  # samples, a list, a range: none
+        "        pass\n"
+        "    robot = single_joint(J)\n"                              # building a robot: none
+        "    return robot.one_link\n")                              # read, not decided on: none
+    assert branches(tmp_path) == Counter({("hidden.py", "f"): 10})
