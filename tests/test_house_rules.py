@@ -40,26 +40,20 @@ BRANCHES = {
     # not yet reduced (docs/architecture.md, "Branches on the number of joints")
     ("analysis/lifted.py", "axis_learner_size"): (1, "a single-axis learner refuses n_joints != 1 (an arm: per axis)"),
     ("control/feedforward.py", "resolve"): (1, "eq. 32's inertia feed-forward is the one-joint default"),
-    ("experiments/crosscheck.py", "crosscheck_cases"): (1, "the joint's cases or a named arm's (the choice of a "
-                                                           "table)"),
-    ("experiments/crosscheck.py", "crosscheck_table"): (1, "the joint's table or a named arm's"),
+    ("experiments/crosscheck.py", "_suite"): (1, "the choice of a table: the joint's cross-check or a named arm's"),
     ("experiments/runner.py", "plant_friction_of"): (1, "the plant's friction: one law, or one per joint"),
     ("experiments/runner.py", "per_joint_outputs"): (1, "per-joint CSV columns exist only for an arm"),
     ("experiments/runner.py", "check_convergence"): (1, "the convergence check of the lifted joint or of the arm"),
     ("experiments/runner.py", "_write_outputs"): (1, "the arm's recording shows its bodies (the choice of figures)"),
-    ("experiments/runner.py", "_norm_optimal_guard"): (1, "the lifted joint's guard or the arm's per-axis guard"),
-    ("io/config.py", "Experiment.joint"): (1, "the single joint's view of the experiment"),
-    ("io/config.py", "Experiment.friction"): (1, "the single joint's view of the experiment"),
     ("io/config.py", "Experiment.arm"): (1, "the arm's view of the experiment"),
     ("io/config.py", "_check_robot_keys"): (1, "keys that only an arm (or only the joint) reads are refused"),
     ("io/config.py", "_check_magnitudes"): (1, "the joint's magnitude bounds"),
-    ("io/config.py", "_drive_limit"): (1, "the drive limit against the joint's or each axis's feed-forward need"),
     ("learning/approach.py", "_per_axis"): (1, "an arm learns per axis"),
     ("model/robot.py", "Robot.joint_params"): (1, "the one-link robot's JointParams view"),
     ("plants/mujoco.py", "actuator_names"): (1, "the one-link asset's actuator name or an arm's per joint"),
 }
 GOAL = 8  # the scalar stepper, squeezing at the edge, the choice of figures (and of the plant class)
-CEILING = 24  # the total today; lowered with every reduction, never raised
+CEILING = 19  # the total today; lowered with every reduction, never raised
 
 
 def _is_n(e: ast.expr) -> bool:

@@ -92,7 +92,10 @@ def test_experiment_holds_one_robot_and_the_former_fields_are_aliases():
     assert asym.friction == AsymmetricCoulomb(0.25, 0.15, J.fv)
     assert isinstance(make_plant(asym, "mujoco"), MujocoJoint) and make_plant(asym, "mujoco").friction == asym.friction
     arm = build({"plant": {"robot": "two_link"}, "reference": {"duration": 0.5}})
-    assert arm.robot.name == "two_link" and arm.n_joints == 2 and arm.joint is None and arm.friction is None
+    assert arm.robot.name == "two_link" and arm.n_joints == 2
+    for view in ("joint", "friction"):  # an arm has no one-joint view: the robot's ConfigError, one line
+        with pytest.raises(ConfigError, match="joint_params is the view of a one-link robot; two_link has 2 joints"):
+            getattr(arm, view)
     assert arm.arm.robot == "two_link" and arm.arm.params is arm.robot and arm.arm.design is arm.controller
     assert arm.arm.nominal is arm.model and arm.arm.start == arm.start
     np.testing.assert_array_equal(arm.reference.r[0], np.asarray(arm.start))

@@ -23,6 +23,7 @@ Shapes: (N,) for one joint, (N, n) for n joints (`Episode.as_2d` gives (N, n) al
 
 from __future__ import annotations
 
+import math
 from dataclasses import dataclass
 from typing import Any, Literal
 
@@ -122,7 +123,7 @@ class Episode:
     @property
     def n_joints(self) -> int:
         """The number of joints n (1 for signals of shape (N,))."""
-        return 1 if self.x.ndim == 1 else int(self.x.shape[1])
+        return math.prod(self.x.shape[1:])  # (N,): one joint (the edge's shape, `mjilc.model.edge`), (N, n): n
 
     @classmethod
     def assemble(cls, reference: Reference, *, x: np.ndarray, velocity: np.ndarray, noise: np.ndarray,
@@ -145,7 +146,7 @@ class Episode:
     def as_2d(self, name: str) -> np.ndarray:
         """The signal `name` with shape (N, n), whatever n (a view for n = 1)."""
         a = getattr(self, name)
-        return a[:, None] if a.ndim == 1 else a
+        return a.reshape(a.shape[0], -1)  # (N,) -> (N, 1); (N, n) as it is
 
     @property
     def error_norm(self) -> float:

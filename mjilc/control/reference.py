@@ -68,7 +68,7 @@ class Reference:
 
     @property
     def n_joints(self) -> int:
-        return 1 if self.r.ndim == 1 else int(self.r.shape[1])
+        return math.prod(self.r.shape[1:])  # (N,): one joint (the edge's shape), (N, n): n
 
     @property
     def t(self) -> np.ndarray:

@@ -27,6 +27,7 @@ from __future__ import annotations
 import math
 import time
 from dataclasses import dataclass, replace
+from typing import Any, Callable
 
 import numpy as np
 from scipy.integrate import solve_ivp
@@ -765,17 +766,24 @@ def run_crosscheck_robot(robot: str = "puma560", timestep: float = DEFAULT_TIMES
 
 # --- one entry for both ---------------------------------------------------------------------------------------------
 
+def _suite(robot: str | None) -> tuple[Callable[[float, Any], list[Case]], Callable[[list[Case]], str]]:
+    """The one choice of a cross-check table: (the rows' runner (timestep, figure), their formatter), the single
+    joint's for robot=None (`run_crosscheck` with the paper's joint, `format_table`), else the named arm's
+    (`run_crosscheck_robot(robot)`, `format_arm_table`)."""
+    if robot is None:
+        return (lambda timestep, figure: run_crosscheck(JointParams(), timestep, figure=figure)), format_table
+    return (lambda timestep, figure: run_crosscheck_robot(robot, timestep)), format_arm_table
+
+
 def crosscheck_cases(robot: str | None = None, timestep: float = DEFAULT_TIMESTEP, *, figure=None) -> list[Case]:
     """The rows of `mjilc crosscheck`: the single joint's (`run_crosscheck` with the paper's joint; `figure`
     for its LuGre figure) for robot=None, else the arm's (`run_crosscheck_robot(robot)`)."""
-    if robot is None:
-        return run_crosscheck(JointParams(), timestep, figure=figure)
-    return run_crosscheck_robot(robot, timestep)
+    return _suite(robot)[0](timestep, figure)
 
 
 def crosscheck_table(cases: list[Case], robot: str | None = None) -> str:
     """`format_table` with the gap column headed as `mjilc crosscheck [--robot]` heads it."""
-    return format_table(cases) if robot is None else format_arm_table(cases)
+    return _suite(robot)[1](cases)
 
 
 run_crosscheck_arm = run_crosscheck_robot  # former name (docs/architecture.md, "Old paths"), kept for old callers

@@ -259,7 +259,7 @@ def _norm_optimal_guard(exp: Experiment, a) -> Any:
                           model=exp.joint if exp.model is None else exp.model, controller=exp.controller,
                           injection=a.injection, start=exp.reference.r[0], reference=exp.reference)
     ilc = a.build_ilc(ctx)
-    if exp.arm is not None:
+    if getattr(ilc, "axes", None) is not None:  # the learner the approach built per axis (`learning.approach._per_axis`, an arm's)
         from ..learning.per_axis import per_axis_guard
 
         return per_axis_guard([guard_norm_optimal(x, m) for x, m in zip(ilc.axes, ilc.models)], "norm-optimal")

@@ -77,18 +77,20 @@ class Experiment:
         return self.robot.n_joints
 
     @property
-    def joint(self) -> JointParams | None:
+    def joint(self) -> JointParams:
         """Former field, kept for old callers (read-only): a one-link robot's `JointParams(J, fc, fv)`, the
-        Coulomb-viscous summary of its law (`Robot.joint_params`); None for an arm."""
-        return self.robot.joint_params if self.robot.n_joints == 1 else None
+        Coulomb-viscous summary of its law (`Robot.joint_params`, whose ConfigError an arm meets: it has no
+        such view; read `robot` instead)."""
+        return self.robot.joint_params
 
     @property
     def friction(self) -> PlantFriction | None:
         """Former field, kept for old callers (read-only): a one-link robot's friction law, None for Coulomb
-        friction of its own f_c, f_v (eq. 28) and for an arm (whose laws are `robot.friction`)."""
+        friction of its own f_c, f_v (eq. 28) (`mjilc.plants.choice.coulomb_or_law`; an arm meets
+        `Robot.joint_params`' ConfigError, as for `joint`: its laws are `robot.friction`)."""
         from ..plants.choice import coulomb_or_law
 
-        return coulomb_or_law(self.robot) if self.robot.n_joints == 1 else None
+        return coulomb_or_law(self.robot)
 
     @property
     def arm(self) -> "ArmSetup | None":
@@ -802,7 +804,7 @@ def _drive_limit(pl: dict[str, Any], reference, joint: JointParams, controller: 
     limits = drive_limits(pl["u_min"], pl["u_max"])
     if limits is None:
         return None
-    if nominal is not None and reference.n_joints > 1:  # an arm: every joint, against its nominal model's need
+    if nominal is not None:  # the learners' nominal robot (an arm's): every joint, against that model's need
         from ..learning.per_axis import per_axis_feedforward_need
 
         need = per_axis_feedforward_need(nominal, reference)

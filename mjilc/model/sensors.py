@@ -173,12 +173,12 @@ def quantize(y: np.ndarray, quantum: np.ndarray | float) -> np.ndarray:
 def measure(sensor: Sensor, x: np.ndarray, v: np.ndarray) -> np.ndarray:
     """The measurement y of true angles x given the Gaussian part v (same shape; (N,) or (N, n)) [rad]."""
     x = np.asarray(x, dtype=float)
-    n = 1 if x.ndim < 2 else x.shape[-1]
+    n = math.prod(x.shape[1:])  # (N,): one joint, (N, n): n
     q = sensor.quanta(n)
     y = x + v
     if q is None:
         return y
-    return quantize(y, q if x.ndim >= 2 else q[0])
+    return quantize(y, q)  # (n,) against the last axis; for one joint's (N,) the one quantum broadcasts
 
 
 __all__ = ["Encoder", "GaussianNoise", "PAPER_NOISE_VARIANCE", "PUMA560_COUNTS_PER_DEGREE", "PUMA560_NOISE_COUNTS",
