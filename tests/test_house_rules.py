@@ -42,18 +42,18 @@ BRANCHES = {
     ("control/feedforward.py", "resolve"): (1, "eq. 32's inertia feed-forward is the one-joint default"),
     ("experiments/crosscheck.py", "_suite"): (1, "the choice of a table: the joint's cross-check or a named arm's"),
     ("experiments/runner.py", "plant_friction_of"): (1, "the plant's friction: one law, or one per joint"),
-    ("experiments/runner.py", "per_joint_outputs"): (1, "per-joint CSV columns exist only for an arm"),
+    ("experiments/runner.py", "per_joint_outputs"): (1, "the one choice of the per-joint outputs (CSVs, summary "
+                                                        "entries, the recording of the bodies): an arm's"),
     ("experiments/runner.py", "check_convergence"): (1, "the convergence check of the lifted joint or of the arm"),
-    ("experiments/runner.py", "_write_outputs"): (1, "the arm's recording shows its bodies (the choice of figures)"),
     ("io/config.py", "Experiment.arm"): (1, "the arm's view of the experiment"),
     ("io/config.py", "_check_robot_keys"): (1, "keys that only an arm (or only the joint) reads are refused"),
     ("io/config.py", "_check_magnitudes"): (1, "the joint's magnitude bounds"),
-    ("learning/approach.py", "_per_axis"): (1, "an arm learns per axis"),
+    ("learning/approach.py", "_lifted_learner.factory"): (1, "the one place that chooses the learner's structure: "
+                                                             "an arm learns per axis"),
     ("model/robot.py", "Robot.joint_params"): (1, "the one-link robot's JointParams view"),
-    ("plants/mujoco.py", "actuator_names"): (1, "the one-link asset's actuator name or an arm's per joint"),
 }
 GOAL = 8  # the scalar stepper, squeezing at the edge, the choice of figures (and of the plant class)
-CEILING = 19  # the total today; lowered with every reduction, never raised
+CEILING = 17  # the total today; lowered with every reduction, never raised
 
 
 def _is_n(e: ast.expr) -> bool:
@@ -85,9 +85,10 @@ def _is_arm_or_robot(e: ast.expr) -> bool:
     return (isinstance(e, ast.Attribute) and e.attr in ("arm", "robot")) or (isinstance(e, ast.Name) and e.id == "robot")
 
 
-#: predicates that say "one joint" under another name: `x.one_link`, `is_single(x)`, `single_joint` (a name or an
-#: attribute, not a call: `single_joint(J)` builds a robot) where a branch tests them
-PREDICATES = ("one_link", "is_single", "single_joint", "is_one_joint", "single")
+#: predicates that say "one joint" (or "an arm") under another name, where a branch tests them: `x.one_link`,
+#: `is_single(x)`, `single_joint` (`single_joint(J)` as a value builds a robot), and the code's own:
+#: `per_joint_outputs(exp)` (the runner's choice of outputs) and `_per_axis(ctx)` (an arm's learners per axis)
+PREDICATES = ("one_link", "is_single", "single_joint", "is_one_joint", "single", "per_joint_outputs", "_per_axis")
 
 # (op, constant) pairs that single out one joint: n == 1, n != 1, n > 1 on any count of joints, and n_joints < 2,
 # n_joints >= 2 on the named ones (a bare `n` >= 2 is also the samples' count)

@@ -95,13 +95,27 @@ def per_joint_csv_name(plant: str, primary: str, stem: str = "error_norms_per_jo
 
 
 PER_JOINT_STEMS = ("error_norms_per_joint", "tool_path_error")  # a run's per-joint CSVs (n joints)
+#: a run's per-joint outputs: its `PER_JOINT_STEMS` CSVs (and each approach's "<stem>_last" summary entry), the
+#: summary's "arm" table, and the recording of the robot's "bodies" (`mjilc.io.record.write_arm_recording`)
+PER_JOINT_OUTPUTS = (*PER_JOINT_STEMS, "arm", "bodies")
 
 
-def per_joint_outputs(exp: Experiment) -> bool:
-    """Whether a run writes the per-joint outputs (`PER_JOINT_STEMS` CSVs, the summary's per-joint and tool
-    path entries, its "arm" table): for more than one joint. The one joint's files keep their documented (N,) form,
-    error_norms.csv and the summary without them (the edge squeezes; docs/architecture.md)."""
-    return exp.n_joints > 1
+def per_joint_outputs(exp: Experiment) -> tuple[str, ...]:
+    """The per-joint outputs a run writes (`PER_JOINT_OUTPUTS`), the one choice of them: all for more than one
+    joint, none for one, whose files keep their documented (N,) form (error_norms.csv, the summary without
+    per-joint entries, the recording of the joint and its friction; the edge squeezes, docs/architecture.md).
+    The writers write what this names."""
+    return PER_JOINT_OUTPUTS if exp.n_joints > 1 else ()
+
+
+def _last_entries(exp: Experiment, res: LearningResult, stem: str) -> dict[str, Any]:
+    """The summary entry "<stem>_last" of a per-joint CSV `stem`: its values at the last trial of `res`."""
+    last = res.episodes[-1]
+    if stem == "error_norms_per_joint":
+        return {"error_norms_per_joint_last": res.error_norms_per_joint[-1].tolist()}
+    from ..control.design import tool_path_error
+
+    return {"tool_path_error_last": tool_path_error(exp.robot, last.r, last.x).summary()}
 
 
 def _write_per_joint_csv(exp: Experiment, stem: str, path: Path, learners: list[Learner], n: int,
@@ -161,12 +175,9 @@ def approach_summary(res: LearningResult, exp: Experiment | None = None) -> dict
         out.update(drive_use(res, limit))
     if getattr(exp, "servo", None) is not None:  # the servo's duty-limit share, RMS error per trial
         out.update(exp.servo.approach_extras(res))
-    if exp is not None and per_joint_outputs(exp) and res.episodes:
-        from ..control.design import tool_path_error
-
-        last = res.episodes[-1]
-        out["error_norms_per_joint_last"] = res.error_norms_per_joint[-1].tolist()
-        out["tool_path_error_last"] = tool_path_error(exp.robot, last.r, last.x).summary()
+    for stem in (per_joint_outputs(exp) if exp is not None and res.episodes else ()):
+        if stem in PER_JOINT_STEMS:  # (error_norms_per_joint, then tool_path_error)
+            out.update(_last_entries(exp, res, stem))
     if res.approach.learns_friction:
         # theta: one array for one joint, a tuple of one per joint for n joints
         per_joint = bool(res.estimates) and isinstance(res.estimates[0], tuple)
@@ -259,7 +270,7 @@ def _norm_optimal_guard(exp: Experiment, a) -> Any:
                           model=exp.joint if exp.model is None else exp.model, controller=exp.controller,
                           injection=a.injection, start=exp.reference.r[0], reference=exp.reference)
     ilc = a.build_ilc(ctx)
-    if getattr(ilc, "axes", None) is not None:  # the learner the approach built per axis (`learning.approach._per_axis`, an arm's)
+    if getattr(ilc, "axes", None) is not None:  # the learner built per axis (an arm's, learning/approach.py)
         from ..learning.per_axis import per_axis_guard
 
         return per_axis_guard([guard_norm_optimal(x, m) for x, m in zip(ilc.axes, ilc.models)], "norm-optimal")
@@ -342,7 +353,7 @@ def run_experiment(exp: Experiment, out: str | Path, *, force: bool = False, pla
     wall: dict[str, float] = {}
     drift_logs: dict[str, dict[str, list[dict]]] = {}
     status, message, done = "completed", "", 0
-    per_joint_stems = PER_JOINT_STEMS if per_joint_outputs(exp) else ()
+    per_joint_stems = [o for o in per_joint_outputs(exp) if o in PER_JOINT_STEMS]
     total = len(plants) * exp.iterations * len(exp.approaches)
     steps = 0
     written: list[str] = []
@@ -458,7 +469,7 @@ def _write_outputs(exp: Experiment, folder: Path, results: dict[str, dict[str, L
         from ..io import record
 
         config, recording_id = {**exp.config, "plant_run": plants[0]}, f"{exp.name}-seed{exp.seed}"
-        if exp.n_joints > 1:  # the arm's recording shows its bodies, stepped through the MuJoCo plant
+        if "bodies" in per_joint_outputs(exp):  # the arm's recording shows its bodies, stepped through MuJoCo
             record.write_arm_recording(output_path(folder, rrd), primary, exp.robot, config=config,
                                        recording_id=recording_id, plant=make_plant(exp, "mujoco"))
         else:
@@ -491,7 +502,7 @@ def _summary(exp: Experiment, plants: tuple[str, ...], results: dict[str, dict[s
     }
     if getattr(exp, "servo", None) is not None:  # the servo's settings, not the joint's
         summary.update(exp.servo.summary_extras())
-    if per_joint_outputs(exp):
+    if "arm" in per_joint_outputs(exp):
         summary["arm"] = exp.arm.describe()
     if len(results) == 2:
         a, b = results[plants[0]], results[plants[1]]

@@ -283,16 +283,10 @@ def _gains(controller: Any) -> Any:
     return tuple(np.asarray(getattr(controller, k, np.nan), dtype=float) for k in ("kp", "kd", "ki", "T"))
 
 
-def _per_axis(ctx: LearningContext) -> bool:
-    """Whether the loop is an arm's: several joints under a PID per axis (kp, kd, ki) from a start pose. Its
-    model-based learners are then per axis, each joint on its own single-joint loop model at the start pose
-    (`mjilc.learning.per_axis.per_axis_models`, docs/arm-learning.md); the single joint's on the paper PD's loop."""
-    return ctx.n_joints > 1 and ctx.start is not None and all(hasattr(ctx.controller, k) for k in ("kp", "kd", "ki"))
-
-
 def _lifted_key(ctx: LearningContext) -> tuple:
-    start = ctx.start if _per_axis(ctx) else None  # the single joint's model does not depend on the start
-    return (ctx.T, ctx.N, ctx.n_joints, ctx.injection, ctx.model, _gains(ctx.controller), start)
+    # the start pose is in the key for every loop (the single joint's model does not depend on it: one reference
+    # has one r[0], so its learners are shared as before)
+    return (ctx.T, ctx.N, ctx.n_joints, ctx.injection, ctx.model, _gains(ctx.controller), ctx.start)
 
 
 def _single_joint_pd(ctx: LearningContext, who: str) -> ControllerParams:
@@ -304,36 +298,52 @@ def _single_joint_pd(ctx: LearningContext, who: str) -> ControllerParams:
     return ctx.controller
 
 
-def _norm_optimal(ctx: LearningContext, options: dict):
-    w = NormOptimalSpec(**options)
-    if _per_axis(ctx):
-        from .per_axis import per_axis_norm_optimal  # each joint's own single-joint model (docs/arm-learning.md)
+def _axis_learner(kind: str, ctx: LearningContext, options: dict):
+    """The model-based learner `kind` of an arm, per axis: each joint's own single-joint model at the start pose
+    (`mjilc.learning.per_axis`, docs/arm-learning.md)."""
+    if kind == "norm-optimal":
+        from .per_axis import per_axis_norm_optimal
 
+        w = NormOptimalSpec(**options)
         return per_axis_norm_optimal(ctx.model, ctx.start, ctx.controller, ctx.N, injection=ctx.injection,
-                                    Q=w.q, R1=w.r1, R2=w.r2)
-    return NormOptimalILC.from_loop(ctx.N, params=ctx.model, controller=_single_joint_pd(ctx, "norm-optimal"),
-                                    injection=ctx.injection, Q=w.q, R1=w.r1, R2=w.r2)
+                                     Q=w.q, R1=w.r1, R2=w.r2)
+    from .per_axis import per_axis_learner
+
+    return per_axis_learner(kind, ctx.model, ctx.start, ctx.controller, ctx.N, injection=ctx.injection,
+                            reference=ctx.reference, **options)
+
+
+def _joint_learner(kind: str, ctx: LearningContext, options: dict):
+    """The model-based learner `kind` of the single joint, on the lifted model of its PD loop."""
+    if kind == "norm-optimal":
+        w = NormOptimalSpec(**options)
+        return NormOptimalILC.from_loop(ctx.N, params=ctx.model, controller=_single_joint_pd(ctx, "norm-optimal"),
+                                        injection=ctx.injection, Q=w.q, R1=w.r1, R2=w.r2)
+    from .constrained import ConstrainedILC
+    from .gradient import GradientILC, ModelFreeILC
+
+    cls = {"constrained": ConstrainedILC, "gradient": GradientILC, "model-free": ModelFreeILC}[kind]
+    extra = {"reference": ctx.reference} if kind == "constrained" else {}
+    return cls(ctx.T, ctx.N, ctx.n_joints, ctx.model, controller=_single_joint_pd(ctx, kind),
+               injection=ctx.injection, **extra, **options)
 
 
 def _lifted_learner(kind: str) -> Callable[[LearningContext, dict], Any]:
-    """The factory of a constrained, gradient or model-free learner: per axis on an arm
-    (`mjilc.learning.per_axis.per_axis_learner`), else the single joint's on the PD loop of the learner's model."""
+    """The factory of a norm-optimal, constrained, gradient or model-free learner, the one place that chooses the
+    learner's structure: per axis (`_axis_learner`) when the loop is an arm's, several joints under a PID per
+    axis (kp, kd, ki) from a start pose, each joint then on its own single-joint loop model at the start pose
+    (`mjilc.learning.per_axis.per_axis_models`, docs/arm-learning.md); else the single joint's on the PD loop of
+    the learner's model (`_joint_learner`)."""
 
     def factory(ctx: LearningContext, options: dict):
-        from .constrained import ConstrainedILC
-        from .gradient import GradientILC, ModelFreeILC
-
-        if _per_axis(ctx):
-            from .per_axis import per_axis_learner
-
-            return per_axis_learner(kind, ctx.model, ctx.start, ctx.controller, ctx.N, injection=ctx.injection,
-                                    reference=ctx.reference, **options)
-        cls = {"constrained": ConstrainedILC, "gradient": GradientILC, "model-free": ModelFreeILC}[kind]
-        extra = {"reference": ctx.reference} if kind == "constrained" else {}
-        return cls(ctx.T, ctx.N, ctx.n_joints, ctx.model, controller=_single_joint_pd(ctx, kind),
-                   injection=ctx.injection, **extra, **options)
+        per_axis = ctx.n_joints > 1 and ctx.start is not None and all(
+            hasattr(ctx.controller, k) for k in ("kp", "kd", "ki"))
+        return (_axis_learner if per_axis else _joint_learner)(kind, ctx, options)
 
     return factory
+
+
+_norm_optimal = _lifted_learner("norm-optimal")
 
 
 _CONSTRAINED_DEFAULTS: dict[str, Any] = {"q": 1.0, "r1": 0.0, "r2": 10.0, "a_min": None, "a_max": None,

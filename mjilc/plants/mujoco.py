@@ -219,9 +219,9 @@ def add_cogging(spec: mujoco.MjSpec, joint, cogging, *, name: str = "cogging") -
 
 
 def actuator_names(n: int, kind: str) -> tuple[str, ...]:
-    """The names `edit_spec` gives the `kind` ("lugre" or "cogging") element of each of n joints: the bare name
-    for one joint (the single joint's model, as before), `kind` + the joint's number (1-based) for an arm."""
-    return (kind,) if n == 1 else tuple(f"{kind}{i + 1}" for i in range(n))
+    """The names `edit_spec` gives the `kind` ("lugre" or "cogging") element of each of n joints: `kind` + the
+    joint's number (1-based), "lugre1" for the single joint's (names do not enter the dynamics)."""
+    return tuple(f"{kind}{i + 1}" for i in range(n))
 
 
 def edit_spec(
@@ -901,7 +901,8 @@ class MujocoJoint(MujocoPlant):
             delay=mujoco_delay(delay, T, settings.timestep) if delay else (0.0, 0))
         # LuGre: the address of the bristle state z in d.act (the element's only state), else None
         self._zadr = None if lugre is None else int(
-            self.model.actuator_actadr[mujoco.mj_name2id(self.model, mujoco.mjtObj.mjOBJ_ACTUATOR, "lugre")])
+            self.model.actuator_actadr[mujoco.mj_name2id(self.model, mujoco.mjtObj.mjOBJ_ACTUATOR,
+                                                         actuator_names(1, "lugre")[0])])
         self.data = mujoco.MjData(self.model)
         self._ctrl, self._qpos, self._qvel = self.data.ctrl, self.data.qpos, self.data.qvel  # never reassigned
         self._warm = self.data.qacc_warmstart
