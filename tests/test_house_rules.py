@@ -46,14 +46,14 @@ BRANCHES = {
                                                         "entries, the recording of the bodies): an arm's"),
     ("experiments/runner.py", "check_convergence"): (1, "the convergence check of the lifted joint or of the arm"),
     ("io/config.py", "Experiment.arm"): (1, "the arm's view of the experiment"),
-    ("io/config.py", "_check_robot_keys"): (1, "keys that only an arm (or only the joint) reads are refused"),
-    ("io/config.py", "_check_magnitudes"): (1, "the joint's magnitude bounds"),
+    ("io/config.py", "_robot_keys"): (1, "the one choice of the keys a robot reads (a table's or the [plant] "
+                                         "joint's): refused keys, the keys named by a magnitude error"),
     ("learning/approach.py", "_lifted_learner.factory"): (1, "the one place that chooses the learner's structure: "
                                                              "an arm learns per axis"),
     ("model/robot.py", "Robot.joint_params"): (1, "the one-link robot's JointParams view"),
 }
 GOAL = 8  # the scalar stepper, squeezing at the edge, the choice of figures (and of the plant class)
-CEILING = 17  # the total today; lowered with every reduction, never raised
+CEILING = 16  # the total today; lowered with every reduction, never raised
 
 
 def _is_n(e: ast.expr) -> bool:

@@ -14,7 +14,7 @@ import math
 import tomllib
 from dataclasses import dataclass, field, replace
 from pathlib import Path
-from typing import Any
+from typing import Any, Callable
 
 from ..learning import friction_model as fr
 from ..control import reference as refs
@@ -232,10 +232,24 @@ _TABLE_KEYS = (
 )
 
 
+#: the reference keys that set a one-link robot's angles, by reference kind (what a magnitude error names)
+_ONE_LINK_ANGLE_KEYS = {"paper": "reference.amplitude", "point_to_point": "reference.distance / reference.start",
+                        "csv": "reference.file"}
+_TABLE_ANGLE_KEYS = "reference.amplitudes / start_pose"  # a table robot's, whatever the kind
+
+
+def _robot_keys(robot) -> tuple[tuple, Callable[[str], str]]:
+    """The one choice of the keys a robot reads: (the keys it refuses, as `_check_robot_keys` takes them; the
+    reference keys that set its angles, for a reference kind): a table robot (plant.robot, n > 1 joints)
+    refuses the [plant] joint's keys, the one-link robot the tables' keys."""
+    if robot.n_joints > 1:
+        return _ONE_LINK_KEYS, lambda kind: _TABLE_ANGLE_KEYS
+    return _TABLE_KEYS, _ONE_LINK_ANGLE_KEYS.__getitem__
+
+
 def _check_robot_keys(robot, raw: dict, cfg: dict) -> None:
     """Every key the file gives must be one `robot` carries: ConfigError naming the first foreign one."""
-    foreign = _ONE_LINK_KEYS if robot.n_joints > 1 else _TABLE_KEYS  # the one choice: a table, or a [plant] joint
-    for what, given, fix in foreign:
+    for what, given, fix in _robot_keys(robot)[0]:
         if given(raw, cfg):
             raise ConfigError(f"{what} {fix.format(robot=robot.name, n=robot.n_joints)}")
 
@@ -436,8 +450,7 @@ def _check_magnitudes(reference, controller: ControllerParams, robot, kind: str,
         if plant[key] > MAX_TORQUE:
             raise ConfigError(f"plant.{key} = {plant[key]!r} N m is above the bound of {MAX_TORQUE:g} N m on torques "
                               "(MuJoCo treats values past 1e10 as an instability and resets the simulation)")
-    keys = {"paper": "reference.amplitude", "point_to_point": "reference.distance / reference.start",
-            "csv": "reference.file"}[kind] if robot.n_joints == 1 else "reference.amplitudes / start_pose"
+    keys = _robot_keys(robot)[1](kind)
     r = np.asarray(reference.r, dtype=float)
     peak = float(np.max(np.abs(r)))
     if peak > MAX_ANGLE:
