@@ -11,6 +11,7 @@ through the batch's generic per-member path (the same arithmetic, one member at 
 
 from __future__ import annotations
 
+import math
 from typing import Any
 
 import numpy as np
@@ -69,8 +70,12 @@ class ClippedDrive:
     def clip(self, torque: Any) -> Any:
         """min(max(torque, u_min), u_max) (per joint on an arm: an (n,) array); a non-finite torque is passed on
         for the plant to refuse."""
-        t = np.asarray(torque, dtype=float).reshape(self.n_joints)
-        return joint_value(np.where(np.isfinite(t), np.clip(t, self._lo, self._hi), t), self.n_joints)
+        if self.n_joints > 1:
+            t = np.asarray(torque, dtype=float).reshape(self.n_joints)
+            return np.where(np.isfinite(t), np.clip(t, self._lo, self._hi), t)
+        # the scalar stepper: one joint's torque in Python floats, every sample (NumPy's clip costs ~10x as much)
+        t = float(np.asarray(torque, dtype=float).reshape(-1)[0])
+        return t if not math.isfinite(t) else min(max(t, self.u_min), self.u_max)
 
     def step(self, torque: Any, duration: float) -> tuple[Any, Any]:
         return self.plant.step(self.clip(torque), duration)
