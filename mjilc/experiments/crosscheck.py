@@ -772,7 +772,18 @@ def _suite(robot: str | None) -> tuple[Callable[[float, Any], list[Case]], Calla
     (`run_crosscheck_robot(robot)`, `format_arm_table`)."""
     if robot is None:
         return (lambda timestep, figure: run_crosscheck(JointParams(), timestep, figure=figure)), format_table
-    return (lambda timestep, figure: run_crosscheck_robot(robot, timestep)), format_arm_table
+    return (lambda timestep, figure: _arm_rows(robot, timestep)), format_arm_table
+
+
+def _arm_rows(robot: str, timestep: float) -> list[Case]:
+    """`run_crosscheck_robot(robot)` after the checks `mjilc crosscheck --robot` makes before anything runs: an
+    unknown name, and the Pinocchio reference's extra (each a one-line ConfigError)."""
+    from ..model.robot import arm_params
+    from ..plants.pinocchio import import_pinocchio
+
+    arm_params(robot)
+    import_pinocchio()
+    return run_crosscheck_robot(robot, timestep)
 
 
 def crosscheck_cases(robot: str | None = None, timestep: float = DEFAULT_TIMESTEP, *, figure=None) -> list[Case]:
