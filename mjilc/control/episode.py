@@ -146,7 +146,7 @@ class Episode:
     def as_2d(self, name: str) -> np.ndarray:
         """The signal `name` with shape (N, n), whatever n (a view for n = 1)."""
         a = getattr(self, name)
-        return a.reshape(a.shape[0], -1)  # (N,) -> (N, 1); (N, n) as it is
+        return a[:, None] if a.ndim == 1 else a  # (N, n) itself, not a copy or another view
 
     @property
     def error_norm(self) -> float:

@@ -772,10 +772,10 @@ def _suite(robot: str | None) -> tuple[Callable[[float, Any], list[Case]], Calla
     (`run_crosscheck_robot(robot)`, `format_arm_table`)."""
     if robot is None:
         return (lambda timestep, figure: run_crosscheck(JointParams(), timestep, figure=figure)), format_table
-    return (lambda timestep, figure: _arm_rows(robot, timestep)), format_arm_table
+    return (lambda timestep, figure: _robot_rows(robot, timestep)), format_arm_table
 
 
-def _arm_rows(robot: str, timestep: float) -> list[Case]:
+def _robot_rows(robot: str, timestep: float) -> list[Case]:
     """`run_crosscheck_robot(robot)` after the checks `mjilc crosscheck --robot` makes before anything runs: an
     unknown name, and the Pinocchio reference's extra (each a one-line ConfigError)."""
     from ..model.robot import arm_params
