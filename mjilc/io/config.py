@@ -14,7 +14,7 @@ import math
 import tomllib
 from dataclasses import dataclass, field, replace
 from pathlib import Path
-from typing import Any
+from typing import Any, Callable
 
 from ..learning import friction_model as fr
 from ..control import reference as refs
@@ -77,18 +77,20 @@ class Experiment:
         return self.robot.n_joints
 
     @property
-    def joint(self) -> JointParams | None:
+    def joint(self) -> JointParams:
         """Former field, kept for old callers (read-only): a one-link robot's `JointParams(J, fc, fv)`, the
-        Coulomb-viscous summary of its law (`Robot.joint_params`); None for an arm."""
-        return self.robot.joint_params if self.robot.n_joints == 1 else None
+        Coulomb-viscous summary of its law (`Robot.joint_params`, whose ConfigError an arm meets: it has no
+        such view; read `robot` instead)."""
+        return self.robot.joint_params
 
     @property
     def friction(self) -> PlantFriction | None:
         """Former field, kept for old callers (read-only): a one-link robot's friction law, None for Coulomb
-        friction of its own f_c, f_v (eq. 28) and for an arm (whose laws are `robot.friction`)."""
+        friction of its own f_c, f_v (eq. 28) (`mjilc.plants.choice.coulomb_or_law`; an arm meets
+        `Robot.joint_params`' ConfigError, as for `joint`: its laws are `robot.friction`)."""
         from ..plants.choice import coulomb_or_law
 
-        return coulomb_or_law(self.robot) if self.robot.n_joints == 1 else None
+        return coulomb_or_law(self.robot)
 
     @property
     def arm(self) -> "ArmSetup | None":
@@ -230,10 +232,24 @@ _TABLE_KEYS = (
 )
 
 
+#: the reference keys that set a one-link robot's angles, by reference kind (what a magnitude error names)
+_ONE_LINK_ANGLE_KEYS = {"paper": "reference.amplitude", "point_to_point": "reference.distance / reference.start",
+                        "csv": "reference.file"}
+_TABLE_ANGLE_KEYS = "reference.amplitudes / start_pose"  # a table robot's, whatever the kind
+
+
+def _robot_keys(robot) -> tuple[tuple, Callable[[str], str]]:
+    """The one choice of the keys a robot reads: (the keys it refuses, as `_check_robot_keys` takes them; the
+    reference keys that set its angles, for a reference kind): a table robot (plant.robot, n > 1 joints)
+    refuses the [plant] joint's keys, the one-link robot the tables' keys."""
+    if robot.n_joints > 1:
+        return _ONE_LINK_KEYS, lambda kind: _TABLE_ANGLE_KEYS
+    return _TABLE_KEYS, _ONE_LINK_ANGLE_KEYS.__getitem__
+
+
 def _check_robot_keys(robot, raw: dict, cfg: dict) -> None:
     """Every key the file gives must be one `robot` carries: ConfigError naming the first foreign one."""
-    foreign = _ONE_LINK_KEYS if robot.n_joints > 1 else _TABLE_KEYS  # the one choice: a table, or a [plant] joint
-    for what, given, fix in foreign:
+    for what, given, fix in _robot_keys(robot)[0]:
         if given(raw, cfg):
             raise ConfigError(f"{what} {fix.format(robot=robot.name, n=robot.n_joints)}")
 
@@ -434,8 +450,7 @@ def _check_magnitudes(reference, controller: ControllerParams, robot, kind: str,
         if plant[key] > MAX_TORQUE:
             raise ConfigError(f"plant.{key} = {plant[key]!r} N m is above the bound of {MAX_TORQUE:g} N m on torques "
                               "(MuJoCo treats values past 1e10 as an instability and resets the simulation)")
-    keys = {"paper": "reference.amplitude", "point_to_point": "reference.distance / reference.start",
-            "csv": "reference.file"}[kind] if robot.n_joints == 1 else "reference.amplitudes / start_pose"
+    keys = _robot_keys(robot)[1](kind)
     r = np.asarray(reference.r, dtype=float)
     peak = float(np.max(np.abs(r)))
     if peak > MAX_ANGLE:
@@ -802,7 +817,7 @@ def _drive_limit(pl: dict[str, Any], reference, joint: JointParams, controller: 
     limits = drive_limits(pl["u_min"], pl["u_max"])
     if limits is None:
         return None
-    if nominal is not None and reference.n_joints > 1:  # an arm: every joint, against its nominal model's need
+    if nominal is not None:  # the learners' nominal robot (an arm's): every joint, against that model's need
         from ..learning.per_axis import per_axis_feedforward_need
 
         need = per_axis_feedforward_need(nominal, reference)

@@ -28,6 +28,7 @@ from typing import Any
 import numpy as np
 
 from ..errors import ConfigError, require
+from .edge import joint_value
 
 PAPER_NOISE_VARIANCE: float = 2.5e-5  # [rad^2], paper Section 6 (eq. 30's variance); typed here only
 # The PUMA 560's default sensor's Gaussian part, in counts (docs/sensors.md, "The arm's default sensor")
@@ -137,7 +138,7 @@ class Encoder:
     def noise_variance(self, n: int) -> Any:
         """The Gaussian part's variance as `measurement_noise` takes it: a float for n = 1, else (n,) [rad^2]."""
         v = self.variances(n)
-        return float(v[0]) if n == 1 else v
+        return joint_value(v, n)
 
     def noise_torque(self, kp: float, kd_T: float, n: int = 1) -> float:
         """What the PD answers to the reading [N m], the largest over joints: the reading's error is at most half
@@ -172,12 +173,12 @@ def quantize(y: np.ndarray, quantum: np.ndarray | float) -> np.ndarray:
 def measure(sensor: Sensor, x: np.ndarray, v: np.ndarray) -> np.ndarray:
     """The measurement y of true angles x given the Gaussian part v (same shape; (N,) or (N, n)) [rad]."""
     x = np.asarray(x, dtype=float)
-    n = 1 if x.ndim < 2 else x.shape[-1]
+    n = math.prod(x.shape[1:])  # (N,): one joint, (N, n): n
     q = sensor.quanta(n)
     y = x + v
     if q is None:
         return y
-    return quantize(y, q if x.ndim >= 2 else q[0])
+    return quantize(y, q)  # (n,) against the last axis; for one joint's (N,) the one quantum broadcasts
 
 
 __all__ = ["Encoder", "GaussianNoise", "PAPER_NOISE_VARIANCE", "PUMA560_COUNTS_PER_DEGREE", "PUMA560_NOISE_COUNTS",

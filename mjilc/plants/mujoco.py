@@ -219,9 +219,9 @@ def add_cogging(spec: mujoco.MjSpec, joint, cogging, *, name: str = "cogging") -
 
 
 def actuator_names(n: int, kind: str) -> tuple[str, ...]:
-    """The names `edit_spec` gives the `kind` ("lugre" or "cogging") element of each of n joints: the bare name
-    for one joint (the single joint's model, as before), `kind` + the joint's number (1-based) for an arm."""
-    return (kind,) if n == 1 else tuple(f"{kind}{i + 1}" for i in range(n))
+    """The names `edit_spec` gives the `kind` ("lugre" or "cogging") element of each of n joints: `kind` + the
+    joint's number (1-based), "lugre1" for the single joint's (names do not enter the dynamics)."""
+    return tuple(f"{kind}{i + 1}" for i in range(n))
 
 
 def edit_spec(
@@ -244,10 +244,12 @@ def edit_spec(
     require(len(motors) == n and len(laws) == n,
             f"edit_spec needs one motor and one friction law per joint: {n} joints, {len(motors)} motors, "
             f"{len(laws)} laws")
-    if cogging is None or not isinstance(cogging, (tuple, list)):
-        require(cogging is None or n == 1, f"one Cogging is the one joint's; give one per joint (or None) for {n}")
-        cogging = [cogging] + [None] * (n - 1)
-    require(len(cogging) == n, f"cogging needs one entry (a Cogging or None) per joint, {n}, got {len(cogging)}")
+    if cogging is None:
+        cogging = [None] * n
+    elif not isinstance(cogging, (tuple, list)):  # one Cogging: one joint's entry (refused below for an arm)
+        cogging = [cogging]
+    require(len(cogging) == n, f"cogging needs one entry (a Cogging or None) per joint, {n}, got {len(cogging)}; "
+                               "one Cogging is the one joint's")
     for joint, law in zip(joints, laws):
         write_friction(joint, law, settings)
     lugre_names, cogging_names = actuator_names(n, "lugre"), actuator_names(n, "cogging")
@@ -899,7 +901,8 @@ class MujocoJoint(MujocoPlant):
             delay=mujoco_delay(delay, T, settings.timestep) if delay else (0.0, 0))
         # LuGre: the address of the bristle state z in d.act (the element's only state), else None
         self._zadr = None if lugre is None else int(
-            self.model.actuator_actadr[mujoco.mj_name2id(self.model, mujoco.mjtObj.mjOBJ_ACTUATOR, "lugre")])
+            self.model.actuator_actadr[mujoco.mj_name2id(self.model, mujoco.mjtObj.mjOBJ_ACTUATOR,
+                                                         actuator_names(1, "lugre")[0])])
         self.data = mujoco.MjData(self.model)
         self._ctrl, self._qpos, self._qvel = self.data.ctrl, self.data.qpos, self.data.qvel  # never reassigned
         self._warm = self.data.qacc_warmstart
