@@ -49,8 +49,7 @@ def positive_float(text: str) -> float:
 
 
 def _crosscheck(args: argparse.Namespace) -> int:
-    from .experiments.crosscheck import format_table, run_crosscheck
-    from .model.joint import JointParams
+    from .experiments.crosscheck import crosscheck_cases, crosscheck_table
 
     if args.robot == "xl330":  # the servo of BAM's bench (docs/servo.md): MuJoCo against the scipy reference
         from .servo.crosscheck import format_servo_table, run_crosscheck_servo
@@ -60,31 +59,19 @@ def _crosscheck(args: argparse.Namespace) -> int:
         failed = [c for c in servo_cases if not c.passed]
         print(f"{len(servo_cases) - len(failed)} passed, {len(failed)} failed")
         return 1 if failed else 0
-    if args.robot is not None:
-        from .experiments.crosscheck import format_arm_table as arm_table, run_crosscheck_robot
-        from .plants.pinocchio import import_pinocchio
-        from .model.robot import arm_params
-
-        arm_params(args.robot)  # an unknown name is a one-line error before anything runs
-        import_pinocchio()  # the reference needs the extra: one line naming it, exit 2
-        cases = run_crosscheck_robot(args.robot, args.timestep)
-        print(arm_table(cases))
-        failed = [c for c in cases if not c.passed]
-        print(f"{len(cases) - len(failed)} passed, {len(failed)} failed")
-        return 1 if failed else 0
     if args.figure is not None:  # an output file: checked before the cases run, like every command's outputs
         from .io.outputs import check_existing_file, check_output_file
 
         check_output_file(args.figure, key="--figure")
         check_existing_file(args.figure, force=args.force, key="--figure")
-    cases = run_crosscheck(JointParams(), args.timestep, figure=args.figure)
-    print(format_table(cases))
+    # the one choice of table is crosscheck's (an arm's rows check the name and the Pinocchio extra first)
+    cases = crosscheck_cases(args.robot, args.timestep, figure=args.figure)
+    print(crosscheck_table(cases, args.robot))
     failed = [c for c in cases if not c.passed]
     print(f"{len(cases) - len(failed)} passed, {len(failed)} failed")
     if args.figure is not None:
         print(f"wrote {args.figure}")
     return 1 if failed else 0
-
 
 def _replay(args: argparse.Namespace) -> int:
     from .servo.replay import format_replay, replay
@@ -463,7 +450,7 @@ def _interrupt_once(signum, frame) -> None:
 def _terminate(signum, frame) -> None:
     """The program's SIGTERM handler outside the runs' own (`mjilc.learning.driver.interrupts`): SIGTERM ends any command
     as Ctrl-C does (exit 130, one line; a run's summary says "interrupted"), never by the signal (-15)."""
-    from .learning.driver import Terminated
+    from .errors import Terminated
 
     signal.signal(signal.SIGTERM, signal.SIG_IGN)  # once: a second one cannot kill the ending
     raise Terminated()
@@ -474,7 +461,7 @@ def _redeliver(unraisable) -> None:
     callback (e.g. matplotlib's, during garbage collection) is printed as "Exception ignored in ..." and
     swallowed, and the command would go on and exit 0. Here the signal is delivered again instead: its handler is
     put back and the signal raised, so the exception comes in the interrupted code (docs/faults.md, "Endings")."""
-    from .learning.driver import Terminated
+    from .errors import Terminated
 
     exc = unraisable.exc_value
     if isinstance(exc, Terminated):

@@ -74,4 +74,10 @@ def finite(name: str, value: Any, unit: str = "") -> float:
     return value
 
 
-__all__ = ["ConfigError", "PluginError", "SimulationError", "finite", "require"]
+class Terminated(KeyboardInterrupt):
+    """SIGTERM, handled like Ctrl-C. Defined here, among the exceptions that import nothing, so a signal handler can
+    raise it (and the CLI name it) while the program is still importing numpy or scipy: importing the learning
+    driver then would fail on the half-imported module (docs/faults.md, "Endings")."""
+
+
+__all__ = ["ConfigError", "PluginError", "SimulationError", "Terminated", "finite", "require"]

@@ -6,7 +6,7 @@
 """
 import json, os, sys, time
 from mjilc.experiments import bench as b
-s = b._settings(False)
+s = b.settings(quick=False)
 t0 = time.perf_counter()
 load0 = os.getloadavg()
 figs = {}

@@ -37,9 +37,7 @@ BRANCHES = {
                                                   "every sample (NumPy's clip costs ~10x as much)"),
     # the choice of the plant class, of a table, of figures
     ("plants/choice.py", "plant_for"): (1, "the one place that chooses the plant class"),
-    ("cli.py", "_crosscheck"): (1, "the arm's cross-check table (`--robot`) or the joint's"),
     ("io/plots.py", "figure_names"): (1, "the choice of figures"),
-    ("io/plots.py", "experiment_figures"): (1, "the choice of figures"),
     # not yet reduced (docs/architecture.md, "Branches on the number of joints")
     ("analysis/lifted.py", "axis_learner_size"): (1, "a single-axis learner refuses n_joints != 1 (an arm: per axis)"),
     ("control/feedforward.py", "resolve"): (1, "eq. 32's inertia feed-forward is the one-joint default"),
@@ -56,7 +54,7 @@ BRANCHES = {
     ("model/robot.py", "Robot.joint_params"): (1, "the one-link robot's JointParams view"),
 }
 GOAL = 8  # the scalar stepper, squeezing at the edge, the choice of figures (and of the plant class)
-CEILING = 17  # the total today; lowered with every reduction, never raised
+CEILING = 15  # the total today; lowered with every reduction, never raised
 
 
 def _is_n(e: ast.expr) -> bool:

@@ -20,6 +20,7 @@ from ..io.config import Experiment
 from ..plants.drift import scaled_friction  # the drifting plant's friction in friction.png
 from ..errors import ConfigError, require
 from ..learning.driver import Learner, LearningResult, Terminated, drive, held_signals, interrupts
+from ..analysis.criteria import FINAL_DEFINITION, final_norm
 from ..io.outputs import output_path, prepare_output_dir, reconcile_outputs, write_csv, write_json
 from ..plants import Plant, plant_for
 from ..plants.mujoco import ROBOT_ASSETS
@@ -166,8 +167,8 @@ def approach_summary(res: LearningResult, exp: Experiment | None = None) -> dict
     out: dict[str, Any] = {
         "status": res.status, "iterations_done": res.iterations_done,
         "norm_0": at(0), "norm_1": at(1), "norm_5": at(5),
-        "final": float(n[-10:].mean()) if n.size else None,
-        "final_definition": "mean of ||r - x_k||_2 over the last 10 iterations (or all, if fewer)",
+        "final": final_norm(n) if n.size else None,
+        "final_definition": FINAL_DEFINITION,
         "approach": res.approach.describe(),
     }
     limit = getattr(exp, "drive_limit", None)
@@ -457,14 +458,15 @@ def _write_outputs(exp: Experiment, folder: Path, results: dict[str, dict[str, L
         missing.remove(name)
         written.append(name)
 
+    drift = None if exp.drift is None else ((drift_logs or {}).get(plants[0]),
+                                            lambda fc, fv: scaled_friction(plant_friction_of(exp), fc, fv).torque)
     if exp.outputs["figures"]:
         from ..io import plots
 
         plots.experiment_figures(results, plants, folder, done, name=exp.name, reference=exp.reference,
                                  robot=exp.robot,
                                  true_friction=true_friction(exp), fig5_pair=fig5_pair(list(primary), exp.approaches),
-                                 drift=None if exp.drift is None else ((drift_logs or {}).get(plants[0]),
-                                     lambda fc, fv: scaled_friction(plant_friction_of(exp), fc, fv).torque))
+                                 drift=drift)
     if exp.outputs["rerun"]:
         from ..io import record
 
@@ -474,7 +476,7 @@ def _write_outputs(exp: Experiment, folder: Path, results: dict[str, dict[str, L
                                        recording_id=recording_id, plant=make_plant(exp, "mujoco"))
         else:
             record.write_recording(output_path(folder, rrd), primary, true_friction=true_friction(exp), config=config,
-                                   recording_id=recording_id)
+                                   recording_id=recording_id, drift=drift)
         done(rrd)
 
 

@@ -16,7 +16,7 @@ __all__ = ["interrupted_line"]
 
 def interrupted_line(exc: BaseException, argv: Sequence[str]) -> str:
     """"mjilc: COMMAND interrupted by SIGTERM|SIGINT; ..." for the KeyboardInterrupt (or `Terminated`) `exc`."""
-    from ..learning.driver import Terminated
+    from ..errors import Terminated
 
     name = "SIGTERM" if isinstance(exc, Terminated) else "SIGINT"
     command = next((a for a in argv if not a.startswith("-")), "")

@@ -624,7 +624,7 @@ def experiment_figures(results: Mapping[str, Mapping[str, "LearningResult"]], pl
     of each approach, friction_at(fc, fv)) of a run with [plant.drift], whose friction.png is `drift_friction`."""
     from .outputs import output_path
 
-    if reference.n_joints > 1:
+    if "fig3.png" not in figure_names(reference.n_joints, False):  # the figure choice's: an arm's figures
         _joint_figures(results, plants, folder, done, name=name, reference=reference, robot=robot)
         return
     primary = results[plants[0]]

@@ -29,6 +29,7 @@ from typing import Any, Literal
 import numpy as np
 
 from .approach import Approach, LearningContext
+from .. import errors as _errors
 from ..errors import ConfigError, PluginError, SimulationError, finite, require
 from ..plugin import contain_friction, contain_plant  # docs/faults.md: user code behind one guard
 from ..sanity import check_trial  # docs/faults.md
@@ -50,8 +51,7 @@ def _int(name: str, value: Any, low: int) -> int:
     return int(value)
 
 
-class Terminated(KeyboardInterrupt):
-    """SIGTERM, handled like Ctrl-C."""
+Terminated = _errors.Terminated  # SIGTERM, handled like Ctrl-C (defined in mjilc.errors, importable at any time)
 
 
 @contextmanager
