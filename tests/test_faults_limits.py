@@ -375,3 +375,24 @@ def test_a_real_full_disk_mid_sweep_ends_failed_and_sweep_json_says_so(tmp_path)
     assert head == "exit=1" and len(lines) == 1 and "No space left on device" in lines[0], (head, lines)
     summary = json.loads(body)
     assert summary["status"] == "failed" and "ENOSPC" in summary["message"]
+
+
+@pytest.mark.parametrize("table, needle", [
+    ("seed_count = 1000000000", "sweep.seed_count = 1000000000 is above the bound of 1000000 tasks"),
+    # 1000 x 1000 values: 10^6 grid points, each built before the first task (minutes per 10^4 of them)
+    ('seed_count = 2\n[sweep.grid]\n"noise.variance" = [' + ", ".join(f"{1e-6 * (k + 1):.6g}" for k in range(1000))
+     + ']\n"plant.fc" = [' + ", ".join(f"{1e-3 * (k + 1):.6g}" for k in range(1000)) + "]",
+     "sweep.grid has 1000000 points (1000 (noise.variance) x 1000 (plant.fc)), above the bound of 10000"),
+    ('seed_count = 200\n[sweep.grid]\n"plant.fc" = [' + ", ".join(f"{1e-4 * (k + 1):.6g}" for k in range(6000)) + "]",
+     "this sweep has 1200000 tasks (6000 grid points x 200 seeds), above the bound of 1000000 tasks"),
+])
+def test_a_sweep_past_its_size_bounds_is_refused_before_any_list_is_made(tmp_path, table, needle):
+    # seed_count = 1e9 made a list of 10^9 seeds (the kernel killed the process: found by scripts/probe_faults.py)
+    from mjilc.experiments.sweep_plan import MAX_GRID_POINTS, MAX_TASKS, load_sweep
+
+    assert (MAX_TASKS, MAX_GRID_POINTS) == (limits.MAX_TRIALS, 10**4)  # a task is at least one trial
+    path = tmp_path / "s.toml"
+    path.write_text('[experiment]\niterations = 3\n[plant]\nkind = "analytic"\n[sweep]\n' + table + "\n")
+    with pytest.raises(ConfigError) as info:
+        load_sweep(path)
+    assert needle in str(info.value) and "\n" not in str(info.value)

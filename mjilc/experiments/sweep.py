@@ -52,8 +52,11 @@ Outputs (atomic, `mjilc.io.outputs`): sweep.csv (every finished task: grid_index
 iteration, error_norm ||r - x_k||_2 [rad]; floats as repr, so they round-trip exactly), sweep_summary.csv
 (per grid point, approach and iteration over the seeds: n, mean, std with ddof = 1 (empty when n = 1), p5 and
 p95 by `numpy.percentile`'s default linear method), fig4_band.png (`plots.fig4_band`, the first 4 grid
-points) and sweep.json (the resolved sweep, execution, counts, status, wall time). sweep.csv is also
-rewritten every 30 s while the sweep runs; the summary and figure are written only when it completes.
+points) and sweep.json (the resolved sweep, execution, counts, status, wall time, and "outputs": the sweep's
+files on disk as "written", the expected ones not there as "missing"). sweep.csv is also rewritten every 30 s
+while the sweep runs; the summary and figure are written only when it completes. SIGINT or SIGTERM while they
+are written ends the sweep "interrupted" too, sweep.json naming what is missing (it said "running" before), and
+a second signal is held until sweep.json is written (docs/faults.md, "Endings").
 """
 
 from __future__ import annotations
@@ -66,7 +69,7 @@ from typing import Any
 from ..io.config import SCHEMA
 from ..io.outputs import prepare_output_dir, write_json
 from ..io.progress import Progress
-from ..learning.driver import Terminated, interrupts
+from ..learning.driver import Terminated, held_signals, interrupts
 from ..errors import PluginError, SimulationError
 from .sweep_plan import QUICK_ITERATIONS, SweepError, Task, SweepPlan, read_sweep_file, load_sweep
 from .sweep_exec import (START_METHOD, run_task, run_tasks, Failure, run_serial, run_pool, connect_dask, run_dask,
@@ -143,13 +146,14 @@ def run_sweep(path: str | Path, out: str | Path | None = None, *, workers: int |
         execution = {"mode": mode, "workers": n_workers, "threads": 1 if mode == "dask" else threads,
                      "scheduler": scheduler,
                      "start_method": START_METHOD if mode == "processes" else None}
-        summary = sweep_summary(plan, results, execution, "running", f"{len(plan.tasks)} tasks", None, start)
-        write_json(folder / "sweep.json", summary)
-        bar.update(0, len(plan.tasks), label)
         failure: Failure | None = None
         interrupted = ""
         with interrupts():
-            try:
+            try:  # from the "running" sweep.json on: a signal even right after it is written ends "interrupted"
+                summary = sweep_summary(plan, results, execution, "running", f"{len(plan.tasks)} tasks", None, start)
+                summary["outputs"] = sweep_outputs(folder, figures=bool(plan.base_config["outputs"]["figures"]))
+                write_json(folder / "sweep.json", summary)
+                bar.update(0, len(plan.tasks), label)
                 if mode == "serial":
                     failure = run_serial(plan.tasks, on_result, threads)
                 elif mode == "processes":
@@ -163,34 +167,68 @@ def run_sweep(path: str | Path, out: str | Path | None = None, *, workers: int |
         if client is not None:
             client.close()
 
-    write_sweep_csv(folder, plan, results)
-    finished = sum(r is not None for r in results)
-    if failure is not None:
-        i, exc = failure
-        task = plan.tasks[i]
-        message = (f"sweep task {i} failed: grid point {task.grid_index} "
-                   f"({plan.points[task.grid_index].describe()}), seed {task.seed}: {_one_line(exc)}; "
-                   f"the {finished} finished tasks are in {folder / 'sweep.csv'}")
-        fail = {"task": i, "grid_index": task.grid_index, "seed": task.seed, "error": _one_line(exc),
-                "traceback": "".join(traceback.format_exception(type(exc), exc, exc.__traceback__))}
-        write_json(folder / "sweep.json", sweep_summary(plan, results, execution, "failed", message, fail, start))
-        raise SweepError(message) from exc
-    if interrupted:
-        message = f"{interrupted}: {finished} of {len(plan.tasks)} tasks finished; they are in {folder / 'sweep.csv'}"
-        summary = sweep_summary(plan, results, execution, "interrupted", message, None, start)
-        write_json(folder / "sweep.json", summary)
+    figures = bool(plan.base_config["outputs"]["figures"])
+
+    def summary_of(status: str, message: str, fail: dict[str, Any] | None = None, summaries=None) -> dict[str, Any]:
+        """sweep.json as the disk holds it: "outputs" lists this sweep's files that are there (an earlier
+        sweep's were removed when it started) and the expected ones that are not."""
+        s = sweep_summary(plan, results, execution, status, message, fail, start, summaries)
+        s["outputs"] = sweep_outputs(folder, figures=figures)
+        return s
+
+    try:
+        write_sweep_csv(folder, plan, results)
+        finished = sum(r is not None for r in results)
+        if failure is not None:
+            i, exc = failure
+            task = plan.tasks[i]
+            message = (f"sweep task {i} failed: grid point {task.grid_index} "
+                       f"({plan.points[task.grid_index].describe()}), seed {task.seed}: {_one_line(exc)}; "
+                       f"the {finished} finished tasks are in {folder / 'sweep.csv'}")
+            fail = {"task": i, "grid_index": task.grid_index, "seed": task.seed, "error": _one_line(exc),
+                    "traceback": "".join(traceback.format_exception(type(exc), exc, exc.__traceback__))}
+            with held_signals():  # a signal now would leave sweep.json at "running"
+                write_json(folder / "sweep.json", summary_of("failed", message, fail))
+            raise SweepError(message) from exc
+        if interrupted:
+            message = (f"{interrupted}: {finished} of {len(plan.tasks)} tasks finished; they are in "
+                       f"{folder / 'sweep.csv'}")
+            with held_signals():
+                summary = summary_of("interrupted", message)
+                write_json(folder / "sweep.json", summary)
+            return {**summary, "out": str(folder)}
+        summaries = grid_summaries(plan, results)
+        write_summary_csv(folder, plan, summaries)
+        if figures:
+            write_sweep_figure(folder, plan, summaries)
+        message = f"{len(plan.points)} grid points x {len(plan.seeds)} seeds = {len(plan.tasks)} tasks"
+        with held_signals():
+            summary = summary_of("completed", message, summaries=summaries)
+            write_json(folder / "sweep.json", summary)
         return {**summary, "out": str(folder)}
-    summaries = grid_summaries(plan, results)
-    write_summary_csv(folder, plan, summaries)
-    if plan.base_config["outputs"]["figures"]:
-        write_sweep_figure(folder, plan, summaries)
-    message = f"{len(plan.points)} grid points x {len(plan.seeds)} seeds = {len(plan.tasks)} tasks"
-    summary = sweep_summary(plan, results, execution, "completed", message, None, start, summaries)
-    write_json(folder / "sweep.json", summary)
-    return {**summary, "out": str(folder)}
+    except KeyboardInterrupt as exc:
+        # SIGINT or SIGTERM while the outputs are written: sweep.json said "running"; it now says what the disk
+        # holds (a summary or figure not written is listed as missing), and a second signal cannot stop that
+        name = "SIGTERM" if isinstance(exc, Terminated) else "SIGINT"
+        finished = sum(r is not None for r in results)
+        with held_signals():
+            outputs = sweep_outputs(folder, figures=figures)
+            message = (f"{name} while writing the outputs; missing: {', '.join(outputs['missing']) or 'none'}; "
+                       f"{finished} of {len(plan.tasks)} tasks finished")
+            summary = summary_of("interrupted", message)
+            write_json(folder / "sweep.json", summary)
+        return {**summary, "out": str(folder)}
+
+
+def sweep_outputs(folder: Path, *, figures: bool) -> dict[str, list[str]]:
+    """{"written": the sweep's files in `folder` (sweep.json, being written, included), "missing": the expected
+    ones that are not there (fig4_band.png only with outputs.figures)}."""
+    expected = [n for n in OUTPUT_FILES if figures or n != "fig4_band.png"]
+    written = [n for n in OUTPUT_FILES if n == "sweep.json" or (folder / n).is_file()]
+    return {"written": written, "missing": [n for n in expected if n not in written]}
 
 
 _cpu_count = cpu_count  # former (private) name, still imported from here
 
 __all__ = ["QUICK_ITERATIONS", "SweepError", "SweepPlan", "Task", "cpu_count", "default_out", "format_summary",
-           "load_sweep", "run_sweep", "run_task", "run_tasks", "seed_statistics", "_cpu_count"]
+           "load_sweep", "run_sweep", "run_task", "run_tasks", "seed_statistics", "sweep_outputs", "_cpu_count"]

@@ -11,6 +11,7 @@ import platform
 import signal
 import sys
 from collections.abc import Callable, Sequence
+from contextlib import contextmanager
 from pathlib import Path
 from typing import Any
 
@@ -116,6 +117,23 @@ def _ignore_sigint() -> None:
     signal.signal(signal.SIGINT, signal.SIG_IGN)
 
 
+@contextmanager
+def _sigint_blocked():
+    """Block SIGINT in this thread while the pool's workers are spawned. A spawned worker inherits the mask, so
+    a Ctrl-C to the process group during its first seconds (importing numpy, scipy and MuJoCo, before
+    `_worker_init` can ignore SIGINT) never reaches it; before, each worker printed a KeyboardInterrupt
+    traceback from its imports beside the parent's one line. The parent's own SIGINT of that moment stays
+    pending and is delivered as the block ends. Where `pthread_sigmask` is missing this does nothing."""
+    if not hasattr(signal, "pthread_sigmask"):
+        yield
+        return
+    before = signal.pthread_sigmask(signal.SIG_BLOCK, {signal.SIGINT})
+    try:
+        yield
+    finally:
+        signal.pthread_sigmask(signal.SIG_SETMASK, before)
+
+
 PR_SET_PDEATHSIG = 1  # linux/prctl.h
 
 
@@ -192,7 +210,8 @@ def run_pool(tasks: Sequence[Task], on_result: OnResult, workers: int, threads: 
     pool = ProcessPoolExecutor(max_workers=workers, mp_context=multiprocessing.get_context(START_METHOD),
                                initializer=_worker_init, initargs=(os.getpid(),))
     batches = _batches(tasks, workers)
-    futures = [pool.submit(run_tasks, b, threads) for b in batches]
+    with _sigint_blocked():  # the workers are spawned by these submits: they start deaf to Ctrl-C
+        futures = [pool.submit(run_tasks, b, threads) for b in batches]
     index = {f: b for f, b in zip(futures, batches)}
     seen: set[int] = set()
     failure: Failure | None = None

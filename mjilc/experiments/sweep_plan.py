@@ -23,6 +23,12 @@ QUICK_RULE = (f"first {QUICK_SEEDS} seeds, first {QUICK_VALUES} values of every 
 SEED_RULE = ("task (grid point g, seed s) runs grid point g's experiment with experiment.seed = s: the noise of "
              "its trial k is numpy.random.default_rng((s, k)), the same at every grid point and for every approach")
 SWEEP_KEYS = ("seeds", "seed_count", "grid")
+# Bounds on a sweep's size, checked before any list of seeds, grid points or tasks is made (`sweep.seed_count =
+# 1e9` made a list of 10^9 seeds and the kernel killed the process): every task is at least one trial, so at
+# most `limits.MAX_TRIALS` = 10^6 tasks; every grid point is built and validated before the first task (~10-35
+# ms each, measured), so at most 10^4 of them (minutes of checks).
+MAX_TASKS = 10**6
+MAX_GRID_POINTS = 10**4
 _NOT_GRID = {"experiment.seed": "list the seeds in sweep.seeds or give sweep.seed_count instead",
              "outputs": "a sweep writes sweep.csv, sweep_summary.csv, fig4_band.png and sweep.json; remove it"}
 
@@ -149,6 +155,9 @@ def _seeds(sweep: dict[str, Any], default: int) -> list[int]:
         n = sweep["seed_count"]
         if isinstance(n, bool) or not isinstance(n, int) or n < 1:
             raise ConfigError(f"sweep.seed_count = {show_value(n)} must be an integer >= 1 (seeds 0..seed_count-1)")
+        if n > MAX_TASKS:
+            raise ConfigError(f"sweep.seed_count = {n} is above the bound of {MAX_TASKS} tasks (each one at least a "
+                              "trial); lower it")
         return list(range(n))
     if "seeds" in sweep:
         seeds = sweep["seeds"]
@@ -236,6 +245,16 @@ def load_sweep(path: str | Path, *, quick: bool = False) -> SweepPlan:
     if quick:
         seeds = seeds[:QUICK_SEEDS]
         grid = {k: (w[:QUICK_VALUES], c[:QUICK_VALUES]) for k, (w, c) in grid.items()}
+    n_points = 1
+    for w, _ in grid.values():
+        n_points *= len(w)
+    sizes = " x ".join(f"{len(w)} ({k})" for k, (w, _) in grid.items())
+    if n_points > MAX_GRID_POINTS:
+        raise ConfigError(f"sweep.grid has {n_points} points ({sizes}), above the bound of {MAX_GRID_POINTS} "
+                          "(each is checked before the first task); give fewer values")
+    if n_points * len(seeds) > MAX_TASKS:
+        raise ConfigError(f"this sweep has {n_points * len(seeds)} tasks ({n_points} grid points x {len(seeds)} "
+                          f"seeds), above the bound of {MAX_TASKS} tasks; give fewer seeds or grid values")
     keys = tuple(grid)
     points = []
     combos = zip(itertools.product(*(w for w, _ in grid.values())), itertools.product(*(c for _, c in grid.values())))
@@ -259,5 +278,5 @@ def load_sweep(path: str | Path, *, quick: bool = False) -> SweepPlan:
                      seeds=tuple(seeds), points=tuple(points), tasks=tasks, quick=quick, base_config=exp.config)
 
 
-__all__ = ["GridPoint", "QUICK_ITERATIONS", "QUICK_RULE", "QUICK_SEEDS", "QUICK_VALUES", "SEED_RULE", "SWEEP_KEYS",
+__all__ = ["GridPoint", "MAX_GRID_POINTS", "MAX_TASKS", "QUICK_ITERATIONS", "QUICK_RULE", "QUICK_SEEDS", "QUICK_VALUES", "SEED_RULE", "SWEEP_KEYS",
            "SweepError", "SweepPlan", "Task", "load_sweep", "read_sweep_file", "show_value"]

@@ -300,8 +300,6 @@ def identify(log_files: Sequence[str | os.PathLike], *, model: str = "ours", val
                 "status": main.status, "mean_mae_training_rad": result["mean_mae_training"]}
     if result["mean_mae_held_out"] is not None:
         fit_info["mean_mae_held_out_rad"] = result["mean_mae_held_out"]
-    write_text(folder / "identified.toml", params_toml(main.params, fit=fit_info))
-    write_json(folder / "identify.json", result)
     if figures or recording:
         rows, q_sims = _rows(main.params, logs, main.supply)
         role = {log.name: ("held out" if log in held else "training") for log in logs}
@@ -315,6 +313,10 @@ def identify(log_files: Sequence[str | os.PathLike], *, model: str = "ours", val
                                     f"{model}, MAE {1e3 * row['mae']:.1f} mrad")
         if recording:
             write_identify_recording(folder / "identify.rrd", logs, q_sims, [role[log.name] for log in logs])
+    # last: identified.toml and identify.json on disk mean every output of this fit is (an interrupted one leaves
+    # neither, so a half-written folder is never taken for a finished identification)
+    write_text(folder / "identified.toml", params_toml(main.params, fit=fit_info))
+    write_json(folder / "identify.json", result)
     return result
 
 

@@ -71,7 +71,6 @@ def replay(params_file: str | os.PathLike, log_files: Sequence[str | os.PathLike
         "mean_mae": float(np.mean(maes)),
     }
     folder = prepare_output_dir(out, force=force)
-    write_json(folder / "replay.json", result)
     if figures:
         from .figures import replay_figure
 
@@ -79,6 +78,8 @@ def replay(params_file: str | os.PathLike, log_files: Sequence[str | os.PathLike
             replay_figure(log, q, folder / f"{stem}.png",
                           title=f"{log.name}: kp {log.kp:g}, {log.trajectory}; {params.model} on {integrator}, "
                                 f"MAE {1e3 * m:.1f} mrad")
+    # last: a replay.json on disk means every output of this replay is (an interrupted one leaves none)
+    write_json(folder / "replay.json", result)
     return result
 
 
