@@ -39,6 +39,13 @@ def is_program(argv0: str | None = None, orig_argv: list[str] | None = None) -> 
     return False
 
 
+class Terminated(KeyboardInterrupt):
+    """SIGTERM, handled like Ctrl-C (`mjilc.learning.driver.Terminated` is this class). It lives here, in a module
+    that imports nothing heavy, so that a SIGTERM handler can raise it while the program is still importing
+    numpy, scipy or MuJoCo: a handler that imported the learning driver there ran in the middle of scipy's own
+    import and ended in an ImportError traceback ("partially initialized module 'scipy.signal'")."""
+
+
 def during_startup(signum: int, frame: object) -> None:
     """The start-up handler: one line, exit 130 (module docstring)."""
     name = "SIGTERM" if signum == signal.SIGTERM else "SIGINT"
@@ -61,4 +68,4 @@ def install() -> bool:
 
 install()
 
-__all__ = ["during_startup", "install", "is_program"]
+__all__ = ["Terminated", "during_startup", "install", "is_program"]

@@ -15,10 +15,19 @@ __all__ = ["interrupted_line"]
 
 
 def interrupted_line(exc: BaseException, argv: Sequence[str]) -> str:
-    """"mjilc: COMMAND interrupted by SIGTERM|SIGINT; ..." for the KeyboardInterrupt (or `Terminated`) `exc`."""
-    from ..learning.driver import Terminated
+    """"mjilc: COMMAND interrupted by SIGTERM|SIGINT; ..." for the KeyboardInterrupt (or `Terminated`) `exc`.
 
-    name = "SIGTERM" if isinstance(exc, Terminated) else "SIGINT"
+    Imports nothing: the signal may have come in the middle of the command's import of scipy, and importing the
+    learning driver now would import scipy again from its half-made modules (a NameError or ImportError
+    traceback instead of this line). `Terminated` is `mjilc.startup`'s (light) class, or the learning driver's
+    when that module is loaded (it is then imported already, so looking it up costs nothing)."""
+    import sys
+
+    from ..startup import Terminated
+
+    driver = sys.modules.get("mjilc.learning.driver")
+    kinds = (Terminated, getattr(driver, "Terminated", Terminated))
+    name = "SIGTERM" if isinstance(exc, kinds) else "SIGINT"
     command = next((a for a in argv if not a.startswith("-")), "")
     what = f"mjilc {command}" if command else "mjilc"
     return f"mjilc: interrupted: {what} ended by {name} before it finished; its outputs are not complete"
