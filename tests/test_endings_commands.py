@@ -1,8 +1,13 @@
 """Every command, SIGINT and SIGTERM mid-run: exit 130, one line that says so, and for run, paper and sweep a
 summary.json / sweep.json with status "interrupted" (docs/faults.md, "Endings of every command").
 
-"Mid-run" is measured, not slept for: the process has used the CPU time of `import mjilc.cli` (measured here
-once, in a child of this test) plus 1 s, so it is past its start-up and inside the command's own work."""
+"Mid-run" is a condition, not a sleep: for run and paper a trial is done (error_norms.csv is there), for sweep its
+tasks have started (sweep.json is there); for the others the process has used the CPU time of importing what
+the commands import (numpy, scipy, MuJoCo, matplotlib and mjilc's modules; measured here once, in a child of this
+test) plus 0.5 s, so it is past its imports and inside the command's own work. (The CPU time of `import
+mjilc.cli` alone plus 1 s, used before, could fall inside the command's own imports on a loaded machine: a run
+then ended before it had an output folder.) A signal during those imports is tested by
+`tests/test_endings_imports.py` and scripts/probe_faults.py."""
 
 import json
 import os
@@ -23,11 +28,16 @@ pytestmark = pytest.mark.skipif(not Path("/proc/self/stat").exists(), reason="re
 _IMPORT_CPU: list[float] = []
 
 
+HEAVY = ("import mjilc.cli as c; c.build_parser(); import mjilc.learning.driver, mjilc.experiments.runner, "
+         "mjilc.experiments.crosscheck, mjilc.experiments.bench, mjilc.servo.replay, mjilc.servo.identify, "
+         "matplotlib.pyplot, mujoco, scipy.optimize")
+
+
 def _import_cpu() -> float:
-    """CPU seconds of `python -c "import mjilc.cli"` (user + system), measured once."""
+    """CPU seconds (user + system) of a child importing what the commands import, measured once."""
     if not _IMPORT_CPU:
         before = resource.getrusage(resource.RUSAGE_CHILDREN)
-        subprocess.run([sys.executable, "-c", "import mjilc.cli"], check=True, cwd=ROOT, timeout=300)
+        subprocess.run([sys.executable, "-c", HEAVY], check=True, cwd=ROOT, timeout=300)
         after = resource.getrusage(resource.RUSAGE_CHILDREN)
         _IMPORT_CPU.append((after.ru_utime - before.ru_utime) + (after.ru_stime - before.ru_stime))
     return _IMPORT_CPU[0]
@@ -74,10 +84,15 @@ def _command(name: str, tmp: Path) -> tuple[list[str], Path | None]:
 @pytest.mark.parametrize("name", ["run", "paper", "sweep", "crosscheck", "bench", "replay", "identify"])
 def test_a_signal_mid_run_ends_every_command_with_130_and_a_summary_that_says_so(tmp_path, name, sig):
     args, summary = _command(name, tmp_path)
-    busy = _import_cpu() + 1.0
+    mark = {"run": "error_norms.csv", "paper": "error_norms.csv", "sweep": "sweep.json"}.get(name)
+    if mark is None:
+        busy = _import_cpu() + 0.5
+        started = lambda: _cpu(proc.pid) >= busy  # noqa: E731
+    else:
+        started = (tmp_path / "out" / mark).exists
     with spawned([sys.executable, "-m", "mjilc.cli", *args], cwd=tmp_path, stdout=subprocess.DEVNULL,
                  stderr=subprocess.PIPE, text=True) as proc:
-        wait_until(lambda: _cpu(proc.pid) >= busy, f"{name} to be past its start-up", proc=proc)
+        wait_until(started, f"{name} to be past its imports", proc=proc)
         proc.send_signal(sig)
         err = proc.stderr.read()
         proc.wait()
