@@ -22,6 +22,7 @@ from collections.abc import Callable, Sequence
 from pathlib import Path
 
 from .errors import ConfigError
+from .startup import Terminated  # raised by the SIGTERM handler, which must import nothing
 
 
 class _Parser(argparse.ArgumentParser):
@@ -443,17 +444,29 @@ def _interrupt_once(signum, frame) -> None:
     any later one is ignored, so it cannot kill the process while it writes its summary or exits, which would turn
     the truthful exit 130 into death by the signal (-2). A second signal while the summary is written is still
     noted by `mjilc.learning.driver.held_signals`."""
-    signal.signal(signal.SIGINT, signal.SIG_IGN)
+    _ignore_both()
     raise KeyboardInterrupt
 
 
 def _terminate(signum, frame) -> None:
     """The program's SIGTERM handler outside the runs' own (`mjilc.learning.driver.interrupts`): SIGTERM ends any command
-    as Ctrl-C does (exit 130, one line; a run's summary says "interrupted"), never by the signal (-15)."""
-    from .errors import Terminated
-
-    signal.signal(signal.SIGTERM, signal.SIG_IGN)  # once: a second one cannot kill the ending
+    as Ctrl-C does (exit 130, one line; a run's summary says "interrupted"), never by the signal (-15). It imports
+    nothing (`Terminated` lives in `mjilc.startup`): it may run in the middle of scipy's import."""
+    _ignore_both()  # once: a second one cannot kill the ending
     raise Terminated()
+
+
+def _ignore_both() -> None:
+    """The first of SIGINT and SIGTERM ends the command; from then on both are ignored (a SIGTERM right after a
+    Ctrl-C raised in the middle of its ending, a traceback), except where the ending holds them on purpose
+    (`mjilc.learning.driver.held_signals` notes them while a summary is written)."""
+    signal.signal(signal.SIGINT, signal.SIG_IGN)
+    signal.signal(signal.SIGTERM, signal.SIG_IGN)
+
+
+# Python's words when a signal was caught while its Python handler was set and the handler is SIG_IGN by the
+# time it would run (SIGINT and SIGTERM sent together: the first one's handler ignores both)
+_RACES = frozenset(f"Signal {int(s)} ignored due to race condition" for s in (signal.SIGINT, signal.SIGTERM))
 
 
 def _redeliver(unraisable) -> None:
@@ -461,9 +474,9 @@ def _redeliver(unraisable) -> None:
     callback (e.g. matplotlib's, during garbage collection) is printed as "Exception ignored in ..." and
     swallowed, and the command would go on and exit 0. Here the signal is delivered again instead: its handler is
     put back and the signal raised, so the exception comes in the interrupted code (docs/faults.md, "Endings")."""
-    from .errors import Terminated
-
     exc = unraisable.exc_value
+    if isinstance(exc, OSError) and str(exc) in _RACES:
+        return  # a second signal that came with the first: its handler is SIG_IGN by now (once), as it should be
     if isinstance(exc, Terminated):
         sig, handler = signal.SIGTERM, _terminate
     elif isinstance(exc, KeyboardInterrupt):
@@ -489,10 +502,33 @@ def main(argv: Sequence[str] | None = None) -> int:
     if program:
         sys.unraisablehook = _redeliver  # a signal's exception swallowed by a finalizer is delivered again
     status = _main(argv)
-    if program and status == 130:  # interrupted: the run has ended truthfully; a late signal must not undo it
-        signal.signal(signal.SIGINT, signal.SIG_IGN)
-        signal.signal(signal.SIGTERM, signal.SIG_IGN)
+    if program:  # the command has ended truthfully (its summary written); a late signal must not undo its status
+        # SIG_IGN, not a handler: at exit CPython puts every Python-level handler back to SIG_DFL, and a SIGINT
+        # then (a completed run's last instant) ended the process by the signal, -2, after summary.json said
+        # "completed"; an ignored signal stays ignored through the interpreter's finalization
+        while True:
+            try:
+                signal.signal(signal.SIGINT, signal.SIG_IGN)
+                signal.signal(signal.SIGTERM, signal.SIG_IGN)
+                break
+            except KeyboardInterrupt:  # a signal in this very instant (Terminated is one too): the status stands
+                continue
+        if status == 130:
+            _interrupt_was_handled()
     return status
+
+
+def _interrupt_was_handled() -> None:
+    """CPython marks a KeyboardInterrupt raised inside code that a C extension ran with `PyRun_String` (some do
+    while they import) as unhandled, even when mjilc caught it, and then ends the process by SIGINT (exit -2)
+    instead of the 130 returned (seen for `crosscheck` interrupted while importing). The interrupt was handled:
+    the mark is cleared (a private CPython variable, so any failure to reach it changes nothing)."""
+    try:
+        import ctypes
+
+        ctypes.c_int.in_dll(ctypes.pythonapi, "_Py_UnhandledKeyboardInterrupt").value = 0
+    except (ImportError, ValueError, AttributeError, OSError):
+        pass
 
 
 def _main(argv: Sequence[str] | None) -> int:
@@ -514,6 +550,27 @@ def _main(argv: Sequence[str] | None) -> int:
 
         print(interrupted_line(exc, argv), file=sys.stderr)
         return 130
+    except ImportError as exc:
+        signal_exc = _interrupt_behind(exc)
+        if signal_exc is None:
+            raise
+        from .io.endings import interrupted_line
+
+        print(interrupted_line(signal_exc, argv), file=sys.stderr)
+        return 130
+
+
+def _interrupt_behind(exc: BaseException) -> KeyboardInterrupt | None:
+    """The KeyboardInterrupt (or `Terminated`) an ImportError was raised from, if any: a C extension whose
+    initialisation runs Python code (pybind11's, MuJoCo's `mujoco._specs`) turns a signal's exception raised
+    there into "ImportError: initialization failed" chained to it; that is the signal's ending, not an error."""
+    seen: set[int] = set()
+    while exc is not None and id(exc) not in seen:
+        if isinstance(exc, KeyboardInterrupt):
+            return exc
+        seen.add(id(exc))
+        exc = exc.__cause__ or exc.__context__
+    return None
 
 
 if __name__ == "__main__":

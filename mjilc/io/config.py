@@ -109,6 +109,11 @@ class Experiment:
         for name in ("iterations", "seed"):
             if name in changes:
                 config["experiment"][name] = check_value(f"experiment.{name}", SCHEMA["experiment"][name], changes[name])
+        if "iterations" in changes:  # the bounds `build` holds the file's count to (--iterations 1e9 ran, unbounded)
+            from ..model import limits
+
+            limits.check_trials(changes["iterations"], "experiment.iterations (--iterations)")
+            check_resources(self.reference.N, changes["iterations"], self.approaches, n_joints=self.reference.n_joints)
         if "plant_kind" in changes:
             config["plant"]["kind"] = check_value("plant.kind", SCHEMA["plant"]["kind"], changes["plant_kind"])
         if "outputs" in changes:

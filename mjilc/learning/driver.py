@@ -29,10 +29,10 @@ from typing import Any, Literal
 import numpy as np
 
 from .approach import Approach, LearningContext
-from .. import errors as _errors
 from ..errors import ConfigError, PluginError, SimulationError, finite, require
 from ..plugin import contain_friction, contain_plant  # docs/faults.md: user code behind one guard
 from ..sanity import check_trial  # docs/faults.md
+from ..startup import Terminated  # SIGTERM, handled like Ctrl-C; defined where a signal handler reaches it cheaply
 from ..control.loop import PAPER_NOISE_VARIANCE, Episode, run_episode
 from ..model.sensors import check_sensor
 from ..control.feedback import ControllerParams
@@ -49,9 +49,6 @@ def _int(name: str, value: Any, low: int) -> int:
     require(isinstance(value, (int, np.integer)) and not isinstance(value, bool) and value >= low,
             f"{name} must be an integer >= {low}, got {value!r}")
     return int(value)
-
-
-Terminated = _errors.Terminated  # SIGTERM, handled like Ctrl-C (defined in mjilc.errors, importable at any time)
 
 
 @contextmanager

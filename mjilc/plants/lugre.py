@@ -22,9 +22,10 @@ against 5-9 s, measured). tests/test_lugre.py holds both against an independent 
 from __future__ import annotations
 
 import math
+import warnings
 
 import numpy as np
-from scipy.integrate import odeint, solve_ivp
+from scipy.integrate import ODEintWarning, odeint, solve_ivp
 
 from ..errors import ConfigError, finite, require
 from ..model.joint import JointParams
@@ -157,8 +158,10 @@ class LuGreJoint:
         if s[1] == 0.0 and s[2] == 0.0 and u == 0.0:  # at rest, unloaded, unforced: an equilibrium
             return float(s[0]), 0.0
         if self.method == "LSODA":  # ODEPACK's LSODA in one Fortran call (solve_ivp's LSODA steps from Python)
-            y, info = odeint(self._f, s, (0.0, duration), args=(u,), Dfun=self._jac, rtol=self.rtol,
-                             atol=self.atol, tfirst=True, full_output=True, mxstep=100_000)
+            with warnings.catch_warnings():  # a failure is the one message below (the run ends "failed");
+                warnings.simplefilter("ignore", ODEintWarning)  # ODEPACK's warning was two more lines on stderr
+                y, info = odeint(self._f, s, (0.0, duration), args=(u,), Dfun=self._jac, rtol=self.rtol,
+                                 atol=self.atol, tfirst=True, full_output=True, mxstep=100_000)
             if info["message"] != "Integration successful.":
                 raise FloatingPointError(f"the LuGre integration failed: {info['message']} (u = {u!r} N m)")
             self._s = np.array(y[-1], dtype=float)
