@@ -59,6 +59,20 @@ def test_absolute_zero_itself_and_a_hot_joint_are_accepted_but_not_a_star():
                                                      plant__drift__theta_amb=5e6))
 
 
+@pytest.mark.parametrize("key", ["alpha_c", "alpha_v"])
+def test_a_thermal_coefficient_above_its_bound_is_refused_and_the_bound_itself_runs(key):
+    # 1e25 1/K once ran (the friction gone after trial 0); 1 1/K is the bound (model/limits.py, BOUNDS)
+    msg = _refused(_with(JOINT, plant__drift__kind="thermal", **{f"plant__drift__{key}": 1e25}))
+    assert f"plant.drift.{key}" in msg and "1/K" in msg
+    config.build(_with(JOINT, plant__drift__kind="thermal", **{f"plant__drift__{key}": 1.0}))
+
+
+@pytest.mark.parametrize("key", ["fc_end", "fv_end"])
+def test_a_negative_ramp_end_is_refused_naming_the_key_written(key):
+    msg = _refused(_with(JOINT, plant__drift__kind="schedule", **{f"plant__drift__{key}": -0.1}))
+    assert f"plant.drift.{key} = -0.1" in msg and "[" not in msg.split("=")[0]
+
+
 @pytest.mark.parametrize("keys, named", [
     ({"plant__drift__fc": [0.2, 1e12]}, "plant.drift.fc[1]"),
     ({"plant__drift__fc_end": 1e12}, "plant.drift.fc_end"),

@@ -410,6 +410,10 @@ def _drift(d: dict[str, Any], given: Any, plant: dict[str, Any], iterations: int
     from ..model import limits  # a ramp of `trials` levels is a list that long (docs/faults.md, Bounds)
     limits.check_trials(d["trials"] if d["trials"] is not None else iterations,
                         "plant.drift.trials" if d["trials"] is not None else "experiment.iterations")
+    for end in ("fc_end", "fv_end"):  # named as written: the ramp's own check would name its last level
+        if end in uses and d[end] is not None and d[end] < 0:
+            raise ConfigError(f"plant.drift.{end} = {d[end]!r} {'N m' if end == 'fc_end' else 'N m s/rad'} must "
+                              f"be >= 0: a friction level is a magnitude")
     try:
         if kind == "thermal":
             return dr.ThermalDrift(**{k: d[k] for k in uses})

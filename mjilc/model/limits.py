@@ -9,7 +9,8 @@ first ones repeat `mjilc.io.config`'s (`MAX_TORQUE`, `MAX_ANGLE`, `MAX_RUN_BYTES
 
 Checks:
 
-- `check_drift(law)`: a thermal law's ambient at or above 0 K and below `MAX_TEMPERATURE`; a schedule's f_c at
+- `check_drift(law)`: a thermal law's ambient at or above 0 K and below `MAX_TEMPERATURE`, its alpha_c and alpha_v at
+  most `MAX_THERMAL_COEFFICIENT`; a schedule's f_c at
   most `MAX_TORQUE`, its f_v at most `MAX_VISCOUS`;
 - `check_trials(trials, key)`: a count of trials (a drift ramp's length, the iterations) at most `MAX_TRIALS`,
   checked before a list of that length is made;
@@ -32,7 +33,8 @@ import numpy as np
 from ..errors import ConfigError
 
 __all__ = ["ABSOLUTE_ZERO_C", "BOUNDS", "Bound", "MAX_ANGLE", "MAX_LENGTH", "MAX_MASS", "MAX_RUN_BYTES",
-           "MAX_SPEED", "MAX_TEMPERATURE", "MAX_TORQUE", "MAX_TRIALS", "MAX_VISCOUS", "check_drift",
+           "MAX_SPEED", "MAX_TEMPERATURE", "MAX_THERMAL_COEFFICIENT", "MAX_TORQUE", "MAX_TRIALS", "MAX_VISCOUS",
+           "check_drift",
            "check_friction", "check_mjcf_text", "check_model", "check_trials", "check_vector", "episode_bytes"]
 
 
@@ -58,6 +60,7 @@ MAX_SPEED = 1e6  # rad/s
 MAX_LENGTH = 1e3  # m
 MAX_MASS = 1e6  # kg
 MAX_TRIALS = 10**6  # trials
+MAX_THERMAL_COEFFICIENT = 1.0  # 1/K
 MAX_RUN_BYTES = 4 << 30  # B (config.MAX_RUN_BYTES)
 
 BOUNDS: dict[str, Bound] = {
@@ -73,6 +76,9 @@ BOUNDS: dict[str, Bound] = {
     "length": Bound(MAX_LENGTH, "m", "a robot 1 km across: a unit mistake (a 3 m arm written in mm is 3000 and "
                     "is refused); the largest industrial arms reach ~4 m"),
     "mass": Bound(MAX_MASS, "kg", "1000 t: no link weighs that much; above it inertias pass 1e9 kg m^2 at 30 m"),
+    "thermal_coefficient": Bound(MAX_THERMAL_COEFFICIENT, "1/K", "friction falling by a factor e per kelvin of "
+                                 "warming; a lubricant's measured coefficients are ~0.01-0.05 1/K (a value of "
+                                 "1e25 once ran, with the friction gone after the first trial)"),
     "trials": Bound(MAX_TRIALS, "trials", "the memory bound with the shortest useful trial: 50 samples x 13 "
                     "arrays x 8 B = 5.2 kB per trial, so 4 GiB hold ~10^6 trials; a schedule's list of 1e9 levels "
                     "once took 24 GB"),
@@ -106,6 +112,10 @@ def check_drift(law: Any, *, where: str = "plant.drift", given: Any = ()) -> Non
                               f"= 0 K); give the ambient temperature in deg C, e.g. 20.0")
         if theta > MAX_TEMPERATURE:
             raise ConfigError(f"{_above(f'{where}.theta_amb', theta, 'temperature_high')}; give it in deg C")
+        for key in ("alpha_c", "alpha_v"):
+            a = float(getattr(law, key))
+            if a > MAX_THERMAL_COEFFICIENT:
+                raise ConfigError(f"{_above(f'{where}.{key}', a, 'thermal_coefficient')}; check the unit (1/K)")
         return
     for key, bound in (("fc", "torque"), ("fv", "viscous")):
         levels = tuple(getattr(law, key, ()))
