@@ -521,27 +521,37 @@ def lugre_figure(breakaway: Mapping[str, object], hysteresis: Mapping[str, objec
     return _save(fig, path)
 
 
-def fig4_joints(per_joint: Mapping[str, np.ndarray], path: str | os.PathLike, *, title: str | None = None) -> Path:
-    """Fig. 4 per joint of an arm: ||r_j - x_j||_2 [rad] against iteration k, one panel per joint (a grid of
-    3 columns), one line per approach; `per_joint[name]` has shape (iterations, n)."""
-    require(len(per_joint) > 0, "fig4_joints needs at least one approach")
-    arrays = {str(k): np.asarray(v, dtype=float) for k, v in per_joint.items()}
-    n = next(iter(arrays.values())).shape[1]
+def _joint_grid(n: int, panel_width: float, panel_height: float):
+    """A figure of one panel per joint, 3 columns at most, and its axes flattened (the spare ones included)."""
     cols = min(3, n)
     rows = -(-n // cols)
-    fig = _figure(4.0 * cols, 3.0 * rows + 0.4)
-    axes = np.atleast_1d(fig.subplots(rows, cols, squeeze=False)).ravel()
-    for j in range(n):
-        _norm_panel(axes[j], {name: a[:, j] for name, a in arrays.items()}, 0, None)
-        axes[j].set(title=f"joint {j + 1}", xlabel="iteration k", ylabel=r"$\|r_j - x_j\|_2$ [rad]")
-        axes[j].xaxis.set_major_locator(MaxNLocator(integer=True))
-        axes[j].grid(True, alpha=0.3)
+    fig = _figure(panel_width * cols, panel_height * rows + 0.4)
+    return fig, np.atleast_1d(fig.subplots(rows, cols, squeeze=False)).ravel()
+
+
+def _save_joint_grid(fig, axes, n: int, title: str | None, path: str | os.PathLike) -> Path:
+    """A per-joint grid finished: the spare panels hidden, the first panel's legend outside the data, the title."""
     for ax in axes[n:]:
         ax.set_visible(False)
     fig.legend(handles=axes[0].get_legend_handles_labels()[0], loc="outside right upper", fontsize="small")
     if title:
         fig.suptitle(title)
     return _save(fig, path)
+
+
+def fig4_joints(per_joint: Mapping[str, np.ndarray], path: str | os.PathLike, *, title: str | None = None) -> Path:
+    """Fig. 4 per joint of an arm: ||r_j - x_j||_2 [rad] against iteration k, one panel per joint (a grid of
+    3 columns), one line per approach; `per_joint[name]` has shape (iterations, n)."""
+    require(len(per_joint) > 0, "fig4_joints needs at least one approach")
+    arrays = {str(k): np.asarray(v, dtype=float) for k, v in per_joint.items()}
+    n = next(iter(arrays.values())).shape[1]
+    fig, axes = _joint_grid(n, 4.0, 3.0)
+    for j in range(n):
+        _norm_panel(axes[j], {name: a[:, j] for name, a in arrays.items()}, 0, None)
+        axes[j].set(title=f"joint {j + 1}", xlabel="iteration k", ylabel=r"$\|r_j - x_j\|_2$ [rad]")
+        axes[j].xaxis.set_major_locator(MaxNLocator(integer=True))
+        axes[j].grid(True, alpha=0.3)
+    return _save_joint_grid(fig, axes, n, title, path)
 
 
 def tool_path_norms_figure(norms: Mapping[str, Mapping[str, np.ndarray]], path: str | os.PathLike, *,
@@ -572,19 +582,11 @@ def friction_joints(curves: Sequence[Mapping[str, Callable[[np.ndarray], np.ndar
     `curves[j]` (approach -> callable) and `true_friction[j]` dashed, on [-v_max[j], v_max[j]]."""
     n = len(true_friction)
     require(n >= 1 and len(curves) == n and len(v_max) == n, "friction_joints needs one entry per joint")
-    cols = min(3, n)
-    rows = -(-n // cols)
-    fig = _figure(4.2 * cols, 3.2 * rows + 0.4)
-    axes = np.atleast_1d(fig.subplots(rows, cols, squeeze=False)).ravel()
+    fig, axes = _joint_grid(n, 4.2, 3.2)
     for j in range(n):
         _friction_panel(axes[j], curves[j], true_friction[j], float(v_max[j]))
         axes[j].set_title(f"joint {j + 1}")
-    for ax in axes[n:]:
-        ax.set_visible(False)
-    fig.legend(handles=axes[0].get_legend_handles_labels()[0], loc="outside right upper", fontsize="small")
-    if title:
-        fig.suptitle(title)
-    return _save(fig, path)
+    return _save_joint_grid(fig, axes, n, title, path)
 
 
 # --- the figures of a run, chosen by the number of joints -----------------------------------------------
