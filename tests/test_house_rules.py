@@ -37,24 +37,20 @@ BRANCHES = {
                                                   "every sample (NumPy's clip costs ~10x as much)"),
     # the choice of the plant class, of a table, of figures
     ("plants/choice.py", "plant_for"): (1, "the one place that chooses the plant class"),
-    ("io/plots.py", "figure_names"): (1, "the choice of figures"),
+    ("io/run_outputs.py", "run_outputs"): (1, "the choice of figures and outputs: the paper's figures and (N,) "
+                                               "files for one joint, the per-joint ones for n (every writer, "
+                                               "plant_friction_of and Experiment.arm follow what it names)"),
     # not yet reduced (docs/architecture.md, "Branches on the number of joints")
     ("analysis/lifted.py", "axis_learner_size"): (1, "a single-axis learner refuses n_joints != 1 (an arm: per axis)"),
     ("control/feedforward.py", "resolve"): (1, "eq. 32's inertia feed-forward is the one-joint default"),
     ("experiments/crosscheck.py", "_suite"): (1, "the choice of a table: the joint's cross-check or a named arm's"),
-    ("experiments/runner.py", "plant_friction_of"): (1, "the plant's friction: one law, or one per joint"),
-    ("experiments/runner.py", "per_joint_outputs"): (1, "the one choice of the per-joint outputs (CSVs, summary "
-                                                        "entries, the recording of the bodies): an arm's"),
     ("experiments/runner.py", "check_convergence"): (1, "the convergence check of the lifted joint or of the arm"),
-    ("io/config.py", "Experiment.arm"): (1, "the arm's view of the experiment"),
-    ("io/config.py", "_robot_keys"): (1, "the one choice of the keys a robot reads (a table's or the [plant] "
-                                         "joint's): refused keys, the keys named by a magnitude error"),
     ("learning/approach.py", "_lifted_learner.factory"): (1, "the one place that chooses the learner's structure: "
                                                              "an arm learns per axis"),
     ("model/robot.py", "Robot.joint_params"): (1, "the one-link robot's JointParams view"),
 }
 GOAL = 8  # the scalar stepper, squeezing at the edge, the choice of figures (and of the plant class)
-CEILING = 15  # the total today; lowered with every reduction, never raised
+CEILING = 11  # the total today; lowered with every reduction, never raised
 
 
 def _is_n(e: ast.expr) -> bool:
@@ -88,8 +84,9 @@ def _is_arm_or_robot(e: ast.expr) -> bool:
 
 #: predicates that say "one joint" (or "an arm") under another name, where a branch tests them: `x.one_link`,
 #: `is_single(x)`, `single_joint` (`single_joint(J)` as a value builds a robot), and the code's own:
-#: `per_joint_outputs(exp)` (the runner's choice of outputs) and `_per_axis(ctx)` (an arm's learners per axis)
-PREDICATES = ("one_link", "is_single", "single_joint", "is_one_joint", "single", "per_joint_outputs", "_per_axis")
+#: `per_joint_outputs(exp)` and `run_outputs(n)` (the one choice of outputs, when a test decides on it) and `_per_axis(ctx)` (an arm's learners per axis)
+PREDICATES = ("one_link", "is_single", "single_joint", "is_one_joint", "single", "per_joint_outputs", "run_outputs",
+              "_per_axis")
 
 # (op, constant) pairs that single out one joint: n == 1, n != 1, n > 1 on any count of joints, and n_joints < 2,
 # n_joints >= 2 on the named ones (a bare `n` >= 2 is also the samples' count)

@@ -25,6 +25,7 @@ from ..io.outputs import output_path, prepare_output_dir, reconcile_outputs, wri
 from ..plants import Plant, plant_for
 from ..plants.mujoco import ROBOT_ASSETS
 from ..io.progress import Progress
+from ..io.run_outputs import PER_JOINT_OUTPUTS, PER_JOINT_STEMS, run_outputs  # noqa: F401 (PER_JOINT_OUTPUTS re-exported)
 
 PlantKind = Literal["mujoco", "analytic"]
 PLANTS: tuple[PlantKind, ...] = ("mujoco", "analytic")
@@ -61,8 +62,11 @@ def write_drift_csv(path: Path, log: dict[str, list[dict]]) -> None:
 
 
 def plant_friction_of(exp: Experiment):
-    """The plant's friction: the robot's law per joint (`Robot.friction`), the one law itself for one joint."""
-    return exp.robot.drives[0].friction if exp.n_joints == 1 else exp.robot.friction  # (N,) edge: one law
+    """The plant's friction as a run's outputs show it (the summary's "plant_friction", the true curve of the
+    friction figures and the recording, the drifting law): the robot's law per joint (`Robot.friction`) when
+    "plant_friction" is one of the per-joint outputs (`mjilc.io.run_outputs.run_outputs`), else the one law."""
+    per_joint = "plant_friction" in per_joint_outputs(exp)
+    return exp.robot.friction if per_joint else exp.robot.drives[0].friction
 
 
 def true_friction(exp: Experiment):
@@ -95,18 +99,12 @@ def per_joint_csv_name(plant: str, primary: str, stem: str = "error_norms_per_jo
     return f"{stem}.csv" if plant == primary else f"{stem}_{plant}.csv"
 
 
-PER_JOINT_STEMS = ("error_norms_per_joint", "tool_path_error")  # a run's per-joint CSVs (n joints)
-#: a run's per-joint outputs: its `PER_JOINT_STEMS` CSVs (and each approach's "<stem>_last" summary entry), the
-#: summary's "arm" table, and the recording of the robot's "bodies" (`mjilc.io.record.write_arm_recording`)
-PER_JOINT_OUTPUTS = (*PER_JOINT_STEMS, "arm", "bodies")
-
-
 def per_joint_outputs(exp: Experiment) -> tuple[str, ...]:
-    """The per-joint outputs a run writes (`PER_JOINT_OUTPUTS`), the one choice of them: all for more than one
-    joint, none for one, whose files keep their documented (N,) form (error_norms.csv, the summary without
-    per-joint entries, the recording of the joint and its friction; the edge squeezes, docs/architecture.md).
-    The writers write what this names."""
-    return PER_JOINT_OUTPUTS if exp.n_joints > 1 else ()
+    """The per-joint outputs a run of `exp` writes (`PER_JOINT_OUTPUTS`), as the one choice of a run's outputs
+    names them (`mjilc.io.run_outputs.run_outputs`): all for more than one joint, none for one, whose files keep
+    their documented (N,) form (error_norms.csv, the summary without per-joint entries, the recording of the
+    joint and its friction; docs/architecture.md). The writers write what this names."""
+    return run_outputs(exp.n_joints).per_joint
 
 
 def _last_entries(exp: Experiment, res: LearningResult, stem: str) -> dict[str, Any]:

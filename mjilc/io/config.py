@@ -20,6 +20,7 @@ from ..learning import friction_model as fr
 from ..control import reference as refs
 from ..errors import ConfigError
 from .outputs import check_name
+from .run_outputs import run_outputs
 from ..learning.approach import KINDS, PRESETS, Approach, ILCSpec, LearningContext, imported_spec, is_import_path
 from ..model.sensors import PAPER_NOISE_VARIANCE, Encoder, GaussianNoise, Sensor
 from ..control.feedback import ControllerDesign, ControllerParams
@@ -95,8 +96,9 @@ class Experiment:
     @property
     def arm(self) -> "ArmSetup | None":
         """Former field, kept for old callers (read-only): an arm's `ArmSetup` (its table, the learners'
-        nominal model, the start pose, the design-rule PID); None for the single joint."""
-        if self.robot.n_joints == 1:
+        nominal model, the start pose, the design-rule PID), the summary's "arm" table, written when "arm" is
+        one of the run's per-joint outputs (`mjilc.io.run_outputs.run_outputs`); None for the single joint."""
+        if "arm" not in run_outputs(self.robot.n_joints).per_joint:
             return None
         return ArmSetup(self.robot.name, self.robot, self.model, self.start, self.controller,
                         self.config["controller"]["gravity_in_feedforward"])
@@ -243,18 +245,20 @@ _ONE_LINK_ANGLE_KEYS = {"paper": "reference.amplitude", "point_to_point": "refer
 _TABLE_ANGLE_KEYS = "reference.amplitudes / start_pose"  # a table robot's, whatever the kind
 
 
-def _robot_keys(robot) -> tuple[tuple, Callable[[str], str]]:
-    """The one choice of the keys a robot reads: (the keys it refuses, as `_check_robot_keys` takes them; the
-    reference keys that set its angles, for a reference kind): a table robot (plant.robot, n > 1 joints)
-    refuses the [plant] joint's keys, the one-link robot the tables' keys."""
-    if robot.n_joints > 1:
+def _robot_keys(table: str) -> tuple[tuple, Callable[[str], str]]:
+    """The keys a robot reads, by where it is described: (the keys it refuses, as `_check_robot_keys` takes
+    them; the reference keys that set its angles, for a reference kind). A robot of a table (`table`, the
+    file's plant.robot) refuses the keys of the [plant] joint; the joint [plant] describes (`table` empty, a
+    one-link robot) refuses the tables' keys."""
+    if table:
         return _ONE_LINK_KEYS, lambda kind: _TABLE_ANGLE_KEYS
     return _TABLE_KEYS, _ONE_LINK_ANGLE_KEYS.__getitem__
 
 
 def _check_robot_keys(robot, raw: dict, cfg: dict) -> None:
-    """Every key the file gives must be one `robot` carries: ConfigError naming the first foreign one."""
-    for what, given, fix in _robot_keys(robot)[0]:
+    """Every key the file gives must be one `robot` (described by the file's plant.robot, or by [plant])
+    carries: ConfigError naming the first foreign one."""
+    for what, given, fix in _robot_keys(cfg["plant"]["robot"])[0]:
         if given(raw, cfg):
             raise ConfigError(f"{what} {fix.format(robot=robot.name, n=robot.n_joints)}")
 
@@ -459,7 +463,7 @@ def _check_magnitudes(reference, controller: ControllerParams, robot, kind: str,
         if plant[key] > MAX_TORQUE:
             raise ConfigError(f"plant.{key} = {plant[key]!r} N m is above the bound of {MAX_TORQUE:g} N m on torques "
                               "(MuJoCo treats values past 1e10 as an instability and resets the simulation)")
-    keys = _robot_keys(robot)[1](kind)
+    keys = _robot_keys(plant["robot"])[1](kind)
     r = np.asarray(reference.r, dtype=float)
     peak = float(np.max(np.abs(r)))
     if peak > MAX_ANGLE:

@@ -23,6 +23,7 @@ from matplotlib.ticker import MaxNLocator
 
 from ..errors import ConfigError, require
 from .outputs import atomic_write
+from .run_outputs import run_outputs
 
 if TYPE_CHECKING:
     from ..learning.driver import LearningResult
@@ -589,24 +590,22 @@ def friction_joints(curves: Sequence[Mapping[str, Callable[[np.ndarray], np.ndar
     return _save_joint_grid(fig, axes, n, title, path)
 
 
-# --- the figures of a run, chosen by the number of joints -----------------------------------------------
+# --- the figures of a run, as the one choice of its outputs names them (mjilc.io.run_outputs) ------------
 
-ARM_FIGURES = ("fig4.png", "joint_errors.png", "tool_path.png")
+ARM_FIGURES = run_outputs(2).figures[:3]  # former name: the first three figures of a robot of several joints
 
 
 PER_ITERATION = ("fig4.png", "fig4_joints.png", "tool_path_norms.png")  # a curve over k: nothing to show for k = 0 alone
 
 
 def figure_names(n_joints: int, learns_friction: bool, iterations: int | None = None) -> list[str]:
-    """The figures `experiment_figures` writes, in order: for one joint the paper's Fig. 3, 4 and 5 (and
-    friction.png when an approach learns friction); for n joints Fig. 4, the per-joint errors, the tool path, Fig. 4
-    per joint and the tool path error per iteration (and friction_joints.png). With `iterations` = 1 (every
-    approach ran one trial) the figures over iterations (`PER_ITERATION`) are left out: they would be single dots."""
-    if n_joints == 1:
-        names = ["fig3.png", "fig4.png", "fig5.png"] + (["friction.png"] if learns_friction else [])
-    else:
-        names = [*ARM_FIGURES, "fig4_joints.png", "tool_path_norms.png"] + (["friction_joints.png"] if learns_friction
-                                                                           else [])
+    """The figures `experiment_figures` writes, in order, as the one choice of a run's outputs names them
+    (`mjilc.io.run_outputs.run_outputs`): for one joint the paper's Fig. 3, 4 and 5 (and friction.png when an
+    approach learns friction); for n joints Fig. 4, the per-joint errors, the tool path, Fig. 4 per joint and
+    the tool path error per iteration (and friction_joints.png). With `iterations` = 1 (every approach ran one
+    trial) the figures over iterations (`PER_ITERATION`) are left out: they would be single dots."""
+    chosen = run_outputs(n_joints)
+    names = [*chosen.figures, *([chosen.friction_figure] if learns_friction else [])]
     return [n for n in names if n not in PER_ITERATION] if iterations == 1 else names
 
 
