@@ -150,8 +150,13 @@ def _run(exp, args, plants=None, rrd_name=None) -> int:
         exp = exp.with_overrides(outputs={**exp.outputs, "rerun": False})
     check_output_dir(args.out, force=args.force)  # before the convergence guard: a bad --out is found first
     guard = _guard_convergence(exp, args.allow_divergent)
-    summary = run_experiment(exp, args.out, force=args.force, plants=plants, quiet=args.quiet, rrd_name=rrd_name,
-                             guard=guard, threads=getattr(args, "threads", None))
+    try:
+        summary = run_experiment(exp, args.out, force=args.force, plants=plants, quiet=args.quiet,
+                                 rrd_name=rrd_name, guard=guard, threads=getattr(args, "threads", None))
+    except KeyboardInterrupt as exc:  # a signal held while summary.json was written: the exit follows the summary
+        summary = getattr(exc, "summary", None)  # (a completed run stays completed: exit 0, as the file says)
+        if summary is None:
+            raise
     if summary["status"] == "interrupted":
         print(f"mjilc: {summary['message']}; the completed iterations are in {args.out}", file=sys.stderr)
         return 130

@@ -141,3 +141,31 @@ def test_a_signal_as_a_completed_run_exits_does_not_end_it_by_the_signal(tmp_pat
         status = json.loads(summary.read_text())["status"]
         assert (proc.returncode, status) in ((0, "completed"), (130, "interrupted")), (attempt, proc.returncode, err)
         assert "Traceback" not in err, err
+
+
+def test_a_signal_while_the_completed_summary_is_written_leaves_a_completed_run(tmp_path, monkeypatch, capsys):
+    # the race of the test above made certain: SIGINT arrives while summary.json is being written (after the run's
+    # status was decided "completed"). The held signal is raised after the write, carrying the written summary;
+    # `mjilc run` then exits as the summary says (0, "completed"), not 130 with "outputs are not complete"
+    import mjilc.experiments.runner as runner
+    from mjilc.cli import main
+
+    real = runner.write_json
+
+    def write_then_signal(path, data):
+        real(path, data)
+        if Path(path).name == "summary.json":
+            os.kill(os.getpid(), signal.SIGINT)  # held by `held_signals` until the block ends
+
+    monkeypatch.setattr(runner, "write_json", write_then_signal)
+    (tmp_path / "s.toml").write_text(SHORT)
+    out = tmp_path / "out"
+    from mjilc.io.config import load
+
+    with pytest.raises(KeyboardInterrupt) as caught:  # a library caller (a sweep) still gets the interrupt
+        runner.run_experiment(load(tmp_path / "s.toml"), out, quiet=True)
+    assert caught.value.summary["status"] == "completed"
+    assert json.loads((out / "summary.json").read_text())["status"] == "completed"
+    status = main(["run", str(tmp_path / "s.toml"), "--out", str(out), "--quiet", "--force"])
+    assert status == 0, capsys.readouterr().err
+    assert json.loads((out / "summary.json").read_text())["status"] == "completed"

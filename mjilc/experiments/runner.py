@@ -414,20 +414,25 @@ def run_experiment(exp: Experiment, out: str | Path, *, force: bool = False, pla
         message = f"writing {where}: {exc.strerror or exc}; missing: {', '.join(missing) or 'none'}"
     finally:
         progress.close()
-    with held_signals() as held:  # a second signal cannot stop the summary from being written
-        late = held.pending()
-        if late and status == "completed":
-            status, message = "interrupted", f"{late} after every output was written"
-        summary = _summary(exp, plants, results, status, message, done, guard, wall, start, written, missing)
-        reconcile_outputs(folder, summary["outputs"])  # docs/faults.md: the disk's truth, stale files listed
-        if exp.drift is not None:  # each approach's true friction and temperature per trial
-            summary["plant_drift"] = {"law": exp.drift.describe(), "per_trial": drift_logs}
-        if exp.outputs["summary"]:
-            try:
-                write_json(folder / "summary.json", summary)
-            except OSError as exc:
-                summary["status"] = "failed"
-                summary["message"] = f"writing {exc.filename or folder / 'summary.json'}: {exc.strerror or exc}"
+    summary = None
+    try:
+        with held_signals() as held:  # a second signal cannot stop the summary from being written
+            late = held.pending()
+            if late and status == "completed":
+                status, message = "interrupted", f"{late} after every output was written"
+            summary = _summary(exp, plants, results, status, message, done, guard, wall, start, written, missing)
+            reconcile_outputs(folder, summary["outputs"])  # docs/faults.md: the disk's truth, stale files listed
+            if exp.drift is not None:  # each approach's true friction and temperature per trial
+                summary["plant_drift"] = {"law": exp.drift.describe(), "per_trial": drift_logs}
+            if exp.outputs["summary"]:
+                try:
+                    write_json(folder / "summary.json", summary)
+                except OSError as exc:
+                    summary["status"] = "failed"
+                    summary["message"] = f"writing {exc.filename or folder / 'summary.json'}: {exc.strerror or exc}"
+    except KeyboardInterrupt as exc:  # held while the summary was written: it goes on, with the summary written
+        exc.summary = summary  # the run's ending as summary.json says it (the CLI's exit follows it, not the signal)
+        raise
     return summary
 
 
