@@ -45,16 +45,15 @@ BRANCHES = {
     ("experiments/runner.py", "plant_friction_of"): (1, "the plant's friction: one law, or one per joint"),
     ("experiments/runner.py", "per_joint_outputs"): (1, "the one choice of the per-joint outputs (CSVs, summary "
                                                         "entries, the recording of the bodies): an arm's"),
-    ("experiments/runner.py", "check_convergence"): (1, "the convergence check of the lifted joint or of the arm"),
     ("io/config.py", "Experiment.arm"): (1, "the arm's view of the experiment"),
     ("io/config.py", "_robot_keys"): (1, "the one choice of the keys a robot reads (a table's or the [plant] "
                                          "joint's): refused keys, the keys named by a magnitude error"),
-    ("learning/approach.py", "_lifted_learner.factory"): (1, "the one place that chooses the learner's structure: "
-                                                             "an arm learns per axis"),
+    ("learning/approach.py", "loops_of"): (1, "the one place that chooses the learner's loop, for its learners and "
+                                              "its divergence guard: an arm's per axis, else the joint's PD loop"),
     ("model/robot.py", "Robot.joint_params"): (1, "the one-link robot's JointParams view"),
 }
 GOAL = 8  # the scalar stepper, squeezing at the edge, the choice of figures (and of the plant class)
-CEILING = 15  # the total today; lowered with every reduction, never raised
+CEILING = 14  # the total today; lowered with every reduction, never raised
 
 
 def _is_n(e: ast.expr) -> bool:

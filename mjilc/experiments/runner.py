@@ -231,10 +231,7 @@ def plant_agreement(a: dict[str, LearningResult], b: dict[str, LearningResult]) 
 def check_convergence(exp: Experiment) -> list[tuple[str, Any]]:
     """The divergence guard (`mjilc.analysis.guard`) for every conventional-ILC and norm-optimal approach on the
     friction-free loop, and the gradient, model-free and constrained learners' own reports: (approach name,
-    `GuardReport`), one guard per distinct design."""
-    from ..analysis.guard import guard_conventional
-    from ..analysis.lifted import delayed_loop_model, loop_model
-
+    `GuardReport`), one guard per distinct conventional or norm-optimal design (`_guard_of`)."""
     out = []
     cache: dict[tuple, Any] = {}
     for a in exp.approaches:
@@ -242,51 +239,55 @@ def check_convergence(exp: Experiment) -> list[tuple[str, Any]]:
             out.append((a.name, _guard_of(exp, a)))
             continue
         if a.ilc_kind == "norm-optimal":  # its iteration matrix on the loop that runs (per axis on an arm)
-            key = ("norm-optimal", a.injection, repr(sorted(getattr(a.ilc, "options", {"name": a.name}).items())))
-            if key not in cache:
-                cache[key] = _norm_optimal_guard(exp, a)
-            out.append((a.name, cache[key]))
+            key: tuple = ("norm-optimal", a.injection,
+                          repr(sorted(getattr(a.ilc, "options", {"name": a.name}).items())))
+        elif a.ilc_kind == "conventional":  # eq. 2's M = Q(I - L T_u) on the loop (per axis on an arm)
+            key = (a.cutoff, a.order, a.gamma, a.delta, a.injection)
+        else:
             continue
-        if a.ilc_kind != "conventional" or exp.arm is not None:  # the lifted single-joint model is not an arm's
-            continue
-        key = (a.cutoff, a.order, a.gamma, a.delta, a.injection)
         if key not in cache:
-            # with an actuator delay the guard's model has it (docs/disturbances.md): eq. 4 then predicts the lead
-            model = delayed_loop_model(exp.joint, exp.controller, a.injection, exp.delay) if exp.delay else \
-                loop_model(exp.joint, exp.controller, a.injection)
-            cache[key] = guard_conventional(a.conventional(exp.controller.T), model, exp.reference.N)
+            cache[key] = _guard_of(exp, a)
         out.append((a.name, cache[key]))
     return out
 
 
-def _norm_optimal_guard(exp: Experiment, a) -> Any:
-    """`mjilc.analysis.guard.guard_norm_optimal` of a norm-optimal (or two-step) approach: its learner's update on the
-    friction-free loop of the joint that runs (with an actuator delay, the delayed loop: docs/disturbances.md);
-    on an arm per axis, each joint's update on its own axis model."""
-    from ..learning.approach import LearningContext
+def _norm_optimal_guard(exp: Experiment, a, ctx: Any) -> Any:
+    """`mjilc.analysis.guard.guard_norm_optimal` of a norm-optimal (or two-step) approach built in the context
+    `ctx`: each of its learner's axes (the learner itself for the single joint) on its loop model of the context
+    (`mjilc.learning.approach.loops_of`: the joint that runs, with an actuator delay the delayed loop,
+    docs/disturbances.md; on an arm each joint's own axis model), the reports as one."""
     from ..analysis.guard import guard_norm_optimal
-    from ..analysis.lifted import delayed_loop_model
+    from ..learning.approach import loops_of
 
-    ctx = LearningContext(T=exp.controller.T, N=exp.reference.N, n_joints=exp.reference.n_joints,
-                          model=exp.joint if exp.model is None else exp.model, controller=exp.controller,
-                          injection=a.injection, start=exp.reference.r[0], reference=exp.reference)
-    ilc = a.build_ilc(ctx)
-    if getattr(ilc, "axes", None) is not None:  # the learner built per axis (an arm's, learning/approach.py)
-        from ..learning.per_axis import per_axis_guard
-
-        return per_axis_guard([guard_norm_optimal(x, m) for x, m in zip(ilc.axes, ilc.models)], "norm-optimal")
-    return guard_norm_optimal(ilc, delayed_loop_model(exp.joint, exp.controller, a.injection, exp.delay))
+    loops = loops_of(ctx)
+    pairs = zip(loops.axes(a.build_ilc(ctx)), loops.models(exp.delay), strict=True)
+    return loops.report([guard_norm_optimal(x, m) for x, m in pairs], "norm-optimal")
 
 
 def _guard_of(exp: Experiment, a) -> Any:
-    """The guard's report of a gradient, model-free or constrained approach on the learner's model: the
-    gradient laws' own (beta sigma_max(T)^2 < 2, `mjilc.learning.gradient`), the constrained one's unconstrained
-    norm-optimal contraction (`mjilc.learning.constrained.ConstrainedILC.guard`)."""
-    from ..learning.approach import LearningContext
+    """The guard's report of approach `a` on the learner's context (its model: the nominal one, else the plant's
+    joint; the start pose r[0]; `a`'s injection):
+
+    * conventional ILC: `mjilc.analysis.guard.guard_conventional` on each loop model of the context
+      (`mjilc.learning.approach.loops_of`, the choice the learners' factory makes): the single joint's PD loop,
+      with an actuator delay the delayed loop (eq. 4 then predicts the lead, docs/disturbances.md); on an arm
+      each joint's own loop model at the start pose under its PID (`mjilc.learning.per_axis.per_axis_models` of
+      the nominal model), the axes' reports as one (`mjilc.learning.per_axis.per_axis_guard`,
+      docs/arm-learning.md);
+    * norm-optimal (and two-step): `_norm_optimal_guard`;
+    * gradient, model-free, constrained: the learner's own (beta sigma_max(T)^2 < 2, `mjilc.learning.gradient`;
+      the constrained one's unconstrained norm-optimal contraction, `mjilc.learning.constrained.ConstrainedILC.guard`)."""
+    from ..analysis.guard import guard_conventional
+    from ..learning.approach import LearningContext, loops_of
 
     ctx = LearningContext(T=exp.controller.T, N=exp.reference.N, n_joints=exp.reference.n_joints,
                           model=exp.joint if exp.model is None else exp.model, controller=exp.controller,
                           injection=a.injection, start=exp.reference.r[0], reference=exp.reference)
+    if a.ilc_kind == "conventional":
+        loops, ilc = loops_of(ctx), a.conventional(exp.controller.T)
+        return loops.report([guard_conventional(ilc, m, ctx.N) for m in loops.models(exp.delay)], "conventional")
+    if a.ilc_kind == "norm-optimal":
+        return _norm_optimal_guard(exp, a, ctx)
     return a.build_ilc(ctx).guard
 
 

@@ -26,7 +26,9 @@ The paper's approaches (Section 6) and two more are presets of these parts (`PRE
                            (`mjilc.learning.driver.Learner`)
 
 On an arm the four model-based kinds run per axis, each joint on its own loop model
-(`mjilc.learning.per_axis.per_axis_learner`, `NormOptimalILC.per_axis`).
+(`mjilc.learning.per_axis.per_axis_learner`, `NormOptimalILC.per_axis`). `loops_of(context)` makes that choice
+once (`PerAxisLoops` for an arm under a PID per axis, else `JointLoop`, the PD loop of the learner's joint). The
+learners' factories and the runner's divergence guard both read it (docs/arm-learning.md).
 
 `Approach("conventional", cutoff=None)` builds a preset with options; an option its parts do not use is an error.
 `Approach(name="mine", ilc=MyUpdate(...))` composes one of your own. From TOML, `kind = "package.module:Class"`
@@ -54,8 +56,8 @@ from .ilc import ConventionalILC, NormOptimalILC
 from ..control.loop import INJECTIONS, Episode
 from ..control.feedback import ControllerParams
 
-__all__ = ["Approach", "FrictionLearner", "ILCSpec", "LearningContext", "NormOptimalSpec", "PRESETS", "KINDS",
-           "import_ilc_class", "is_import_path"]
+__all__ = ["Approach", "FrictionLearner", "ILCSpec", "JointLoop", "LearningContext", "NormOptimalSpec", "PRESETS",
+           "PerAxisLoops", "KINDS", "import_ilc_class", "is_import_path", "loops_of"]
 
 
 def _int(name: str, value: Any, low: int) -> int:
@@ -328,17 +330,93 @@ def _joint_learner(kind: str, ctx: LearningContext, options: dict):
                injection=ctx.injection, **extra, **options)
 
 
+@dataclass(frozen=True)
+class JointLoop:
+    """The loop of a context that is not an arm's under a PID per axis: the learner's model (a `JointParams`)
+    under the paper's PD (eq. 31), one lifted loop model. `loops_of` chooses it.
+
+    `models(delay)` is `mjilc.analysis.lifted.delayed_loop_model` of ctx.model, ctx.controller, ctx.injection
+    (`loop_model` itself for delay = 0); `learner` the single joint's (`_joint_learner`); a learner's axes are
+    the learner itself, and the guard's report of its one model is that model's report."""
+
+    ctx: LearningContext
+
+    def models(self, delay: int = 0) -> tuple[Any, ...]:
+        """(the loop model,) from the ILC input to x; with an actuator delay of `delay` samples the delayed loop
+        (docs/disturbances.md)."""
+        from ..analysis.lifted import delayed_loop_model
+
+        return (delayed_loop_model(self.ctx.model, self.ctx.controller, self.ctx.injection, delay),)
+
+    def learner(self, kind: str, options: dict) -> Any:
+        """The model-based learner `kind` on the lifted PD loop (`_joint_learner`)."""
+        return _joint_learner(kind, self.ctx, options)
+
+    def axes(self, ilc: Any) -> tuple:
+        """The single-axis learners of `ilc`, one per model: (ilc,)."""
+        return (ilc,)
+
+    def report(self, reports: Any, law: str) -> Any:
+        """The one report of the guard: the report on the one model, as it is."""
+        (only,) = reports
+        return only
+
+
+@dataclass(frozen=True)
+class PerAxisLoops:
+    """The loops of an arm under a PID per axis from a start pose: each joint alone on its own single-joint loop
+    model at the start pose (`mjilc.learning.per_axis.per_axis_models` of the learner's nominal model,
+    docs/arm-learning.md). `loops_of` chooses it.
+
+    `models(delay)` is one `axis_loop_model` per joint (undelayed: an axis has no delayed loop model, and an arm
+    takes no plant.delay, so delay must be 0); `learner` the per-axis learner (`_axis_learner`); a learner's axes
+    are its `axes` (`NormOptimalILC.per_axis`); the guard's reports combine into one by
+    `mjilc.learning.per_axis.per_axis_guard` (converges only if every axis does, the value the worst axis's)."""
+
+    ctx: LearningContext
+
+    def models(self, delay: int = 0) -> tuple[Any, ...]:
+        """One loop model per joint, from joint j's ILC input to its x; `ConfigError` for delay != 0."""
+        from .per_axis import per_axis_models
+
+        require(delay == 0, f"an actuator delay of {delay!r} samples has no per-axis loop model (axis_loop_model is "
+                            "the undelayed PID loop; an arm takes no plant.delay); remove the delay")
+        c = self.ctx
+        return tuple(per_axis_models(c.model, c.start, c.controller, injection=c.injection))
+
+    def learner(self, kind: str, options: dict) -> Any:
+        """The model-based learner `kind` per axis (`_axis_learner`)."""
+        return _axis_learner(kind, self.ctx, options)
+
+    def axes(self, ilc: Any) -> tuple:
+        """The single-axis learners of a per-axis `ilc`, joint by joint (`ilc.axes`)."""
+        return tuple(ilc.axes)
+
+    def report(self, reports: Any, law: str) -> Any:
+        """The axes' reports as one (`mjilc.learning.per_axis.per_axis_guard`)."""
+        from .per_axis import per_axis_guard
+
+        return per_axis_guard(list(reports), law)
+
+
+def loops_of(ctx: LearningContext) -> JointLoop | PerAxisLoops:
+    """The loop(s) a context's model-based learner and its divergence guard are built on, the one place that
+    chooses: per axis (`PerAxisLoops`) when the loop is an arm's, several joints under a PID per axis (kp, kd,
+    ki) from a start pose, each joint then on its own single-joint loop model at the start pose
+    (`mjilc.learning.per_axis.per_axis_models`, docs/arm-learning.md); else the PD loop of the learner's model
+    (`JointLoop`). The learners' factories (`_lifted_learner`) and the runner's `check_convergence` both read it."""
+    per_axis = ctx.n_joints > 1 and ctx.start is not None and all(
+        hasattr(ctx.controller, k) for k in ("kp", "kd", "ki"))
+    return PerAxisLoops(ctx) if per_axis else JointLoop(ctx)
+
+
 def _lifted_learner(kind: str) -> Callable[[LearningContext, dict], Any]:
-    """The factory of a norm-optimal, constrained, gradient or model-free learner, the one place that chooses the
-    learner's structure: per axis (`_axis_learner`) when the loop is an arm's, several joints under a PID per
-    axis (kp, kd, ki) from a start pose, each joint then on its own single-joint loop model at the start pose
-    (`mjilc.learning.per_axis.per_axis_models`, docs/arm-learning.md); else the single joint's on the PD loop of
-    the learner's model (`_joint_learner`)."""
+    """The factory of a norm-optimal, constrained, gradient or model-free learner: the learner of the loop(s)
+    `loops_of` chooses (per axis on an arm, `_axis_learner`; else the single joint's on the PD loop of the
+    learner's model, `_joint_learner`)."""
 
     def factory(ctx: LearningContext, options: dict):
-        per_axis = ctx.n_joints > 1 and ctx.start is not None and all(
-            hasattr(ctx.controller, k) for k in ("kp", "kd", "ki"))
-        return (_axis_learner if per_axis else _joint_learner)(kind, ctx, options)
+        return loops_of(ctx).learner(kind, options)
 
     return factory
 
