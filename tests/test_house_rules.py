@@ -44,13 +44,12 @@ BRANCHES = {
     ("analysis/lifted.py", "axis_learner_size"): (1, "a single-axis learner refuses n_joints != 1 (an arm: per axis)"),
     ("control/feedforward.py", "resolve"): (1, "eq. 32's inertia feed-forward is the one-joint default"),
     ("experiments/crosscheck.py", "_suite"): (1, "the choice of a table: the joint's cross-check or a named arm's"),
-    ("experiments/runner.py", "check_convergence"): (1, "the convergence check of the lifted joint or of the arm"),
-    ("learning/approach.py", "_lifted_learner.factory"): (1, "the one place that chooses the learner's structure: "
-                                                             "an arm learns per axis"),
+    ("learning/approach.py", "loops_of"): (1, "the one place that chooses the learner's loop, for its learners and "
+                                              "its divergence guard: an arm's per axis, else the joint's PD loop"),
     ("model/robot.py", "Robot.joint_params"): (1, "the one-link robot's JointParams view"),
 }
 GOAL = 8  # the scalar stepper, squeezing at the edge, the choice of figures (and of the plant class)
-CEILING = 11  # the total today; lowered with every reduction, never raised
+CEILING = 10  # the total today; lowered with every reduction, never raised
 
 
 def _is_n(e: ast.expr) -> bool:
