@@ -40,7 +40,6 @@ BRANCHES = {
     ("io/plots.py", "figure_names"): (1, "the choice of figures"),
     # not yet reduced (docs/architecture.md, "Branches on the number of joints")
     ("analysis/lifted.py", "axis_learner_size"): (1, "a single-axis learner refuses n_joints != 1 (an arm: per axis)"),
-    ("control/feedforward.py", "resolve"): (1, "eq. 32's inertia feed-forward is the one-joint default"),
     ("experiments/crosscheck.py", "_suite"): (1, "the choice of a table: the joint's cross-check or a named arm's"),
     ("experiments/runner.py", "plant_friction_of"): (1, "the plant's friction: one law, or one per joint"),
     ("experiments/runner.py", "per_joint_outputs"): (1, "the one choice of the per-joint outputs (CSVs, summary "
@@ -54,7 +53,7 @@ BRANCHES = {
     ("model/robot.py", "Robot.joint_params"): (1, "the one-link robot's JointParams view"),
 }
 GOAL = 8  # the scalar stepper, squeezing at the edge, the choice of figures (and of the plant class)
-CEILING = 15  # the total today; lowered with every reduction, never raised
+CEILING = 14  # the total today; lowered with every reduction, never raised
 
 
 def _is_n(e: ast.expr) -> bool:

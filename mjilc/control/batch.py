@@ -573,7 +573,7 @@ def run_episodes(
             ctl = ctls[j]  # (resolve's feed-forward, without building the controller: its gains are read below)
             ff = ffs[j] if ffs[j] is not None else InertiaFeedForward(ctl.J_ff)
         elif kind != "serial":
-            ctl, ff = resolve(ctls[j], ffs[j], n)
+            ctl, ff = resolve(ctls[j], ffs[j], plant)
             if not _offers_gains(ctl, n):
                 kind = "serial"
         if kind == "serial":

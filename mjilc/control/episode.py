@@ -232,8 +232,8 @@ def serial_episode(
     equations above written out plainly (call `mjilc.control.loop.run_episode`, which picks the stepper).
 
     controller: a `ControllerParams` (the paper's PD, a PID if ki > 0, with eq. 32 unless `feedforward` is given)
-    or an `mjilc.core.Controller`; feedforward: an `mjilc.core.FeedForward` (default: eq. 32 with J* = `J_ff` or
-    the plant's J for one joint, none for several). ilc_input: u_ilc, entering at the reference of the
+    or an `mjilc.core.Controller`; feedforward: an `mjilc.core.FeedForward` (default: eq. 32 with J* = `J_ff`
+    for a `ControllerParams`, else `model_feedforward(plant)`, the plant's own model inverted). ilc_input: u_ilc, entering at the reference of the
     controller (`injection="reference"`, [rad]) or added to the torque (`"torque"`, [N m]).
     friction_feedforward: u_fric [N m] (`friction_torque` is its former name, still accepted).
     Signals have shape (N,) for one joint, (N, n) for n. The noise is `measurement_noise(N, noise_variance, seed, n)`
@@ -251,7 +251,7 @@ def serial_episode(
     require(n >= 1, f"plant.n_joints must be >= 1, got {n}")
     require(reference.n_joints == n, f"the reference has {reference.n_joints} joint(s), the plant {n}; build the "
                                      "reference with one column per joint")
-    ctl, ff = resolve(controller, feedforward, n)
+    ctl, ff = resolve(controller, feedforward, plant)
     T = finite("controller T", ctl.T, "s")
     require(
         abs(reference.T - T) <= 1e-12 * T,

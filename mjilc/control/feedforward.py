@@ -7,6 +7,11 @@ The PD (eq. 31) and the PID, with their equations, are `mjilc.control.feedback`'
 Inertia feed-forward (eq. 32), F_f(z) = J*(z - 1)^2/(T^2 z^2) on the reference, with r[-1] = r[-2] = r[0]:
 
     u_ff[n] = J*/T^2 (r[n] - 2 r[n-1] + r[n-2]).
+
+The default feed-forward (`model_feedforward`, what `resolve` gives a controller object without one) is the
+plant's own rigid-body model inverted along the reference with eq. 32's backward second difference: eq. 32's
+generalisation M(r) r'' + c(r, r') + g(r) for a plant described by a `Robot`, whose one-link case with J is
+eq. 32 (docs/arm.md, "The default feed-forward").
 """
 
 from __future__ import annotations
@@ -23,7 +28,7 @@ from .reference import Reference
 from ..model.robot import Robot, arm_params
 
 __all__ = ["ACCELERATIONS", "PD", "PID", "InertiaFeedForward", "InverseDynamicsFeedForward", "NoFeedForward",
-           "inertia_feedforward", "resolve", "second_difference"]
+           "inertia_feedforward", "model_feedforward", "resolve", "second_difference"]
 
 ACCELERATIONS = ("reference", "backward")  # r'' of the inverse-dynamics feed-forward
 
@@ -200,12 +205,45 @@ class NoFeedForward:
         return {"kind": "none"}
 
 
-def resolve(controller: Any, feedforward: Any, n_joints: int):
+def model_feedforward(plant: Any) -> InverseDynamicsFeedForward:
+    """The default feed-forward of `plant`: its own rigid-body model inverted along the reference, r'' being
+    eq. 32's backward second difference (r[n] - 2 r[n-1] + r[n-2])/T^2 with r[-1] = r[-2] = r[0].
+
+    The plant's description says how that model is evaluated, for any number of joints:
+
+    * `plant.params` a `Robot` (`MujocoPlant`, `MujocoArm`, `ReferenceArm`, `PinocchioArm`, and wrappers of
+      them): `InverseDynamicsFeedForward(plant.params, gravity_in_feedforward=True, acceleration="backward")`,
+      u_ff = M(r) r'' + c(r, r') + g(r) by `mujoco.mj_inverse` on the robot without friction or damping; the
+      integral starts at 0, as with eq. 32 (ĝ is in the feed-forward, so a PD without an integral holds the arm
+      too). For `single_joint(J)` (M = J, c = g = 0) this is eq. 32 to rounding;
+    * anything else with an inertia `plant.params.J` (the single joint's plants, whose `params` is a
+      `JointParams`; a plug-in plant's J, one number or one per joint): eq. 32 in closed form,
+      `InertiaFeedForward()` with J* = that J, u_ff = J/T^2 (r[n] - 2 r[n-1] + r[n-2]).
+
+    Raises
+    ------
+    mjilc.ConfigError
+        If `plant` says neither (no `params`, or one that is not a `Robot` and has no `J`): there is no model
+        to invert; give the feed-forward explicitly (`NoFeedForward()` for none).
+    """
+    params = getattr(plant, "params", None)
+    if isinstance(params, Robot):  # the robot's model by inverse dynamics (a one-link robot's too)
+        return InverseDynamicsFeedForward(params, gravity_in_feedforward=True, acceleration="backward")
+    if not hasattr(params, "J"):
+        raise ConfigError(f"the default feed-forward inverts the plant's model, and {type(plant).__name__} has "
+                          "none (params.J or a Robot as params); give feedforward=NoFeedForward() for none, or a "
+                          "FeedForward")
+    return InertiaFeedForward()
+
+
+def resolve(controller: Any, feedforward: Any, plant: Any = None):
     """(Controller, FeedForward) from what `run_episode` was given.
 
     A `ControllerDesign` (`ControllerParams`) gives its `controller()` (the paper's PD when ki = 0, a PID
-    otherwise) and, unless a feed-forward is given, eq. 32 with J* = `J_ff` (None: the plant's J). A controller object is used as it is, with the given
-    feed-forward or, when None, eq. 32 with the plant's J for one joint and none for several."""
+    otherwise) and, unless a feed-forward is given, eq. 32 with J* = `J_ff` (None: the plant's J). A controller
+    object is used as it is, with the given feed-forward or, when None, `model_feedforward(plant)`: the plant's
+    own model inverted with eq. 32's backward difference (eq. 32 with the plant's J for the single joint's
+    plants, the inverse dynamics M r'' + c + g of the plant's `Robot` for a robot's)."""
     if isinstance(controller, ControllerDesign):
         return controller.controller(), feedforward if feedforward is not None else InertiaFeedForward(controller.J_ff)
     for attr in ("T", "reset", "step"):
@@ -213,7 +251,7 @@ def resolve(controller: Any, feedforward: Any, n_joints: int):
             raise ConfigError(f"controller must be a ControllerDesign or implement mjilc.core.Controller "
                               f"(T, reset, step); {type(controller).__name__} has no {attr!r}")
     if feedforward is None:
-        feedforward = InertiaFeedForward() if n_joints == 1 else NoFeedForward()
+        feedforward = model_feedforward(plant)
     for attr in ("torque", "integral_preload"):
         if not hasattr(feedforward, attr):
             raise ConfigError(f"feedforward must implement mjilc.core.FeedForward (torque, integral_preload); "

@@ -65,7 +65,9 @@ def run_episode(
         A `ControllerParams` (the paper's PD, a PID if ki > 0, with eq. 32 unless `feedforward` is given) or an
         `mjilc.core.Controller`.
     feedforward : mjilc.core.FeedForward or None, default None
-        Default: eq. 32 with J* = `J_ff` or the plant's J for one joint, none for several.
+        Default: with a `ControllerParams`, eq. 32 with J* = `J_ff` (None: the plant's J); with a controller
+        object, `mjilc.control.feedforward.model_feedforward(plant)`: the plant's own model inverted with eq. 32's
+        backward difference (eq. 32 with the plant's J, or M r'' + c + g of the plant's `Robot`).
     ilc_input : numpy.ndarray or None, default None
         u_ilc, shape (N,) or (N, n), entering at the reference of the controller (`injection="reference"`, [rad])
         or added to the torque (`"torque"`, [N m]); None is zero.
