@@ -50,24 +50,16 @@ def positive_float(text: str) -> float:
 
 
 def _crosscheck(args: argparse.Namespace) -> int:
-    from .experiments.crosscheck import crosscheck_cases, crosscheck_table
+    from .experiments.crosscheck import suite
 
-    if args.robot == "xl330":  # the servo of BAM's bench (docs/servo.md): MuJoCo against the scipy reference
-        from .servo.crosscheck import format_servo_table, run_crosscheck_servo
-
-        servo_cases = run_crosscheck_servo(args.timestep)
-        print(format_servo_table(servo_cases))
-        failed = [c for c in servo_cases if not c.passed]
-        print(f"{len(servo_cases) - len(failed)} passed, {len(failed)} failed")
-        return 1 if failed else 0
+    chosen = suite(args.robot, figure=args.figure)  # the one choice of table, by name, before anything runs
     if args.figure is not None:  # an output file: checked before the cases run, like every command's outputs
         from .io.outputs import check_existing_file, check_output_file
 
         check_output_file(args.figure, key="--figure")
         check_existing_file(args.figure, force=args.force, key="--figure")
-    # the one choice of table is crosscheck's (an arm's rows check the name and the Pinocchio extra first)
-    cases = crosscheck_cases(args.robot, args.timestep, figure=args.figure)
-    print(crosscheck_table(cases, args.robot))
+    cases = chosen.rows(args.timestep, args.figure)
+    print(chosen.table(cases))
     failed = [c for c in cases if not c.passed]
     print(f"{len(cases) - len(failed)} passed, {len(failed)} failed")
     if args.figure is not None:
@@ -347,12 +339,11 @@ def build_parser() -> argparse.ArgumentParser:
 
     p = sub.add_parser("crosscheck", help="MuJoCo against the exact plant: table of gaps; exit 1 on a failure")
     p.add_argument("--timestep", type=positive_float, default=DEFAULT_TIMESTEP, help="MuJoCo timestep [s]")
-    which = p.add_mutually_exclusive_group()  # the figure is of the single joint's LuGre cases
-    which.add_argument("--robot", default=None, metavar="ROBOT",
-                       help="check an arm instead of the single joint: puma560 or two_link (needs mjilc[reference]), "
-                            "or the xl330 servo (docs/servo.md)")
-    which.add_argument("--figure", default=None,
-                       help="write the single joint's LuGre breakaway and hysteresis figure (PNG) here")
+    p.add_argument("--robot", default="single_joint", metavar="ROBOT",
+                   help="the table: single_joint (the paper's joint, the default), puma560 or two_link (need "
+                        "mjilc[reference]), or the xl330 servo (docs/servo.md)")
+    p.add_argument("--figure", default=None,
+                   help="write the single joint's LuGre breakaway and hysteresis figure (PNG) here")
     p.add_argument("--force", action="store_true", help="overwrite an existing --figure file")
     p.set_defaults(func=_crosscheck)
 

@@ -35,12 +35,11 @@ BRANCHES = {
     # the scalar stepper: a one-joint member's per-sample arithmetic in Python floats
     ("plants/drive.py", "ClippedDrive.clip"): (1, "the scalar stepper: one joint's torque clipped in Python floats "
                                                   "every sample (NumPy's clip costs ~10x as much)"),
-    # the choice of the plant class, of a table, of figures
+    # the choice of the plant class, of figures
     ("plants/choice.py", "plant_for"): (1, "the one place that chooses the plant class"),
     ("io/plots.py", "figure_names"): (1, "the choice of figures"),
     # not yet reduced (docs/architecture.md, "Branches on the number of joints")
     ("analysis/lifted.py", "axis_learner_size"): (1, "a single-axis learner refuses n_joints != 1 (an arm: per axis)"),
-    ("experiments/crosscheck.py", "_suite"): (1, "the choice of a table: the joint's cross-check or a named arm's"),
     ("experiments/runner.py", "plant_friction_of"): (1, "the plant's friction: one law, or one per joint"),
     ("experiments/runner.py", "per_joint_outputs"): (1, "the one choice of the per-joint outputs (CSVs, summary "
                                                         "entries, the recording of the bodies): an arm's"),
@@ -53,7 +52,7 @@ BRANCHES = {
     ("model/robot.py", "Robot.joint_params"): (1, "the one-link robot's JointParams view"),
 }
 GOAL = 8  # the scalar stepper, squeezing at the edge, the choice of figures (and of the plant class)
-CEILING = 14  # the total today; lowered with every reduction, never raised
+CEILING = 13  # the total today; lowered with every reduction, never raised
 
 
 def _is_n(e: ast.expr) -> bool:

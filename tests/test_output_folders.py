@@ -132,7 +132,8 @@ def test_crosscheck_figure_is_an_output_file(tmp_path, capsys):
     assert "is a folder" in capsys.readouterr().err
     assert main(["crosscheck", "--robot", "xl330", "--figure", str(tmp_path / "x.png")]) == 2
     err = capsys.readouterr().err.strip().splitlines()
-    assert len(err) == 1 and "argument --figure: not allowed with argument --robot" in err[0], err
+    assert len(err) == 1 and "--figure is the single joint's LuGre figure; 'xl330' draws none" in err[0], err
+    assert not (tmp_path / "x.png").exists()
 
 
 def test_crosscheck_says_where_it_wrote_its_figure(tmp_path, capsys):

@@ -1,6 +1,7 @@
 """MuJoCo against an independent reference: the single joint (`run_crosscheck`) and the arm (`run_crosscheck_robot`).
 
-`crosscheck_cases(robot=None | "puma560" | "two_link")` gives the rows of `mjilc crosscheck [--robot ROBOT]`,
+`SUITES` names every table of `mjilc crosscheck [--robot ROBOT]`: "single_joint" (the default), "puma560",
+"two_link" and the "xl330" servo (`mjilc.servo.crosscheck`); `crosscheck_cases(robot)` gives the rows,
 `crosscheck_table` prints them. The single joint's cases follow; the arm's are described at their section.
 
 The single joint: MuJoCo against the exact plant (eq. 28-29), open-loop torque sequences and the paper's
@@ -764,48 +765,95 @@ def run_crosscheck_robot(robot: str = "puma560", timestep: float = DEFAULT_TIMES
     return cases
 
 
-# --- one entry for both ---------------------------------------------------------------------------------------------
+# --- one registry of tables -----------------------------------------------------------------------------------------
 
-def _suite(robot: str | None) -> tuple[Callable[[float, Any], list[Case]], Callable[[list[Case]], str]]:
-    """The one choice of a cross-check table: (the rows' runner (timestep, figure), their formatter), the single
-    joint's for robot=None (`run_crosscheck` with the paper's joint, `format_table`), else the named arm's
-    (`run_crosscheck_robot(robot)`, `format_arm_table`)."""
-    if robot is None:
-        return (lambda timestep, figure: run_crosscheck(JointParams(), timestep, figure=figure)), format_table
-    return (lambda timestep, figure: _robot_rows(robot, timestep)), format_arm_table
+@dataclass(frozen=True)
+class Suite:
+    """One cross-check table, named in `SUITES` by what it checks (`mjilc crosscheck --robot NAME`).
+
+    rows: (timestep [s], figure path or None) -> the rows (each with `passed`); table: rows -> the text table;
+    figure: whether the suite draws `--figure` (the single joint's LuGre breakaway and hysteresis figure)."""
+
+    name: str
+    rows: Callable[[float, Any], list]
+    table: Callable[[list], str]
+    figure: bool = False
+
+
+def _joint_rows(timestep: float, figure: Any) -> list[Case]:
+    """`run_crosscheck` of the paper's joint (`JointParams()`), `figure` its LuGre figure."""
+    return run_crosscheck(JointParams(), timestep, figure=figure)
 
 
 def _robot_rows(robot: str, timestep: float) -> list[Case]:
-    """`run_crosscheck_robot(robot)` after the checks `mjilc crosscheck --robot` makes before anything runs: an
-    unknown name, and the Pinocchio reference's extra (each a one-line ConfigError)."""
-    from ..model.robot import arm_params
+    """`run_crosscheck_robot(robot)` after the check `mjilc crosscheck --robot` makes before anything runs: the
+    Pinocchio reference's extra (a one-line ConfigError naming `pip install 'mjilc[reference]'`)."""
     from ..plants.pinocchio import import_pinocchio
 
-    arm_params(robot)
     import_pinocchio()
     return run_crosscheck_robot(robot, timestep)
 
 
-def crosscheck_cases(robot: str | None = None, timestep: float = DEFAULT_TIMESTEP, *, figure=None) -> list[Case]:
-    """The rows of `mjilc crosscheck`: the single joint's (`run_crosscheck` with the paper's joint; `figure`
-    for its LuGre figure) for robot=None, else the arm's (`run_crosscheck_robot(robot)`)."""
-    return _suite(robot)[0](timestep, figure)
+def _servo_rows(timestep: float, figure: Any) -> list:
+    """The xl330 servo's rows (docs/servo.md): MuJoCo against the scipy reference over the bench's logs."""
+    from ..servo.crosscheck import run_crosscheck_servo
+
+    return run_crosscheck_servo(timestep)
 
 
-def crosscheck_table(cases: list[Case], robot: str | None = None) -> str:
-    """`format_table` with the gap column headed as `mjilc crosscheck [--robot]` heads it."""
-    return _suite(robot)[1](cases)
+def _servo_table(cases: list) -> str:
+    from ..servo.crosscheck import format_servo_table
+
+    return format_servo_table(cases)
+
+
+def _robot_suite(robot: str) -> Suite:
+    """The arm `robot`'s suite (`run_crosscheck_robot`, `format_arm_table`)."""
+    return Suite(robot, lambda timestep, figure: _robot_rows(robot, timestep), format_arm_table)
+
+
+#: name -> its table: the paper's single joint (`mjilc crosscheck`'s default), each named arm (`ROBOTS`), the
+#: xl330 servo. Each is a different set of checks against a different reference, so each has its own rows and
+#: format; the choice among them is by name only.
+SUITES: dict[str, Suite] = {"single_joint": Suite("single_joint", _joint_rows, format_table, figure=True),
+                            **{robot: _robot_suite(robot) for robot in ROBOTS},
+                            "xl330": Suite("xl330", _servo_rows, _servo_table)}
+DEFAULT_SUITE = "single_joint"
+
+
+def suite(name: str = DEFAULT_SUITE, *, figure: Any = None) -> Suite:
+    """The table `name` names (`SUITES`), checked before anything runs: an unknown name, or a `figure` asked of a
+    suite that draws none, is a one-line ConfigError."""
+    require(isinstance(name, str) and name in SUITES, f"unknown robot {name!r}; choose one of {list(SUITES)}")
+    found = SUITES[name]
+    require(figure is None or found.figure, f"--figure is the single joint's LuGre figure; {name!r} draws none "
+                                            f"(drop --figure, or check {DEFAULT_SUITE!r})")
+    return found
+
+
+def crosscheck_cases(robot: str = DEFAULT_SUITE, timestep: float = DEFAULT_TIMESTEP, *, figure=None) -> list:
+    """The rows of `mjilc crosscheck [--robot ROBOT]`: the suite `robot` names (`SUITES`; the single joint's
+    `run_crosscheck` of the paper's joint by default, `figure` its LuGre figure; a named arm's
+    `run_crosscheck_robot(robot)`; the xl330 servo's)."""
+    return suite(robot, figure=figure).rows(timestep, figure)
+
+
+def crosscheck_table(cases: list, robot: str = DEFAULT_SUITE) -> str:
+    """The rows as `mjilc crosscheck [--robot ROBOT]` prints them: the format of the suite `robot` names."""
+    return suite(robot).table(cases)
 
 
 run_crosscheck_arm = run_crosscheck_robot  # former name (docs/architecture.md, "Old paths"), kept for old callers
 
-__all__ = ["BREAKAWAY_RATE", "BREAKAWAY_SPEED", "BREAKAWAY_T", "CLOSED_LOOP_FRICTION", "CLOSED_LOOP_FRICTIONLESS",
-           "Case", "FK_TOL", "HYSTERESIS_AMPLITUDE", "HYSTERESIS_FREQUENCY", "MOTION_DURATION", "MOTION_TOL",
-           "ORDER_TOL", "OffsetCoulombJoint", "REST_TOL", "RIGID_TOL", "SAMPLE_TIME", "T_QUARTER", "Trace", "breakaway",
-           "check_poses", "closed_loop_cases", "closed_loop_gap", "closed_loop_gaps", "creep_cases", "creep_velocity",
-           "crosscheck_cases", "crosscheck_table", "default_asymmetric", "default_lugre", "default_stribeck",
-           "format_arm_table", "format_table", "friction_cases", "holding_torque_case", "hysteresis",
-           "link1_mass_case", "loop_work", "lugre_cases", "lugre_closed_loop_gap", "lugre_trace", "motion_amplitudes",
-           "motion_cases", "motion_torques", "mujoco_motion", "open_loop_gap", "plant_gap", "reference_motion",
-           "rest_case", "rigid_body_cases", "run_crosscheck", "run_crosscheck_robot", "spin_down", "stick_slip_torques",
+__all__ = ["BREAKAWAY_RATE", "BREAKAWAY_SPEED", "BREAKAWAY_T", "CLOSED_LOOP_FRICTION",
+           "CLOSED_LOOP_FRICTIONLESS", "Case", "DEFAULT_SUITE", "FK_TOL", "HYSTERESIS_AMPLITUDE",
+           "HYSTERESIS_FREQUENCY", "MOTION_DURATION", "MOTION_TOL", "ORDER_TOL", "OffsetCoulombJoint",
+           "REST_TOL", "RIGID_TOL", "SAMPLE_TIME", "SUITES", "Suite", "T_QUARTER", "Trace", "breakaway",
+           "check_poses", "closed_loop_cases", "closed_loop_gap", "closed_loop_gaps", "creep_cases",
+           "creep_velocity", "crosscheck_cases", "crosscheck_table", "default_asymmetric", "default_lugre",
+           "default_stribeck", "format_arm_table", "format_table", "friction_cases", "holding_torque_case",
+           "hysteresis", "link1_mass_case", "loop_work", "lugre_cases", "lugre_closed_loop_gap",
+           "lugre_trace", "motion_amplitudes", "motion_cases", "motion_torques", "mujoco_motion",
+           "open_loop_gap", "plant_gap", "reference_motion", "rest_case", "rigid_body_cases",
+           "run_crosscheck", "run_crosscheck_robot", "spin_down", "stick_slip_torques", "suite",
            "tool_frame_cases"]
