@@ -5,9 +5,10 @@
   former names kept for old callers are allow-listed (`ALIASES`, and the former modules of `mjilc/_aliases.py`);
 * the branches on "one joint or an arm" (`n == 1`, `n_joints > 1`, `x.n != 1`, `x.arm is None`, `robot is not
   None`) are each in `BRANCHES`, with the reason the one path needs them. Range checks (`n < 1`, `n >= 1`) accept
-  every robot and are not branches. The list may only shrink; the goal is at most 8 (the scalar
-  stepper, squeezing at the edge, the choice of figures), and it is not met yet: see docs/architecture.md,
-  "Branches on the number of joints".
+  every robot and are not branches. The list may only shrink and holds at most 8 (`GOAL`): the scalar
+  stepper, squeezing at the edge, the choices of the plant class, of the figures and outputs and of the
+  learner's loop model, and two preconditions of one-axis objects (docs/architecture.md, "Branches on the
+  number of joints").
 """
 
 from __future__ import annotations
@@ -23,8 +24,8 @@ ROBOT_DESCRIPTION = {"model/robot.py"}
 # former names kept for old callers (module-level assignments `old = new`), each documented as a former name
 ALIASES = {("experiments/analyze.py", "arm_theory"), ("experiments/crosscheck.py", "run_crosscheck_arm")}
 
-# (file, function) -> how many branch nodes it holds, and why; nothing may be added, and the total may only fall
-# (`CEILING`) towards the goal of `GOAL`
+# (file, function) -> how many branch nodes it holds, and why; nothing may be added, and the total is held at or
+# below `GOAL` (docs/architecture.md, "Branches on the number of joints")
 BRANCHES = {
     # squeezing at the edge: the one place (mjilc/model/edge.py) that gives one joint's signals the shape (N,)
     # and its per-joint values Python floats; every caller (Episode.signal, measurement_noise, serial_episode,
@@ -35,21 +36,19 @@ BRANCHES = {
     # the scalar stepper: a one-joint member's per-sample arithmetic in Python floats
     ("plants/drive.py", "ClippedDrive.clip"): (1, "the scalar stepper: one joint's torque clipped in Python floats "
                                                   "every sample (NumPy's clip costs ~10x as much)"),
-    # the choice of the plant class, of a table, of figures
+    # the choices: of the plant class, of the figures and outputs, of the learner's loop model
     ("plants/choice.py", "plant_for"): (1, "the one place that chooses the plant class"),
     ("io/run_outputs.py", "run_outputs"): (1, "the choice of figures and outputs: the paper's figures and (N,) "
                                                "files for one joint, the per-joint ones for n (every writer, "
                                                "plant_friction_of and Experiment.arm follow what it names)"),
-    # not yet reduced (docs/architecture.md, "Branches on the number of joints")
-    ("analysis/lifted.py", "axis_learner_size"): (1, "a single-axis learner refuses n_joints != 1 (an arm: per axis)"),
-    ("control/feedforward.py", "resolve"): (1, "eq. 32's inertia feed-forward is the one-joint default"),
-    ("experiments/crosscheck.py", "_suite"): (1, "the choice of a table: the joint's cross-check or a named arm's"),
     ("learning/approach.py", "loops_of"): (1, "the one place that chooses the learner's loop, for its learners and "
                                               "its divergence guard: an arm's per axis, else the joint's PD loop"),
-    ("model/robot.py", "Robot.joint_params"): (1, "the one-link robot's JointParams view"),
+    # preconditions of one-axis objects: a refusal, not a second path
+    ("analysis/lifted.py", "axis_learner_size"): (1, "a single-axis learner refuses n_joints != 1 (an arm: per axis)"),
+    ("model/robot.py", "Robot.joint_params"): (1, "the one-link robot's JointParams view refuses an arm"),
 }
-GOAL = 8  # the scalar stepper, squeezing at the edge, the choice of figures (and of the plant class)
-CEILING = 10  # the total today; lowered with every reduction, never raised
+GOAL = 8  # the scalar stepper, squeezing at the edge, the three choices, two preconditions
+CEILING = 8  # the total today; lowered with every reduction, never raised (it reached GOAL)
 
 
 def _is_n(e: ast.expr) -> bool:
@@ -201,7 +200,7 @@ def test_the_branch_list_only_shrinks_and_names_what_exists():
     assert all(c >= 1 and reason for c, reason in BRANCHES.values())
     total = sum(c for c, _ in BRANCHES.values())
     assert total <= CEILING, f"{total} branch nodes, above the ceiling {CEILING} (the list may only shrink)"
-    assert GOAL <= CEILING
+    assert CEILING <= GOAL, f"the ceiling {CEILING} is above the goal {GOAL}: the list is held at the goal"
 
 
 def test_the_rules_see_what_they_forbid(tmp_path):
