@@ -315,7 +315,7 @@ def _write(tmp_path, text):
 
 
 @pytest.mark.parametrize("text, needle", [
-    ('[plant]\nrobot = "puma"\n', 'plant.robot = "puma" must be one of'),
+    ('[plant]\nrobot = "puma"\n', 'plant.robot = "puma" must be one of puma560, two_link, or "" (the default)'),
     ('[plant]\nrobot = "puma560"\nJ = 0.01\n', "plant.J is for the single joint"),
     ('[controller]\nbandwidth = [10.0]\n', "controller.bandwidth is for an arm"),
     ('[plant]\nrobot = "puma560"\n[controller]\nmass_scale = [20.0]\n', "mass_scale[0] = 20.0 is outside (0, 10]"),

@@ -360,7 +360,8 @@ def check_value(path: str, key: Key, value: Any) -> Any:
         if not isinstance(value, str) or value not in key.choices:
             close = difflib.get_close_matches(value, key.choices, n=1, cutoff=0.6) if isinstance(value, str) else []
             hint = f"; did you mean {close[0]!r}?" if close else ""
-            raise ConfigError(f"{where} must be one of {', '.join(key.choices)}{hint}")
+            named = ", ".join(c for c in key.choices if c) + (', or "" (the default)' if "" in key.choices else "")
+            raise ConfigError(f"{where} must be one of {named}{hint}")
         return value
     if key.type == "int":
         if isinstance(value, bool) or not isinstance(value, int):
