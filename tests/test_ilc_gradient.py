@@ -151,3 +151,52 @@ def test_gradient_ilc_plugs_into_the_learner_as_an_ilc_update():
     approach = Approach(name="gradient", ilc=GradientILC(N=ref.N, model=JointParams()))
     res = learn(approach, plant=AnalyticJoint(), reference=ref, iterations=6, noise_variance=0.0)
     assert res.error_norms[-1] < 0.2 * res.error_norms[0]  # 0.319 -> ~0.03 rad in 5 updates (docs/constrained.md)
+
+
+def test_model_free_alone_runs_in_lock_step_batches_as_it_runs_serially():
+    # with every learner model-free there is no lock-step round of the others (its two rounds are its own): the
+    # batched drive ran `run_episodes([])` and failed; now it gives the serial drive's numbers, bit for bit
+    from mjilc.experiments.runner import learners_for
+    from mjilc.io.config import build
+    from mjilc.learning.driver import drive
+
+    exp = build({"experiment": {"iterations": 3}, "plant": {"kind": "analytic"}, "reference": {"duration": 1.0},
+                 "noise": {"variance": 0.0}, "approach": [{"name": "mf", "kind": "model-free"}]})
+
+    def learners():
+        return learners_for(exp, "analytic")
+
+    serial, batched = learners(), learners()
+    drive(serial, 3, batch=False)
+    drive(batched, 3, batch=True)
+    assert serial[0].norms == batched[0].norms and len(serial[0].norms) == 3
+    assert serial[0].norms[-1] < serial[0].norms[0]  # it learned: the runs are not both empty
+
+
+def test_a_reference_arm_deep_copies_into_an_independent_twin():
+    # the twin plant of a model-free learner is a deep copy; the reference arm's Pinocchio model keeps the
+    # pinocchio module, which cannot be copied, so `PinocchioArm.__deepcopy__` builds a new one from its table.
+    # The twin from the same state under the same torques follows the same path, bit for bit, and stepping it
+    # leaves the original where it was
+    import copy
+
+    pytest.importorskip("pinocchio")
+    from mjilc.plants.reference import ReferenceArm
+
+    arm = ReferenceArm("two_link")
+    arm.reset([0.3, -0.2], [0.1, 0.0])
+    twin = copy.deepcopy(arm)
+    assert twin.rigid is not arm.rigid and twin.rigid.model is not arm.rigid.model
+    start = arm.state().copy()
+    tau = np.array([1.5, -0.5])
+    q_twin = []
+    for _ in range(20):
+        twin.step(tau, 0.01)
+        q_twin.append(twin.q.copy())
+    assert np.array_equal(arm.state(), start)  # stepping the twin moved nothing of the original
+    q_arm = []
+    for _ in range(20):
+        arm.step(tau, 0.01)
+        q_arm.append(arm.q.copy())
+    assert np.array_equal(np.array(q_twin), np.array(q_arm))
+    assert not np.array_equal(q_arm[-1], start[:2])  # it moved: the comparison is of a path, not of rest

@@ -432,7 +432,8 @@ that many further trials. on_error: with
             for g, L in own:
                 run_alone(g, L, k)
             running = [(g, L) for g, L in running if not L.model_free]
-            episodes = run_trials([L.trial() for _, L in running], threads=threads)
+            # (none left when every learner is model-free: then there is no lock-step round of the others)
+            episodes = run_trials([L.trial() for _, L in running], threads=threads) if running else []
             for (g, _), ep in zip(running, episodes):
                 if isinstance(ep, Exception):  # a trial that raised serially raises here
                     try:  # raised here so that it carries a traceback, as a serial trial's error does

@@ -73,6 +73,14 @@ class PinocchioArm:
         self._tool = self.model.getFrameId("tool")
         self._damping = params.damping
 
+    def __deepcopy__(self, memo: dict) -> "PinocchioArm":
+        """A new arm built from the same table: it holds no state (its `data` is scratch for each call), and the
+        module it keeps (`pin`) cannot be deep-copied. A plant that holds one (`ReferenceArm`) is then copied
+        whole, e.g. as the twin plant of a model-free learner (`mjilc.learning.driver.Learner`)."""
+        twin = type(self)(params=self.params)
+        memo[id(self)] = twin
+        return twin
+
     @property
     def version(self) -> str:
         return self.pin.__version__
