@@ -410,3 +410,23 @@ def test_a_sweep_past_its_size_bounds_is_refused_before_any_list_is_made(tmp_pat
     with pytest.raises(ConfigError) as info:
         load_sweep(path)
     assert needle in str(info.value) and "\n" not in str(info.value)
+
+
+def test_both_plants_are_bounded_together(tmp_path):
+    # the file is bounded for one plant; `--plant both` keeps both plants' trials, so run_experiment checks the
+    # estimate again for two: iterations chosen so that one plant's trials are ~3/4 of the bound (accepted by
+    # build) and two plants' ~3/2 (refused, naming --plant both, before the output folder exists)
+    from mjilc.experiments.runner import run_experiment
+
+    raw = {"plant": {"kind": "analytic"}, "outputs": {"rerun": False, "figures": False},
+           "approach": [{"name": "I", "kind": "conventional"}]}
+    probe = config.build({**raw, "experiment": {"iterations": 1}})
+    per_trial = limits.episode_bytes(probe.reference.N, 1, config.episode_arrays())
+    iterations = int(0.75 * config.MAX_RUN_BYTES / per_trial)
+    assert iterations <= limits.MAX_TRIALS  # the trial count's own bound does not decide it
+    exp = config.build({**raw, "experiment": {"iterations": iterations}})  # one plant: within the bound
+    out = tmp_path / "out"  # a file: were the bound not checked first, the folder's own refusal would answer
+    out.write_text("kept")  # (a different message) instead of a run of some 10^5 trials
+    with pytest.raises(ConfigError, match=r"x 2 plants \(--plant both\)\), above the bound of 4 GiB"):
+        run_experiment(exp, out, plants=("mujoco", "analytic"), quiet=True)
+    assert out.read_text() == "kept"

@@ -344,6 +344,11 @@ def run_experiment(exp: Experiment, out: str | Path, *, force: bool = False, pla
     for p in plants:
         if p not in PLANTS:
             raise ConfigError(f"plant must be one of {PLANTS}, got {p!r}")
+    if len(plants) > 1:  # `build` bounded one plant's trials; each plant keeps its own (docs/faults.md, Resource bounds)
+        from ..io.config import check_resources
+
+        check_resources(exp.reference.N, exp.iterations, exp.approaches, plants=len(plants),
+                        n_joints=exp.reference.n_joints)
     if guard is None:
         guard = check_convergence(exp)
     folder = prepare_output_dir(out, force=force)

@@ -529,9 +529,10 @@ def check_resources(N: int, iterations: int, approaches, *, plants: int = 1,
         worst = max(range(len(approaches)), key=lambda i: sizes[i])
         hint = (f"; or fewer basis functions (approach[{worst}].n_breakpoints / breakpoints: "
                 f"{sizes[worst]} now)" if regressors > trials else "")
+        both = f" x {plants} plants (--plant both)" if plants > 1 else ""
         raise ConfigError(f"this run would keep about {_gib(total)} in memory (N = {N} samples x experiment.iterations "
-                          f"= {iterations} x {len(approaches)} approaches), above the bound of {_gib(MAX_RUN_BYTES)}; "
-                          f"shorten reference.duration or lower experiment.iterations{hint}")
+                          f"= {iterations} x {len(approaches)} approaches{both}), above the bound of "
+                          f"{_gib(MAX_RUN_BYTES)}; shorten reference.duration or lower experiment.iterations{hint}")
     dense = DENSE_MATRICES * 8 * N * N
     if dense > MAX_DENSE_BYTES:
         from ..learning.ilc import NormOptimalILC
